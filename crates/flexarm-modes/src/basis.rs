@@ -1,0 +1,196 @@
+//! Sets of mode shapes (a modal basis) and their dimensionless modal integrals.
+
+use crate::{frequency_roots, Beam, ModeShape, ModesError, ShapeValues};
+use std::fmt;
+use std::str::FromStr;
+
+/// Which boundary conditions the assumed modes satisfy (paper §2: clamped-free modes "in the
+/// presence of a tip payload", or the clamped-mass modes of the frequency equation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ModeBasis {
+    /// Payload in the boundary conditions: the shapes solve the frequency equation with the
+    /// beam's own M and J. With the beam's payload, B22 is diagonal (orthogonality).
+    #[default]
+    ClampedMass,
+    /// The M = J = 0 (cantilever) shapes, with the payload entering the model only through B;
+    /// B22 then has off-diagonal payload terms.
+    ClampedFree,
+}
+
+impl ModeBasis {
+    /// The TOML / CLI spelling: `"clamped-mass"` or `"clamped-free"`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ModeBasis::ClampedMass => "clamped-mass",
+            ModeBasis::ClampedFree => "clamped-free",
+        }
+    }
+}
+
+impl fmt::Display for ModeBasis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Error of parsing a [`ModeBasis`] from a string other than the two spellings.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown mode basis `{0}` (expected `clamped-mass` or `clamped-free`)")]
+pub struct UnknownBasis(pub String);
+
+impl FromStr for ModeBasis {
+    type Err = UnknownBasis;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "clamped-mass" => Ok(ModeBasis::ClampedMass),
+            "clamped-free" => Ok(ModeBasis::ClampedFree),
+            other => Err(UnknownBasis(other.to_string())),
+        }
+    }
+}
+
+/// The first n normalized shapes of one clamped-mass eigenproblem (dimensionless payload
+/// M₀, J₀) with their tip values and modal integrals, all in closed form.
+///
+/// The integrals use only φ'''' = β⁴φ and the clamp φ(0) = φ'(0) = 0 (integration by parts),
+/// never the tip conditions, so they are the exact integrals of the evaluated shapes and the
+/// orthogonality relations remain a genuine check (tip values at ξ = 1):
+/// * ∫₀¹ φ_i² dξ = 1 (normalization),
+/// * ∫₀¹ φ_iφ_j dξ = (φ_i'''φ_j − φ_i''φ_j' − φ_j'''φ_i + φ_j''φ_i')/(β_i⁴ − β_j⁴), i ≠ j;
+///   with the tip conditions this is −(M₀ φ_ie φ_je + J₀ φ'_ie φ'_je),
+/// * ∫₀¹ (φ_i'')² dξ = β_i⁴ − φ_i'''φ_i + φ_i''φ_i' (and ∫φ_i''φ_j'' = 0 for i ≠ j by
+///   orthogonality),
+/// * ∫₀¹ ξ φ_i dξ = (φ_i'''(1) − φ_i''(1) + φ_i''(0))/β_i⁴.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeShapes {
+    mass_ratio: f64,
+    inertia_ratio: f64,
+    shapes: Vec<ModeShape>,
+    tips: Vec<ShapeValues>,
+    first_moments: Vec<f64>,
+    curvature_integrals: Vec<f64>,
+}
+
+impl ModeShapes {
+    /// The first `n` shapes for dimensionless payload M₀ = `mass_ratio`, J₀ = `inertia_ratio`
+    /// (`n = 0` gives an empty set: the rigid arm).
+    pub fn new(n: usize, mass_ratio: f64, inertia_ratio: f64) -> Result<Self, ModesError> {
+        let betas = frequency_roots(n, mass_ratio, inertia_ratio)?;
+        let shapes: Vec<ModeShape> = betas
+            .iter()
+            .map(|&b| ModeShape::from_root(b, mass_ratio, inertia_ratio))
+            .collect();
+        let tips: Vec<ShapeValues> = shapes.iter().map(ModeShape::tip).collect();
+        let first_moments = shapes
+            .iter()
+            .zip(&tips)
+            .map(|(s, t)| (t.shear - t.curvature + s.root().curvature) / s.beta().powi(4))
+            .collect();
+        let curvature_integrals = shapes
+            .iter()
+            .zip(&tips)
+            .map(|(s, t)| s.beta().powi(4) - t.shear * t.value + t.curvature * t.slope)
+            .collect();
+        Ok(Self {
+            mass_ratio,
+            inertia_ratio,
+            shapes,
+            tips,
+            first_moments,
+            curvature_integrals,
+        })
+    }
+
+    /// The first `n` shapes of `basis` for `beam`: clamped-mass uses the beam's M and J,
+    /// clamped-free uses M = J = 0.
+    pub fn for_beam(beam: &Beam, basis: ModeBasis, n: usize) -> Result<Self, ModesError> {
+        match basis {
+            ModeBasis::ClampedMass => Self::new(n, beam.mass_ratio(), beam.inertia_ratio()),
+            ModeBasis::ClampedFree => Self::new(n, 0.0, 0.0),
+        }
+    }
+
+    /// Number of shapes.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+    /// True for the empty (rigid-arm) set.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+    /// The dimensionless payload mass M₀ the shapes were computed for.
+    pub fn mass_ratio(&self) -> f64 {
+        self.mass_ratio
+    }
+    /// The dimensionless payload inertia J₀ the shapes were computed for.
+    pub fn inertia_ratio(&self) -> f64 {
+        self.inertia_ratio
+    }
+    /// The shapes, in increasing β.
+    pub fn shapes(&self) -> &[ModeShape] {
+        &self.shapes
+    }
+    /// The roots β_i.
+    pub fn betas(&self) -> Vec<f64> {
+        self.shapes.iter().map(ModeShape::beta).collect()
+    }
+    /// φ_ie = φ_i(1) (paper §2, Φ_e).
+    pub fn tip_values(&self) -> Vec<f64> {
+        self.tips.iter().map(|t| t.value).collect()
+    }
+    /// φ'_ie = dφ_i/dξ at ξ = 1 (paper §2, Φ'_e; the physical slope is φ'_ie/L).
+    pub fn tip_slopes(&self) -> Vec<f64> {
+        self.tips.iter().map(|t| t.slope).collect()
+    }
+    /// ∫₀¹ ξ φ_i dξ (so that σ_i = ρAL² times this, paper §2).
+    pub fn first_moments(&self) -> &[f64] {
+        &self.first_moments
+    }
+    /// ∫₀¹ (φ_i'')² dξ (so that k_i = EI/L³ times this, paper §2).
+    pub fn curvature_integrals(&self) -> &[f64] {
+        &self.curvature_integrals
+    }
+    /// ∫₀¹ φ_iφ_j dξ (zero-based indices, which must be below [`ModeShapes::len`]).
+    pub fn mass_integral(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = (self.tips[i], self.tips[j]);
+        if i == j {
+            return 1.0;
+        }
+        let (bi, bj) = (self.shapes[i].beta().powi(4), self.shapes[j].beta().powi(4));
+        (a.shear * b.value - a.curvature * b.slope - b.shear * a.value + b.curvature * a.slope)
+            / (bi - bj)
+    }
+    /// ∫₀¹ φ_i''φ_j'' dξ (zero-based indices below [`ModeShapes::len`]): diagonal by
+    /// orthogonality.
+    pub fn stiffness_integral(&self, i: usize, j: usize) -> f64 {
+        let _ = (self.tips[i], self.tips[j]);
+        if i == j {
+            self.curvature_integrals[i]
+        } else {
+            0.0
+        }
+    }
+    /// Deflection Σ φ_i(ξ) δ_i and its ξ-derivatives at ξ ∈ [0, 1] for modal amplitudes
+    /// `delta` (which must have [`ModeShapes::len`] entries).
+    pub fn deflection(&self, xi: f64, delta: &[f64]) -> Result<ShapeValues, ModesError> {
+        if delta.len() != self.len() {
+            return Err(ModesError::InvalidParameter {
+                field: "delta.len",
+                value: delta.len() as f64,
+                reason: "must equal the number of modes",
+            });
+        }
+        if !(0.0..=1.0).contains(&xi) {
+            return Err(ModesError::PositionOutOfRange { xi });
+        }
+        let mut w = ShapeValues::default();
+        for (s, &d) in self.shapes.iter().zip(delta) {
+            let v = s.eval_unchecked(xi);
+            w.value += v.value * d;
+            w.slope += v.slope * d;
+            w.curvature += v.curvature * d;
+            w.shear += v.shear * d;
+        }
+        Ok(w)
+    }
+}

@@ -1,0 +1,163 @@
+//! The clamped-mass frequency equation of §2 of the paper and its roots β_1 < β_2 < ….
+
+use crate::ModesError;
+use std::f64::consts::PI;
+
+/// The frequency equation exactly as printed in §2 of the paper:
+///
+/// (1 + cos β cosh β) − Mβ (sin β cosh β − cos β sinh β) − Jβ³ (sin β cosh β + cos β sinh β)
+/// + MJβ⁴ (1 − cos β cosh β),
+///
+/// with M = M_L/(ρAL) and J = J_L/(ρAL³). It overflows f64 for β ≳ 710 (cosh β); root
+/// finding uses [`frequency_equation_scaled`] instead.
+pub fn frequency_equation(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> f64 {
+    let (s, c) = beta.sin_cos();
+    let (sh, ch) = (beta.sinh(), beta.cosh());
+    let (m, j) = (mass_ratio, inertia_ratio);
+    (1.0 + c * ch) - m * beta * (s * ch - c * sh) - j * beta.powi(3) * (s * ch + c * sh)
+        + m * j * beta.powi(4) * (1.0 - c * ch)
+}
+
+/// The frequency equation divided by the positive factor cosh β · (1 + Mβ + Jβ³ + MJβ⁴):
+///
+/// [(sech β + cos β) − Mβ (sin β − cos β tanh β) − Jβ³ (sin β + cos β tanh β)
+///  + MJβ⁴ (sech β − cos β)] / (1 + Mβ + Jβ³ + MJβ⁴).
+///
+/// It has the same roots and signs as [`frequency_equation`], stays of order one for every β
+/// (no overflow for any finite β), and is what the root search evaluates.
+pub fn frequency_equation_scaled(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> f64 {
+    let (s, c) = beta.sin_cos();
+    // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
+    let e2 = (-2.0 * beta).exp();
+    let sech = 2.0 * (-beta).exp() / (1.0 + e2);
+    let tanh = (1.0 - e2) / (1.0 + e2);
+    let (m, j) = (mass_ratio, inertia_ratio);
+    let b3 = beta * beta * beta;
+    let b4 = b3 * beta;
+    let num =
+        (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh) + m * j * b4 * (sech - c);
+    num / (1.0 + m * beta + j * b3 + m * j * b4)
+}
+
+fn check_ratio(field: &'static str, value: f64) -> Result<(), ModesError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ModesError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
+
+/// The first `n` positive roots β_1 < … < β_n of the frequency equation for dimensionless
+/// payload M = `mass_ratio`, J = `inertia_ratio` (paper §2).
+///
+/// Method: [`frequency_equation_scaled`] is scanned on a grid whose step never exceeds π/64
+/// (the roots are asymptotically π apart for every M, J) and is finer near β = 0, where large
+/// payloads push the first roots; each sign change is refined by Brent's method to full
+/// precision. A root that falls exactly on a grid point is taken once.
+pub fn frequency_roots(
+    n: usize,
+    mass_ratio: f64,
+    inertia_ratio: f64,
+) -> Result<Vec<f64>, ModesError> {
+    check_ratio("mass_ratio", mass_ratio)?;
+    check_ratio("inertia_ratio", inertia_ratio)?;
+    let f = |b: f64| frequency_equation_scaled(b, mass_ratio, inertia_ratio);
+    let mut roots = Vec::with_capacity(n);
+    // Near 0 the equation is 2 − (2M/3 + 2J) β⁴ + …, so no root lies below
+    // (3/(M + 3J))^{1/4}/2; start well under it.
+    let small = (1.0 / (mass_ratio / 3.0 + inertia_ratio + 1e-300)).powf(0.25);
+    let mut a = 0.25 * small.min(1.0);
+    let mut fa = f(a);
+    // Asymptotically β_n ≈ (n − 1/2)π; leave generous headroom before giving up.
+    let beta_max = (n as f64 + 2.0) * PI + 10.0;
+    while roots.len() < n && a < beta_max {
+        let h = (a / 8.0).min(PI / 64.0);
+        let b = a + h;
+        let fb = f(b);
+        if fb == 0.0 {
+            roots.push(b);
+        } else if fa != 0.0 && fa.signum() != fb.signum() {
+            roots.push(brent(&f, a, b, fa, fb));
+        }
+        a = b;
+        fa = fb;
+    }
+    if roots.len() < n {
+        return Err(ModesError::RootSearch {
+            found: roots.len(),
+            requested: n,
+            beta_max: a,
+        });
+    }
+    Ok(roots)
+}
+
+/// Brent's method on a bracket [a, b] with f(a)·f(b) < 0, to a tolerance of a few ulps.
+///
+/// Written out here (≈40 lines, the classical algorithm of Brent 1973) rather than pulled in as
+/// a dependency: the bracket is always valid by construction, so no general solver API is
+/// needed.
+fn brent(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64) -> f64 {
+    let mut c = a;
+    let mut fc = fa;
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if fb.signum() == fc.signum() {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 1e-300;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
+    }
+    b
+}

@@ -1,0 +1,42 @@
+//! # flexarm-modes
+//!
+//! The clamped-mass Euler–Bernoulli beam of §2 of De Luca & Siciliano (1989), *Trajectory
+//! control of a non-linear one-link flexible arm*: a uniform link of length L, mass per length
+//! ρA and flexural rigidity EI, clamped at the hub (ξ = 0) and carrying a tip payload of mass
+//! M_L and inertia J_L (ξ = 1).
+//!
+//! * [`frequency_equation`] and [`frequency_roots`]: the frequency equation of §2 and its roots
+//!   β_1 < β_2 < …, robust for thousands of modes (scaled form, no overflow).
+//! * [`ModeShape`]: normalized shapes φ_i(ξ) with derivatives to the third, evaluated in a
+//!   numerically stable form (mode 100 as accurate as mode 1).
+//! * [`ModeShapes`] and [`ModalQuantities`]: a basis (clamped-mass or clamped-free) and its
+//!   modal integrals, k_i, σ_i, φ_ie, φ'_ie, ∫φ_iφ_j, ω_i.
+//! * [`identify`]: EI, ρA, M_L, J_L from stated frequencies and stiffnesses; the paper's arm is
+//!   [`Beam::de_luca_siciliano_1989`].
+//!
+//! ```
+//! use flexarm_modes::{Beam, ModalQuantities, ModeBasis};
+//! let beam = Beam::de_luca_siciliano_1989()?;
+//! let q = ModalQuantities::for_beam(&beam, ModeBasis::ClampedMass, 2)?;
+//! assert!((q.frequency_hz[0] - 2.12).abs() < 0.01);
+//! # Ok::<(), flexarm_modes::ModesError>(())
+//! ```
+//!
+//! Units are the caller's, consistent. ξ = η/L, and φ' denotes dφ/dξ throughout.
+
+mod basis;
+mod beam;
+mod error;
+mod frequency;
+mod identify;
+mod modal;
+pub mod quadrature;
+mod shape;
+
+pub use basis::{ModeBasis, ModeShapes, UnknownBasis};
+pub use beam::{Beam, BeamParameters};
+pub use error::ModesError;
+pub use frequency::{frequency_equation, frequency_equation_scaled, frequency_roots};
+pub use identify::{identify, Candidate, Identification, ModalTargets};
+pub use modal::ModalQuantities;
+pub use shape::{ModeShape, ShapeValues, EXPONENTIAL_FORM_MIN_BETA};

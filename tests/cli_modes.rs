@@ -1,0 +1,151 @@
+//! `flexarm modes`: output against independent values, and input errors naming the key.
+
+use std::io::Write;
+use std::process::Command;
+
+fn flexarm(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn arm_file(body: &str) -> tempfile_like::TempFile {
+    tempfile_like::TempFile::new(body)
+}
+
+/// A tiny self-cleaning temporary file (std only).
+mod tempfile_like {
+    use std::path::PathBuf;
+    pub struct TempFile(pub PathBuf);
+    impl TempFile {
+        pub fn new(body: &str) -> Self {
+            use std::sync::atomic::{AtomicUsize, Ordering};
+            static N: AtomicUsize = AtomicUsize::new(0);
+            let p = std::env::temp_dir().join(format!(
+                "flexarm-cli-{}-{}.toml",
+                std::process::id(),
+                N.fetch_add(1, Ordering::SeqCst)
+            ));
+            let mut f = std::fs::File::create(&p).unwrap();
+            super::Write::write_all(&mut f, body.as_bytes()).unwrap();
+            TempFile(p)
+        }
+        pub fn path(&self) -> &str {
+            self.0.to_str().unwrap()
+        }
+    }
+    impl Drop for TempFile {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_file(&self.0);
+        }
+    }
+}
+
+const CANTILEVER: &str = "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n";
+
+#[test]
+fn benchmark_arm_json() {
+    let (code, out, err) = flexarm(&["modes", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "beta",
+        "frequency_hz",
+        "stiffness",
+        "sigma",
+        "tip_value",
+        "tip_slope",
+    ] {
+        assert_eq!(v[key].as_array().unwrap().len(), 2, "{key}");
+    }
+    // Within the identification residuals (~1 %) of the paper's figures.
+    let f: Vec<f64> = v["frequency_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let k: Vec<f64> = v["stiffness"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (a, b) in f
+        .iter()
+        .zip([2.12, 14.3])
+        .chain(k.iter().zip([5.54, 198.56]))
+    {
+        assert!((a / b - 1.0).abs() < 0.015, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn cantilever_file_matches_literature() {
+    let file = arm_file(CANTILEVER);
+    let (code, out, err) = flexarm(&["modes", "--arm", file.path(), "--modes", "4", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let beta: Vec<f64> = v["beta"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (a, b) in beta.iter().zip([1.875104, 4.694091, 7.854757, 10.995541]) {
+        assert!((a - b).abs() < 1e-6);
+    }
+    // f_1 = β₁²√(EI/ρA)/(2πL²), k_1 = EI β₁⁴/L³ for the cantilever.
+    let f1 = v["frequency_hz"][0].as_f64().unwrap();
+    let want =
+        1.875104068711961f64.powi(2) * (50.0f64 / 3.0).sqrt() / (2.0 * std::f64::consts::PI * 4.0);
+    assert!((f1 / want - 1.0).abs() < 1e-12, "{f1} vs {want}");
+    let k1 = v["stiffness"][0].as_f64().unwrap();
+    assert!((k1 / (50.0 * 1.875104068711961f64.powi(4) / 8.0) - 1.0).abs() < 1e-12);
+    // Human-readable output works too.
+    let (code, out, _) = flexarm(&["modes", "--arm", file.path()]);
+    assert_eq!(code, 0);
+    assert!(out.contains("clamped-mass basis, 2 modes"), "{out}");
+}
+
+#[test]
+fn bad_arm_files_name_the_key() {
+    let cases: &[(&str, &[&str])] = &[
+        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nlenght = 1.0\n", &["lenght"]),
+        ("[arm]\nlength = 2.0\nflexural_rigidity = 50.0\n", &["mass_per_length"]),
+        ("[arm]\nlength = \"long\"\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n", &["length"]),
+        ("[arm]\nlength = -2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n", &["arm.length", "-2"]),
+        (
+            "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\npayload_mass = -1.0\n",
+            &["arm.payload_mass", "-1"],
+        ),
+        (
+            "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nmode_basis = \"free\"\n",
+            &["arm.mode_basis", "free"],
+        ),
+        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nmodes = -3\n", &["arm.modes", "-3"]),
+        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nhub_inertia = nan\n", &["arm.hub_inertia"]),
+        ("[arms]\nlength = 2.0\n", &["arms"]),
+    ];
+    for (body, needles) in cases {
+        let file = arm_file(body);
+        let (code, out, err) = flexarm(&["modes", "--arm", file.path()]);
+        assert_ne!(code, 0, "accepted:\n{body}");
+        assert!(out.is_empty(), "printed output for a bad file: {out}");
+        for n in *needles {
+            assert!(
+                err.contains(n),
+                "error for\n{body}\ndoes not name `{n}`: {err}"
+            );
+        }
+    }
+    let (code, _, err) = flexarm(&["modes", "--arm", "/nonexistent/arm.toml"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("/nonexistent/arm.toml"), "{err}");
+}
