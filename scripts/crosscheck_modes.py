@@ -100,3 +100,25 @@ if __name__ == "__main__":
         b = rs[k - 1]
         tip, slope, fm, c2, c0 = mode(b, M, J)
         print(k, mp.nstr(b, 17), mp.nstr(tip, 17), mp.nstr(slope, 17), mp.nstr(fm, 17), mp.nstr(c2, 17), mp.nstr(c0, 17))
+
+
+def high_mode(M, J, guess):
+    """β, φ(1), φ'(1), φ''(0) for a single high mode near `guess`, normalized with the
+    identity 4β⁴∫φ² = [β⁴φ² − 2φ'φ''' + φ''² ]₁ + [3φφ''' − φ'φ'']₁ (from φ'''' = β⁴φ and the
+    clamp), since adaptive quadrature at the ~β/2 digits needed here is too slow."""
+    mp.mp.dps = 40 + int(guess / 2)
+    out = []
+    for b in root_near(M, J, mp.mpf(guess)):
+        A = bc_matrix(b, M, J)
+        sub = mp.matrix([[A[r, c] for c in (1, 2, 3)] for r in (0, 1, 2)])
+        rhs = mp.matrix([-A[r, 0] for r in (0, 1, 2)])
+        C = [mp.mpf(1)] + list(mp.lu_solve(sub, rhs))
+        fs = [mp.sin, mp.cos, mp.sinh, mp.cosh]
+        d = lambda x, k: sum(C[i] * b**k * mp.diff(fs[i], b * x, k) for i in range(4))
+        p0, p1, p2, p3 = (d(1, k) for k in range(4))
+        norm2 = (b**4 * p0**2 - 2 * p1 * p3 + p2**2 + 3 * p0 * p3 - p1 * p2) / (4 * b**4)
+        s = 1 / mp.sqrt(norm2)
+        if p0 < 0:
+            s = -s
+        out.append((b, s * p0, s * p1, s * d(0, 2)))
+    return out
