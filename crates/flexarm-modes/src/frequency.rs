@@ -96,6 +96,22 @@ pub fn frequency_roots(
     Ok(roots)
 }
 
+/// A root of `f` in the bracket [a, b] by Brent's method, to a few ulps, or `None` if
+/// f(a) and f(b) have the same sign (or either is NaN).
+pub fn find_root_bracketed(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Option<f64> {
+    let (fa, fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fb == 0.0 {
+        return Some(b);
+    }
+    if !(fa.signum() != fb.signum()) || fa.is_nan() || fb.is_nan() {
+        return None;
+    }
+    Some(brent(&f, a, b, fa, fb))
+}
+
 /// Brent's method on a bracket [a, b] with f(a)·f(b) < 0, to a tolerance of a few ulps.
 ///
 /// Written out here (≈40 lines, the classical algorithm of Brent 1973) rather than pulled in as

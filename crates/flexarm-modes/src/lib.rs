@@ -36,7 +36,9 @@ mod shape;
 pub use basis::{ModeBasis, ModeShapes, UnknownBasis};
 pub use beam::{Beam, BeamParameters};
 pub use error::ModesError;
-pub use frequency::{frequency_equation, frequency_equation_scaled, frequency_roots};
+pub use frequency::{
+    find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots,
+};
 pub use identify::{identify, Candidate, Identification, ModalTargets};
 pub use modal::ModalQuantities;
 pub use shape::{ModeShape, ShapeValues, EXPONENTIAL_FORM_MIN_BETA};

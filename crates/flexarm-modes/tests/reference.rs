@@ -263,9 +263,39 @@ fn high_modes_are_as_accurate_as_low_ones() {
     // mpmath at ~β/2 + 40 digits (scripts/crosscheck_modes.py, `high_mode`): (M, J, mode,
     // β, φ(1), φ'(1), φ''(0)). The textbook sin − sinh form would have no correct digit here.
     let rows = [
-        (0.5, 0.1, 100, [309.4532981362675, 0.012843149370573037, -0.00020885476456650843, 191528.61077907853]),
-        (0.0, 0.0, 100, [312.58846903218443, 2.0, 625.17693806436885, -195423.10194376985]),
-        (100.0, 100.0, 33, [98.960269638840793, 0.00020208119670177268, -2.0422500864427185e-6, -19586.299929011749]),
+        (
+            0.5,
+            0.1,
+            100,
+            [
+                309.4532981362675,
+                0.012843149370573037,
+                -0.00020885476456650843,
+                191528.61077907853,
+            ],
+        ),
+        (
+            0.0,
+            0.0,
+            100,
+            [
+                312.58846903218443,
+                2.0,
+                625.17693806436885,
+                -195423.10194376985,
+            ],
+        ),
+        (
+            100.0,
+            100.0,
+            33,
+            [
+                98.960269638840793,
+                0.00020208119670177268,
+                -2.0422500864427185e-6,
+                -19586.299929011749,
+            ],
+        ),
     ];
     for (m, j, k, [beta, tip, slope, curv0]) in rows {
         let s = ModeShapes::new(k, m, j).unwrap();
@@ -274,8 +304,20 @@ fn high_modes_are_as_accurate_as_low_ones() {
         let ctx = format!("M = {m}, J = {j}, mode {k}");
         assert!(rel(sh.beta(), beta) < 1e-15, "{ctx}: beta {}", sh.beta());
         // Each derivative against its natural size β^k (∫φ² = 1), as for mode 1.
-        assert!((t.value - tip).abs() < 1e-13, "{ctx}: tip {} vs {tip}", t.value);
-        assert!((t.slope - slope).abs() < 1e-13 * beta, "{ctx}: slope {} vs {slope}", t.slope);
-        assert!((r.curvature - curv0).abs() < 1e-13 * beta * beta, "{ctx}: root curvature {}", r.curvature);
+        assert!(
+            (t.value - tip).abs() < 1e-13,
+            "{ctx}: tip {} vs {tip}",
+            t.value
+        );
+        assert!(
+            (t.slope - slope).abs() < 1e-13 * beta,
+            "{ctx}: slope {} vs {slope}",
+            t.slope
+        );
+        assert!(
+            (r.curvature - curv0).abs() < 1e-13 * beta * beta,
+            "{ctx}: root curvature {}",
+            r.curvature
+        );
     }
 }

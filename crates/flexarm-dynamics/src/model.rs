@@ -1,0 +1,313 @@
+//! The non-linear m-mode model of §2 of the paper:
+//! B(δ) [θ̈; δ̈] + [n₁; n₂] + [0; Kδ + Fδ̇] = [u; 0].
+
+use crate::{Arm, DynamicsError, Scalar};
+use flexarm_modes::ModeShapes;
+use nalgebra::{DMatrix, DVector};
+
+/// Converts an f64 constant into the model's scalar type.
+pub(crate) fn c<T: Scalar>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// The assumed-mode model of a one-link flexible arm, generic over the scalar type (f32, f64,
+/// dual numbers, …).
+///
+/// Generalized coordinates q = (θ, δ₁ … δ_m); the state is x = (θ, δ, θ̇, δ̇), 2m + 2 entries
+/// in that order. Modes and modal integrals are computed once in f64 and converted.
+///
+/// Inertia matrix (paper §2, with φ' = dφ/dξ so the tip slope is φ'_e/L — DESIGN §3):
+/// * b₁₁(δ) = J₀ + J_L + M_L L² + I₀ + M_L (Φ_eᵀδ)², J₀ = ρAL³/3,
+/// * b₁ⱼ = M_L L φ_je + J_L φ'_je/L + σ_j,
+/// * B₂₂ = ρAL ∫φφᵀ dξ + M_L Φ_eΦ_eᵀ + J_L Φ'_eΦ'_eᵀ/L²  (in full; diagonal for the arm's own
+///   clamped-mass modes by orthogonality).
+///
+/// B₁₂ and B₂₂ are constant and B₂₂ = D₀ + U C Uᵀ is diagonal plus rank two (U = [Φ_e, Φ'_e/L]),
+/// so every solve with B costs O(m): see [`FlexibleArm::forward_dynamics`].
+#[derive(Debug, Clone)]
+pub struct FlexibleArm<T: Scalar> {
+    arm: Arm,
+    shapes: ModeShapes,
+    pub(crate) m: usize,
+    pub(crate) length: T,
+    /// J₀ + J_L + M_L L² + I₀.
+    pub(crate) b11_rigid: T,
+    pub(crate) payload_mass: T,
+    pub(crate) phi_e: DVector<T>,
+    /// Physical tip slopes φ'_ie/L.
+    pub(crate) slope_e: DVector<T>,
+    pub(crate) b12: DVector<T>,
+    pub(crate) inv_d0: DVector<T>,
+    /// W = C (I + UᵀD₀⁻¹U C)⁻¹ of the Woodbury identity.
+    pub(crate) woodbury: [[T; 2]; 2],
+    /// g = B₂₂⁻¹B₁₂.
+    pub(crate) g: DVector<T>,
+    /// B₁₂ᵀB₂₂⁻¹B₁₂.
+    pub(crate) b12_g: T,
+    pub(crate) k: DVector<T>,
+    pub(crate) f: DVector<T>,
+    b22: DMatrix<T>,
+}
+
+impl<T: Scalar> FlexibleArm<T> {
+    /// The model of `arm` in its own basis (clamped-mass modes of its own payload, or
+    /// clamped-free modes).
+    pub fn new(arm: &Arm) -> Result<Self, DynamicsError> {
+        let shapes = ModeShapes::for_beam(arm.beam(), arm.basis(), arm.modes())?;
+        Self::with_shapes(arm, shapes)
+    }
+
+    /// The model of the physical `arm` expressed in given assumed-mode `shapes` — e.g. the
+    /// shapes of a nominal arm, so that a plant with a different payload keeps the controller's
+    /// meaning of δ (the paper's "mismatch between the actual and the assumed boundary
+    /// conditions"). `shapes.len()` must equal `arm.modes()`.
+    pub fn with_shapes(arm: &Arm, shapes: ModeShapes) -> Result<Self, DynamicsError> {
+        let m = arm.modes();
+        if shapes.len() != m {
+            return Err(DynamicsError::DimensionMismatch {
+                what: "shapes",
+                expected: m,
+                got: shapes.len(),
+            });
+        }
+        let beam = arm.beam();
+        let (l, rho_a) = (beam.length(), beam.mass_per_length());
+        let (ml, jl) = (beam.payload_mass(), beam.payload_inertia());
+        let mb = beam.link_mass();
+        let phi = shapes.tip_values();
+        let dphi = shapes.tip_slopes();
+        let slope: Vec<f64> = dphi.iter().map(|d| d / l).collect();
+        let sigma: Vec<f64> = shapes
+            .first_moments()
+            .iter()
+            .map(|x| rho_a * l * l * x)
+            .collect();
+        let b12: Vec<f64> = (0..m)
+            .map(|i| ml * l * phi[i] + jl * slope[i] + sigma[i])
+            .collect();
+        // B₂₂ = ρAL G + M_L ΦΦᵀ + J_L Φ'Φ'ᵀ/L², with the Gram matrix of the shapes written as
+        // G = diag(1 + M₀φ_i² + J₀φ'_i²) − M₀ΦΦᵀ − J₀Φ'Φ'ᵀ (their orthogonality relation).
+        let (m0, j0) = (shapes.mass_ratio(), shapes.inertia_ratio());
+        let d0: Vec<f64> = (0..m)
+            .map(|i| mb * (1.0 + m0 * phi[i] * phi[i] + j0 * dphi[i] * dphi[i]))
+            .collect();
+        let cm = ml - mb * m0;
+        let cj = jl - mb * l * l * j0;
+        // X = UᵀD₀⁻¹U, W = C (I + X C)⁻¹.
+        let mut x = [[0.0; 2]; 2];
+        for i in 0..m {
+            let u = [phi[i], slope[i]];
+            for a in 0..2 {
+                for b in 0..2 {
+                    x[a][b] += u[a] * u[b] / d0[i];
+                }
+            }
+        }
+        let cc = [cm, cj];
+        let s = [
+            [1.0 + x[0][0] * cc[0], x[0][1] * cc[1]],
+            [x[1][0] * cc[0], 1.0 + x[1][1] * cc[1]],
+        ];
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        if !(det > 0.0) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        let sinv = [
+            [s[1][1] / det, -s[0][1] / det],
+            [-s[1][0] / det, s[0][0] / det],
+        ];
+        let w = [
+            [cc[0] * sinv[0][0], cc[0] * sinv[0][1]],
+            [cc[1] * sinv[1][0], cc[1] * sinv[1][1]],
+        ];
+        let stiffness: Vec<f64> = shapes
+            .curvature_integrals()
+            .iter()
+            .map(|ci| beam.flexural_rigidity() / l.powi(3) * ci)
+            .collect();
+        let damping: Vec<f64> = stiffness
+            .iter()
+            .map(|k| arm.modal_damping() * k.sqrt())
+            .collect();
+        // Dense B₂₂ in full from the shapes' own integrals (independent of the low-rank form).
+        let b22 = DMatrix::from_fn(m, m, |i, j| {
+            mb * shapes.mass_integral(i, j) + ml * phi[i] * phi[j] + jl * slope[i] * slope[j]
+        });
+        let b11_rigid = beam.link_inertia() + jl + ml * l * l + arm.hub_inertia();
+        // g = B₂₂⁻¹B₁₂ and B₁₂ᵀg in f64 (then converted), so that low-precision scalars get the
+        // correctly rounded constants and the positive-definiteness test is exact.
+        let inv_d0: Vec<f64> = d0.iter().map(|d| 1.0 / d).collect();
+        let mut g = b12.clone();
+        woodbury_solve(&inv_d0, &phi, &slope, &w, &mut g);
+        let b12_g: f64 = b12.iter().zip(&g).map(|(a, b)| a * b).sum();
+        if !(b11_rigid - b12_g > 0.0) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        let conv = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|&x| c::<T>(x)));
+        Ok(Self {
+            arm: *arm,
+            m,
+            length: c(l),
+            b11_rigid: c(b11_rigid),
+            payload_mass: c(ml),
+            phi_e: conv(&phi),
+            slope_e: conv(&slope),
+            b12: conv(&b12),
+            inv_d0: conv(&inv_d0),
+            woodbury: [[c(w[0][0]), c(w[0][1])], [c(w[1][0]), c(w[1][1])]],
+            g: conv(&g),
+            b12_g: c(b12_g),
+            k: conv(&stiffness),
+            f: conv(&damping),
+            b22: b22.map(|x| c::<T>(x)),
+            shapes,
+        })
+    }
+
+    /// The arm this model describes.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+    /// The assumed-mode shapes (f64).
+    pub fn shapes(&self) -> &ModeShapes {
+        &self.shapes
+    }
+    /// Number of modes m.
+    pub fn modes(&self) -> usize {
+        self.m
+    }
+    /// Size of the state x = (θ, δ, θ̇, δ̇): 2m + 2.
+    pub fn state_dim(&self) -> usize {
+        2 * self.m + 2
+    }
+    /// Link length L.
+    pub fn length(&self) -> T {
+        self.length
+    }
+
+    pub(crate) fn check(
+        &self,
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    ) -> Result<(), DynamicsError> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(DynamicsError::DimensionMismatch {
+                what,
+                expected,
+                got,
+            })
+        }
+    }
+
+    /// Φ_eᵀδ, the tip deflection w(L) (length).
+    pub(crate) fn tip_deflection_unchecked(&self, delta: &[T]) -> T {
+        let mut w = T::zero();
+        for (p, d) in self.phi_e.iter().zip(delta) {
+            w += *p * *d;
+        }
+        w
+    }
+
+    /// b₁₁(δ) = J₀ + J_L + M_L L² + I₀ + M_L (Φ_eᵀδ)² (paper §2).
+    pub fn b11(&self, delta: &[T]) -> Result<T, DynamicsError> {
+        self.check("delta", delta.len(), self.m)?;
+        let w = self.tip_deflection_unchecked(delta);
+        Ok(self.b11_rigid + self.payload_mass * w * w)
+    }
+    /// B₁₂ with entries b₁ⱼ = M_L L φ_je + J_L φ'_je/L + σ_j (paper §2).
+    pub fn b12(&self) -> &DVector<T> {
+        &self.b12
+    }
+    /// B₂₂ in full (paper §2, DESIGN §3).
+    pub fn b22(&self) -> &DMatrix<T> {
+        &self.b22
+    }
+    /// The whole inertia matrix B(δ) = [b₁₁(δ) B₁₂ᵀ; B₁₂ B₂₂] (dense, (m+1)²).
+    pub fn inertia(&self, delta: &[T]) -> Result<DMatrix<T>, DynamicsError> {
+        let b11 = self.b11(delta)?;
+        let m = self.m;
+        Ok(DMatrix::from_fn(m + 1, m + 1, |i, j| match (i, j) {
+            (0, 0) => b11,
+            (0, j) => self.b12[j - 1],
+            (i, 0) => self.b12[i - 1],
+            (i, j) => self.b22[(i - 1, j - 1)],
+        }))
+    }
+    /// K = diag(k_i), k_i = EI/L³ ∫(φ_i'')² dξ (paper §2), as the vector of k_i.
+    pub fn stiffness(&self) -> &DVector<T> {
+        &self.k
+    }
+    /// F = diag(f_i), f_i = c·√k_i (paper §5), as the vector of f_i.
+    pub fn damping(&self) -> &DVector<T> {
+        &self.f
+    }
+    /// Tip values Φ_e = (φ_1e … φ_me).
+    pub fn tip_values(&self) -> &DVector<T> {
+        &self.phi_e
+    }
+    /// n₁(θ̇, δ, δ̇) = 2 M_L θ̇ (Φ_eᵀδ)(Φ_eᵀδ̇) (paper §2).
+    pub fn n1(&self, theta_dot: T, delta: &[T], delta_dot: &[T]) -> Result<T, DynamicsError> {
+        self.check("delta", delta.len(), self.m)?;
+        self.check("delta_dot", delta_dot.len(), self.m)?;
+        Ok(self.n1_unchecked(theta_dot, delta, delta_dot))
+    }
+    pub(crate) fn n1_unchecked(&self, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
+        let two: T = c(2.0);
+        two * self.payload_mass
+            * theta_dot
+            * self.tip_deflection_unchecked(delta)
+            * self.tip_deflection_unchecked(delta_dot)
+    }
+    /// n₂(θ̇, δ) = −M_L θ̇² Φ_eΦ_eᵀ δ (paper §2).
+    pub fn n2(&self, theta_dot: T, delta: &[T]) -> Result<DVector<T>, DynamicsError> {
+        self.check("delta", delta.len(), self.m)?;
+        let s = -self.payload_mass * theta_dot * theta_dot * self.tip_deflection_unchecked(delta);
+        Ok(self.phi_e.map(|p| p * s))
+    }
+
+    /// Solves B₂₂ v ← B₂₂⁻¹ v in place in O(m) by the Woodbury identity
+    /// (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U·C(I + UᵀD₀⁻¹UC)⁻¹·UᵀD₀⁻¹ (no allocation).
+    pub(crate) fn b22_solve_in_place(&self, v: &mut [T]) {
+        woodbury_solve(
+            self.inv_d0.as_slice(),
+            self.phi_e.as_slice(),
+            self.slope_e.as_slice(),
+            &self.woodbury,
+            v,
+        );
+    }
+
+    /// B₂₂⁻¹ v in O(m) (structured path).
+    pub fn b22_solve(&self, v: &[T]) -> Result<DVector<T>, DynamicsError> {
+        self.check("v", v.len(), self.m)?;
+        let mut out = DVector::from_column_slice(v);
+        self.b22_solve_in_place(out.as_mut_slice());
+        Ok(out)
+    }
+
+    /// B₂₂⁻¹B₁₂ (constant; O(1) after construction).
+    pub fn b22_inv_b12(&self) -> &DVector<T> {
+        &self.g
+    }
+}
+
+/// v ← (D₀ + UCUᵀ)⁻¹v for U = [u₁ u₂], given D₀⁻¹ and W = C(I + UᵀD₀⁻¹UC)⁻¹:
+/// (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹ (Woodbury). O(m), in place.
+fn woodbury_solve<S: Scalar>(inv_d0: &[S], u1: &[S], u2: &[S], w: &[[S; 2]; 2], v: &mut [S]) {
+    let mut z = [S::zero(); 2];
+    for i in 0..v.len() {
+        v[i] *= inv_d0[i];
+        z[0] += u1[i] * v[i];
+        z[1] += u2[i] * v[i];
+    }
+    let corr = [
+        w[0][0] * z[0] + w[0][1] * z[1],
+        w[1][0] * z[0] + w[1][1] * z[1],
+    ];
+    for i in 0..v.len() {
+        v[i] -= (u1[i] * corr[0] + u2[i] * corr[1]) * inv_d0[i];
+    }
+}
