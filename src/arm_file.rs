@@ -15,6 +15,7 @@
 //!
 //! Unknown keys, wrong types and invalid values are errors naming the key.
 
+use flexarm_dynamics::Arm;
 use flexarm_modes::{Beam, BeamParameters, ModeBasis};
 use serde::Deserialize;
 use std::path::Path;
@@ -95,24 +96,9 @@ struct ArmFile {
     arm: ArmTable,
 }
 
-/// A validated `[arm]` table.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArmSpec {
-    /// The beam.
-    pub beam: Beam,
-    /// I_0.
-    pub hub_inertia: f64,
-    /// m.
-    pub modes: usize,
-    /// The assumed-mode basis.
-    pub basis: ModeBasis,
-    /// c in f_i = c·√k_i.
-    pub modal_damping: f64,
-}
-
 impl ArmTable {
-    /// Validates the table; `path` is used in error messages.
-    pub fn validate(&self, path: &str) -> Result<ArmSpec, InputError> {
+    /// Validates the table into an [`Arm`]; `path` is used in error messages.
+    pub fn validate(&self, path: &str) -> Result<Arm, InputError> {
         let invalid = |key: &str, value: String, reason: &str| InputError::Invalid {
             path: path.into(),
             key: format!("arm.{key}"),
@@ -156,18 +142,19 @@ impl ArmTable {
                 &e.to_string(),
             )
         })?;
-        Ok(ArmSpec {
+        Arm::new(
             beam,
-            hub_inertia: self.hub_inertia,
-            modes: self.modes as usize,
+            self.hub_inertia,
+            self.modes as usize,
             basis,
-            modal_damping: self.modal_damping,
-        })
+            self.modal_damping,
+        )
+        .map_err(|e| invalid("?", String::new(), &e.to_string()))
     }
 }
 
 /// Parses and validates the `[arm]` table of TOML text (a file holding only `[arm]`).
-pub fn parse_arm(text: &str, path: &str) -> Result<ArmSpec, InputError> {
+pub fn parse_arm(text: &str, path: &str) -> Result<Arm, InputError> {
     let file: ArmFile = toml::from_str(text).map_err(|e| InputError::Parse {
         path: path.into(),
         message: e.message().to_string() + &span_hint(text, e.span()),
@@ -176,7 +163,7 @@ pub fn parse_arm(text: &str, path: &str) -> Result<ArmSpec, InputError> {
 }
 
 /// Reads, parses and validates an arm file.
-pub fn read_arm(path: &Path) -> Result<ArmSpec, InputError> {
+pub fn read_arm(path: &Path) -> Result<Arm, InputError> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Io {
         path: shown.clone(),

@@ -10,4 +10,5 @@
 pub struct ReadmeDoctests;
 
 pub mod arm_file;
+pub use flexarm_dynamics as dynamics;
 pub use flexarm_modes as modes;

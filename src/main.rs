@@ -1,10 +1,37 @@
 //! The `flexarm` command: analyses of one-link flexible arms (De Luca & Siciliano 1989).
 
 use clap::{Parser, Subcommand};
-use flexarm::arm_file::{read_arm, ArmSpec};
-use flexarm::modes::{Identification, ModalQuantities, ModeBasis};
+use flexarm::arm_file::read_arm;
+use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
+use flexarm::modes::{Identification, ModalQuantities};
+use std::cell::RefCell;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+thread_local! {
+    /// Everything the command prints on stdout, written in one go at exit (so that a closed
+    /// pipe, e.g. `| head`, ends the output quietly instead of panicking).
+    static OUT: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+macro_rules! say {
+    ($($t:tt)*) => {
+        OUT.with(|o| {
+            use std::fmt::Write as _;
+            let _ = writeln!(o.borrow_mut(), $($t)*);
+        })
+    };
+}
+
+fn flush_stdout() {
+    let text = OUT.with(|o| std::mem::take(&mut *o.borrow_mut()));
+    let mut stdout = std::io::stdout().lock();
+    // A reader that went away (broken pipe) is not an error of ours.
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|_| stdout.flush());
+}
 
 #[derive(Parser)]
 #[command(
@@ -31,11 +58,22 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
+    Stability {
+        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+        #[arg(long)]
+        arm: Option<PathBuf>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
+    let result = run(cli);
+    flush_stdout();
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
@@ -44,40 +82,70 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
+type AnyResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn run(cli: Cli) -> AnyResult<()> {
     match cli.command {
         Command::Modes { arm, modes, json } => run_modes(arm, modes, json),
+        Command::Stability { arm, json } => run_stability(arm, json),
     }
 }
 
-/// The benchmark arm of §5 of the paper, identified from its stated figures, with
-/// I_0 = 1 slug·ft² (not given by the paper; see DESIGN §4).
-fn benchmark_arm() -> Result<(ArmSpec, Option<Identification>), Box<dyn std::error::Error>> {
-    let id = Identification::de_luca_siciliano_1989()?;
-    let spec = ArmSpec {
-        beam: id.beam,
-        hub_inertia: 1.0,
-        modes: 2,
-        basis: ModeBasis::ClampedMass,
-        modal_damping: 0.0,
-    };
-    Ok((spec, Some(id)))
+/// The arm of `--arm FILE`, or the paper's benchmark arm (with its identification).
+fn load_arm(path: &Option<PathBuf>) -> AnyResult<(Arm, Option<Identification>)> {
+    match path {
+        Some(p) => Ok((read_arm(p)?, None)),
+        None => Ok((
+            Arm::de_luca_siciliano_1989()?,
+            Some(Identification::de_luca_siciliano_1989()?),
+        )),
+    }
 }
 
-fn run_modes(
-    arm: Option<PathBuf>,
-    modes: Option<usize>,
-    json: bool,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let (spec, id) = match &arm {
-        Some(path) => (read_arm(path)?, None),
-        None => benchmark_arm()?,
-    };
-    let n = modes.unwrap_or(spec.modes);
-    let q = ModalQuantities::for_beam(&spec.beam, spec.basis, n)?;
+fn describe(arm: &Arm, id: &Option<Identification>, path: &Option<PathBuf>) {
+    let p = arm.beam().parameters();
+    match id {
+        Some(id) => {
+            say!("Benchmark arm of De Luca & Siciliano (1989), §5, identified from L = 4 ft,");
+            say!("f = (2.12, 14.3) Hz, k = (5.54, 198.56) lbf/ft (clamped-mass modes, J_L >= 0):");
+            say!(
+                "  residuals: f {:+.3}% {:+.3}%, k {:+.3}% {:+.3}%; I_0 = 1 slug ft^2 assumed",
+                100.0 * id.frequency_residuals[0],
+                100.0 * id.frequency_residuals[1],
+                100.0 * id.stiffness_residuals[0],
+                100.0 * id.stiffness_residuals[1]
+            );
+        }
+        None => say!(
+            "Arm from {}",
+            path.as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ),
+    }
+    say!(
+        "  L = {}, rhoA = {:.6e}, EI = {:.6e}, M_L = {:.6e}, J_L = {:.6e}, I_0 = {}",
+        p.length,
+        p.mass_per_length,
+        p.flexural_rigidity,
+        p.payload_mass,
+        p.payload_inertia,
+        arm.hub_inertia()
+    );
+    say!(
+        "  M = M_L/(rhoA L) = {:.6}, J = J_L/(rhoA L^3) = {:.6}",
+        arm.beam().mass_ratio(),
+        arm.beam().inertia_ratio()
+    );
+}
+
+fn run_modes(path: Option<PathBuf>, modes: Option<usize>, json: bool) -> AnyResult<()> {
+    let (arm, id) = load_arm(&path)?;
+    let n = modes.unwrap_or(arm.modes());
+    let q = ModalQuantities::for_beam(arm.beam(), arm.basis(), n)?;
     if json {
         let value = serde_json::json!({
-            "basis": spec.basis.as_str(),
+            "basis": arm.basis().as_str(),
             "beta": q.beta,
             "frequency_hz": q.frequency_hz,
             "stiffness": q.stiffness,
@@ -85,52 +153,24 @@ fn run_modes(
             "tip_value": q.tip_value,
             "tip_slope": q.tip_slope,
         });
-        println!("{}", serde_json::to_string_pretty(&value)?);
+        let text = serde_json::to_string_pretty(&value)?;
+        say!("{text}");
         return Ok(());
     }
-    let p = spec.beam.parameters();
-    match &id {
-        Some(id) => {
-            println!("Benchmark arm of De Luca & Siciliano (1989), §5, identified from L = 4 ft,");
-            println!(
-                "f = (2.12, 14.3) Hz, k = (5.54, 198.56) lbf/ft (clamped-mass modes, J_L >= 0):"
-            );
-            println!(
-                "  residuals: f {:+.3}% {:+.3}%, k {:+.3}% {:+.3}%",
-                100.0 * id.frequency_residuals[0],
-                100.0 * id.frequency_residuals[1],
-                100.0 * id.stiffness_residuals[0],
-                100.0 * id.stiffness_residuals[1]
-            );
-        }
-        None => println!(
-            "Arm from {}",
-            arm.as_ref()
-                .map(|p| p.display().to_string())
-                .unwrap_or_default()
-        ),
-    }
-    println!(
-        "  L = {}, rhoA = {:.6e}, EI = {:.6e}, M_L = {:.6e}, J_L = {:.6e}, I_0 = {}",
-        p.length,
-        p.mass_per_length,
-        p.flexural_rigidity,
-        p.payload_mass,
-        p.payload_inertia,
-        spec.hub_inertia
-    );
-    println!(
-        "  M = M_L/(rhoA L) = {:.6}, J = J_L/(rhoA L^3) = {:.6}",
-        spec.beam.mass_ratio(),
-        spec.beam.inertia_ratio()
-    );
-    println!("{} basis, {} modes:", spec.basis, n);
-    println!(
+    describe(&arm, &id, &path);
+    say!("{} basis, {} modes:", arm.basis(), n);
+    say!(
         "{:>4} {:>16} {:>14} {:>16} {:>16} {:>14} {:>14}",
-        "i", "beta_i", "f_i [Hz]", "k_i", "sigma_i", "phi_ie", "phi'_ie"
+        "i",
+        "beta_i",
+        "f_i [Hz]",
+        "k_i",
+        "sigma_i",
+        "phi_ie",
+        "phi'_ie"
     );
     for i in 0..n {
-        println!(
+        say!(
             "{:>4} {:>16.10} {:>14.6} {:>16.8e} {:>16.8e} {:>14.8} {:>14.8}",
             i + 1,
             q.beta[i],
@@ -140,6 +180,74 @@ fn run_modes(
             q.tip_value[i],
             q.tip_slope[i]
         );
+    }
+    Ok(())
+}
+
+fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
+    let (arm, id) = load_arm(&path)?;
+    let model = FlexibleArm::<f64>::new(&arm)?;
+    let zeros = model.gamma_zeros()?;
+    let eta_star = zeros.first().copied();
+    let l = arm.beam().length();
+    let etas: Vec<f64> = (0..=8).map(|k| l * k as f64 / 8.0).collect();
+    let mut rows = Vec::new();
+    for &eta in &etas {
+        let gamma = model.gamma(eta)?;
+        match model.zero_dynamics(eta) {
+            Ok(zd) => rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues)),
+            Err(DynamicsError::SingularZeroDynamics { .. }) => {
+                rows.push((eta, gamma, "undefined (Gamma = 0)", vec![]))
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if json {
+        let zd: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(eta, gamma, verdict, ev)| {
+                serde_json::json!({
+                    "eta": eta,
+                    "gamma": gamma,
+                    "stability": verdict,
+                    "eigenvalues": ev.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let value = serde_json::json!({
+            "length": l,
+            "modes": arm.modes(),
+            "basis": arm.basis().as_str(),
+            "gamma_zeros": zeros,
+            "eta_star": eta_star,
+            "zero_dynamics": zd,
+        });
+        let text = serde_json::to_string_pretty(&value)?;
+        say!("{text}");
+        return Ok(());
+    }
+    describe(&arm, &id, &path);
+    say!("{} basis, {} modes", arm.basis(), arm.modes());
+    let shown: Vec<String> = zeros.iter().map(|z| format!("{z:.6}")).collect();
+    say!("zeros of Gamma(eta) on (0, L]: [{}]", shown.join(", "));
+    match eta_star {
+        Some(e) => {
+            say!("eta* = {e:.6} (inversion for y(eta) has stable zero dynamics for eta < eta*)")
+        }
+        None => say!("eta* = none (Gamma has no zero on the link)"),
+    }
+    say!(
+        "{:>10} {:>12}  {:<24} eigenvalues of the zero dynamics",
+        "eta",
+        "Gamma",
+        "verdict"
+    );
+    for (eta, gamma, verdict, ev) in rows {
+        let ev: Vec<String> = ev
+            .iter()
+            .map(|z| format!("{:.4}{:+.4}i", z.re, z.im))
+            .collect();
+        say!("{eta:>10.4} {gamma:>12.6}  {verdict:<24} {}", ev.join(" "));
     }
     Ok(())
 }

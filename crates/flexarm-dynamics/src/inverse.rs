@@ -123,8 +123,8 @@ impl<T: Scalar> FlexibleArm<T> {
         b11 -= self.b12_g;
         let theta_ddot = (u - n1 - g_r2) / b11;
         self.b22_solve_in_place(out);
-        for i in 0..m {
-            out[i] -= self.g[i] * theta_ddot;
+        for (o, g) in out.iter_mut().zip(self.g.iter()) {
+            *o -= *g * theta_ddot;
         }
         theta_ddot
     }
@@ -171,10 +171,11 @@ impl<T: Scalar> FlexibleArm<T> {
         let b = self.inertia(delta)?;
         let qd = DVector::from_column_slice(qd);
         let half: T = c(0.5);
-        let mut v = T::zero();
-        for i in 0..m {
-            v += self.k[i] * delta[i] * delta[i];
-        }
+        let v = self
+            .k
+            .iter()
+            .zip(delta)
+            .fold(T::zero(), |v, (k, d)| v + *k * *d * *d);
         Ok(half * (qd.dot(&(&b * &qd)) + v))
     }
 

@@ -109,7 +109,7 @@ impl<T: Scalar> FlexibleArm<T> {
             [x[1][0] * cc[0], 1.0 + x[1][1] * cc[1]],
         ];
         let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         let sinv = [
@@ -140,7 +140,7 @@ impl<T: Scalar> FlexibleArm<T> {
         let mut g = b12.clone();
         woodbury_solve(&inv_d0, &phi, &slope, &w, &mut g);
         let b12_g: f64 = b12.iter().zip(&g).map(|(a, b)| a * b).sum();
-        if !(b11_rigid - b12_g > 0.0) {
+        if (b11_rigid - b12_g).is_nan() || b11_rigid - b12_g <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         let conv = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|&x| c::<T>(x)));

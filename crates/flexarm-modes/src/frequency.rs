@@ -106,7 +106,7 @@ pub fn find_root_bracketed(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Option<f64
     if fb == 0.0 {
         return Some(b);
     }
-    if !(fa.signum() != fb.signum()) || fa.is_nan() || fb.is_nan() {
+    if fa.signum() == fb.signum() || fa.is_nan() || fb.is_nan() {
         return None;
     }
     Some(brent(&f, a, b, fa, fb))

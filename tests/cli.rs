@@ -149,3 +149,61 @@ fn bad_arm_files_name_the_key() {
     assert_ne!(code, 0);
     assert!(err.contains("/nonexistent/arm.toml"), "{err}");
 }
+
+#[test]
+fn stability_of_the_benchmark_arm() {
+    let (code, out, err) = flexarm(&["stability", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let zeros: Vec<f64> = v["gamma_zeros"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(zeros.len(), 2);
+    // DESIGN §4: near 1.9 ft and 3.64 ft with a consistent model.
+    assert!(
+        (zeros[0] - 1.9).abs() < 0.05 && (zeros[1] - 3.64).abs() < 0.02,
+        "{zeros:?}"
+    );
+    let eta_star = v["eta_star"].as_f64().unwrap();
+    assert_eq!(eta_star, zeros[0]);
+    for row in v["zero_dynamics"].as_array().unwrap() {
+        let eta = row["eta"].as_f64().unwrap();
+        let verdict = row["stability"].as_str().unwrap();
+        let ev = row["eigenvalues"].as_array().unwrap();
+        assert_eq!(ev.len(), 4, "2m eigenvalues at eta {eta}");
+        let max_re = ev
+            .iter()
+            .map(|z| z[0].as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max);
+        if eta < eta_star {
+            assert_eq!(verdict, "marginally stable", "eta {eta}");
+            assert!(max_re.abs() < 1e-6, "eta {eta}: {max_re}");
+        } else {
+            assert_eq!(verdict, "unstable", "eta {eta}");
+            assert!(max_re > 1.0, "eta {eta}: {max_re}");
+        }
+    }
+    let (code, out, _) = flexarm(&["stability"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("eta* = 1.88"), "{out}");
+}
+
+#[test]
+fn stability_of_a_rigid_arm_file_and_bad_files() {
+    let file = arm_file("[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = 0.5\nmodes = 0\n");
+    let (code, out, err) = flexarm(&["stability", "--arm", file.path(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["eta_star"].is_null());
+    assert_eq!(v["gamma_zeros"].as_array().unwrap().len(), 0);
+    let bad = arm_file("[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = -0.5\n");
+    let (code, _, err) = flexarm(&["stability", "--arm", bad.path()]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("arm.hub_inertia") && err.contains("-0.5"),
+        "{err}"
+    );
+}
