@@ -1,0 +1,135 @@
+//! The `Controller` trait and the rigid-model laws PD and PD + feedforward.
+
+use crate::error::check_gain;
+use crate::{ControlError, Reference};
+use flexarm_dynamics::{FlexibleArm, Scalar};
+
+/// A sampled feedback law: the joint torque u (ft·lb, or the caller's units) from the time,
+/// the measured state x = (θ, δ, θ̇, δ̇) and the reference (y_d, ẏ_d, ÿ_d) at that time.
+///
+/// One required method. Laws that need less than the full state must use less (PD reads only
+/// θ and θ̇). A user's own controller:
+///
+/// ```
+/// use flexarm_control::{Controller, Reference};
+/// /// Joint PD with a constant gravity-free bias.
+/// struct Mine { kp: f64, kv: f64 }
+/// impl Controller<f64> for Mine {
+///     fn torque(&mut self, _t: f64, x: &[f64], r: &Reference<f64>) -> f64 {
+///         let m = x.len() / 2 - 1;
+///         self.kp * (r.y - x[0]) + self.kv * (r.y_dot - x[m + 1])
+///     }
+/// }
+/// ```
+pub trait Controller<T: Scalar> {
+    /// The torque to hold over the next sample period.
+    fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T;
+
+    /// Clears internal state before a new run (default: nothing to clear).
+    fn reset(&mut self) {}
+
+    /// The state size the law was designed for (2m + 2 of its model), if it has one; the
+    /// simulator refuses a plant of another size.
+    fn state_dim(&self) -> Option<usize> {
+        None
+    }
+}
+
+impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for Box<C> {
+    fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T {
+        (**self).torque(t, x, reference)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn state_dim(&self) -> Option<usize> {
+        (**self).state_dim()
+    }
+}
+
+/// Validated PD gains (k_p in 1/s², k_v in 1/s; the paper: 2500 and 100, a double pole at −50).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    kp: f64,
+    kv: f64,
+}
+
+impl Gains {
+    /// Both finite and ≥ 0.
+    pub fn new(kp: f64, kv: f64) -> Result<Self, ControlError> {
+        Ok(Self {
+            kp: check_gain("kp", kp)?,
+            kv: check_gain("kv", kv)?,
+        })
+    }
+    /// k_p = 2500, k_v = 100 (paper §5).
+    pub fn de_luca_siciliano_1989() -> Self {
+        Self {
+            kp: 2500.0,
+            kv: 100.0,
+        }
+    }
+    /// k_p.
+    pub fn kp(&self) -> f64 {
+        self.kp
+    }
+    /// k_v.
+    pub fn kv(&self) -> f64 {
+        self.kv
+    }
+    /// k_p e + k_v ė in the scalar type.
+    pub(crate) fn feedback<T: Scalar>(&self, e: T, e_dot: T) -> T {
+        nalgebra::convert::<f64, T>(self.kp) * e + nalgebra::convert::<f64, T>(self.kv) * e_dot
+    }
+}
+
+/// Conventional co-located PD designed on the rigid arm (paper §5, DESIGN §3):
+/// u = b̂ (k_v(θ̇_d − θ̇) + k_p(θ_d − θ)), b̂ = b₁₁(0) of the controller's model.
+/// With `feedforward`, u = b̂ (θ̈_d + k_v ė + k_p e) ([`PdFeedforward`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pd<T: Scalar> {
+    b_hat: T,
+    gains: Gains,
+    feedforward: bool,
+}
+
+/// PD plus acceleration feedforward: u = b̂ (θ̈_d + k_v ė + k_p e) (paper §5).
+pub type PdFeedforward<T> = Pd<T>;
+
+impl<T: Scalar> Pd<T> {
+    /// Plain PD on `model` (whose b₁₁(0) is b̂).
+    pub fn new(model: &FlexibleArm<T>, gains: Gains) -> Self {
+        Self::build(model, gains, false)
+    }
+    /// PD with acceleration feedforward.
+    pub fn with_feedforward(model: &FlexibleArm<T>, gains: Gains) -> Self {
+        Self::build(model, gains, true)
+    }
+    fn build(model: &FlexibleArm<T>, gains: Gains, feedforward: bool) -> Self {
+        let zero = vec![T::zero(); model.modes()];
+        // b11 of a correctly sized zero vector cannot fail.
+        let b_hat = model.b11(&zero).unwrap_or_else(|_| T::one());
+        Self {
+            b_hat,
+            gains,
+            feedforward,
+        }
+    }
+    /// b̂ = b₁₁(0).
+    pub fn b_hat(&self) -> T {
+        self.b_hat
+    }
+}
+
+impl<T: Scalar> Controller<T> for Pd<T> {
+    /// Reads θ = x₀ and θ̇ = x_{m+1} only, so it runs on a plant with any number of modes.
+    fn torque(&mut self, _t: T, x: &[T], r: &Reference<T>) -> T {
+        let m = x.len() / 2 - 1;
+        let ff = if self.feedforward {
+            r.y_ddot
+        } else {
+            T::zero()
+        };
+        self.b_hat * (ff + self.gains.feedback(r.y - x[0], r.y_dot - x[m + 1]))
+    }
+}

@@ -1,0 +1,71 @@
+//! The error type of `flexarm-control`.
+
+use flexarm_dynamics::DynamicsError;
+
+/// Everything that can go wrong when building a trajectory or a controller.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A gain or other numeric parameter is non-finite or out of range.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Its name (`kp`, `kv`, `duration`, …).
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// The output point η is outside (0, L].
+    #[error("output point eta = {eta} is outside (0, L] with L = {length}")]
+    InvalidEta {
+        /// The rejected η.
+        eta: f64,
+        /// The link length.
+        length: f64,
+    },
+    /// Inversion for y(η) at or beyond η* has unstable zero dynamics (paper §4).
+    #[error("inversion for eta = {eta} is unstable: eta is at or beyond eta* = {eta_star} (first zero of Gamma); ask for an unstable design explicitly to proceed")]
+    UnstableDesign {
+        /// The requested η.
+        eta: f64,
+        /// The first zero of Γ.
+        eta_star: f64,
+    },
+    /// Sizes that must agree do not.
+    #[error("`{what}` has {got} entries, expected {expected}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// Expected entries.
+        expected: usize,
+        /// Given entries.
+        got: usize,
+    },
+    /// The open-loop δ generator of §3.1 is unstable along the trajectory.
+    #[error("the open-loop deflection generator is unstable at t = {t}: {reason}")]
+    UnstableGenerator {
+        /// Time at which instability was detected.
+        t: f64,
+        /// Why (centrifugal loss of stiffness, or growth of δ).
+        reason: String,
+    },
+    /// The ODE solver failed while integrating the δ generator.
+    #[error("integration of the deflection generator failed: {0}")]
+    Integration(String),
+    /// An error of the dynamics model.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+}
+
+pub(crate) fn check_gain(name: &'static str, value: f64) -> Result<f64, ControlError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ControlError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}

@@ -1,0 +1,208 @@
+//! The deflection generator of the open-loop joint inversion (paper §3.1).
+
+use crate::{ControlError, Trajectory};
+use flexarm_dynamics::{FlexibleArm, Scalar};
+use nalgebra::DVector;
+use ode_solvers::continuous_output_model::ContinuousOutputModel;
+use ode_solvers::{Dopri5, System};
+
+/// Integrated offline: the linear time-varying system
+/// δ̈ = −B₂₂⁻¹[B₁₂ θ̈_d + n₂(θ̇_d, δ) + Kδ + F̃δ̇] (paper §3.1, F̃ = F if damping is compensated,
+/// else 0), i.e. [δ̇; δ̈] = [0 I; A₂₁(θ̇_d) A₂₂][δ; δ̇] + [0; b₂(θ̈_d)] with
+/// A₂₁ = −B₂₂⁻¹[K − M_L θ̇_d² Φ_eΦ_eᵀ], A₂₂ = −B₂₂⁻¹F̃, b₂ = −B₂₂⁻¹B₁₂θ̈_d — by ode_solvers'
+/// Dopri5 (rtol 1e-10, atol 1e-12) with its continuous output, so (δ_d(t), δ̇_d(t)) can be read
+/// at any sample time.
+///
+/// Refused as unstable when, anywhere on the horizon, centrifugal softening makes
+/// K − M_L θ̇_d² Φ_eΦ_eᵀ indefinite (1 − M_L θ̇_d² Φ_eᵀK⁻¹Φ_e ≤ 0: the frozen-time generator has
+/// a real positive eigenvalue), or when the integrated tip deflection Φ_eᵀδ_d exceeds L.
+#[derive(Debug, Clone)]
+pub struct DeflectionGenerator {
+    m: usize,
+    horizon: f64,
+    dense: ContinuousOutputModel<f64, DVector<f64>>,
+    first: DVector<f64>,
+    last: DVector<f64>,
+    /// Right-hand-side evaluations used.
+    pub rhs_evaluations: u32,
+    /// Accepted solver steps.
+    pub steps: u32,
+}
+
+struct GeneratorSystem<'a> {
+    model: &'a FlexibleArm<f64>,
+    trajectory: &'a dyn Trajectory<f64>,
+    damping: DVector<f64>,
+}
+
+impl System<f64, DVector<f64>> for GeneratorSystem<'_> {
+    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let m = self.model.modes();
+        let r = self.trajectory.sample(t);
+        let phi = self.model.tip_values();
+        let k = self.model.stiffness();
+        let ml = self.model.arm().beam().payload_mass();
+        let w: f64 = (0..m).map(|i| phi[i] * y[i]).sum();
+        let v: Vec<f64> = (0..m)
+            .map(|i| {
+                -ml * r.y_dot * r.y_dot * w * phi[i] + k[i] * y[i] + self.damping[i] * y[m + i]
+            })
+            .collect();
+        // v has m entries by construction, so the solve cannot fail.
+        let s = self
+            .model
+            .b22_solve(&v)
+            .unwrap_or_else(|_| DVector::from_element(m, f64::NAN));
+        let g = self.model.b22_inv_b12();
+        for i in 0..m {
+            dy[i] = y[m + i];
+            dy[m + i] = -g[i] * r.y_ddot - s[i];
+        }
+    }
+}
+
+impl DeflectionGenerator {
+    /// Integrates the generator for `trajectory` on [0, `horizon`] from (δ(0), δ̇(0)).
+    pub fn new(
+        model: &FlexibleArm<f64>,
+        trajectory: &dyn Trajectory<f64>,
+        delta0: &[f64],
+        delta_dot0: &[f64],
+        horizon: f64,
+        compensate_damping: bool,
+    ) -> Result<Self, ControlError> {
+        let m = model.modes();
+        for (what, v) in [("delta0", delta0.len()), ("delta_dot0", delta_dot0.len())] {
+            if v != m {
+                return Err(ControlError::DimensionMismatch {
+                    what,
+                    expected: m,
+                    got: v,
+                });
+            }
+        }
+        if !(horizon.is_finite() && horizon > 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "horizon",
+                value: horizon,
+                reason: "must be finite and > 0",
+            });
+        }
+        for (i, v) in delta0.iter().chain(delta_dot0).enumerate() {
+            if !v.is_finite() {
+                return Err(ControlError::InvalidParameter {
+                    name: if i < m { "delta0" } else { "delta_dot0" },
+                    value: *v,
+                    reason: "must be finite",
+                });
+            }
+        }
+        let phi = model.tip_values();
+        let k = model.stiffness();
+        let ml = model.arm().beam().payload_mass();
+        let flex: f64 = (0..m).map(|i| phi[i] * phi[i] / k[i]).sum();
+        let samples = 4000;
+        for s in 0..=samples {
+            let t = horizon * s as f64 / samples as f64;
+            let td = trajectory.sample(t).y_dot;
+            if 1.0 - ml * td * td * flex <= 0.0 {
+                return Err(ControlError::UnstableGenerator {
+                    t,
+                    reason: format!(
+                        "centrifugal softening: K - M_L theta_dot_d^2 Phi_e Phi_e^T is indefinite at theta_dot_d = {td}"
+                    ),
+                });
+            }
+        }
+        let damping = if compensate_damping {
+            model.damping().clone()
+        } else {
+            DVector::zeros(m)
+        };
+        let mut y0 = DVector::zeros(2 * m);
+        for i in 0..m {
+            y0[i] = delta0[i];
+            y0[m + i] = delta_dot0[i];
+        }
+        let first = y0.clone();
+        if m == 0 {
+            return Ok(Self {
+                m,
+                horizon,
+                dense: ContinuousOutputModel::default(),
+                last: first.clone(),
+                first,
+                rhs_evaluations: 0,
+                steps: 0,
+            });
+        }
+        let system = GeneratorSystem {
+            model,
+            trajectory,
+            damping,
+        };
+        let mut solver = Dopri5::new(system, 0.0, horizon, horizon / 1000.0, y0, 1e-10, 1e-12);
+        let mut dense = ContinuousOutputModel::default();
+        let stats = solver
+            .integrate_with_continuous_output_model(&mut dense)
+            .map_err(|e| ControlError::Integration(e.to_string()))?;
+        let length = model.arm().beam().length();
+        let mut last = first.clone();
+        for s in 0..=samples {
+            let t = horizon * s as f64 / samples as f64;
+            let y = dense
+                .evaluate(t)
+                .ok_or_else(|| ControlError::Integration(format!("no dense output at t = {t}")))?;
+            let w: f64 = (0..m).map(|i| phi[i] * y[i]).sum();
+            if !w.is_finite() || w.abs() > length || y.iter().any(|v| !v.is_finite()) {
+                return Err(ControlError::UnstableGenerator {
+                    t,
+                    reason: format!(
+                        "tip deflection Phi_e^T delta_d = {w} exceeds the link length {length}"
+                    ),
+                });
+            }
+            last = y;
+        }
+        Ok(Self {
+            m,
+            horizon,
+            dense,
+            first,
+            last,
+            rhs_evaluations: stats.num_eval,
+            steps: stats.accepted_steps,
+        })
+    }
+
+    /// (δ_d(t), δ̇_d(t)); the initial state before 0, the last one after the horizon.
+    pub fn sample(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
+        let y = if self.m == 0 || t <= 0.0 {
+            self.first.clone()
+        } else if t >= self.horizon {
+            self.last.clone()
+        } else {
+            self.dense.evaluate(t).unwrap_or_else(|| self.last.clone())
+        };
+        (
+            y.rows(0, self.m).iter().copied().collect(),
+            y.rows(self.m, self.m).iter().copied().collect(),
+        )
+    }
+
+    pub(crate) fn sample_as<T: Scalar>(&self, t: T) -> (Vec<T>, Vec<T>) {
+        let tf: f64 = t.to_subset_unchecked();
+        let (d, dd) = self.sample(tf);
+        let conv = |v: Vec<f64>| {
+            v.into_iter()
+                .map(|x| nalgebra::convert::<f64, T>(x))
+                .collect()
+        };
+        (conv(d), conv(dd))
+    }
+
+    /// The integration horizon (s).
+    pub fn horizon(&self) -> f64 {
+        self.horizon
+    }
+}

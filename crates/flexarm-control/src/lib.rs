@@ -1,0 +1,36 @@
+//! # flexarm-control
+//!
+//! Trajectories and controllers for the one-link flexible arm of De Luca & Siciliano (1989):
+//!
+//! * [`Trajectory`]: desired output (y_d, ẏ_d, ÿ_d); the paper's [`Cycloidal`] profile, a
+//!   [`RestToRest`] polynomial of selectable smoothness, and any closure.
+//! * [`Controller`]: one required method (the torque from time, measured state and reference).
+//! * The laws of the paper: [`Pd`], [`PdFeedforward`] (rigid-model design, §5),
+//!   [`JointInversion`] closed loop (§3.2) and open loop with the [`DeflectionGenerator`]
+//!   (§3.1), and [`PointInversion`] for y(η) (§4).
+//!
+//! The controller's model and the simulated plant are separate values: a law holds the
+//! constants of its own [`flexarm_dynamics::FlexibleArm`].
+//!
+//! ```
+//! use flexarm_control::{Controller, Cycloidal, Gains, InversionOptions, JointInversion, Trajectory};
+//! use flexarm_dynamics::{Arm, FlexibleArm};
+//! let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+//! let mut law = JointInversion::closed_loop(&model, Gains::de_luca_siciliano_1989(), InversionOptions::default())?;
+//! let r = Cycloidal::de_luca_siciliano_1989().sample(0.5);
+//! let u = law.torque(0.5, &[0.0; 6], &r);
+//! assert!(u.is_finite());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod controller;
+mod error;
+mod generator;
+mod inversion;
+mod trajectory;
+
+pub use controller::{Controller, Gains, Pd, PdFeedforward};
+pub use error::ControlError;
+pub use generator::DeflectionGenerator;
+pub use inversion::{InversionOptions, JointInversion, PointInversion};
+pub use trajectory::{Cycloidal, Reference, RestToRest, Trajectory};
