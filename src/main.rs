@@ -1,9 +1,11 @@
 //! The `flexarm` command: analyses of one-link flexible arms (De Luca & Siciliano 1989).
 
 use clap::{Parser, Subcommand};
-use flexarm::arm_file::read_arm;
 use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
 use flexarm::modes::{Identification, ModalQuantities};
+use flexarm::sim::io::{write_run, Outcome};
+use flexarm::sim::scenario::read_arm;
+use flexarm::sim::{Scenario, SimError};
 use std::cell::RefCell;
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -58,6 +60,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 2 if the
+    /// run diverged).
+    Run {
+        /// The scenario (TOML).
+        scenario: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
     Stability {
         /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
@@ -74,7 +85,7 @@ fn main() -> ExitCode {
     let result = run(cli);
     flush_stdout();
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -84,10 +95,52 @@ fn main() -> ExitCode {
 
 type AnyResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-fn run(cli: Cli) -> AnyResult<()> {
+fn run(cli: Cli) -> AnyResult<ExitCode> {
     match cli.command {
-        Command::Modes { arm, modes, json } => run_modes(arm, modes, json),
-        Command::Stability { arm, json } => run_stability(arm, json),
+        Command::Modes { arm, modes, json } => {
+            run_modes(arm, modes, json).map(|_| ExitCode::SUCCESS)
+        }
+        Command::Stability { arm, json } => run_stability(arm, json).map(|_| ExitCode::SUCCESS),
+        Command::Run { scenario, out } => run_scenario(&scenario, &out),
+    }
+}
+
+/// `flexarm run`: exit 0 when the run completes, 2 when it diverged or the solver failed
+/// (both files are still written, with the partial trajectory).
+fn run_scenario(path: &std::path::Path, out: &std::path::Path) -> AnyResult<ExitCode> {
+    let scenario = Scenario::read(path)?;
+    let (sim, outcome) = match scenario.run() {
+        Ok(sim) => (sim, Outcome::Completed),
+        Err(SimError::Diverged { t, reason, partial }) => {
+            (*partial, Outcome::Diverged { t, reason })
+        }
+        Err(SimError::SolverFailed { t, reason, partial }) => {
+            (*partial, Outcome::SolverFailed { t, reason })
+        }
+        Err(e) => return Err(e.into()),
+    };
+    write_run(out, &sim, &outcome)
+        .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
+    let m = sim.metrics();
+    say!(
+        "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}",
+        path.display(),
+        sim.stats.samples,
+        m.max_joint_error_deg,
+        m.max_output_error_deg,
+        m.max_tip_x_error,
+        m.max_abs_torque
+    );
+    match outcome {
+        Outcome::Completed => Ok(ExitCode::SUCCESS),
+        Outcome::Diverged { t, reason } => {
+            eprintln!("{}: diverged at t = {t} s: {reason}", path.display());
+            Ok(ExitCode::from(2))
+        }
+        Outcome::SolverFailed { t, reason } => {
+            eprintln!("{}: solver failed at t = {t} s: {reason}", path.display());
+            Ok(ExitCode::from(2))
+        }
     }
 }
 

@@ -207,3 +207,90 @@ fn stability_of_a_rigid_arm_file_and_bad_files() {
         "{err}"
     );
 }
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("flexarm-cli-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn run_writes_trajectory_and_summary() {
+    let file = arm_file("[controller]\nkind = \"pd-feedforward\"\n[simulation]\nduration = 0.5\n");
+    let dir = temp_dir("run-ok");
+    let (code, _, err) = flexarm(&["run", file.path(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,theta,theta_ref,output,output_ref,tip_x,tip_x_ref,torque,delta_1,delta_2,delta_dot_1,delta_dot_2"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 501);
+    assert!(rows.iter().all(|r| r.len() == 12));
+    assert!((rows[500][0] - 0.5).abs() < 1e-12);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["diverged"], false);
+    assert!(summary["divergence_time"].is_null());
+    assert_eq!(summary["samples"], 501);
+    assert!(summary["rhs_evaluations"].as_u64().unwrap() > 500);
+    // The summary's maximum joint error is that of the CSV rows (recomputed here).
+    let max_err = rows
+        .iter()
+        .map(|r| (r[1] - r[2]).abs())
+        .fold(0.0, f64::max)
+        .to_degrees();
+    assert!((summary["max_joint_error_deg"].as_f64().unwrap() - max_err).abs() < 1e-12);
+    for key in [
+        "max_output_error_deg",
+        "max_tip_x_error",
+        "max_tip_x_error_after",
+        "max_abs_torque",
+    ] {
+        assert!(summary.get(key).is_some(), "{key}");
+    }
+    // No temporary files left behind.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn diverged_run_still_writes_both_files_and_exits_2() {
+    let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 2.0\nallow_unstable = true\n[simulation]\nduration = 0.1\n");
+    let dir = temp_dir("run-diverged");
+    let (code, _, err) = flexarm(&["run", file.path(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("diverged"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["diverged"], true);
+    let t = summary["divergence_time"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 0.1);
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count() as u64,
+        1 + summary["samples"].as_u64().unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_scenario_exits_non_zero_naming_the_key() {
+    let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 7.5\n");
+    let dir = temp_dir("run-bad");
+    let (code, _, err) = flexarm(&["run", file.path(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("controller.eta") && err.contains("7.5"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "no output for a rejected scenario");
+}

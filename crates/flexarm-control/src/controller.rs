@@ -47,6 +47,13 @@ impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for Box<C> {
     }
 }
 
+/// The zero controller: u = 0 always (free motion).
+impl<T: Scalar> Controller<T> for () {
+    fn torque(&mut self, _t: T, _x: &[T], _reference: &Reference<T>) -> T {
+        T::zero()
+    }
+}
+
 /// Validated PD gains (k_p in 1/s², k_v in 1/s; the paper: 2500 and 100, a double pole at −50).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {

@@ -1,0 +1,21 @@
+//! # flexarm-sim
+//!
+//! Sampled-data simulation of the one-link flexible arm as in §5 of De Luca & Siciliano (1989):
+//! the controller runs every T_s (1 ms by default) and holds its torque, the plant is
+//! integrated in between by ode_solvers' Dopri5 or Dop853 (adaptive) or by RK4 with fixed
+//! substeps. Runs record every sample, count their work, stop with a structured error that
+//! keeps the partial trajectory when they diverge, and compute the paper's metrics. Scenarios
+//! are TOML files ([`Scenario`]).
+
+mod engine;
+mod error;
+pub mod io;
+mod record;
+pub mod scenario;
+mod settings;
+
+pub use engine::{simulate, Simulation, Stats};
+pub use error::SimError;
+pub use record::{Metrics, Record};
+pub use scenario::{Scenario, ScenarioError};
+pub use settings::{Settings, Solver};
