@@ -88,7 +88,8 @@ struct Rk4Work {
 /// integrated over [t_k, t_{k+1}] with u ≡ u_k by the chosen [`Solver`]. A non-finite torque
 /// or state, a state norm above [`Settings::max_state_norm`] or a tip deflection beyond
 /// [`Settings::max_tip_deflection_ratio`]·L stops the run with [`SimError::Diverged`], which
-/// keeps the samples recorded so far; a solver failure gives [`SimError::SolverFailed`].
+/// keeps the samples recorded so far — including the offending state itself when it is still
+/// finite, as the last sample; a solver failure gives [`SimError::SolverFailed`].
 pub fn simulate(
     plant: &FlexibleArm<f64>,
     controller: &mut dyn Controller<f64>,
@@ -237,6 +238,23 @@ pub fn simulate(
             None
         };
         if let Some(reason) = reason {
+            // Keep the offending state as the last sample when it is still finite, with the
+            // torque the controller would apply there.
+            if norm.is_finite() {
+                let r = trajectory.sample(t1);
+                let u1 = controller.torque(t1, &x, &r);
+                let y = plant.output(&point, &x)?;
+                let (tip_x, _) = plant.tip_position(&x)?;
+                sim.record.push(Row {
+                    t: t1,
+                    x: &x,
+                    y,
+                    y_ref: r.y,
+                    tip_x,
+                    tip_x_ref: length * r.y.cos(),
+                    u: u1,
+                });
+            }
             return Err(SimError::Diverged {
                 t: t1,
                 reason,

@@ -211,12 +211,10 @@ fn diverging_run_keeps_its_partial_trajectory() {
         Err(SimError::Diverged { t, partial, reason }) => {
             assert!(t > 0.0 && t < 0.1, "t = {t}");
             assert!(!partial.record.is_empty());
-            // Samples up to (not including) the divergence time, all finite.
+            // Samples up to and including the (finite) offending state at the divergence time.
             let last = *partial.record.t.last().unwrap();
-            assert!(
-                last < t && (t - last - 1e-3).abs() < 1e-12,
-                "last sample {last}, divergence {t}"
-            );
+            assert_eq!(last, t, "last sample {last}, divergence {t}");
+            assert_eq!(partial.record.len(), (t / 1e-3).round() as usize + 1);
             assert!(partial.record.theta.iter().all(|v| v.is_finite()));
             assert_eq!(partial.stats.samples, partial.record.len());
             assert!(!reason.is_empty());
