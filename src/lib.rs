@@ -10,6 +10,9 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod figures;
+pub mod paper;
+
 pub use flexarm_control as control;
 pub use flexarm_dynamics as dynamics;
 pub use flexarm_modes as modes;

@@ -60,6 +60,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Reproduces §5 of the paper: the nine runs, figures 3-19 (SVG) and REPORT.md.
+    Paper {
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "paper-output")]
+        out: PathBuf,
+    },
     /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 2 if the
     /// run diverged).
     Run {
@@ -102,6 +108,48 @@ fn run(cli: Cli) -> AnyResult<ExitCode> {
         }
         Command::Stability { arm, json } => run_stability(arm, json).map(|_| ExitCode::SUCCESS),
         Command::Run { scenario, out } => run_scenario(&scenario, &out),
+        Command::Paper { out } => run_paper(&out),
+    }
+}
+
+/// `flexarm paper`: exit 0 when every run ended as expected (all complete, η = 2 diverges).
+fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
+    let start = std::time::Instant::now();
+    let rep = flexarm::paper::Reproduction::compute(|r| {
+        let m = r.metrics();
+        let how = match r.divergence_time() {
+            Some(t) => format!("diverged at t = {t:.3} s (expected)"),
+            None => "completed".into(),
+        };
+        eprintln!(
+            "{:<36} {how}: max joint error {:.6} deg, max x-error {:.5} ft ({:.0} ms)",
+            r.name,
+            m.max_joint_error_deg,
+            m.max_tip_x_error,
+            r.elapsed.as_secs_f64() * 1e3
+        );
+    })?;
+    rep.write(out)
+        .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
+    let claims = rep.claims();
+    let reproduced = claims
+        .iter()
+        .filter(|c| c.verdict == flexarm::paper::Verdict::Reproduced)
+        .count();
+    say!(
+        "wrote figures 3-19 and REPORT.md into {} ({reproduced} of {} claims reproduced) in {:.2} s",
+        out.display(),
+        claims.len(),
+        start.elapsed().as_secs_f64()
+    );
+    let unexpected = rep.unexpected();
+    if unexpected.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for u in unexpected {
+            eprintln!("unexpected: {u}");
+        }
+        Ok(ExitCode::FAILURE)
     }
 }
 

@@ -294,3 +294,31 @@ fn bad_scenario_exits_non_zero_naming_the_key() {
     );
     assert!(!dir.exists(), "no output for a rejected scenario");
 }
+
+#[test]
+fn paper_writes_all_figures_and_the_report() {
+    let dir = temp_dir("paper");
+    let (code, out, err) = flexarm(&["paper", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("REPORT.md"), "{out}");
+    // One progress line per scenario on stderr.
+    assert_eq!(err.lines().count(), 9, "{err}");
+    for n in 3..=19 {
+        let svg = std::fs::read_to_string(dir.join(format!("fig{n:02}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains(&format!("Figure {n}.")),
+            "fig{n:02}"
+        );
+        assert!(
+            svg.contains("<polyline") || svg.contains("<path"),
+            "fig{n:02} has no curve"
+        );
+    }
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    assert!(
+        report.contains("| 18 |") && report.contains("0.934"),
+        "{report}"
+    );
+    assert!(dir.join("runs/point_inversion_2p0/summary.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

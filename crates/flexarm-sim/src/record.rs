@@ -60,6 +60,26 @@ impl Record {
         self.delta_dot.extend_from_slice(&row.x[m + 2..]);
         self.theta_dot.push(row.x[m + 1]);
     }
+    /// max |θ − θ_d| (rad) over samples with t0 ≤ t ≤ t1 (None if there are none).
+    pub fn joint_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
+        self.window_max(&self.theta, &self.theta_ref, t0, t1)
+    }
+    /// max |y − y_d| (rad) over samples with t0 ≤ t ≤ t1.
+    pub fn output_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
+        self.window_max(&self.output, &self.output_ref, t0, t1)
+    }
+    /// max |x_tip − L cos θ_d| (length) over samples with t0 ≤ t ≤ t1.
+    pub fn tip_x_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
+        self.window_max(&self.tip_x, &self.tip_x_ref, t0, t1)
+    }
+    /// max |u| over samples with t0 ≤ t ≤ t1.
+    pub fn torque_in(&self, t0: f64, t1: f64) -> Option<f64> {
+        let zero = vec![0.0; self.torque.len()];
+        self.window_max(&self.torque, &zero, t0, t1)
+    }
+    fn window_max(&self, a: &[f64], b: &[f64], t0: f64, t1: f64) -> Option<f64> {
+        max_abs_diff(a, b, |k| self.t[k] >= t0 && self.t[k] <= t1)
+    }
     /// The recorded state (θ, δ, θ̇, δ̇) at sample k.
     pub fn state_at(&self, k: usize) -> Vec<f64> {
         let mut x = vec![self.theta[k]];
