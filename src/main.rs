@@ -5,7 +5,7 @@ use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
 use flexarm::modes::{Identification, ModalQuantities};
 use flexarm::sim::io::{write_run, Outcome};
 use flexarm::sim::scenario::read_arm;
-use flexarm::sim::{Scenario, SimError};
+use flexarm::sim::Scenario;
 use std::cell::RefCell;
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -75,6 +75,18 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Runs a parameter sweep (a scenario plus a [sweep] table) in parallel; writes
+    /// DIR/sweep.csv (one row per run) and DIR/sweep.svg (the chosen metric against the parameter).
+    Sweep {
+        /// The sweep file (TOML).
+        sweep: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
     Stability {
         /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
@@ -109,7 +121,79 @@ fn run(cli: Cli) -> AnyResult<ExitCode> {
         Command::Stability { arm, json } => run_stability(arm, json).map(|_| ExitCode::SUCCESS),
         Command::Run { scenario, out } => run_scenario(&scenario, &out),
         Command::Paper { out } => run_paper(&out),
+        Command::Sweep {
+            sweep,
+            out,
+            threads,
+        } => run_sweep(&sweep, &out, threads),
     }
+}
+
+/// `flexarm sweep`: exit 0 whatever the individual runs did (diverged runs are rows).
+fn run_sweep(
+    path: &std::path::Path,
+    out: &std::path::Path,
+    threads: Option<usize>,
+) -> AnyResult<ExitCode> {
+    use flexarm::figures::{Figure, Series};
+    use flexarm::sim::sweep::{metric_value, sweep_csv};
+    use std::io::IsTerminal;
+    let sweep = flexarm::sim::Sweep::read(path)?;
+    let n = sweep.values.len() as u64;
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(n)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let start = std::time::Instant::now();
+    let rows = sweep.run(threads, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create `{}`: {e}", out.display()))?;
+    flexarm::sim::io::write_atomic(
+        &out.join("sweep.csv"),
+        sweep_csv(sweep.parameter, &rows).as_bytes(),
+    )?;
+    let mut points: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| !r.diverged && r.error.is_none())
+        .filter_map(|r| {
+            r.metrics
+                .as_ref()
+                .and_then(|m| metric_value(m, &sweep.metric))
+                .map(|v| (r.value, v))
+        })
+        .collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let diverged = rows.iter().filter(|r| r.diverged).count();
+    let failed = rows
+        .iter()
+        .filter(|r| !r.diverged && r.error.is_some())
+        .count();
+    let fig = Figure {
+        file: "sweep.svg".into(),
+        title: format!(
+            "{} against {} ({} runs; {diverged} diverged, {failed} refused or failed, not shown)",
+            sweep.metric,
+            sweep.parameter.as_str(),
+            rows.len()
+        ),
+        x_label: sweep.parameter.as_str().into(),
+        y_label: sweep.metric.clone(),
+        series: vec![Series {
+            name: sweep.metric.clone(),
+            points,
+        }],
+        x_range: None,
+    };
+    flexarm::sim::io::write_atomic(&out.join("sweep.svg"), fig.to_svg()?.as_bytes())?;
+    say!(
+        "{}: {} runs ({diverged} diverged, {failed} refused or failed) in {:.2} s; wrote sweep.csv and sweep.svg into {}",
+        path.display(),
+        rows.len(),
+        start.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `flexarm paper`: exit 0 when every run ended as expected (all complete, η = 2 diverges).
@@ -157,16 +241,7 @@ fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
 /// (both files are still written, with the partial trajectory).
 fn run_scenario(path: &std::path::Path, out: &std::path::Path) -> AnyResult<ExitCode> {
     let scenario = Scenario::read(path)?;
-    let (sim, outcome) = match scenario.run() {
-        Ok(sim) => (sim, Outcome::Completed),
-        Err(SimError::Diverged { t, reason, partial }) => {
-            (*partial, Outcome::Diverged { t, reason })
-        }
-        Err(SimError::SolverFailed { t, reason, partial }) => {
-            (*partial, Outcome::SolverFailed { t, reason })
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let (sim, outcome) = Outcome::split(scenario.run())?;
     write_run(out, &sim, &outcome)
         .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
     let m = sim.metrics();

@@ -4,7 +4,7 @@ use crate::figures::{Figure, Series};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_modes::{Identification, ModalQuantities, ModalTargets, ModeBasis};
 use flexarm_sim::io::{write_atomic, write_run, Outcome};
-use flexarm_sim::{Metrics, Scenario, SimError, Simulation};
+use flexarm_sim::{Metrics, Scenario, Simulation};
 use std::error::Error;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -89,16 +89,7 @@ pub fn run_scenario(name: &str) -> AnyResult<Run> {
         .ok_or_else(|| format!("no scenario named `{name}`"))?;
     let scenario = Scenario::from_toml(text, &format!("scenarios/{name}.toml"))?;
     let start = Instant::now();
-    let (sim, outcome) = match scenario.run() {
-        Ok(sim) => (sim, Outcome::Completed),
-        Err(SimError::Diverged { t, reason, partial }) => {
-            (*partial, Outcome::Diverged { t, reason })
-        }
-        Err(SimError::SolverFailed { t, reason, partial }) => {
-            (*partial, Outcome::SolverFailed { t, reason })
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let (sim, outcome) = Outcome::split(scenario.run())?;
     Ok(Run {
         name: name.into(),
         sim,

@@ -322,3 +322,27 @@ fn paper_writes_all_figures_and_the_report() {
     assert!(dir.join("runs/point_inversion_2p0/summary.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn sweep_writes_csv_and_svg() {
+    let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.3\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.5\nto = 2.0\ncount = 4\n");
+    let dir = temp_dir("sweep");
+    let (code, out, err) = flexarm(&[
+        "sweep",
+        file.path(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("4 runs"), "{out}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 5);
+    assert!(lines[0].starts_with("index,eta,diverged,"));
+    assert!(lines[4].starts_with("3,2,true,"), "{}", lines[4]);
+    let svg = std::fs::read_to_string(dir.join("sweep.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("max_tip_x_error against eta"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -190,15 +190,28 @@ impl DeflectionGenerator {
         )
     }
 
-    pub(crate) fn sample_as<T: Scalar>(&self, t: T) -> (Vec<T>, Vec<T>) {
+    /// Writes (δ_d(t), δ̇_d(t)) into the buffers (m entries each). Evaluating ode_solvers'
+    /// continuous output allocates one vector per call (the crate returns an owned vector);
+    /// nothing else here allocates.
+    pub(crate) fn sample_into<T: Scalar>(&self, t: T, delta: &mut [T], delta_dot: &mut [T]) {
         let tf: f64 = t.to_subset_unchecked();
-        let (d, dd) = self.sample(tf);
-        let conv = |v: Vec<f64>| {
-            v.into_iter()
-                .map(|x| nalgebra::convert::<f64, T>(x))
-                .collect()
+        let m = self.m;
+        let write = |y: &DVector<f64>, delta: &mut [T], delta_dot: &mut [T]| {
+            for i in 0..m {
+                delta[i] = nalgebra::convert::<f64, T>(y[i]);
+                delta_dot[i] = nalgebra::convert::<f64, T>(y[m + i]);
+            }
         };
-        (conv(d), conv(dd))
+        if m == 0 || tf <= 0.0 {
+            write(&self.first, delta, delta_dot);
+        } else if tf >= self.horizon {
+            write(&self.last, delta, delta_dot);
+        } else {
+            match self.dense.evaluate(tf) {
+                Some(y) => write(&y, delta, delta_dot),
+                None => write(&self.last, delta, delta_dot),
+            }
+        }
     }
 
     /// The integration horizon (s).

@@ -106,6 +106,26 @@ impl<T: Scalar> Core<T> {
         n1 + (a + hv) * inv_d11 / self.gamma - gv
     }
 
+    /// [`Core::torque`] after checking the sizes of δ and δ̇.
+    fn checked_torque(
+        &self,
+        a: T,
+        theta_dot: T,
+        delta: &[T],
+        delta_dot: &[T],
+    ) -> Result<T, ControlError> {
+        for (what, got) in [("delta", delta.len()), ("delta_dot", delta_dot.len())] {
+            if got != self.m {
+                return Err(ControlError::DimensionMismatch {
+                    what,
+                    expected: self.m,
+                    got,
+                });
+            }
+        }
+        Ok(self.torque(a, theta_dot, delta, delta_dot))
+    }
+
     /// 1/d₁₁(δ).
     fn inv_d11(&self, delta: &[T]) -> T {
         let w = self
@@ -141,6 +161,8 @@ pub struct JointInversion<T: Scalar> {
     core: Core<T>,
     gains: Gains,
     generator: Option<crate::DeflectionGenerator>,
+    /// δ_d, δ̇_d buffers of the open loop (no allocation per call).
+    buffers: (Vec<T>, Vec<T>),
 }
 
 impl<T: Scalar> JointInversion<T> {
@@ -154,6 +176,7 @@ impl<T: Scalar> JointInversion<T> {
             core: Core::new(model, None, options.compensate_damping)?,
             gains,
             generator: None,
+            buffers: (Vec::new(), Vec::new()),
         })
     }
 
@@ -165,17 +188,7 @@ impl<T: Scalar> JointInversion<T> {
         delta: &[T],
         delta_dot: &[T],
     ) -> Result<T, ControlError> {
-        let m = self.core.m;
-        for (what, v) in [("delta", delta.len()), ("delta_dot", delta_dot.len())] {
-            if v != m {
-                return Err(ControlError::DimensionMismatch {
-                    what,
-                    expected: m,
-                    got: v,
-                });
-            }
-        }
-        Ok(self.core.torque(a, theta_dot, delta, delta_dot))
+        self.core.checked_torque(a, theta_dot, delta, delta_dot)
     }
 
     /// The deflection generator of the open-loop law (None for the closed loop).
@@ -205,10 +218,12 @@ impl JointInversion<f64> {
             horizon,
             options.compensate_damping,
         )?;
+        let m = model.modes();
         Ok(Self {
             core: Core::new(model, None, options.compensate_damping)?,
             gains,
             generator: Some(generator),
+            buffers: (vec![0.0; m], vec![0.0; m]),
         })
     }
 }
@@ -224,9 +239,10 @@ impl<T: Scalar> Controller<T> for JointInversion<T> {
                 self.core.torque(a, x[m + 1], &x[1..m + 1], &x[m + 2..])
             }
             Some(gen) => {
-                let (d, dd) = gen.sample_as::<T>(t);
-                let ff = self.core.torque(r.y_ddot, r.y_dot, &d, &dd);
-                ff + self.gains.feedback(e, e_dot) * self.core.inv_d11(&d)
+                let (d, dd) = &mut self.buffers;
+                gen.sample_into(t, d, dd);
+                let ff = self.core.torque(r.y_ddot, r.y_dot, d, dd);
+                ff + self.gains.feedback(e, e_dot) * self.core.inv_d11(d)
             }
         }
     }
@@ -306,17 +322,7 @@ impl<T: Scalar> PointInversion<T> {
         delta: &[T],
         delta_dot: &[T],
     ) -> Result<T, ControlError> {
-        let m = self.core.m;
-        for (what, v) in [("delta", delta.len()), ("delta_dot", delta_dot.len())] {
-            if v != m {
-                return Err(ControlError::DimensionMismatch {
-                    what,
-                    expected: m,
-                    got: v,
-                });
-            }
-        }
-        Ok(self.core.torque(a, theta_dot, delta, delta_dot))
+        self.core.checked_torque(a, theta_dot, delta, delta_dot)
     }
 }
 

@@ -36,6 +36,24 @@ fn c<T: Scalar>(x: f64) -> T {
     nalgebra::convert(x)
 }
 
+/// The held reference of a rest-to-rest motion outside (0, T): y₀ before, y₀ + Δ after.
+fn held<T: Scalar>(t: T, tf: T, y0: T, dy: T) -> Option<Reference<T>> {
+    let at = |y| {
+        Some(Reference {
+            y,
+            y_dot: T::zero(),
+            y_ddot: T::zero(),
+        })
+    };
+    if t <= T::zero() {
+        at(y0)
+    } else if t >= tf {
+        at(y0 + dy)
+    } else {
+        None
+    }
+}
+
 fn check_motion(start: f64, end: f64, duration: f64) -> Result<(), ControlError> {
     for (name, v) in [("start", start), ("end", end)] {
         if !v.is_finite() {
@@ -89,21 +107,10 @@ impl Cycloidal {
 
 impl<T: Scalar> Trajectory<T> for Cycloidal {
     fn sample(&self, t: T) -> Reference<T> {
-        let (t0, tf) = (T::zero(), c::<T>(self.duration));
+        let tf = c::<T>(self.duration);
         let (y0, dy) = (c::<T>(self.start), c::<T>(self.end - self.start));
-        if t <= t0 {
-            return Reference {
-                y: y0,
-                y_dot: T::zero(),
-                y_ddot: T::zero(),
-            };
-        }
-        if t >= tf {
-            return Reference {
-                y: y0 + dy,
-                y_dot: T::zero(),
-                y_ddot: T::zero(),
-            };
+        if let Some(r) = held(t, tf, y0, dy) {
+            return r;
         }
         let w = T::two_pi() / tf;
         let (s, co) = ((w * t).sin(), (w * t).cos());
@@ -171,19 +178,8 @@ impl<T: Scalar> Trajectory<T> for RestToRest {
     fn sample(&self, t: T) -> Reference<T> {
         let tf = c::<T>(self.duration);
         let (y0, dy) = (c::<T>(self.start), c::<T>(self.end - self.start));
-        if t <= T::zero() {
-            return Reference {
-                y: y0,
-                y_dot: T::zero(),
-                y_ddot: T::zero(),
-            };
-        }
-        if t >= tf {
-            return Reference {
-                y: y0 + dy,
-                y_dot: T::zero(),
-                y_ddot: T::zero(),
-            };
+        if let Some(r) = held(t, tf, y0, dy) {
+            return r;
         }
         let tau = t / tf;
         // Horner for S, S', S'' together.

@@ -50,9 +50,7 @@ impl<T: Scalar> FlexibleArm<T> {
         let mut d22 = DMatrix::zeros(m, m);
         let mut col = vec![T::zero(); m];
         for j in 0..m {
-            col.iter_mut().for_each(|x| *x = T::zero());
-            col[j] = T::one();
-            self.b22_solve_in_place(&mut col);
+            self.b22_solve_with(|i| if i == j { T::one() } else { T::zero() }, &mut col);
             for i in 0..m {
                 d22[(i, j)] = col[i] + d11 * self.g[i] * self.g[j];
             }
@@ -113,16 +111,14 @@ impl<T: Scalar> FlexibleArm<T> {
         let n1 = two * self.payload_mass * theta_dot * w * wd;
         // −n₂ = M_L θ̇² (Φ_eᵀδ) Φ_e.
         let s = self.payload_mass * theta_dot * theta_dot * w;
+        let r2 = |i: usize| s * self.phi_e[i] - self.k[i] * delta[i] - self.f[i] * delta_dot[i];
         let mut g_r2 = T::zero();
-        let mut b11 = self.b11_rigid + self.payload_mass * w * w;
         for i in 0..m {
-            let r2 = s * self.phi_e[i] - self.k[i] * delta[i] - self.f[i] * delta_dot[i];
-            out[i] = r2;
-            g_r2 += self.g[i] * r2;
+            g_r2 += self.g[i] * r2(i);
         }
-        b11 -= self.b12_g;
+        let b11 = self.b11_rigid + self.payload_mass * w * w - self.b12_g;
         let theta_ddot = (u - n1 - g_r2) / b11;
-        self.b22_solve_in_place(out);
+        self.b22_solve_with(r2, out);
         for (o, g) in out.iter_mut().zip(self.g.iter()) {
             *o -= *g * theta_ddot;
         }

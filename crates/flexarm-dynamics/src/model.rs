@@ -34,12 +34,9 @@ pub struct FlexibleArm<T: Scalar> {
     pub(crate) b11_rigid: T,
     pub(crate) payload_mass: T,
     pub(crate) phi_e: DVector<T>,
-    /// Physical tip slopes φ'_ie/L.
-    pub(crate) slope_e: DVector<T>,
     pub(crate) b12: DVector<T>,
-    pub(crate) inv_d0: DVector<T>,
-    /// W = C (I + UᵀD₀⁻¹U C)⁻¹ of the Woodbury identity.
-    pub(crate) woodbury: [[T; 2]; 2],
+    /// B₂₂ = D₀ + U C Uᵀ in parts, for O(m) solves.
+    pub(crate) b22_parts: B22Parts<T>,
     /// g = B₂₂⁻¹B₁₂.
     pub(crate) g: DVector<T>,
     /// B₁₂ᵀB₂₂⁻¹B₁₂.
@@ -137,8 +134,20 @@ impl<T: Scalar> FlexibleArm<T> {
         // g = B₂₂⁻¹B₁₂ and B₁₂ᵀg in f64 (then converted), so that low-precision scalars get the
         // correctly rounded constants and the positive-definiteness test is exact.
         let inv_d0: Vec<f64> = d0.iter().map(|d| 1.0 / d).collect();
-        let mut g = b12.clone();
-        woodbury_solve(&inv_d0, &phi, &slope, &w, &mut g);
+        // Woodbury cancels when the rank-two update dominates D₀ (large payload in a basis that
+        // does not contain it): refine once then (see `B22Parts::solve`).
+        let amplification = (x[0][0] * cm).abs().max((x[1][1] * cj).abs());
+        let parts64 = B22Parts {
+            d0: d0.clone(),
+            inv_d0: inv_d0.clone(),
+            u1: phi.clone(),
+            u2: slope.clone(),
+            c: cc,
+            w,
+            refine: true,
+        };
+        let mut g = vec![0.0; m];
+        parts64.solve(|i| b12[i], &mut g);
         let b12_g: f64 = b12.iter().zip(&g).map(|(a, b)| a * b).sum();
         if (b11_rigid - b12_g).is_nan() || b11_rigid - b12_g <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
@@ -151,10 +160,16 @@ impl<T: Scalar> FlexibleArm<T> {
             b11_rigid: c(b11_rigid),
             payload_mass: c(ml),
             phi_e: conv(&phi),
-            slope_e: conv(&slope),
             b12: conv(&b12),
-            inv_d0: conv(&inv_d0),
-            woodbury: [[c(w[0][0]), c(w[0][1])], [c(w[1][0]), c(w[1][1])]],
+            b22_parts: B22Parts {
+                d0: d0.iter().map(|&v| c(v)).collect(),
+                inv_d0: inv_d0.iter().map(|&v| c(v)).collect(),
+                u1: phi.iter().map(|&v| c(v)).collect(),
+                u2: slope.iter().map(|&v| c(v)).collect(),
+                c: [c(cc[0]), c(cc[1])],
+                w: [[c(w[0][0]), c(w[0][1])], [c(w[1][0]), c(w[1][1])]],
+                refine: amplification > 100.0,
+            },
             g: conv(&g),
             b12_g: c(b12_g),
             k: conv(&stiffness),
@@ -268,23 +283,17 @@ impl<T: Scalar> FlexibleArm<T> {
         Ok(self.phi_e.map(|p| p * s))
     }
 
-    /// Solves B₂₂ v ← B₂₂⁻¹ v in place in O(m) by the Woodbury identity
-    /// (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U·C(I + UᵀD₀⁻¹UC)⁻¹·UᵀD₀⁻¹ (no allocation).
-    pub(crate) fn b22_solve_in_place(&self, v: &mut [T]) {
-        woodbury_solve(
-            self.inv_d0.as_slice(),
-            self.phi_e.as_slice(),
-            self.slope_e.as_slice(),
-            &self.woodbury,
-            v,
-        );
+    /// out ← B₂₂⁻¹ rhs in O(m) without allocation (see [`B22Parts::solve`]); `rhs(i)` is the
+    /// i-th entry of the right-hand side and may be called several times.
+    pub(crate) fn b22_solve_with(&self, rhs: impl Fn(usize) -> T, out: &mut [T]) {
+        self.b22_parts.solve(rhs, out);
     }
 
     /// B₂₂⁻¹ v in O(m) (structured path).
     pub fn b22_solve(&self, v: &[T]) -> Result<DVector<T>, DynamicsError> {
         self.check("v", v.len(), self.m)?;
-        let mut out = DVector::from_column_slice(v);
-        self.b22_solve_in_place(out.as_mut_slice());
+        let mut out = DVector::zeros(self.m);
+        self.b22_solve_with(|i| v[i], out.as_mut_slice());
         Ok(out)
     }
 
@@ -294,20 +303,69 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 }
 
-/// v ← (D₀ + UCUᵀ)⁻¹v for U = [u₁ u₂], given D₀⁻¹ and W = C(I + UᵀD₀⁻¹UC)⁻¹:
-/// (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹ (Woodbury). O(m), in place.
-fn woodbury_solve<S: Scalar>(inv_d0: &[S], u1: &[S], u2: &[S], w: &[[S; 2]; 2], v: &mut [S]) {
-    let mut z = [S::zero(); 2];
-    for i in 0..v.len() {
-        v[i] *= inv_d0[i];
-        z[0] += u1[i] * v[i];
-        z[1] += u2[i] * v[i];
+/// B₂₂ = D₀ + U C Uᵀ with D₀ diagonal, U = [u₁ u₂] = [Φ_e, Φ'_e/L] and C = diag(c₁, c₂),
+/// plus W = C(I + UᵀD₀⁻¹UC)⁻¹ for the Woodbury identity.
+#[derive(Debug, Clone)]
+pub(crate) struct B22Parts<S> {
+    d0: Vec<S>,
+    inv_d0: Vec<S>,
+    u1: Vec<S>,
+    u2: Vec<S>,
+    c: [S; 2],
+    w: [[S; 2]; 2],
+    /// Apply one step of iterative refinement.
+    refine: bool,
+}
+
+// The loops walk five parallel arrays by index; iterator zips would obscure the formulas.
+#[allow(clippy::needless_range_loop)]
+impl<S: Scalar> B22Parts<S> {
+    /// out ← B₂₂⁻¹ rhs by (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹ (Woodbury), O(m), no
+    /// allocation. When the update dominates D₀ (UᵀD₀⁻¹U·C ≫ 1) the subtraction cancels and
+    /// loses about log₁₀ of that factor in digits, so one step of iterative refinement
+    /// follows (out += B₂₂⁻¹(rhs − B₂₂ out), the residual recomputed entry by entry from `rhs`
+    /// so that no buffer is needed).
+    fn solve(&self, rhs: impl Fn(usize) -> S, out: &mut [S]) {
+        self.woodbury(&rhs, out);
+        if self.refine {
+            // p = Uᵀ out, then residual_i = rhs_i − (d0_i out_i + u1_i c₁ p₁ + u2_i c₂ p₂).
+            let (mut p1, mut p2) = (S::zero(), S::zero());
+            for i in 0..out.len() {
+                p1 += self.u1[i] * out[i];
+                p2 += self.u2[i] * out[i];
+            }
+            let (a1, a2) = (self.c[0] * p1, self.c[1] * p2);
+            let y: &[S] = out;
+            let residual =
+                |i: usize| rhs(i) - (self.d0[i] * y[i] + self.u1[i] * a1 + self.u2[i] * a2);
+            let corr = self.correction(&residual);
+            for i in 0..out.len() {
+                let r = rhs(i) - (self.d0[i] * out[i] + self.u1[i] * a1 + self.u2[i] * a2);
+                out[i] += (r - self.u1[i] * corr[0] - self.u2[i] * corr[1]) * self.inv_d0[i];
+            }
+        }
     }
-    let corr = [
-        w[0][0] * z[0] + w[0][1] * z[1],
-        w[1][0] * z[0] + w[1][1] * z[1],
-    ];
-    for i in 0..v.len() {
-        v[i] -= (u1[i] * corr[0] + u2[i] * corr[1]) * inv_d0[i];
+
+    /// W UᵀD₀⁻¹ v for v given entry by entry.
+    fn correction(&self, v: &impl Fn(usize) -> S) -> [S; 2] {
+        let mut z = [S::zero(); 2];
+        for i in 0..self.d0.len() {
+            let t = v(i) * self.inv_d0[i];
+            z[0] += self.u1[i] * t;
+            z[1] += self.u2[i] * t;
+        }
+        let w = &self.w;
+        [
+            w[0][0] * z[0] + w[0][1] * z[1],
+            w[1][0] * z[0] + w[1][1] * z[1],
+        ]
+    }
+
+    /// out ← (D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹) rhs.
+    fn woodbury(&self, rhs: &impl Fn(usize) -> S, out: &mut [S]) {
+        let corr = self.correction(rhs);
+        for i in 0..out.len() {
+            out[i] = (rhs(i) - self.u1[i] * corr[0] - self.u2[i] * corr[1]) * self.inv_d0[i];
+        }
     }
 }

@@ -102,15 +102,22 @@ fn fig14_acceleration_changes_sign_exactly_at_the_zeros_of_gamma() {
 }
 
 /// Matches each zero-dynamics eigenvalue with a transmission zero.
-fn assert_same_set(a: &[Complex<f64>], b: &[Complex<f64>], ctx: &str) {
+/// `a_norm` is ‖A‖ of the linearization: both eigenproblems are badly scaled for very stiff,
+/// light arms (‖A‖ ≫ |λ|²), where agreement is limited to about 1e-5 relative; ε‖A‖ bounds
+/// the pencil's backward error.
+fn assert_same_set(a: &[Complex<f64>], b: &[Complex<f64>], a_norm: f64, ctx: &str) {
     assert_eq!(a.len(), b.len(), "{ctx}: {a:?} vs {b:?}");
     let scale = a.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    let tol = 1e-5 * scale + (f64::EPSILON * a_norm).sqrt();
     for z in a {
         let best = b
             .iter()
             .map(|w| (z - w).norm())
             .fold(f64::INFINITY, f64::min);
-        assert!(best < 1e-6 * scale, "{ctx}: {z} has no partner in {b:?}");
+        assert!(
+            best < tol,
+            "{ctx}: {z} has no partner in {b:?} (tolerance {tol:e})"
+        );
     }
 }
 
@@ -135,8 +142,14 @@ fn check_phase_change(model: &FlexibleArm<f64>, ctx: &str) {
     let below: Vec<f64> = (1..=6).map(|k| eta_star * k as f64 / 7.0).collect();
     for eta in below {
         let zd = model.zero_dynamics(eta).unwrap();
-        let tz = model.linearize(eta).unwrap().transmission_zeros().unwrap();
-        assert_same_set(&zd.eigenvalues, &tz, &format!("{ctx} eta {eta}"));
+        let lin = model.linearize(eta).unwrap();
+        let tz = lin.transmission_zeros().unwrap();
+        assert_same_set(
+            &zd.eigenvalues,
+            &tz,
+            lin.a.norm(),
+            &format!("{ctx} eta {eta}"),
+        );
         assert!(
             Stability::of(&tz).is_stable(),
             "{ctx}: RHP zero below eta* at {eta}: {tz:?}"
@@ -145,12 +158,14 @@ fn check_phase_change(model: &FlexibleArm<f64>, ctx: &str) {
     }
     let beyond = eta_star + 0.5 * (next - eta_star);
     let zd = model.zero_dynamics(beyond).unwrap();
-    let tz = model
-        .linearize(beyond)
-        .unwrap()
-        .transmission_zeros()
-        .unwrap();
-    assert_same_set(&zd.eigenvalues, &tz, &format!("{ctx} eta {beyond}"));
+    let lin = model.linearize(beyond).unwrap();
+    let tz = lin.transmission_zeros().unwrap();
+    assert_same_set(
+        &zd.eigenvalues,
+        &tz,
+        lin.a.norm(),
+        &format!("{ctx} eta {beyond}"),
+    );
     assert_eq!(
         Stability::of(&tz),
         Stability::Unstable,

@@ -85,6 +85,18 @@ fn check_core<T: Scalar>(
     if m == 0 {
         return; // the rigid arm has no B22 blocks (nalgebra's LU rejects 0 × 0)
     }
+    // Dense inversions of B22 and Δ lose the digits of their condition number, which for
+    // clamped-free modes under a heavy payload exceeds κ: scale by cond(B) (from an f64 twin).
+    let twin: FlexibleArm<f64> = draw.model();
+    let sv = twin
+        .inertia(&x64[1..m + 1])
+        .unwrap()
+        .svd(false, false)
+        .singular_values;
+    let tol = tol * (sv.max() / sv.min()).max(1.0);
+    if tol > 1e-3 {
+        return; // this scalar type cannot resolve the dense formulas here; f64 still checks them
+    }
     let b22 = model.b22().clone();
     let b12 = model.b12().clone();
     let b11 = model.b11(delta).unwrap();

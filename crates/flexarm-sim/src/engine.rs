@@ -122,10 +122,7 @@ pub fn simulate(
     let periods = settings.periods();
     let ts = settings.sample_time;
     let mut sim = Simulation {
-        record: Record {
-            modes: m,
-            ..Record::default()
-        },
+        record: Record::with_capacity(m, periods + 2),
         stats: Stats::default(),
         output_eta,
         trajectory_end: trajectory.duration(),

@@ -27,6 +27,25 @@ pub enum Outcome {
     },
 }
 
+impl Outcome {
+    /// Splits a run's result into what was recorded and how it ended: a diverged or failed run
+    /// keeps its partial record; other errors (bad set-up) stay errors.
+    pub fn split(
+        result: Result<Simulation, crate::SimError>,
+    ) -> Result<(Simulation, Outcome), crate::SimError> {
+        match result {
+            Ok(sim) => Ok((sim, Outcome::Completed)),
+            Err(crate::SimError::Diverged { t, reason, partial }) => {
+                Ok((*partial, Outcome::Diverged { t, reason }))
+            }
+            Err(crate::SimError::SolverFailed { t, reason, partial }) => {
+                Ok((*partial, Outcome::SolverFailed { t, reason }))
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
 /// The CSV text of a run: a header row, then one row per sample with columns
 /// `t,theta,theta_ref,output,output_ref,tip_x,tip_x_ref,torque,delta_1..delta_m,delta_dot_1..delta_dot_m`
 /// (angles in rad; numbers in Rust's shortest round-trip form).

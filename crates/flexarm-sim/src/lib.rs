@@ -13,9 +13,11 @@ pub mod io;
 mod record;
 pub mod scenario;
 mod settings;
+pub mod sweep;
 
 pub use engine::{simulate, Simulation, Stats};
 pub use error::SimError;
 pub use record::{Metrics, Record};
 pub use scenario::{Scenario, ScenarioError};
 pub use settings::{Settings, Solver};
+pub use sweep::{Sweep, SweepParameter, SweepRow};

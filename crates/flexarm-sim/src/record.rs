@@ -30,6 +30,25 @@ pub struct Record {
 }
 
 impl Record {
+    /// An empty record for `modes` modes with room for `samples` samples (so that recording
+    /// does not allocate during a run).
+    pub fn with_capacity(modes: usize, samples: usize) -> Self {
+        let v = || Vec::with_capacity(samples);
+        Self {
+            modes,
+            t: v(),
+            theta: v(),
+            theta_ref: v(),
+            output: v(),
+            output_ref: v(),
+            tip_x: v(),
+            tip_x_ref: v(),
+            torque: v(),
+            delta: Vec::with_capacity(samples * modes),
+            delta_dot: Vec::with_capacity(samples * modes),
+            theta_dot: v(),
+        }
+    }
     /// Number of samples recorded.
     pub fn len(&self) -> usize {
         self.t.len()

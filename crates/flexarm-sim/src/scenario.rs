@@ -323,8 +323,33 @@ impl ControllerKind {
     }
 }
 
+/// The reference of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioTrajectory {
+    /// `kind = "cycloidal"`.
+    Cycloidal(Cycloidal),
+    /// `kind = "polynomial"`.
+    Polynomial(RestToRest),
+}
+
+impl Trajectory<f64> for ScenarioTrajectory {
+    fn sample(&self, t: f64) -> flexarm_control::Reference<f64> {
+        match self {
+            ScenarioTrajectory::Cycloidal(c) => c.sample(t),
+            ScenarioTrajectory::Polynomial(p) => p.sample(t),
+        }
+    }
+    fn duration(&self) -> Option<f64> {
+        match self {
+            ScenarioTrajectory::Cycloidal(c) => Trajectory::<f64>::duration(c),
+            ScenarioTrajectory::Polynomial(p) => Trajectory::<f64>::duration(p),
+        }
+    }
+}
+
 /// A validated scenario: the controller's model, the plant, the reference, the law and the
 /// settings, ready to [`Scenario::run`].
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// The file it came from (for messages).
     pub path: String,
@@ -339,23 +364,11 @@ pub struct Scenario {
     /// Options of the inversion laws.
     pub options: InversionOptions,
     /// The reference trajectory.
-    pub trajectory: Box<dyn Trajectory<f64> + Send + Sync>,
+    pub trajectory: ScenarioTrajectory,
     /// Start angle (rad): the arm starts at rest there.
     pub start: f64,
     /// Simulation settings.
     pub settings: Settings,
-}
-
-impl std::fmt::Debug for Scenario {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Scenario")
-            .field("path", &self.path)
-            .field("nominal", &self.nominal)
-            .field("plant_arm", &self.plant_arm)
-            .field("controller_kind", &self.controller_kind)
-            .field("settings", &self.settings)
-            .finish_non_exhaustive()
-    }
 }
 
 impl Scenario {
@@ -389,7 +402,7 @@ impl Scenario {
             return Err(ctx.invalid("trajectory.duration", duration, "must be finite and > 0"));
         }
         let kind = t.kind.as_deref().unwrap_or("cycloidal");
-        let trajectory: Box<dyn Trajectory<f64> + Send + Sync> = match kind {
+        let trajectory = match kind {
             "cycloidal" => {
                 if let Some(s) = t.smoothness {
                     return Err(ctx.invalid(
@@ -398,7 +411,7 @@ impl Scenario {
                         "only for kind = \"polynomial\"",
                     ));
                 }
-                Box::new(
+                ScenarioTrajectory::Cycloidal(
                     Cycloidal::new(start.to_radians(), end.to_radians(), duration)
                         .map_err(|e| ctx.invalid("trajectory", "", e))?,
                 )
@@ -412,7 +425,7 @@ impl Scenario {
                         "must be an integer in 1..=8",
                     ));
                 }
-                Box::new(
+                ScenarioTrajectory::Polynomial(
                     RestToRest::new(start.to_radians(), end.to_radians(), duration, k as usize)
                         .map_err(|e| ctx.invalid("trajectory", "", e))?,
                 )
@@ -526,7 +539,7 @@ impl Scenario {
             ControllerKind::JointInversionOpenLoop => Box::new(JointInversion::open_loop(
                 &model,
                 self.gains,
-                self.trajectory.as_ref(),
+                &self.trajectory,
                 &vec![0.0; m],
                 &vec![0.0; m],
                 self.settings.duration,
@@ -547,7 +560,7 @@ impl Scenario {
         simulate(
             &plant,
             controller.as_mut(),
-            self.trajectory.as_ref(),
+            &self.trajectory,
             &x0,
             self.output_eta(),
             &self.settings,

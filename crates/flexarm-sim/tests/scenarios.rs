@@ -1,5 +1,6 @@
 //! Scenario files: defaults, overrides and errors naming the key.
 
+use flexarm_control::Trajectory;
 use flexarm_sim::scenario::ControllerKind;
 use flexarm_sim::{Scenario, ScenarioError, Solver};
 

@@ -1,0 +1,124 @@
+//! Benchmarks of the performance targets (issue 7); results and the machine in BENCHMARKS.md.
+//!
+//! Run with `cargo bench --bench perf`.
+
+// criterion_group! and criterion_main! generate undocumented items.
+#![allow(missing_docs)]
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use flexarm::control::{Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference};
+use flexarm::dynamics::{Arm, FlexibleArm, Plant};
+use flexarm::modes::{Beam, ModalQuantities, ModeBasis, ModeShapes};
+use flexarm::sim::{simulate, Settings, Solver};
+
+fn model(m: usize) -> FlexibleArm<f64> {
+    FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(m)).unwrap()
+}
+
+fn state(m: usize) -> Vec<f64> {
+    (0..2 * m + 2)
+        .map(|i| 1e-3 * (1.0 + 0.37 * i as f64).sin() / (1 + i % (m + 1)) as f64)
+        .collect()
+}
+
+fn torque(c: &mut Criterion) {
+    let mut g = c.benchmark_group("joint_inversion_torque");
+    for m in [2, 128] {
+        let plant = model(m);
+        let mut law = JointInversion::closed_loop(
+            &plant,
+            Gains::de_luca_siciliano_1989(),
+            InversionOptions::default(),
+        )
+        .unwrap();
+        let x = state(m);
+        let r = Reference {
+            y: 0.3,
+            y_dot: 0.5,
+            y_ddot: 1.0,
+        };
+        g.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, _| {
+            b.iter(|| law.torque(black_box(0.5), black_box(&x), black_box(&r)))
+        });
+    }
+    g.finish();
+}
+
+fn forward_dynamics(c: &mut Criterion) {
+    let mut g = c.benchmark_group("forward_dynamics_structured");
+    for m in [2, 16, 128] {
+        let plant = model(m);
+        let x = state(m);
+        let mut dx = vec![0.0; x.len()];
+        g.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, _| {
+            b.iter(|| plant.rhs(0.0, black_box(&x), black_box(0.7), &mut dx))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("forward_dynamics_dense");
+    for m in [16, 128] {
+        let plant = model(m);
+        let x = state(m);
+        g.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, _| {
+            b.iter(|| {
+                plant
+                    .forward_dynamics_dense(black_box(&x), black_box(0.7))
+                    .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+fn paper_run(c: &mut Criterion) {
+    let plant = model(2);
+    let traj = Cycloidal::de_luca_siciliano_1989();
+    let mut g = c.benchmark_group("paper_closed_loop_run");
+    g.sample_size(20);
+    for (name, solver) in [
+        (
+            "dopri5_rtol1e-9",
+            Solver::Dopri5 {
+                rtol: 1e-9,
+                atol: 1e-12,
+            },
+        ),
+        ("rk4_1_substep", Solver::Rk4 { substeps: 1 }),
+    ] {
+        let settings = Settings {
+            solver,
+            ..Settings::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut law = JointInversion::closed_loop(
+                    &plant,
+                    Gains::de_luca_siciliano_1989(),
+                    InversionOptions::default(),
+                )
+                .unwrap();
+                simulate(&plant, &mut law, &traj, &[0.0; 6], 0.0, &settings).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+fn modes(c: &mut Criterion) {
+    let beam = Beam::de_luca_siciliano_1989().unwrap();
+    c.bench_function("modes_100_with_integrals", |b| {
+        b.iter(|| {
+            let shapes =
+                ModeShapes::for_beam(black_box(&beam), ModeBasis::ClampedMass, 100).unwrap();
+            let q = ModalQuantities::new(&beam, &shapes);
+            let gram: f64 = (0..100)
+                .flat_map(|i| (0..100).map(move |j| (i, j)))
+                .map(|(i, j)| shapes.mass_integral(i, j))
+                .sum();
+            (q, gram)
+        })
+    });
+}
+
+criterion_group!(benches, torque, forward_dynamics, paper_run, modes);
+criterion_main!(benches);

@@ -1,0 +1,404 @@
+//! Parameter sweeps: many runs of one scenario with one parameter varied, in parallel (rayon),
+//! with results in input order whatever the number of threads.
+//!
+//! A sweep file is a scenario file plus a `[sweep]` table:
+//!
+//! ```toml
+//! [controller]
+//! kind = "point-inversion"
+//! eta = 0.5
+//! allow_unstable = true
+//! [sweep]
+//! parameter = "eta"       # "eta", "payload_scale", "modal_damping", "kp" or "kv"
+//! from = 0.1
+//! to = 2.0
+//! count = 40
+//! draws = "grid"          # or "random" (uniform, seeded)
+//! seed = 1                # random draws only
+//! metric = "max_tip_x_error"   # plotted against the parameter
+//! ```
+
+use crate::io::Outcome;
+use crate::scenario::{ControllerKind, ScenarioError};
+use crate::{Metrics, Scenario};
+use flexarm_control::Gains;
+use flexarm_dynamics::modes::{Beam, BeamParameters};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::path::Path;
+
+/// The swept parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepParameter {
+    /// η of a point-inversion controller (length).
+    Eta,
+    /// Multiplier of the plant's M_L and J_L relative to the nominal arm.
+    PayloadScale,
+    /// c of the plant's damping f_i = c√k_i.
+    ModalDamping,
+    /// k_p.
+    Kp,
+    /// k_v.
+    Kv,
+}
+
+impl SweepParameter {
+    /// The TOML spelling.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SweepParameter::Eta => "eta",
+            SweepParameter::PayloadScale => "payload_scale",
+            SweepParameter::ModalDamping => "modal_damping",
+            SweepParameter::Kp => "kp",
+            SweepParameter::Kv => "kv",
+        }
+    }
+}
+
+/// Metrics that can be plotted, as in `summary.json`.
+pub const METRICS: [&str; 7] = [
+    "max_joint_error_deg",
+    "max_output_error_deg",
+    "max_tip_x_error",
+    "max_joint_error_after_deg",
+    "max_output_error_after_deg",
+    "max_tip_x_error_after",
+    "max_abs_torque",
+];
+
+/// The value of metric `name` (one of [`METRICS`]).
+pub fn metric_value(m: &Metrics, name: &str) -> Option<f64> {
+    match name {
+        "max_joint_error_deg" => Some(m.max_joint_error_deg),
+        "max_output_error_deg" => Some(m.max_output_error_deg),
+        "max_tip_x_error" => Some(m.max_tip_x_error),
+        "max_joint_error_after_deg" => m.max_joint_error_after_deg,
+        "max_output_error_after_deg" => m.max_output_error_after_deg,
+        "max_tip_x_error_after" => m.max_tip_x_error_after,
+        "max_abs_torque" => Some(m.max_abs_torque),
+        _ => None,
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepTable {
+    parameter: String,
+    from: f64,
+    to: f64,
+    count: i64,
+    draws: Option<String>,
+    seed: Option<u64>,
+    metric: Option<String>,
+}
+
+/// A validated sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The base scenario.
+    pub base: Scenario,
+    /// What is varied.
+    pub parameter: SweepParameter,
+    /// The parameter values, in run order.
+    pub values: Vec<f64>,
+    /// The metric to plot.
+    pub metric: String,
+}
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    /// Position in the sweep.
+    pub index: usize,
+    /// The parameter value.
+    pub value: f64,
+    /// Metrics of the (possibly partial) run; None if it could not start.
+    pub metrics: Option<Metrics>,
+    /// True if the run diverged.
+    pub diverged: bool,
+    /// Time of divergence or solver failure.
+    pub stop_time: Option<f64>,
+    /// Why the run could not start or stopped early.
+    pub error: Option<String>,
+    /// Samples recorded.
+    pub samples: usize,
+    /// RHS evaluations.
+    pub rhs_evaluations: u64,
+}
+
+/// SplitMix64: a tiny, well-known generator, so that random draws are reproducible from the
+/// seed alone (no `rand` dependency for one uniform stream).
+fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Sweep {
+    /// Reads and validates a sweep file.
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        Self::from_toml(&text, &shown)
+    }
+
+    /// Parses and validates sweep text (a scenario plus a `[sweep]` table).
+    pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
+        let invalid = |key: &str, value: String, reason: &str| ScenarioError::Invalid {
+            path: path.into(),
+            key: key.into(),
+            value,
+            reason: reason.into(),
+        };
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    path: path.into(),
+                    message: e.message().to_string(),
+                })?;
+        let sweep = table.remove("sweep").ok_or_else(|| {
+            invalid(
+                "sweep",
+                "(missing)".into(),
+                "a sweep file needs a [sweep] table",
+            )
+        })?;
+        let sweep: SweepTable =
+            sweep
+                .try_into()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    path: path.into(),
+                    message: format!("[sweep]: {}", e.message()),
+                })?;
+        let base_text =
+            toml::to_string(&table).map_err(|e| invalid("", String::new(), &e.to_string()))?;
+        let base = Scenario::from_toml(&base_text, path)?;
+        let parameter = match sweep.parameter.as_str() {
+            "eta" => SweepParameter::Eta,
+            "payload_scale" => SweepParameter::PayloadScale,
+            "modal_damping" => SweepParameter::ModalDamping,
+            "kp" => SweepParameter::Kp,
+            "kv" => SweepParameter::Kv,
+            other => {
+                return Err(invalid(
+                    "sweep.parameter",
+                    format!("{other:?}"),
+                    "expected \"eta\", \"payload_scale\", \"modal_damping\", \"kp\" or \"kv\"",
+                ))
+            }
+        };
+        if parameter == SweepParameter::Eta
+            && !matches!(base.controller_kind, ControllerKind::PointInversion { .. })
+        {
+            return Err(invalid(
+                "sweep.parameter",
+                "\"eta\"".into(),
+                "needs controller.kind = \"point-inversion\"",
+            ));
+        }
+        for (key, v) in [("sweep.from", sweep.from), ("sweep.to", sweep.to)] {
+            if !v.is_finite() {
+                return Err(invalid(key, v.to_string(), "must be finite"));
+            }
+        }
+        if !(1..=1_000_000).contains(&sweep.count) {
+            return Err(invalid(
+                "sweep.count",
+                sweep.count.to_string(),
+                "must be an integer in 1..=1000000",
+            ));
+        }
+        let n = sweep.count as usize;
+        let (a, b) = (sweep.from, sweep.to);
+        let values: Vec<f64> = match sweep.draws.as_deref().unwrap_or("grid") {
+            "grid" => {
+                if sweep.seed.is_some() {
+                    return Err(invalid(
+                        "sweep.seed",
+                        sweep.seed.unwrap_or_default().to_string(),
+                        "only for draws = \"random\"",
+                    ));
+                }
+                (0..n)
+                    .map(|i| {
+                        if n == 1 {
+                            a
+                        } else {
+                            a + (b - a) * i as f64 / (n - 1) as f64
+                        }
+                    })
+                    .collect()
+            }
+            "random" => {
+                let mut state = sweep.seed.unwrap_or(0);
+                (0..n)
+                    .map(|_| {
+                        a + (b - a) * ((splitmix64(&mut state) >> 11) as f64 / (1u64 << 53) as f64)
+                    })
+                    .collect()
+            }
+            other => {
+                return Err(invalid(
+                    "sweep.draws",
+                    format!("{other:?}"),
+                    "expected \"grid\" or \"random\"",
+                ))
+            }
+        };
+        let metric = sweep.metric.unwrap_or_else(|| "max_tip_x_error".into());
+        if !METRICS.contains(&metric.as_str()) {
+            return Err(invalid(
+                "sweep.metric",
+                format!("{metric:?}"),
+                "not a metric of summary.json",
+            ));
+        }
+        Ok(Self {
+            base,
+            parameter,
+            values,
+            metric,
+        })
+    }
+
+    /// The scenario of run `index`, or why it is invalid.
+    fn scenario(&self, value: f64) -> Result<Scenario, String> {
+        let mut s = self.base.clone();
+        let nominal = s.nominal.beam().parameters();
+        match self.parameter {
+            SweepParameter::Eta => {
+                s.controller_kind = ControllerKind::PointInversion { eta: value }
+            }
+            SweepParameter::PayloadScale => {
+                let plant = s.plant_arm.beam().parameters();
+                let beam = Beam::new(BeamParameters {
+                    payload_mass: nominal.payload_mass * value,
+                    payload_inertia: nominal.payload_inertia * value,
+                    ..plant
+                })
+                .map_err(|e| e.to_string())?;
+                s.plant_arm = s.plant_arm.with_beam(beam);
+            }
+            SweepParameter::ModalDamping => {
+                s.plant_arm = s
+                    .plant_arm
+                    .with_modal_damping(value)
+                    .map_err(|e| e.to_string())?
+            }
+            SweepParameter::Kp => {
+                s.gains = Gains::new(value, s.gains.kv()).map_err(|e| e.to_string())?
+            }
+            SweepParameter::Kv => {
+                s.gains = Gains::new(s.gains.kp(), value).map_err(|e| e.to_string())?
+            }
+        }
+        Ok(s)
+    }
+
+    fn run_one(&self, index: usize) -> SweepRow {
+        let value = self.values[index];
+        let mut row = SweepRow {
+            index,
+            value,
+            metrics: None,
+            diverged: false,
+            stop_time: None,
+            error: None,
+            samples: 0,
+            rhs_evaluations: 0,
+        };
+        let scenario = match self.scenario(value) {
+            Ok(s) => s,
+            Err(e) => {
+                row.error = Some(e);
+                return row;
+            }
+        };
+        let (sim, outcome) = match Outcome::split(scenario.run()) {
+            Ok(split) => split,
+            Err(e) => {
+                row.error = Some(e.to_string());
+                return row;
+            }
+        };
+        row.metrics = Some(sim.metrics());
+        row.samples = sim.stats.samples;
+        row.rhs_evaluations = sim.stats.rhs_evaluations;
+        match outcome {
+            Outcome::Completed => {}
+            Outcome::Diverged { t, reason } => {
+                row.diverged = true;
+                row.stop_time = Some(t);
+                row.error = Some(reason);
+            }
+            Outcome::SolverFailed { t, reason } => {
+                row.stop_time = Some(t);
+                row.error = Some(format!("solver failed: {reason}"));
+            }
+        }
+        row
+    }
+
+    /// Runs every value on `threads` threads (None: rayon's default, one per core), calling
+    /// `progress` after each run. Rows come back in input order, identical for any thread
+    /// count; a run that diverges or is refused is a row, not an aborted sweep.
+    pub fn run(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError> {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = threads {
+            builder = builder.num_threads(n.max(1));
+        }
+        let pool = builder.build()?;
+        Ok(pool.install(|| {
+            (0..self.values.len())
+                .into_par_iter()
+                .map(|i| {
+                    let row = self.run_one(i);
+                    progress();
+                    row
+                })
+                .collect()
+        }))
+    }
+}
+
+/// The rows as CSV: `index,<parameter>,diverged,stop_time,samples,rhs_evaluations,<metrics…>,error`.
+pub fn sweep_csv(parameter: SweepParameter, rows: &[SweepRow]) -> String {
+    let mut out = format!(
+        "index,{},diverged,stop_time,samples,rhs_evaluations",
+        parameter.as_str()
+    );
+    for m in METRICS {
+        out.push(',');
+        out.push_str(m);
+    }
+    out.push_str(",error\n");
+    let num = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    for r in rows {
+        out.push_str(&format!(
+            "{},{},{},{},{},{}",
+            r.index,
+            r.value,
+            r.diverged,
+            num(r.stop_time),
+            r.samples,
+            r.rhs_evaluations
+        ));
+        for m in METRICS {
+            out.push(',');
+            out.push_str(&num(r.metrics.as_ref().and_then(|x| metric_value(x, m))));
+        }
+        // Quote the message (CSV), doubling inner quotes.
+        let e = r.error.as_deref().unwrap_or("").replace('"', "\"\"");
+        out.push_str(&format!(",\"{e}\"\n"));
+    }
+    out
+}
