@@ -102,6 +102,8 @@ impl<T: Scalar> FlexibleArm<T> {
         Ok(self.forward_dynamics_unchecked(x, u, delta_ddot))
     }
 
+    // Parallel arrays walked by index in the hot loop (clearer than a five-way zip).
+    #[allow(clippy::needless_range_loop)]
     pub(crate) fn forward_dynamics_unchecked(&self, x: &[T], u: T, out: &mut [T]) -> T {
         let m = self.m;
         let (theta_dot, delta, delta_dot) = (x[m + 1], &x[1..m + 1], &x[m + 2..]);
@@ -111,14 +113,27 @@ impl<T: Scalar> FlexibleArm<T> {
         let n1 = two * self.payload_mass * theta_dot * w * wd;
         // −n₂ = M_L θ̇² (Φ_eᵀδ) Φ_e.
         let s = self.payload_mass * theta_dot * theta_dot * w;
-        let r2 = |i: usize| s * self.phi_e[i] - self.k[i] * delta[i] - self.f[i] * delta_dot[i];
+        let (phi, k, f, g) = (
+            self.phi_e.as_slice(),
+            self.k.as_slice(),
+            self.f.as_slice(),
+            self.g.as_slice(),
+        );
+        let r2 = |i: usize| s * phi[i] - k[i] * delta[i] - f[i] * delta_dot[i];
         let mut g_r2 = T::zero();
+        let out = &mut out[..m];
         for i in 0..m {
-            g_r2 += self.g[i] * r2(i);
+            let r = s * phi[i] - k[i] * delta[i] - f[i] * delta_dot[i];
+            out[i] = r;
+            g_r2 += g[i] * r;
         }
         let b11 = self.b11_rigid + self.payload_mass * w * w - self.b12_g;
         let theta_ddot = (u - n1 - g_r2) / b11;
-        self.b22_solve_with(r2, out);
+        if self.b22_parts.refines() {
+            self.b22_solve_with(r2, out);
+        } else {
+            self.b22_parts.solve_in_place(out);
+        }
         for (o, g) in out.iter_mut().zip(self.g.iter()) {
             *o -= *g * theta_ddot;
         }

@@ -346,6 +346,30 @@ impl<S: Scalar> B22Parts<S> {
         }
     }
 
+    /// True when [`B22Parts::solve`] refines (the update dominates D₀).
+    pub(crate) fn refines(&self) -> bool {
+        self.refine
+    }
+
+    /// v ← B₂₂⁻¹ v in place by the Woodbury identity alone (the fast path when no refinement
+    /// is needed).
+    pub(crate) fn solve_in_place(&self, v: &mut [S]) {
+        let mut z = [S::zero(); 2];
+        for i in 0..v.len() {
+            v[i] *= self.inv_d0[i];
+            z[0] += self.u1[i] * v[i];
+            z[1] += self.u2[i] * v[i];
+        }
+        let w = &self.w;
+        let corr = [
+            w[0][0] * z[0] + w[0][1] * z[1],
+            w[1][0] * z[0] + w[1][1] * z[1],
+        ];
+        for i in 0..v.len() {
+            v[i] -= (self.u1[i] * corr[0] + self.u2[i] * corr[1]) * self.inv_d0[i];
+        }
+    }
+
     /// W UᵀD₀⁻¹ v for v given entry by entry.
     fn correction(&self, v: &impl Fn(usize) -> S) -> [S; 2] {
         let mut z = [S::zero(); 2];
