@@ -150,7 +150,10 @@ impl ModeShapes {
     pub fn curvature_integrals(&self) -> &[f64] {
         &self.curvature_integrals
     }
-    /// ∫₀¹ φ_iφ_j dξ (zero-based indices, which must be below [`ModeShapes::len`]).
+    /// ∫₀¹ φ_iφ_j dξ for zero-based indices below [`ModeShapes::len`].
+    ///
+    /// # Panics
+    /// If an index is out of range, like slice indexing.
     pub fn mass_integral(&self, i: usize, j: usize) -> f64 {
         let (a, b) = (self.tips[i], self.tips[j]);
         if i == j {
@@ -160,10 +163,17 @@ impl ModeShapes {
         (a.shear * b.value - a.curvature * b.slope - b.shear * a.value + b.curvature * a.slope)
             / (bi - bj)
     }
-    /// ∫₀¹ φ_i''φ_j'' dξ (zero-based indices below [`ModeShapes::len`]): diagonal by
+    /// ∫₀¹ φ_i''φ_j'' dξ for zero-based indices below [`ModeShapes::len`]: diagonal by
     /// orthogonality.
+    ///
+    /// # Panics
+    /// If an index is out of range, like slice indexing.
     pub fn stiffness_integral(&self, i: usize, j: usize) -> f64 {
-        let _ = (self.tips[i], self.tips[j]);
+        let n = self.len();
+        assert!(
+            i < n && j < n,
+            "mode index ({i}, {j}) out of range for {n} modes"
+        );
         if i == j {
             self.curvature_integrals[i]
         } else {
