@@ -177,17 +177,9 @@ impl DeflectionGenerator {
 
     /// (δ_d(t), δ̇_d(t)); the initial state before 0, the last one after the horizon.
     pub fn sample(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
-        let y = if self.m == 0 || t <= 0.0 {
-            self.first.clone()
-        } else if t >= self.horizon {
-            self.last.clone()
-        } else {
-            self.dense.evaluate(t).unwrap_or_else(|| self.last.clone())
-        };
-        (
-            y.rows(0, self.m).iter().copied().collect(),
-            y.rows(self.m, self.m).iter().copied().collect(),
-        )
+        let (mut d, mut dd) = (vec![0.0; self.m], vec![0.0; self.m]);
+        self.sample_into(t, &mut d, &mut dd);
+        (d, dd)
     }
 
     /// Writes (δ_d(t), δ̇_d(t)) into the buffers (m entries each). Evaluating ode_solvers'

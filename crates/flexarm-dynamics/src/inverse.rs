@@ -123,16 +123,14 @@ impl<T: Scalar> FlexibleArm<T> {
         let mut g_r2 = T::zero();
         let out = &mut out[..m];
         for i in 0..m {
-            let r = s * phi[i] - k[i] * delta[i] - f[i] * delta_dot[i];
-            out[i] = r;
-            g_r2 += g[i] * r;
+            out[i] = r2(i);
+            g_r2 += g[i] * out[i];
         }
         let b11 = self.b11_rigid + self.payload_mass * w * w - self.b12_g;
         let theta_ddot = (u - n1 - g_r2) / b11;
+        self.b22_parts.solve_in_place(out);
         if self.b22_parts.refines() {
-            self.b22_solve_with(r2, out);
-        } else {
-            self.b22_parts.solve_in_place(out);
+            self.b22_parts.refine_step(&r2, out);
         }
         for (o, g) in out.iter_mut().zip(self.g.iter()) {
             *o -= *g * theta_ddot;

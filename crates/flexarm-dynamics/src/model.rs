@@ -322,27 +322,33 @@ pub(crate) struct B22Parts<S> {
 impl<S: Scalar> B22Parts<S> {
     /// out ← B₂₂⁻¹ rhs by (D₀ + UCUᵀ)⁻¹ = D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹ (Woodbury), O(m), no
     /// allocation. When the update dominates D₀ (UᵀD₀⁻¹U·C ≫ 1) the subtraction cancels and
-    /// loses about log₁₀ of that factor in digits, so one step of iterative refinement
-    /// follows (out += B₂₂⁻¹(rhs − B₂₂ out), the residual recomputed entry by entry from `rhs`
-    /// so that no buffer is needed).
+    /// loses about log₁₀ of that factor in digits, so one [`B22Parts::refine_step`] follows.
     fn solve(&self, rhs: impl Fn(usize) -> S, out: &mut [S]) {
-        self.woodbury(&rhs, out);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = rhs(i);
+        }
+        self.solve_in_place(out);
         if self.refine {
-            // p = Uᵀ out, then residual_i = rhs_i − (d0_i out_i + u1_i c₁ p₁ + u2_i c₂ p₂).
-            let (mut p1, mut p2) = (S::zero(), S::zero());
-            for i in 0..out.len() {
-                p1 += self.u1[i] * out[i];
-                p2 += self.u2[i] * out[i];
-            }
-            let (a1, a2) = (self.c[0] * p1, self.c[1] * p2);
-            let y: &[S] = out;
-            let residual =
-                |i: usize| rhs(i) - (self.d0[i] * y[i] + self.u1[i] * a1 + self.u2[i] * a2);
-            let corr = self.correction(&residual);
-            for i in 0..out.len() {
-                let r = rhs(i) - (self.d0[i] * out[i] + self.u1[i] * a1 + self.u2[i] * a2);
-                out[i] += (r - self.u1[i] * corr[0] - self.u2[i] * corr[1]) * self.inv_d0[i];
-            }
+            self.refine_step(&rhs, out);
+        }
+    }
+
+    /// One step of iterative refinement of out ≈ B₂₂⁻¹ rhs: out += B₂₂⁻¹(rhs − B₂₂ out), the
+    /// residual recomputed entry by entry from `rhs` so that no buffer is needed.
+    pub(crate) fn refine_step(&self, rhs: &impl Fn(usize) -> S, out: &mut [S]) {
+        // p = Uᵀ out, then residual_i = rhs_i − (d0_i out_i + u1_i c₁ p₁ + u2_i c₂ p₂).
+        let (mut p1, mut p2) = (S::zero(), S::zero());
+        for i in 0..out.len() {
+            p1 += self.u1[i] * out[i];
+            p2 += self.u2[i] * out[i];
+        }
+        let (a1, a2) = (self.c[0] * p1, self.c[1] * p2);
+        let residual =
+            |y: &[S], i: usize| rhs(i) - (self.d0[i] * y[i] + self.u1[i] * a1 + self.u2[i] * a2);
+        let corr = self.correction(&|i| residual(out, i));
+        for i in 0..out.len() {
+            let r = residual(out, i);
+            out[i] += (r - self.u1[i] * corr[0] - self.u2[i] * corr[1]) * self.inv_d0[i];
         }
     }
 
@@ -383,13 +389,5 @@ impl<S: Scalar> B22Parts<S> {
             w[0][0] * z[0] + w[0][1] * z[1],
             w[1][0] * z[0] + w[1][1] * z[1],
         ]
-    }
-
-    /// out ← (D₀⁻¹ − D₀⁻¹U W UᵀD₀⁻¹) rhs.
-    fn woodbury(&self, rhs: &impl Fn(usize) -> S, out: &mut [S]) {
-        let corr = self.correction(rhs);
-        for i in 0..out.len() {
-            out[i] = (rhs(i) - self.u1[i] * corr[0] - self.u2[i] * corr[1]) * self.inv_d0[i];
-        }
     }
 }

@@ -145,17 +145,7 @@ pub fn simulate(
         let t = k as f64 * ts;
         let r = trajectory.sample(t);
         let u = controller.torque(t, &x, &r);
-        let y = plant.output(&point, &x)?;
-        let (tip_x, _) = plant.tip_position(&x)?;
-        sim.record.push(Row {
-            t,
-            x: &x,
-            y,
-            y_ref: r.y,
-            tip_x,
-            tip_x_ref: length * r.y.cos(),
-            u,
-        });
+        record_sample(&mut sim.record, plant, &point, t, &x, r.y, u)?;
         if !u.is_finite() {
             return Err(SimError::Diverged {
                 t,
@@ -240,17 +230,7 @@ pub fn simulate(
             if norm.is_finite() {
                 let r = trajectory.sample(t1);
                 let u1 = controller.torque(t1, &x, &r);
-                let y = plant.output(&point, &x)?;
-                let (tip_x, _) = plant.tip_position(&x)?;
-                sim.record.push(Row {
-                    t: t1,
-                    x: &x,
-                    y,
-                    y_ref: r.y,
-                    tip_x,
-                    tip_x_ref: length * r.y.cos(),
-                    u: u1,
-                });
+                record_sample(&mut sim.record, plant, &point, t1, &x, r.y, u1)?;
             }
             return Err(SimError::Diverged {
                 t: t1,
@@ -260,6 +240,30 @@ pub fn simulate(
         }
     }
     Ok(finish(sim, &evals, &log))
+}
+
+/// Records one sample: the state x at t, its output y(η) and tip x, the reference y_d and the
+/// torque u computed there.
+fn record_sample(
+    record: &mut Record,
+    plant: &FlexibleArm<f64>,
+    point: &flexarm_dynamics::LinkPoint<f64>,
+    t: f64,
+    x: &[f64],
+    y_ref: f64,
+    u: f64,
+) -> Result<(), SimError> {
+    let (tip_x, _) = plant.tip_position(x)?;
+    record.push(Row {
+        t,
+        x,
+        y: plant.output(point, x)?,
+        y_ref,
+        tip_x,
+        tip_x_ref: plant.length() * y_ref.cos(),
+        u,
+    });
+    Ok(())
 }
 
 /// `steps` classical RK4 steps of size h on the held-torque plant, in place, no allocation.

@@ -491,8 +491,8 @@ impl Scenario {
             settings,
         };
         // Build once to report design errors (η beyond η*, unstable generator) by key.
-        scenario.models().map_err(|e| ctx.invalid("plant", "", e))?;
-        if let Err(e) = scenario.controller() {
+        let (model, _) = scenario.models().map_err(|e| ctx.invalid("plant", "", e))?;
+        if let Err(e) = scenario.controller_on(&model) {
             return Err(match e {
                 SimError::Control(ControlError::InvalidEta { eta, length }) => {
                     ctx.invalid("controller.eta", eta, format!("must lie in (0, L] = (0, {length}]"))
@@ -526,18 +526,25 @@ impl Scenario {
 
     /// A fresh controller for this scenario, on the controller's model.
     pub fn controller(&self) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
-        let model = FlexibleArm::<f64>::new(&self.nominal)?;
+        self.controller_on(&FlexibleArm::<f64>::new(&self.nominal)?)
+    }
+
+    /// A fresh controller on an already built controller's `model`.
+    fn controller_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
         let m = model.modes();
         Ok(match self.controller_kind {
-            ControllerKind::Pd => Box::new(Pd::new(&model, self.gains)),
-            ControllerKind::PdFeedforward => Box::new(Pd::with_feedforward(&model, self.gains)),
+            ControllerKind::Pd => Box::new(Pd::new(model, self.gains)),
+            ControllerKind::PdFeedforward => Box::new(Pd::with_feedforward(model, self.gains)),
             ControllerKind::JointInversion => Box::new(JointInversion::closed_loop(
-                &model,
+                model,
                 self.gains,
                 self.options,
             )?),
             ControllerKind::JointInversionOpenLoop => Box::new(JointInversion::open_loop(
-                &model,
+                model,
                 self.gains,
                 &self.trajectory,
                 &vec![0.0; m],
@@ -546,15 +553,15 @@ impl Scenario {
                 self.options,
             )?),
             ControllerKind::PointInversion { eta } => {
-                Box::new(PointInversion::new(&model, eta, self.gains, self.options)?)
+                Box::new(PointInversion::new(model, eta, self.gains, self.options)?)
             }
         })
     }
 
     /// Runs the scenario from rest at the start angle.
     pub fn run(&self) -> Result<Simulation, SimError> {
-        let (_, plant) = self.models()?;
-        let mut controller = self.controller()?;
+        let (model, plant) = self.models()?;
+        let mut controller = self.controller_on(&model)?;
         let mut x0 = vec![0.0; plant.state_dim()];
         x0[0] = self.start;
         simulate(
