@@ -209,7 +209,7 @@ fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
             "{:<36} {how}: max joint error {:.6} deg, max x-error {:.5} ft ({:.0} ms)",
             r.name,
             m.max_joint_error_deg,
-            m.max_tip_x_error,
+            m.max_tip_x_error.unwrap_or(f64::NAN),
             r.elapsed.as_secs_f64() * 1e3
         );
     })?;
@@ -251,7 +251,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path) -> AnyResult<Exit
         sim.stats.samples,
         m.max_joint_error_deg,
         m.max_output_error_deg,
-        m.max_tip_x_error,
+        m.max_tip_x_error.unwrap_or(f64::NAN),
         m.max_abs_torque
     );
     match outcome {

@@ -387,8 +387,8 @@ impl Reproduction {
             Claim {
                 claim: "No significant difference in end-point tracking between PD and PD + feedforward".into(),
                 paper: "§5".into(),
-                ours: format!("max |x-error| {:.4} ft vs {:.4} ft", pd.max_tip_x_error, ff.max_tip_x_error),
-                verdict: verdict((pd.max_tip_x_error / ff.max_tip_x_error - 1.0).abs() < 0.2),
+                ours: format!("max |x-error| {:.4} ft vs {:.4} ft", tip(&pd), tip(&ff)),
+                verdict: verdict((tip(&pd) / tip(&ff) - 1.0).abs() < 0.2),
                 why: "The end-point error is dominated by the link's deflection, which neither rigid-model law acts on.".into(),
             },
             Claim {
@@ -419,7 +419,7 @@ impl Reproduction {
             Claim {
                 claim: "Double load: robustness of closed-loop joint tracking".into(),
                 paper: "Figs 8–9: ripples, error stays ×10⁻³ deg".into(),
-                ours: format!("{:.6}° (nominal {:.6}°), tip {:.4} ft", dl.max_joint_error_deg, cl.max_joint_error_deg, dl.max_tip_x_error),
+                ours: format!("{:.6}° (nominal {:.6}°), tip {:.4} ft", dl.max_joint_error_deg, cl.max_joint_error_deg, tip(&dl)),
                 verdict: verdict(dl.max_joint_error_deg <= 0.006),
                 why: "Controller on the nominal model, plant with 2 M_L, 2 J_L in the same assumed modes.".into(),
             },
@@ -433,8 +433,8 @@ impl Reproduction {
             Claim {
                 claim: "Open loop: end-point error practically the same as closed loop, torque very similar".into(),
                 paper: "§5".into(),
-                ours: format!("{:.5} ft vs {:.5} ft; max |u| {:.4} vs {:.4} ft·lb", ol.max_tip_x_error, cl.max_tip_x_error, ol.max_abs_torque, cl.max_abs_torque),
-                verdict: verdict((ol.max_tip_x_error / cl.max_tip_x_error - 1.0).abs() < 0.1),
+                ours: format!("{:.5} ft vs {:.5} ft; max |u| {:.4} vs {:.4} ft·lb", tip(&ol), tip(&cl), ol.max_abs_torque, cl.max_abs_torque),
+                verdict: verdict((tip(&ol) / tip(&cl) - 1.0).abs() < 0.1),
                 why: "As above.".into(),
             },
             Claim {
@@ -466,11 +466,11 @@ impl Reproduction {
             Claim {
                 claim: "η = 0.9 ft halves the maximum end-point error of the joint-based design".into(),
                 paper: "Figs 15–16".into(),
-                ours: format!("{:.4} ft vs {:.4} ft ({:.2}×)", p09.max_tip_x_error, cl.max_tip_x_error, p09.max_tip_x_error / cl.max_tip_x_error),
-                verdict: if p09.max_tip_x_error / cl.max_tip_x_error <= 0.55 { Verdict::Reproduced } else if p09.max_tip_x_error / cl.max_tip_x_error <= 0.7 { Verdict::Partly } else { Verdict::NotReproduced },
+                ours: format!("{:.4} ft vs {:.4} ft ({:.2}×)", tip(&p09), tip(&cl), tip(&p09) / tip(&cl)),
+                verdict: if tip(&p09) / tip(&cl) <= 0.55 { Verdict::Reproduced } else if tip(&p09) / tip(&cl) <= 0.7 { Verdict::Partly } else { Verdict::NotReproduced },
                 why: format!(
                     "η = 0.9 ft lies below our η* = {z0:.3} ft, so the design is stable; the maximum end-point error drops by {:.0} % rather than 50 %.",
-                    100.0 * (1.0 - p09.max_tip_x_error / cl.max_tip_x_error)
+                    100.0 * (1.0 - tip(&p09) / tip(&cl))
                 ),
             },
             Claim {
@@ -540,7 +540,7 @@ impl Reproduction {
                 outcome,
                 m.max_joint_error_deg,
                 m.max_output_error_deg,
-                m.max_tip_x_error,
+                tip(&m),
                 m.max_tip_x_error_after
                     .map_or("—".into(), |v| format!("{v:.5}")),
                 m.max_abs_torque,
@@ -564,6 +564,11 @@ impl Reproduction {
         }
         Ok(())
     }
+}
+
+/// max |x-error| of an arm run (the paper's runs are all arms).
+fn tip(m: &Metrics) -> f64 {
+    m.max_tip_x_error.unwrap_or(f64::NAN)
 }
 
 fn series(run: &Run, f: impl Fn(&flexarm_sim::Record, usize) -> f64) -> Vec<(f64, f64)> {

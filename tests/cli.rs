@@ -224,13 +224,13 @@ fn run_writes_trajectory_and_summary() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,theta,theta_ref,output,output_ref,tip_x,tip_x_ref,torque,delta_1,delta_2,delta_dot_1,delta_dot_2"
+        "t,theta,theta_dot,theta_ref,output,output_ref,tip_x,tip_x_ref,tip_deflection,torque,delta_1,delta_2,delta_dot_1,delta_dot_2"
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows.len(), 501);
-    assert!(rows.iter().all(|r| r.len() == 12));
+    assert!(rows.iter().all(|r| r.len() == 14));
     assert!((rows[500][0] - 0.5).abs() < 1e-12);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -241,7 +241,7 @@ fn run_writes_trajectory_and_summary() {
     // The summary's maximum joint error is that of the CSV rows (recomputed here).
     let max_err = rows
         .iter()
-        .map(|r| (r[1] - r[2]).abs())
+        .map(|r| (r[1] - r[3]).abs())
         .fold(0.0, f64::max)
         .to_degrees();
     assert!((summary["max_joint_error_deg"].as_f64().unwrap() - max_err).abs() < 1e-12);

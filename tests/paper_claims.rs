@@ -19,7 +19,7 @@ fn feedforward_reduces_the_pd_joint_error_at_least_fivefold() {
         ff.max_joint_error_deg
     );
     // "No significant differences occurred for the end-point tracking": within 20 %.
-    assert!((pd.max_tip_x_error / ff.max_tip_x_error - 1.0).abs() < 0.2);
+    assert!((pd.max_tip_x_error.unwrap() / ff.max_tip_x_error.unwrap() - 1.0).abs() < 0.2);
 }
 
 #[test]
@@ -51,7 +51,7 @@ fn open_and_closed_loop_end_point_errors_agree_within_ten_percent() {
         metrics("joint_inversion_open_loop"),
         metrics("joint_inversion"),
     );
-    assert!((ol.max_tip_x_error / cl.max_tip_x_error - 1.0).abs() < 0.1);
+    assert!((ol.max_tip_x_error.unwrap() / cl.max_tip_x_error.unwrap() - 1.0).abs() < 0.1);
     // "The required torque input is very similar."
     assert!((ol.max_abs_torque / cl.max_abs_torque - 1.0).abs() < 0.1);
 }
@@ -89,10 +89,10 @@ fn passive_damping_cuts_the_residual_tip_vibration_at_least_fivefold() {
 fn point_inversion_at_0_9_ft_lowers_the_end_point_error_to_at_most_0_7_times() {
     let (p, cl) = (metrics("point_inversion_0p9"), metrics("joint_inversion"));
     assert!(
-        p.max_tip_x_error <= 0.7 * cl.max_tip_x_error,
+        p.max_tip_x_error.unwrap() <= 0.7 * cl.max_tip_x_error.unwrap(),
         "{} vs {}",
-        p.max_tip_x_error,
-        cl.max_tip_x_error
+        p.max_tip_x_error.unwrap(),
+        cl.max_tip_x_error.unwrap()
     );
 }
 

@@ -33,6 +33,12 @@ pub trait Controller<T: Scalar> {
     fn state_dim(&self) -> Option<usize> {
         None
     }
+
+    /// η (length) of the output y(η) = θ + w(η)/η the law controls (paper §4); 0, the
+    /// default, is the joint angle θ. The simulator records this output unless told otherwise.
+    fn output_eta(&self) -> f64 {
+        0.0
+    }
 }
 
 impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for Box<C> {
@@ -44,6 +50,9 @@ impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for Box<C> {
     }
     fn state_dim(&self) -> Option<usize> {
         (**self).state_dim()
+    }
+    fn output_eta(&self) -> f64 {
+        (**self).output_eta()
     }
 }
 

@@ -336,4 +336,7 @@ impl<T: Scalar> Controller<T> for PointInversion<T> {
     fn state_dim(&self) -> Option<usize> {
         Some(2 * self.core.m + 2)
     }
+    fn output_eta(&self) -> f64 {
+        self.eta
+    }
 }

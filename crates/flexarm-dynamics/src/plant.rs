@@ -1,16 +1,139 @@
-//! The `Plant` trait: a continuous system ẋ = f(t, x, u) with a scalar input.
+//! The `Plant` trait (a continuous system ẋ = f(t, x, u) with a scalar input), its companion
+//! [`ArmKinematics`] for plants whose state is laid out like an arm's, and the state view
+//! [`ArmState`].
 
-use crate::{FlexibleArm, Scalar};
+use crate::{DynamicsError, FlexibleArm, Scalar};
+use nalgebra::DVector;
 
-/// A continuous-time plant ẋ = f(t, x, u) with one input (the joint torque), integrated by the
-/// simulator. One required method; the flexible arm implements it.
+/// A continuous-time plant ẋ = f(t, x, u) with one input (the joint torque u), integrated by
+/// the simulator (`flexarm-sim`) between two samples with u held constant.
+///
+/// Two required methods ([`Plant::state_dim`], [`Plant::rhs`]); the rest have defaults:
+/// * [`Plant::kinematics`]: `Some` when the first 2m + 2 states are an arm's
+///   (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m); the simulator then records the link output y(η), the tip
+///   position and the deflections, and stops a run whose tip deflection exceeds L. A plant that
+///   is not an arm returns `None` (the default) and still simulates and records its state.
+/// * [`Plant::applied_torque`] and [`Plant::transforms_torque`]: the torque the plant actually
+///   receives for a commanded u (a saturation, a motor lag); by default u itself.
+/// * [`Plant::breakpoints`] and [`Plant::enter_segment`]: instants where f is discontinuous
+///   in t (a payload grasped at t_g); the simulator integrates up to each one and restarts there.
+///
+/// The m-mode [`FlexibleArm`] implements it; the wrappers of [`crate::wrappers`] compose around
+/// any plant. A user's own plant:
+///
+/// ```
+/// use flexarm_dynamics::Plant;
+/// /// A rigid hub J θ̈ = u − b θ̇ (state x = (θ, θ̇)).
+/// struct Hub { inertia: f64, friction: f64 }
+/// impl Plant<f64> for Hub {
+///     fn state_dim(&self) -> usize { 2 }
+///     fn rhs(&self, _t: f64, x: &[f64], u: f64, dx: &mut [f64]) {
+///         dx[0] = x[1];
+///         dx[1] = (u - self.friction * x[1]) / self.inertia;
+///     }
+/// }
+/// let mut dx = [0.0; 2];
+/// Hub { inertia: 2.0, friction: 0.5 }.rhs(0.0, &[0.0, 1.0], 1.0, &mut dx);
+/// assert_eq!(dx, [1.0, 0.25]);
+/// ```
 pub trait Plant<T: Scalar> {
-    /// Number of states.
+    /// Number of states n.
     fn state_dim(&self) -> usize;
 
-    /// Writes f(t, x, u) into `dx`. `x` and `dx` have [`Plant::state_dim`] entries (the
-    /// simulator guarantees it; other sizes panic).
+    /// Writes f(t, x, u) into `dx`.
+    ///
+    /// # Panics
+    /// Implementations may panic when `x` or `dx` do not have [`Plant::state_dim`] entries (the
+    /// simulator guarantees they do).
     fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]);
+
+    /// The arm layout of the state, if the plant is an arm (see the trait docs). Default `None`.
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        None
+    }
+
+    /// The torque the plant receives at state x when the controller commands u (e.g. a
+    /// saturated or lagged torque), for the record. Default: u.
+    fn applied_torque(&self, _t: T, _x: &[T], u: T) -> T {
+        u
+    }
+
+    /// True if [`Plant::applied_torque`] can differ from the command (the record then keeps
+    /// both). Default false.
+    fn transforms_torque(&self) -> bool {
+        false
+    }
+
+    /// Instants (s) at which f is discontinuous in t, increasing. The simulator never steps
+    /// across one: it integrates up to it and calls [`Plant::enter_segment`] there. Default none.
+    fn breakpoints(&self) -> &[f64] {
+        &[]
+    }
+
+    /// Called by the simulator before it integrates a segment starting at `t` (s): at every
+    /// sample instant and at every breakpoint. Plants that switch their dynamics at a breakpoint
+    /// (see [`crate::wrappers::PayloadChange`]) select the regime here, so that the stage
+    /// evaluations at the segment's ends belong to the right side. Default: nothing.
+    fn enter_segment(&self, _t: f64) {}
+}
+
+/// What the simulator and the metrics need from a plant whose state starts with an arm's
+/// (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m) (further states, e.g. a motor's, may follow): the link length
+/// and the deflection w(η) = Σ φ_i(η/L) δ_i as a row acting on δ.
+///
+/// Two required methods; [`ArmKinematics::modes`] defaults to the length of the tip row. With
+/// them the simulator records y(η) = θ + w(η)/η (paper §4), the end point
+/// p = R(θ)[L, w(L)]ᵀ (DESIGN §3) and w(L).
+pub trait ArmKinematics<T: Scalar> {
+    /// Link length L (length units).
+    fn length(&self) -> f64;
+
+    /// The row r(η) with w(η) = r(η)·δ (m entries) for η ∈ [0, L].
+    fn deflection_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError>;
+
+    /// Number m of modal (or other generalized) deflection coordinates.
+    fn modes(&self) -> usize {
+        self.deflection_row(self.length()).map_or(0, |r| r.len())
+    }
+
+    /// The row r(η)/η of the angular output y(η) = θ + r(η)·δ/η (1/length; zero at η = 0,
+    /// where y = θ). Default: from [`ArmKinematics::deflection_row`].
+    fn output_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError> {
+        let r = self.deflection_row(eta)?;
+        Ok(if eta == 0.0 {
+            r.map(|_| T::zero())
+        } else {
+            r.map(|v| v / crate::cast::<T>(eta))
+        })
+    }
+}
+
+impl<T: Scalar> ArmKinematics<T> for FlexibleArm<T> {
+    fn length(&self) -> f64 {
+        self.arm().beam().length()
+    }
+    /// Φᵀ(η/L) (the mode shapes at ξ = η/L); Φ_e itself at the tip.
+    fn deflection_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError> {
+        if eta == self.length_f64() {
+            return Ok(self.tip_values().clone());
+        }
+        let p = self.link_point(eta)?;
+        // φ(η/L)/η · η; at η = 0 the row is zero (the clamp).
+        Ok(p.phi_over_eta().map(|v| v * crate::cast::<T>(eta)))
+    }
+    /// Φᵀ(η/L)/η of [`FlexibleArm::link_point`].
+    fn output_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError> {
+        Ok(self.link_point(eta)?.phi_over_eta().clone())
+    }
+    fn modes(&self) -> usize {
+        self.modes()
+    }
+}
+
+impl<T: Scalar> FlexibleArm<T> {
+    fn length_f64(&self) -> f64 {
+        self.arm().beam().length()
+    }
 }
 
 impl<T: Scalar> Plant<T> for FlexibleArm<T> {
@@ -20,6 +143,10 @@ impl<T: Scalar> Plant<T> for FlexibleArm<T> {
 
     /// ẋ = (θ̇, δ̇, θ̈, δ̈) with the accelerations of [`FlexibleArm::forward_dynamics_into`]
     /// (O(m), no allocation).
+    ///
+    /// # Panics
+    /// If `x` or `dx` does not have 2m + 2 entries.
+    #[track_caller]
     fn rhs(&self, _t: T, x: &[T], u: T, dx: &mut [T]) {
         let m = self.m;
         assert!(
@@ -32,5 +159,100 @@ impl<T: Scalar> Plant<T> for FlexibleArm<T> {
         dx[..m + 1].copy_from_slice(&x[m + 1..]);
         let (head, delta_ddot) = dx.split_at_mut(m + 2);
         head[m + 1] = self.forward_dynamics_unchecked(x, u, delta_ddot);
+    }
+
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        Some(self)
+    }
+}
+
+impl<T: Scalar, P: Plant<T> + ?Sized> Plant<T> for Box<P> {
+    fn state_dim(&self) -> usize {
+        (**self).state_dim()
+    }
+    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+        (**self).rhs(t, x, u, dx)
+    }
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        (**self).kinematics()
+    }
+    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
+        (**self).applied_torque(t, x, u)
+    }
+    fn transforms_torque(&self) -> bool {
+        (**self).transforms_torque()
+    }
+    fn breakpoints(&self) -> &[f64] {
+        (**self).breakpoints()
+    }
+    fn enter_segment(&self, t: f64) {
+        (**self).enter_segment(t)
+    }
+}
+
+/// A read-only view of an arm state x = (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m) (2m + 2 entries), for
+/// user control laws and observers.
+///
+/// ```
+/// use flexarm_dynamics::ArmState;
+/// let x = [0.1, 0.01, 0.02, 1.0, 0.3, 0.4];
+/// let s = ArmState::new(&x);
+/// assert_eq!((s.modes(), s.theta(), s.theta_dot()), (2, 0.1, 1.0));
+/// assert_eq!((s.delta(), s.delta_dot()), (&x[1..3], &x[4..6]));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmState<'a, T> {
+    x: &'a [T],
+    m: usize,
+}
+
+impl<'a, T: Copy> ArmState<'a, T> {
+    /// The view of `x`, with m = len/2 − 1 modes.
+    ///
+    /// # Panics
+    /// If `x` has an odd number of entries or fewer than 2.
+    #[track_caller]
+    pub fn new(x: &'a [T]) -> Self {
+        assert!(
+            x.len() >= 2 && x.len() % 2 == 0,
+            "an arm state (theta, delta, theta_dot, delta_dot) has 2m + 2 entries, got {}",
+            x.len()
+        );
+        Self {
+            x,
+            m: x.len() / 2 - 1,
+        }
+    }
+    /// The view of the first 2m + 2 entries of a longer plant state (e.g. an arm with a
+    /// motor state), or `None` if `x` is shorter.
+    pub fn with_modes(x: &'a [T], m: usize) -> Option<Self> {
+        (x.len() >= 2 * m + 2).then(|| Self {
+            x: &x[..2 * m + 2],
+            m,
+        })
+    }
+    /// m.
+    pub fn modes(&self) -> usize {
+        self.m
+    }
+    /// θ (rad).
+    pub fn theta(&self) -> T {
+        self.x[0]
+    }
+    /// δ (m entries).
+    pub fn delta(&self) -> &'a [T] {
+        &self.x[1..self.m + 1]
+    }
+    /// θ̇ (rad/s).
+    pub fn theta_dot(&self) -> T {
+        self.x[self.m + 1]
+    }
+    /// δ̇ (m entries).
+    pub fn delta_dot(&self) -> &'a [T] {
+        &self.x[self.m + 2..2 * self.m + 2]
+    }
+    /// The whole 2m + 2 slice.
+    pub fn as_slice(&self) -> &'a [T] {
+        self.x
     }
 }

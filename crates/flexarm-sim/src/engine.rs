@@ -1,18 +1,21 @@
 //! The sampled-data simulation loop of §5: the controller is evaluated every T_s and its
 //! torque held until the next sample, while the plant is integrated in between.
 
-use crate::record::Row;
+use crate::observer::{Flow, Observer};
+use crate::record::{tip_x_ref, ArmSample, Layout, Sample};
+use crate::sensor::{ModalTruncation, Sensor};
 use crate::{Metrics, Record, Settings, SimError, Solver};
 use flexarm_control::{Controller, Trajectory};
-use flexarm_dynamics::{FlexibleArm, Plant};
-use nalgebra::DVector;
+use flexarm_dynamics::{cast, to_f64, FlexibleArm, Plant, Scalar};
+use nalgebra::{DVector, RowDVector};
 use ode_solvers::{Dop853, Dopri5, System};
 use std::cell::{Cell, RefCell};
 
 /// Counters of work done.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
-    /// Samples recorded (controller evaluations).
+    /// Sample instants processed (controller evaluations), including a diverged run's
+    /// offending sample.
     pub samples: usize,
     /// Plant right-hand-side evaluations.
     pub rhs_evaluations: u64,
@@ -22,74 +25,156 @@ pub struct Stats {
     pub rejected_steps: u64,
 }
 
-/// A completed (or partial) run.
+/// A completed (or partial) run, in the scalar type of the simulation (f64 by default).
 #[derive(Clone, PartialEq)]
-pub struct Simulation {
+pub struct Simulation<T: Scalar = f64> {
     /// Everything recorded at the sample instants.
-    pub record: Record,
+    pub record: Record<T>,
     /// Work counters.
     pub stats: Stats,
-    /// η of the recorded controlled output (0 = joint angle).
+    /// η of the recorded output y(η) (0 = joint angle).
     pub output_eta: f64,
     /// End of the reference trajectory (s), for the "after T" metrics.
     pub trajectory_end: Option<f64>,
     /// (t, u) at every right-hand-side evaluation, if [`Settings::log_rhs`].
     pub rhs_log: Vec<(f64, f64)>,
+    /// Time of the sample after which an [`Observer`] stopped the run (a normal end).
+    pub stopped_early: Option<f64>,
 }
 
-impl std::fmt::Debug for Simulation {
-    /// A summary (samples, time span, counters, metrics), not the whole record.
+impl<T: Scalar> std::fmt::Debug for Simulation<T> {
+    /// A summary (samples, time span, counters), not the whole record.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Simulation")
             .field("samples", &self.record.len())
             .field("t_last", &self.record.t.last())
             .field("stats", &self.stats)
-            .field("metrics", &self.metrics())
+            .field("stopped_early", &self.stopped_early)
             .finish_non_exhaustive()
     }
 }
 
-impl Simulation {
-    /// The metrics of the run.
+impl Simulation<f64> {
+    /// The metrics of the run (over the recorded samples).
     pub fn metrics(&self) -> Metrics {
         Metrics::of(&self.record, self.trajectory_end)
     }
 }
 
-/// The plant with the torque held at `u` (the zero-order hold), as an ode_solvers system.
-struct Held<'a> {
-    plant: &'a FlexibleArm<f64>,
-    u: f64,
-    evals: &'a Cell<u64>,
-    log: Option<&'a RefCell<Vec<(f64, f64)>>>,
-}
-
-impl System<f64, DVector<f64>> for Held<'_> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        self.evals.set(self.evals.get() + 1);
-        if let Some(log) = self.log {
-            log.borrow_mut().push((t, self.u));
+impl<T: Scalar> Simulation<T> {
+    /// Starts building a simulation of `plant` under `controller` tracking `trajectory`;
+    /// see [`SimulationBuilder`].
+    pub fn builder<'a>(
+        plant: &'a dyn Plant<T>,
+        controller: &'a mut dyn Controller<T>,
+        trajectory: &'a dyn Trajectory<T>,
+    ) -> SimulationBuilder<'a, T> {
+        SimulationBuilder {
+            plant,
+            controller,
+            trajectory,
+            initial_state: None,
+            output_eta: None,
+            settings: Settings::default(),
+            sensor: None,
+            observers: Vec::new(),
         }
-        self.plant.rhs(t, y.as_slice(), self.u, dy.as_mut_slice());
+    }
+
+    /// The same run with every value converted to f64 (real parts of dual numbers).
+    pub fn to_f64(&self) -> Simulation<f64> {
+        Simulation {
+            record: self.record.to_f64(),
+            stats: self.stats,
+            output_eta: self.output_eta,
+            trajectory_end: self.trajectory_end,
+            rhs_log: self.rhs_log.clone(),
+            stopped_early: self.stopped_early,
+        }
     }
 }
 
-/// Preallocated buffers of the RK4 stepper.
-struct Rk4Work {
-    k: [Vec<f64>; 4],
-    tmp: Vec<f64>,
+/// A simulation being set up: the plant, the controller and the reference are given to
+/// [`Simulation::builder`]; everything else has a default.
+///
+/// ```
+/// use flexarm_control::{Cycloidal, Gains, InversionOptions, JointInversion};
+/// use flexarm_dynamics::{Arm, FlexibleArm};
+/// use flexarm_sim::{Settings, Simulation};
+/// let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+/// let mut law = JointInversion::closed_loop(&model, Gains::de_luca_siciliano_1989(), InversionOptions::default())?;
+/// let reference = Cycloidal::de_luca_siciliano_1989();
+/// let sim = Simulation::builder(&model, &mut law, &reference)
+///     .settings(Settings { duration: 0.5, ..Settings::default() })
+///     .run()?;
+/// assert_eq!(sim.stats.samples, 501);
+/// assert!(sim.metrics().max_joint_error_deg < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct SimulationBuilder<'a, T: Scalar> {
+    plant: &'a dyn Plant<T>,
+    controller: &'a mut dyn Controller<T>,
+    trajectory: &'a dyn Trajectory<T>,
+    initial_state: Option<Vec<T>>,
+    output_eta: Option<f64>,
+    settings: Settings,
+    sensor: Option<&'a mut dyn Sensor<T>>,
+    observers: Vec<&'a mut dyn Observer<T>>,
 }
 
-/// Simulates `plant` under `controller` tracking `trajectory` from state `x0`, recording the
-/// controlled output y(`output_eta`) (η = 0: the joint angle).
-///
-/// At each t_k = k·T_s, k = 0 … N (N = duration/T_s): the controller computes u_k from the
-/// measured state x(t_k) and the reference at t_k; the sample is recorded; the plant is
-/// integrated over [t_k, t_{k+1}] with u ≡ u_k by the chosen [`Solver`]. A non-finite torque
-/// or state, a state norm above [`Settings::max_state_norm`] or a tip deflection beyond
-/// [`Settings::max_tip_deflection_ratio`]·L stops the run with [`SimError::Diverged`], which
-/// keeps the samples recorded so far — including the offending state itself when it is still
-/// finite, as the last sample; a solver failure gives [`SimError::SolverFailed`].
+impl<'a, T: Scalar> SimulationBuilder<'a, T> {
+    /// The state at t = 0 (default: at rest, with x₀ = y_d(0), i.e. θ(0) on the reference).
+    pub fn initial_state(mut self, x0: &[T]) -> Self {
+        self.initial_state = Some(x0.to_vec());
+        self
+    }
+    /// η of the recorded output y(η) (default: the controller's [`Controller::output_eta`]).
+    pub fn output_eta(mut self, eta: f64) -> Self {
+        self.output_eta = Some(eta);
+        self
+    }
+    /// Duration, sample time, solver, bounds (default [`Settings::default`], the paper's).
+    pub fn settings(mut self, settings: Settings) -> Self {
+        self.settings = settings;
+        self
+    }
+    /// The integrator (shorthand for a field of the settings).
+    pub fn solver(mut self, solver: Solver) -> Self {
+        self.settings.solver = solver;
+        self
+    }
+    /// What the controller measures (default: the whole state, or its first m modes when the
+    /// controller's model has fewer modes than the plant).
+    pub fn sensor(mut self, sensor: &'a mut dyn Sensor<T>) -> Self {
+        self.sensor = Some(sensor);
+        self
+    }
+    /// Adds an observer, called at every sample (after the built-in record).
+    pub fn observer(mut self, observer: &'a mut dyn Observer<T>) -> Self {
+        self.observers.push(observer);
+        self
+    }
+
+    /// Runs the simulation.
+    ///
+    /// At each t_k = k·T_s, k = 0 … N (N = duration/T_s): the sensor measures x(t_k); the
+    /// controller computes u_k from the measurement and the reference at t_k; the sample is
+    /// recorded and shown to the observers; the plant is integrated over [t_k, t_{k+1}] with
+    /// u ≡ u_k by the chosen [`Solver`] (split at the plant's breakpoints). A non-finite
+    /// torque or state, a state norm above [`Settings::max_state_norm`] or a tip deflection
+    /// beyond [`Settings::max_tip_deflection_ratio`]·L stops the run with
+    /// [`SimError::Diverged`], which keeps the samples recorded so far — including the
+    /// offending state itself when it is still finite, as the last sample; a solver failure
+    /// gives [`SimError::SolverFailed`] and an exhausted work budget
+    /// [`SimError::BudgetExceeded`], both with the partial record. An observer returning
+    /// [`Flow::Stop`] ends the run normally ([`Simulation::stopped_early`]).
+    pub fn run(self) -> Result<Simulation<T>, SimError> {
+        Engine::new(self)?.run()
+    }
+}
+
+/// Simulates `plant` under `controller` tracking `trajectory` from `x0`, recording y(η) at
+/// `output_eta`: a thin wrapper over [`Simulation::builder`] kept for existing code.
 pub fn simulate(
     plant: &FlexibleArm<f64>,
     controller: &mut dyn Controller<f64>,
@@ -98,202 +183,496 @@ pub fn simulate(
     output_eta: f64,
     settings: &Settings,
 ) -> Result<Simulation, SimError> {
-    settings.validate()?;
-    let n = plant.state_dim();
-    if x0.len() != n {
-        return Err(SimError::DimensionMismatch {
-            controller: x0.len(),
-            plant: n,
-        });
-    }
-    if let Some(dim) = controller.state_dim() {
-        if dim != n {
-            return Err(SimError::DimensionMismatch {
-                controller: dim,
-                plant: n,
-            });
-        }
-    }
-    let point = plant.link_point(output_eta)?;
-    let m = plant.modes();
-    let length = plant.arm().beam().length();
-    let phi = plant.tip_values().clone();
-    controller.reset();
-    let periods = settings.periods();
-    let ts = settings.sample_time;
-    let mut sim = Simulation {
-        record: Record::with_capacity(m, periods + 2),
-        stats: Stats::default(),
-        output_eta,
-        trajectory_end: trajectory.duration(),
-        rhs_log: Vec::new(),
-    };
-    let evals = Cell::new(0u64);
-    let log = RefCell::new(Vec::new());
-    let mut rk4 = Rk4Work {
-        k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-        tmp: vec![0.0; n],
-    };
-    let mut x = x0.to_vec();
-    let finish = |mut sim: Simulation, evals: &Cell<u64>, log: &RefCell<Vec<(f64, f64)>>| {
-        sim.stats.rhs_evaluations = evals.get();
-        sim.stats.samples = sim.record.len();
-        sim.rhs_log = log.take();
-        sim
-    };
-    for k in 0..=periods {
-        let t = k as f64 * ts;
-        let r = trajectory.sample(t);
-        let u = controller.torque(t, &x, &r);
-        record_sample(&mut sim.record, plant, &point, t, &x, r.y, u)?;
-        if !u.is_finite() {
-            return Err(SimError::Diverged {
-                t,
-                reason: format!("non-finite torque u = {u}"),
-                partial: Box::new(finish(sim, &evals, &log)),
-            });
-        }
-        if k == periods {
-            break;
-        }
-        let t1 = (k + 1) as f64 * ts;
-        let held = Held {
-            plant,
-            u,
-            evals: &evals,
-            log: settings.log_rhs.then_some(&log),
-        };
-        let step = match settings.solver {
-            Solver::Dopri5 { rtol, atol } => {
-                let mut s =
-                    Dopri5::new(held, t, t1, ts, DVector::from_column_slice(&x), rtol, atol);
-                s.integrate().map(|st| {
-                    (
-                        st.accepted_steps as u64,
-                        st.rejected_steps as u64,
-                        s.y_out().last().cloned(),
-                    )
-                })
-            }
-            Solver::Dop853 { rtol, atol } => {
-                let mut s =
-                    Dop853::new(held, t, t1, ts, DVector::from_column_slice(&x), rtol, atol);
-                s.integrate().map(|st| {
-                    (
-                        st.accepted_steps as u64,
-                        st.rejected_steps as u64,
-                        s.y_out().last().cloned(),
-                    )
-                })
-            }
-            Solver::Rk4 { substeps } => {
-                rk4_steps(&held, &mut x, t, ts / substeps as f64, substeps, &mut rk4);
-                Ok((substeps as u64, 0, None))
-            }
-        };
-        match step {
-            Ok((accepted, rejected, y)) => {
-                sim.stats.solver_steps += accepted;
-                sim.stats.rejected_steps += rejected;
-                if let Some(y) = y {
-                    x.copy_from_slice(y.as_slice());
-                }
-            }
-            Err(e) => {
-                return Err(SimError::SolverFailed {
-                    t,
-                    reason: e.to_string(),
-                    partial: Box::new(finish(sim, &evals, &log)),
-                })
-            }
-        }
-        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let w: f64 = (0..m).map(|i| phi[i] * x[1 + i]).sum();
-        let reason = if !norm.is_finite() {
-            Some("non-finite state".to_string())
-        } else if norm > settings.max_state_norm {
-            Some(format!(
-                "state norm {norm:e} exceeds {:e}",
-                settings.max_state_norm
-            ))
-        } else if w.abs() > settings.max_tip_deflection_ratio * length {
-            Some(format!(
-                "tip deflection {w:e} exceeds {} x L",
-                settings.max_tip_deflection_ratio
-            ))
-        } else {
-            None
-        };
-        if let Some(reason) = reason {
-            // Keep the offending state as the last sample when it is still finite, with the
-            // torque the controller would apply there.
-            if norm.is_finite() {
-                let r = trajectory.sample(t1);
-                let u1 = controller.torque(t1, &x, &r);
-                record_sample(&mut sim.record, plant, &point, t1, &x, r.y, u1)?;
-            }
-            return Err(SimError::Diverged {
-                t: t1,
-                reason,
-                partial: Box::new(finish(sim, &evals, &log)),
-            });
-        }
-    }
-    Ok(finish(sim, &evals, &log))
+    Simulation::builder(plant, controller, trajectory)
+        .initial_state(x0)
+        .output_eta(output_eta)
+        .settings(*settings)
+        .run()
 }
 
-/// Records one sample: the state x at t, its output y(η) and tip x, the reference y_d and the
-/// torque u computed there.
-fn record_sample(
-    record: &mut Record,
-    plant: &FlexibleArm<f64>,
-    point: &flexarm_dynamics::LinkPoint<f64>,
-    t: f64,
-    x: &[f64],
-    y_ref: f64,
-    u: f64,
-) -> Result<(), SimError> {
-    let (tip_x, _) = plant.tip_position(x)?;
-    record.push(Row {
-        t,
-        x,
-        y: plant.output(point, x)?,
-        y_ref,
-        tip_x,
-        tip_x_ref: plant.length() * y_ref.cos(),
-        u,
-    });
-    Ok(())
+/// The plant with the torque held at `u` (the zero-order hold), counting its evaluations.
+#[derive(Clone, Copy)]
+struct Held<'a, T: Scalar> {
+    plant: &'a dyn Plant<T>,
+    u: T,
+    evals: &'a Cell<u64>,
+    log: Option<&'a RefCell<Vec<(f64, f64)>>>,
+    /// Buffers for the f64 ↔ T conversion of the adaptive solvers.
+    buffers: &'a RefCell<(Vec<T>, Vec<T>)>,
+    /// T_s (s).
+    period: f64,
+}
+
+impl<T: Scalar> Held<'_, T> {
+    fn eval(&self, t: f64, x: &[T], dx: &mut [T]) {
+        self.evals.set(self.evals.get() + 1);
+        if let Some(log) = self.log {
+            log.borrow_mut().push((t, to_f64(self.u)));
+        }
+        self.plant.rhs(cast(t), x, self.u, dx);
+    }
+}
+
+/// ode_solvers works on f64 vectors: the state is copied into T buffers (an exact copy when T
+/// is f64, the only scalar the adaptive solvers are allowed with).
+impl<T: Scalar> System<f64, DVector<f64>> for Held<'_, T> {
+    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let mut b = self.buffers.borrow_mut();
+        let (x, dx) = &mut *b;
+        for (xi, yi) in x.iter_mut().zip(y.iter()) {
+            *xi = cast(*yi);
+        }
+        self.eval(t, x, dx);
+        for (o, d) in dy.iter_mut().zip(dx.iter()) {
+            *o = to_f64(*d);
+        }
+    }
+}
+
+/// Preallocated buffers of the RK4 stepper.
+struct Rk4Work<T> {
+    k: [Vec<T>; 4],
+    tmp: Vec<T>,
 }
 
 /// `steps` classical RK4 steps of size h on the held-torque plant, in place, no allocation.
-fn rk4_steps(sys: &Held<'_>, x: &mut [f64], t0: f64, h: f64, steps: usize, w: &mut Rk4Work) {
+fn rk4_steps<T: Scalar>(
+    sys: &Held<'_, T>,
+    x: &mut [T],
+    t0: f64,
+    h: f64,
+    steps: usize,
+    w: &mut Rk4Work<T>,
+) {
     let n = x.len();
-    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
-        sys.evals.set(sys.evals.get() + 1);
-        if let Some(log) = sys.log {
-            log.borrow_mut().push((t, sys.u));
-        }
-        sys.plant.rhs(t, y, sys.u, dy);
-    };
+    let (half, sixth, two): (T, T, T) = (cast(0.5 * h), cast(h / 6.0), cast(2.0));
+    let hh: T = cast(h);
     for s in 0..steps {
         let t = t0 + s as f64 * h;
         let [k1, k2, k3, k4] = &mut w.k;
-        rhs(t, x, k1);
+        sys.eval(t, x, k1);
         for i in 0..n {
-            w.tmp[i] = x[i] + 0.5 * h * k1[i];
+            w.tmp[i] = x[i] + half * k1[i];
         }
-        rhs(t + 0.5 * h, &w.tmp, k2);
+        sys.eval(t + 0.5 * h, &w.tmp, k2);
         for i in 0..n {
-            w.tmp[i] = x[i] + 0.5 * h * k2[i];
+            w.tmp[i] = x[i] + half * k2[i];
         }
-        rhs(t + 0.5 * h, &w.tmp, k3);
+        sys.eval(t + 0.5 * h, &w.tmp, k3);
         for i in 0..n {
-            w.tmp[i] = x[i] + h * k3[i];
+            w.tmp[i] = x[i] + hh * k3[i];
         }
-        rhs(t + h, &w.tmp, k4);
+        sys.eval(t + h, &w.tmp, k4);
         for i in 0..n {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            x[i] += sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
+        }
+    }
+}
+
+/// The arm quantities of the recorded plant, precomputed once.
+struct ArmRows<T: Scalar> {
+    m: usize,
+    length: f64,
+    tip: RowDVector<T>,
+    output: RowDVector<T>,
+}
+
+impl<T: Scalar> ArmRows<T> {
+    fn dot(row: &RowDVector<T>, delta: &[T]) -> T {
+        row.iter()
+            .zip(delta)
+            .fold(T::zero(), |s, (r, d)| s + *r * *d)
+    }
+    fn tip_deflection(&self, x: &[T]) -> T {
+        Self::dot(&self.tip, &x[1..self.m + 1])
+    }
+}
+
+enum Stepper<T> {
+    Rk4 { substeps: usize, work: Rk4Work<T> },
+    Dopri5 { rtol: f64, atol: f64 },
+    Dop853 { rtol: f64, atol: f64 },
+}
+
+struct Engine<'a, T: Scalar> {
+    b: SimulationBuilder<'a, T>,
+    n: usize,
+    arm: Option<ArmRows<T>>,
+    eta: f64,
+    truncation: Option<ModalTruncation>,
+}
+
+impl<'a, T: Scalar> Engine<'a, T> {
+    fn new(b: SimulationBuilder<'a, T>) -> Result<Self, SimError> {
+        let n = b.plant.state_dim();
+        b.settings.validate_for(n)?;
+        if !matches!(b.settings.solver, Solver::Rk4 { .. })
+            && std::any::TypeId::of::<T>() != std::any::TypeId::of::<f64>()
+        {
+            return Err(SimError::UnsupportedSolver {
+                solver: match b.settings.solver {
+                    Solver::Dop853 { .. } => "dop853",
+                    _ => "dopri5",
+                },
+                scalar: std::any::type_name::<T>(),
+            });
+        }
+        let eta = b.output_eta.unwrap_or_else(|| b.controller.output_eta());
+        let arm = match b.plant.kinematics() {
+            Some(k) => {
+                let m = k.modes();
+                if 2 * m + 2 > n {
+                    return Err(SimError::DimensionMismatch {
+                        controller: 2 * m + 2,
+                        plant: n,
+                    });
+                }
+                let length = k.length();
+                Some(ArmRows {
+                    m,
+                    length,
+                    tip: k.deflection_row(length)?.transpose(),
+                    output: k.output_row(eta)?.transpose(),
+                })
+            }
+            None => None,
+        };
+        // What the controller sees, and whether it fits its model.
+        let mut truncation = None;
+        let measured = match &b.sensor {
+            Some(s) => s.output_dim(n),
+            None => match (b.controller.state_dim(), &arm) {
+                (Some(d), Some(a)) if d < n && d >= 2 && d % 2 == 0 && d / 2 - 1 < a.m => {
+                    truncation = Some(ModalTruncation::new(a.m, d / 2 - 1)?);
+                    d
+                }
+                _ => n,
+            },
+        };
+        if let Some(d) = b.controller.state_dim() {
+            if d != measured {
+                return Err(SimError::DimensionMismatch {
+                    controller: d,
+                    plant: measured,
+                });
+            }
+        }
+        if let Some(x0) = &b.initial_state {
+            if x0.len() != n {
+                return Err(SimError::DimensionMismatch {
+                    controller: x0.len(),
+                    plant: n,
+                });
+            }
+            if let Some((index, v)) = x0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(SimError::InvalidInitialState {
+                    index,
+                    value: to_f64(*v),
+                    reason: "must be finite",
+                });
+            }
+        }
+        Ok(Self {
+            b,
+            n,
+            arm,
+            eta,
+            truncation,
+        })
+    }
+
+    /// The sample of state x at t with reference r and torque u (measurement `y`).
+    #[allow(clippy::too_many_arguments)]
+    fn sample<'s>(
+        &self,
+        k: usize,
+        t: f64,
+        x: &'s [T],
+        y: &'s [T],
+        r: flexarm_control::Reference<T>,
+        u: T,
+    ) -> Sample<'s, T> {
+        let (output, arm) = match &self.arm {
+            Some(a) => {
+                let w = a.tip_deflection(x);
+                let (s, c) = (x[0].sin(), x[0].cos());
+                let out = x[0] + ArmRows::dot(&a.output, &x[1..a.m + 1]);
+                (
+                    out,
+                    Some(ArmSample {
+                        tip_x: cast::<T>(a.length) * c - w * s,
+                        tip_x_ref: tip_x_ref(a.length, r.y),
+                        tip_deflection: w,
+                    }),
+                )
+            }
+            None => (x[0], None),
+        };
+        Sample {
+            k,
+            t,
+            state: x,
+            measurement: y,
+            reference: r,
+            output,
+            torque: u,
+            torque_applied: self.b.plant.applied_torque(cast(t), x, u),
+            arm,
+        }
+    }
+
+    fn run(mut self) -> Result<Simulation<T>, SimError> {
+        let settings = self.b.settings;
+        let n = self.n;
+        let periods = settings.periods();
+        let ts = settings.sample_time;
+        let every = settings.record_every;
+        let layout = Layout {
+            state_dim: n,
+            modes: self.arm.as_ref().map(|a| a.m),
+            torque_applied: self.b.plant.transforms_torque(),
+        };
+        let mut sim = Simulation {
+            record: Record::new(layout, periods / every + 2),
+            stats: Stats::default(),
+            output_eta: self.eta,
+            trajectory_end: self.b.trajectory.duration(),
+            rhs_log: Vec::new(),
+            stopped_early: None,
+        };
+        let mut x = match self.b.initial_state.take() {
+            Some(x0) => x0,
+            None => {
+                let mut x0 = vec![T::zero(); n];
+                if n > 0 {
+                    x0[0] = self.b.trajectory.sample(T::zero()).y;
+                }
+                x0
+            }
+        };
+        self.b.controller.reset();
+        let mut own_sensor = self.truncation;
+        let mut identity = ();
+        let sensor: &mut dyn Sensor<T> = match self.b.sensor.take() {
+            Some(s) => s,
+            None => match own_sensor.as_mut() {
+                Some(t) => t,
+                None => &mut identity,
+            },
+        };
+        sensor.reset();
+        let mut observers = std::mem::take(&mut self.b.observers);
+        let evals = Cell::new(0u64);
+        let log = RefCell::new(Vec::new());
+        let mut stepper = match settings.solver {
+            Solver::Rk4 { substeps } => Stepper::Rk4 {
+                substeps,
+                work: Rk4Work {
+                    k: std::array::from_fn(|_| vec![T::zero(); n]),
+                    tmp: vec![T::zero(); n],
+                },
+            },
+            Solver::Dopri5 { rtol, atol } => Stepper::Dopri5 { rtol, atol },
+            Solver::Dop853 { rtol, atol } => Stepper::Dop853 { rtol, atol },
+        };
+        let mut y = Vec::with_capacity(n);
+        let buffers = RefCell::new((vec![T::zero(); n], vec![T::zero(); n]));
+        let breakpoints: Vec<f64> = self.b.plant.breakpoints().to_vec();
+        let finish = |mut sim: Simulation<T>, evals: &Cell<u64>, log: &RefCell<Vec<(f64, f64)>>| {
+            sim.stats.rhs_evaluations = evals.get();
+            sim.rhs_log = log.take();
+            sim
+        };
+        for k in 0..=periods {
+            let t = k as f64 * ts;
+            let r = self.b.trajectory.sample(cast(t));
+            sensor.measure(t, &x, &mut y);
+            let u = self.b.controller.torque(cast(t), &y, &r);
+            sim.stats.samples += 1;
+            let sample = self.sample(k, t, &x, &y, r, u);
+            if k % every == 0 || k == periods || !u.is_finite() {
+                sim.record.push(&sample);
+            }
+            let mut stop = false;
+            for o in observers.iter_mut() {
+                stop |= o.observe(&sample) == Flow::Stop;
+            }
+            if !u.is_finite() {
+                return Err(SimError::Diverged {
+                    t,
+                    reason: format!("non-finite torque u = {}", to_f64(u)),
+                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
+                });
+            }
+            if stop {
+                if k % every != 0 && k != periods {
+                    sim.record.push(&sample);
+                }
+                sim.stopped_early = Some(t);
+                break;
+            }
+            if k == periods {
+                break;
+            }
+            let t1 = (k + 1) as f64 * ts;
+            let held = Held {
+                plant: self.b.plant,
+                u,
+                evals: &evals,
+                log: settings.log_rhs.then_some(&log),
+                buffers: &buffers,
+                period: ts,
+            };
+            // Segments of [t, t1] between the plant's breakpoints.
+            let mut a = t;
+            let mut step_result = Ok(());
+            for &bp in breakpoints
+                .iter()
+                .filter(|&&bp| bp > t && bp < t1)
+                .chain(std::iter::once(&t1))
+            {
+                self.b.plant.enter_segment(a);
+                let whole = a == t && bp == t1;
+                step_result = advance(
+                    &mut stepper,
+                    held,
+                    &mut x,
+                    (a, bp),
+                    whole.then_some(ts),
+                    &mut sim.stats,
+                );
+                if step_result.is_err() {
+                    break;
+                }
+                a = bp;
+            }
+            if let Err(reason) = step_result {
+                return Err(SimError::SolverFailed {
+                    t,
+                    reason,
+                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
+                });
+            }
+            let reason = self.check_state(&x, &settings);
+            if let Some(reason) = reason {
+                // Keep the offending state as the last sample when it is still finite, with
+                // the torque the controller would apply there.
+                if x.iter().all(|v| v.is_finite()) {
+                    let r = self.b.trajectory.sample(cast(t1));
+                    sensor.measure(t1, &x, &mut y);
+                    let u1 = self.b.controller.torque(cast(t1), &y, &r);
+                    sim.stats.samples += 1;
+                    let s = self.sample(k + 1, t1, &x, &y, r, u1);
+                    sim.record.push(&s);
+                }
+                return Err(SimError::Diverged {
+                    t: t1,
+                    reason,
+                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
+                });
+            }
+            if evals.get() > settings.max_rhs_evaluations {
+                if (k + 1) % every != 0 {
+                    // The last completed sample belongs in the partial record.
+                    let r = self.b.trajectory.sample(cast(t1));
+                    sensor.measure(t1, &x, &mut y);
+                    let u1 = self.b.controller.torque(cast(t1), &y, &r);
+                    sim.stats.samples += 1;
+                    let s = self.sample(k + 1, t1, &x, &y, r, u1);
+                    sim.record.push(&s);
+                }
+                return Err(SimError::BudgetExceeded {
+                    t: t1,
+                    limit: settings.max_rhs_evaluations,
+                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
+                });
+            }
+        }
+        Ok(finish(sim, &evals, &log))
+    }
+
+    /// Why the state x ends a run as diverged, if it does.
+    fn check_state(&self, x: &[T], settings: &Settings) -> Option<String> {
+        let norm = x
+            .iter()
+            .map(|v| {
+                let v = to_f64(*v);
+                v * v
+            })
+            .sum::<f64>()
+            .sqrt();
+        if !norm.is_finite() || x.iter().any(|v| !v.is_finite()) {
+            return Some("non-finite state".to_string());
+        }
+        if norm > settings.max_state_norm {
+            return Some(format!(
+                "state norm {norm:e} exceeds {:e}",
+                settings.max_state_norm
+            ));
+        }
+        if let Some(a) = &self.arm {
+            let w = to_f64(a.tip_deflection(x));
+            if w.abs() > settings.max_tip_deflection_ratio * a.length {
+                return Some(format!(
+                    "tip deflection {w:e} exceeds {} x L",
+                    settings.max_tip_deflection_ratio
+                ));
+            }
+        }
+        None
+    }
+}
+
+/// Integrates the held plant over [a, b], a whole sample period of length `whole` = Some(T_s)
+/// or a part of one (split at a breakpoint).
+fn advance<T: Scalar>(
+    stepper: &mut Stepper<T>,
+    held: Held<'_, T>,
+    x: &mut [T],
+    (a, b): (f64, f64),
+    whole: Option<f64>,
+    stats: &mut Stats,
+) -> Result<(), String> {
+    let to_vec = |x: &[T]| DVector::from_iterator(x.len(), x.iter().map(|v| to_f64(*v)));
+    let back = |x: &mut [T], y: &DVector<f64>| {
+        for (xi, yi) in x.iter_mut().zip(y.iter()) {
+            *xi = cast(*yi);
+        }
+    };
+    match stepper {
+        Stepper::Rk4 { substeps, work } => {
+            // `substeps` steps of T_s/substeps over a whole period; over a part of one, equal
+            // steps of about that size.
+            let (steps, h) = match whole {
+                Some(ts) => (*substeps, ts / *substeps as f64),
+                None => {
+                    let n = (*substeps as f64 * (b - a) / held.period).ceil().max(1.0);
+                    (n as usize, (b - a) / n)
+                }
+            };
+            rk4_steps(&held, x, a, h, steps, work);
+            stats.solver_steps += steps as u64;
+            Ok(())
+        }
+        Stepper::Dopri5 { rtol, atol } => {
+            let mut s = Dopri5::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
+            let st = s.integrate().map_err(|e| e.to_string())?;
+            stats.solver_steps += st.accepted_steps as u64;
+            stats.rejected_steps += st.rejected_steps as u64;
+            if let Some(y) = s.y_out().last() {
+                back(x, y);
+            }
+            Ok(())
+        }
+        Stepper::Dop853 { rtol, atol } => {
+            let mut s = Dop853::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
+            let st = s.integrate().map_err(|e| e.to_string())?;
+            stats.solver_steps += st.accepted_steps as u64;
+            stats.rejected_steps += st.rejected_steps as u64;
+            if let Some(y) = s.y_out().last() {
+                back(x, y);
+            }
+            Ok(())
         }
     }
 }

@@ -18,8 +18,9 @@ pub enum SimError {
         /// What it must satisfy.
         reason: &'static str,
     },
-    /// The controller was designed for another state size than the plant's.
-    #[error("controller expects a state of {controller} entries, the plant has {plant}")]
+    /// The controller was designed for another state size than the plant (or its sensor)
+    /// gives it, or an initial state has the wrong length.
+    #[error("controller or initial state expects a state of {controller} entries, the plant (after its sensor) has {plant}")]
     DimensionMismatch {
         /// The controller's 2m + 2.
         controller: usize,
@@ -47,6 +48,50 @@ pub enum SimError {
         /// Everything recorded up to the last completed sample.
         partial: Box<Simulation>,
     },
+    /// The initial state is invalid (wrong length is [`SimError::DimensionMismatch`]).
+    #[error("invalid initial state: entry {index} = {value}: {reason}")]
+    InvalidInitialState {
+        /// Zero-based index into the state.
+        index: usize,
+        /// The rejected value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// A run would exceed a resource budget (samples, recorded values or solver work); refused
+    /// before anything is allocated.
+    #[error("{what} = {requested:e} exceeds the limit of {limit:e}; {hint}")]
+    Budget {
+        /// What was estimated, e.g. `duration / sample_time (samples)`.
+        what: &'static str,
+        /// The estimate for the request.
+        requested: f64,
+        /// The documented limit.
+        limit: f64,
+        /// How to stay within it.
+        hint: &'static str,
+    },
+    /// The run used up [`crate::Settings::max_rhs_evaluations`] before reaching its end; the
+    /// partial trajectory is kept.
+    #[error("simulation stopped at t = {t} s: it used the budget of {limit} right-hand-side evaluations (raise max_rhs_evaluations or loosen the tolerances)")]
+    BudgetExceeded {
+        /// Time of the last completed sample (s).
+        t: f64,
+        /// The budget.
+        limit: u64,
+        /// Everything recorded up to then.
+        partial: Box<Simulation>,
+    },
+    /// The solver needs another scalar type (the adaptive solvers run in f64 only).
+    #[error(
+        "solver `{solver}` runs in f64 only, not in `{scalar}`: use the fixed-step rk4 solver"
+    )]
+    UnsupportedSolver {
+        /// The solver.
+        solver: &'static str,
+        /// The scalar type asked for.
+        scalar: &'static str,
+    },
     /// An error of a control law.
     #[error(transparent)]
     Control(#[from] ControlError),
@@ -59,9 +104,9 @@ impl SimError {
     /// The partial simulation of a diverged or failed run.
     pub fn partial(&self) -> Option<&Simulation> {
         match self {
-            SimError::Diverged { partial, .. } | SimError::SolverFailed { partial, .. } => {
-                Some(partial)
-            }
+            SimError::Diverged { partial, .. }
+            | SimError::SolverFailed { partial, .. }
+            | SimError::BudgetExceeded { partial, .. } => Some(partial),
             _ => None,
         }
     }

@@ -1,7 +1,7 @@
 //! Writing a run to disk: `trajectory.csv` and `summary.json`, each atomically (written to a
 //! temporary file in the same directory, then renamed), so an error never leaves half a file.
 
-use crate::Simulation;
+use crate::{Record, Simulation};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -41,44 +41,107 @@ impl Outcome {
             Err(crate::SimError::SolverFailed { t, reason, partial }) => {
                 Ok((*partial, Outcome::SolverFailed { t, reason }))
             }
+            Err(e @ crate::SimError::BudgetExceeded { .. }) => {
+                let reason = e.to_string();
+                match e {
+                    crate::SimError::BudgetExceeded { t, partial, .. } => {
+                        Ok((*partial, Outcome::SolverFailed { t, reason }))
+                    }
+                    other => Err(other),
+                }
+            }
             Err(e) => Err(e),
         }
     }
 }
 
-/// The CSV text of a run: a header row, then one row per sample with columns
-/// `t,theta,theta_ref,output,output_ref,tip_x,tip_x_ref,torque,delta_1..delta_m,delta_dot_1..delta_dot_m`
-/// (angles in rad; numbers in Rust's shortest round-trip form).
-pub fn trajectory_csv(sim: &Simulation) -> String {
-    let r = &sim.record;
-    let m = r.modes;
-    let mut out = String::from("t,theta,theta_ref,output,output_ref,tip_x,tip_x_ref,torque");
-    for i in 1..=m {
-        let _ = write!(out, ",delta_{i}");
+/// The CSV header of a record's columns (see [`trajectory_csv`]).
+pub fn csv_header(r: &Record) -> String {
+    let mut out = String::from("t");
+    if let Some(m) = r.layout.modes {
+        out.push_str(
+            ",theta,theta_dot,theta_ref,output,output_ref,tip_x,tip_x_ref,tip_deflection,torque",
+        );
+        if r.layout.torque_applied {
+            out.push_str(",torque_applied");
+        }
+        for i in 1..=m {
+            let _ = write!(out, ",delta_{i}");
+        }
+        for i in 1..=m {
+            let _ = write!(out, ",delta_dot_{i}");
+        }
+        for i in 1..=r.layout.extra_states() {
+            let _ = write!(out, ",extra_{i}");
+        }
+    } else {
+        out.push_str(",output,output_ref,torque");
+        if r.layout.torque_applied {
+            out.push_str(",torque_applied");
+        }
+        for i in 1..=r.layout.state_dim {
+            let _ = write!(out, ",x_{i}");
+        }
     }
-    for i in 1..=m {
-        let _ = write!(out, ",delta_dot_{i}");
-    }
+    out
+}
+
+/// The CSV text of a record: a header row, then one row per sample. For an arm plant the
+/// columns are `t,theta,theta_dot,theta_ref,output,output_ref,tip_x,tip_x_ref,tip_deflection,
+/// torque[,torque_applied],delta_1..delta_m,delta_dot_1..delta_dot_m[,extra_1..]` (angles in
+/// rad, the further states of wrapped plants as `extra_i`); for another plant
+/// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. Numbers are in Rust's shortest
+/// round-trip form, so the file reproduces the record exactly.
+pub fn record_csv(r: &Record) -> String {
+    let mut out = csv_header(r);
     out.push('\n');
     for k in 0..r.len() {
-        let _ = write!(
-            out,
-            "{},{},{},{},{},{},{},{}",
-            r.t[k],
-            r.theta[k],
-            r.theta_ref[k],
-            r.output[k],
-            r.output_ref[k],
-            r.tip_x[k],
-            r.tip_x_ref[k],
-            r.torque[k]
-        );
-        for v in r.delta_at(k).iter().chain(r.delta_dot_at(k)) {
+        let _ = write!(out, "{}", r.t[k]);
+        let mut col = |v: f64| {
             let _ = write!(out, ",{v}");
+        };
+        if r.layout.modes.is_some() {
+            for v in [
+                r.theta[k],
+                r.theta_dot[k],
+                r.theta_ref[k],
+                r.output[k],
+                r.output_ref[k],
+                r.tip_x[k],
+                r.tip_x_ref[k],
+                r.tip_deflection[k],
+                r.torque[k],
+            ] {
+                col(v);
+            }
+            if r.layout.torque_applied {
+                col(r.torque_applied[k]);
+            }
+            let d = r.delta_at(k).unwrap_or(&[]);
+            let dd = r.delta_dot_at(k).unwrap_or(&[]);
+            let e = r.extra_at(k).unwrap_or(&[]);
+            for &v in d.iter().chain(dd).chain(e) {
+                col(v);
+            }
+        } else {
+            for v in [r.output[k], r.output_ref[k], r.torque[k]] {
+                col(v);
+            }
+            if r.layout.torque_applied {
+                col(r.torque_applied[k]);
+            }
+            for &v in r.state_at(k).unwrap_or(&[]) {
+                col(v);
+            }
         }
         out.push('\n');
     }
     out
+}
+
+/// The CSV text of a run ([`record_csv`] of its record).
+pub fn trajectory_csv(sim: &Simulation) -> String {
+    record_csv(&sim.record)
 }
 
 fn json_number(x: Option<f64>) -> serde_json::Value {
@@ -99,7 +162,7 @@ pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
     serde_json::json!({
         "max_joint_error_deg": json_number(Some(m.max_joint_error_deg)),
         "max_output_error_deg": json_number(Some(m.max_output_error_deg)),
-        "max_tip_x_error": json_number(Some(m.max_tip_x_error)),
+        "max_tip_x_error": json_number(m.max_tip_x_error),
         "max_joint_error_after_deg": json_number(m.max_joint_error_after_deg),
         "max_output_error_after_deg": json_number(m.max_output_error_after_deg),
         "max_tip_x_error_after": json_number(m.max_tip_x_error_after),
@@ -112,6 +175,8 @@ pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
         "rhs_evaluations": sim.stats.rhs_evaluations,
         "solver_steps": sim.stats.solver_steps,
         "output_eta": sim.output_eta,
+        "stopped_early": json_number(sim.stopped_early),
+        "recorded_samples": sim.record.len(),
     })
 }
 

@@ -10,14 +10,18 @@
 mod engine;
 mod error;
 pub mod io;
+mod observer;
 mod record;
 pub mod scenario;
-mod settings;
+pub mod sensor;
+pub mod settings;
 pub mod sweep;
 
-pub use engine::{simulate, Simulation, Stats};
+pub use engine::{simulate, Simulation, SimulationBuilder, Stats};
 pub use error::SimError;
-pub use record::{Metrics, Record};
+pub use observer::{Flow, Observer};
+pub use record::{ArmSample, Layout, Metrics, Record, Sample};
 pub use scenario::{Scenario, ScenarioError};
+pub use sensor::Sensor;
 pub use settings::{Settings, Solver};
 pub use sweep::{Sweep, SweepParameter, SweepRow};

@@ -1,53 +1,170 @@
-//! What a simulation records, and the metrics of §5 of the paper.
+//! What a simulation records ([`Record`], one [`Sample`] at a time) and the metrics of §5 of the
+//! paper ([`Metrics`]).
 
-/// Per-sample record of a run, column by column (one entry per sample instant t_k = k·T_s).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Record {
-    /// Number of modes m (δ and δ̇ hold m entries per sample).
-    pub modes: usize,
-    /// t_k (s).
-    pub t: Vec<f64>,
-    /// θ (rad).
-    pub theta: Vec<f64>,
-    /// θ_d = y_d (rad): the reference of the controlled output.
-    pub theta_ref: Vec<f64>,
-    /// The controlled output y(η) (θ for joint laws) (rad).
-    pub output: Vec<f64>,
-    /// y_d (rad).
-    pub output_ref: Vec<f64>,
-    /// x-component of the end point, L cos θ − w(L) sin θ (length).
-    pub tip_x: Vec<f64>,
-    /// Its reference L cos θ_d (length).
-    pub tip_x_ref: Vec<f64>,
-    /// The torque u_k held over [t_k, t_{k+1}).
-    pub torque: Vec<f64>,
-    /// δ, m entries per sample, sample-major.
-    pub delta: Vec<f64>,
-    /// δ̇, m entries per sample, sample-major.
-    pub delta_dot: Vec<f64>,
-    /// θ̇ (rad/s).
-    pub theta_dot: Vec<f64>,
+use crate::observer::{Flow, Observer};
+use flexarm_control::Reference;
+use flexarm_dynamics::{cast, to_f64, Scalar};
+
+/// The arm-specific quantities of one sample (plants with [`flexarm_dynamics::ArmKinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSample<T> {
+    /// x-component of the end point, L cos θ − w(L) sin θ (length; DESIGN §3).
+    pub tip_x: T,
+    /// Its reference L cos θ_d with θ_d = y_d (length).
+    pub tip_x_ref: T,
+    /// The tip deflection w(L) = Φ_eᵀδ (length, in the rotating frame).
+    pub tip_deflection: T,
 }
 
-impl Record {
-    /// An empty record for `modes` modes with room for `samples` samples (so that recording
-    /// does not allocate during a run).
-    pub fn with_capacity(modes: usize, samples: usize) -> Self {
-        let v = || Vec::with_capacity(samples);
+/// Everything known at one sample instant t_k: what observers see and what a [`Record`] keeps.
+/// Users running their own loop fill one in and [`Record::push`] it.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a, T> {
+    /// Sample index k.
+    pub k: usize,
+    /// t_k (s).
+    pub t: f64,
+    /// The plant state x(t_k) (all of it: for an arm (θ, δ, θ̇, δ̇, further states)).
+    pub state: &'a [T],
+    /// What the controller was given (after the sensors).
+    pub measurement: &'a [T],
+    /// The reference (y_d, ẏ_d, ÿ_d) at t_k.
+    pub reference: Reference<T>,
+    /// The recorded output: y(η) = θ + w(η)/η for an arm (rad), x₀ for other plants.
+    pub output: T,
+    /// The torque u_k the controller commanded, held over [t_k, t_{k+1}).
+    pub torque: T,
+    /// The torque the plant received at t_k ([`flexarm_dynamics::Plant::applied_torque`]).
+    pub torque_applied: T,
+    /// Tip quantities for an arm plant.
+    pub arm: Option<ArmSample<T>>,
+}
+
+/// How the state of the recorded plant is laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// The plant's number of states n.
+    pub state_dim: usize,
+    /// m for an arm plant (its first 2m + 2 states are (θ, δ, θ̇, δ̇)); `None` otherwise.
+    pub modes: Option<usize>,
+    /// Whether the plant may apply another torque than commanded (then `torque_applied` is
+    /// recorded).
+    pub torque_applied: bool,
+}
+
+impl Layout {
+    /// An arm with m modes and no further states.
+    pub fn arm(modes: usize) -> Self {
         Self {
-            modes,
-            t: v(),
-            theta: v(),
-            theta_ref: v(),
-            output: v(),
-            output_ref: v(),
-            tip_x: v(),
-            tip_x_ref: v(),
-            torque: v(),
-            delta: Vec::with_capacity(samples * modes),
-            delta_dot: Vec::with_capacity(samples * modes),
-            theta_dot: v(),
+            state_dim: 2 * modes + 2,
+            modes: Some(modes),
+            torque_applied: false,
         }
+    }
+    /// States beyond the arm's (e.g. an actuator torque).
+    pub fn extra_states(&self) -> usize {
+        self.state_dim - self.modes.map_or(0, |m| 2 * m + 2)
+    }
+}
+
+/// Per-sample record of a run, column by column (one entry per recorded sample instant). Every
+/// column has one entry per sample except `state` (n entries per sample, sample-major) and the
+/// arm columns, which are empty for plants that are not arms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record<T = f64> {
+    /// The state layout.
+    pub layout: Layout,
+    /// t_k (s).
+    pub t: Vec<f64>,
+    /// The whole state, n entries per sample.
+    pub state: Vec<T>,
+    /// θ (rad); x₀ for a plant that is not an arm.
+    pub theta: Vec<T>,
+    /// θ̇ (rad/s) (arm plants).
+    pub theta_dot: Vec<T>,
+    /// θ_d (rad): the joint reference, y_d itself (for point laws too: see the README).
+    pub theta_ref: Vec<T>,
+    /// The recorded output y(η) (θ for joint laws) (rad).
+    pub output: Vec<T>,
+    /// y_d (rad).
+    pub output_ref: Vec<T>,
+    /// x-component of the end point (length; arm plants).
+    pub tip_x: Vec<T>,
+    /// Its reference L cos θ_d (length; arm plants).
+    pub tip_x_ref: Vec<T>,
+    /// w(L) (length; arm plants).
+    pub tip_deflection: Vec<T>,
+    /// The commanded torque u_k held over [t_k, t_{k+1}).
+    pub torque: Vec<T>,
+    /// The torque the plant received (when [`Layout::torque_applied`]).
+    pub torque_applied: Vec<T>,
+}
+
+impl<T: Scalar> Record<T> {
+    /// An empty record for `layout` with room for `samples` samples.
+    pub fn new(layout: Layout, samples: usize) -> Self {
+        fn v<U>(samples: usize) -> Vec<U> {
+            Vec::with_capacity(samples)
+        }
+        let arm = |on: bool| v::<T>(if on { samples } else { 0 });
+        let is_arm = layout.modes.is_some();
+        let v = v::<T>;
+        Self {
+            layout,
+            t: Vec::with_capacity(samples),
+            state: Vec::with_capacity(samples.saturating_mul(layout.state_dim)),
+            theta: v(samples),
+            theta_dot: arm(is_arm),
+            theta_ref: v(samples),
+            output: v(samples),
+            output_ref: v(samples),
+            tip_x: arm(is_arm),
+            tip_x_ref: arm(is_arm),
+            tip_deflection: arm(is_arm),
+            torque: v(samples),
+            torque_applied: arm(layout.torque_applied),
+        }
+    }
+
+    /// Appends one sample.
+    ///
+    /// # Panics
+    /// If the sample's state does not have [`Layout::state_dim`] entries, or an arm record gets
+    /// a sample without its [`ArmSample`].
+    #[track_caller]
+    pub fn push(&mut self, s: &Sample<'_, T>) {
+        let l = self.layout;
+        assert_eq!(
+            s.state.len(),
+            l.state_dim,
+            "sample state has {} entries, the record's layout {}",
+            s.state.len(),
+            l.state_dim
+        );
+        self.t.push(s.t);
+        self.state.extend_from_slice(s.state);
+        self.theta.push(s.state[0]);
+        self.theta_ref.push(s.reference.y);
+        self.output.push(s.output);
+        self.output_ref.push(s.reference.y);
+        self.torque.push(s.torque);
+        if l.torque_applied {
+            self.torque_applied.push(s.torque_applied);
+        }
+        if let Some(m) = l.modes {
+            let a = s
+                .arm
+                .expect("an arm record needs the sample's arm quantities");
+            self.theta_dot.push(s.state[m + 1]);
+            self.tip_x.push(a.tip_x);
+            self.tip_x_ref.push(a.tip_x_ref);
+            self.tip_deflection.push(a.tip_deflection);
+        }
+    }
+
+    /// Number of modes m (0 for a plant that is not an arm).
+    pub fn modes(&self) -> usize {
+        self.layout.modes.unwrap_or(0)
     }
     /// Number of samples recorded.
     pub fn len(&self) -> usize {
@@ -57,117 +174,142 @@ impl Record {
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
-    /// δ at sample k.
-    pub fn delta_at(&self, k: usize) -> &[f64] {
-        &self.delta[k * self.modes..(k + 1) * self.modes]
+    /// The recorded state at sample k, or `None` if k is out of range.
+    pub fn state_at(&self, k: usize) -> Option<&[T]> {
+        let n = self.layout.state_dim;
+        (k < self.len()).then(|| &self.state[k * n..(k + 1) * n])
     }
-    /// δ̇ at sample k.
-    pub fn delta_dot_at(&self, k: usize) -> &[f64] {
-        &self.delta_dot[k * self.modes..(k + 1) * self.modes]
+    /// δ at sample k (m entries; empty for a plant that is not an arm), or `None` out of range.
+    pub fn delta_at(&self, k: usize) -> Option<&[T]> {
+        let m = self.modes();
+        self.state_at(k)
+            .map(|x| if m == 0 { &x[..0] } else { &x[1..m + 1] })
     }
-    pub(crate) fn push(&mut self, row: Row<'_>) {
-        self.t.push(row.t);
-        self.theta.push(row.x[0]);
-        self.theta_ref.push(row.y_ref);
-        self.output.push(row.y);
-        self.output_ref.push(row.y_ref);
-        self.tip_x.push(row.tip_x);
-        self.tip_x_ref.push(row.tip_x_ref);
-        self.torque.push(row.u);
-        let m = self.modes;
-        self.delta.extend_from_slice(&row.x[1..m + 1]);
-        self.delta_dot.extend_from_slice(&row.x[m + 2..]);
-        self.theta_dot.push(row.x[m + 1]);
+    /// δ̇ at sample k, or `None` out of range.
+    pub fn delta_dot_at(&self, k: usize) -> Option<&[T]> {
+        let m = self.modes();
+        self.state_at(k).map(|x| {
+            if m == 0 {
+                &x[..0]
+            } else {
+                &x[m + 2..2 * m + 2]
+            }
+        })
     }
+    /// The states beyond the arm's at sample k (all states for a non-arm plant).
+    pub fn extra_at(&self, k: usize) -> Option<&[T]> {
+        let skip = self.layout.modes.map_or(0, |m| 2 * m + 2);
+        self.state_at(k).map(|x| &x[skip..])
+    }
+
+    /// The record with every value converted to f64 (the real part of dual numbers), for
+    /// metrics and files.
+    pub fn to_f64(&self) -> Record<f64> {
+        let f = |v: &Vec<T>| v.iter().map(|x| to_f64(*x)).collect::<Vec<f64>>();
+        Record {
+            layout: self.layout,
+            t: self.t.clone(),
+            state: f(&self.state),
+            theta: f(&self.theta),
+            theta_dot: f(&self.theta_dot),
+            theta_ref: f(&self.theta_ref),
+            output: f(&self.output),
+            output_ref: f(&self.output_ref),
+            tip_x: f(&self.tip_x),
+            tip_x_ref: f(&self.tip_x_ref),
+            tip_deflection: f(&self.tip_deflection),
+            torque: f(&self.torque),
+            torque_applied: f(&self.torque_applied),
+        }
+    }
+}
+
+/// A record is the built-in observer: it keeps every sample it sees and never stops the run.
+impl<T: Scalar> Observer<T> for Record<T> {
+    fn observe(&mut self, sample: &Sample<'_, T>) -> Flow {
+        self.push(sample);
+        Flow::Continue
+    }
+}
+
+impl Record<f64> {
     /// max |θ − θ_d| (rad) over samples with t0 ≤ t ≤ t1 (None if there are none).
     pub fn joint_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
-        self.window_max(&self.theta, &self.theta_ref, t0, t1)
+        self.window_max(&self.theta, Some(&self.theta_ref), t0, t1)
     }
     /// max |y − y_d| (rad) over samples with t0 ≤ t ≤ t1.
     pub fn output_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
-        self.window_max(&self.output, &self.output_ref, t0, t1)
+        self.window_max(&self.output, Some(&self.output_ref), t0, t1)
     }
-    /// max |x_tip − L cos θ_d| (length) over samples with t0 ≤ t ≤ t1.
+    /// max |x_tip − L cos θ_d| (length) over samples with t0 ≤ t ≤ t1 (None for a non-arm).
     pub fn tip_x_error_in(&self, t0: f64, t1: f64) -> Option<f64> {
-        self.window_max(&self.tip_x, &self.tip_x_ref, t0, t1)
+        self.window_max(&self.tip_x, Some(&self.tip_x_ref), t0, t1)
     }
     /// max |u| over samples with t0 ≤ t ≤ t1.
     pub fn torque_in(&self, t0: f64, t1: f64) -> Option<f64> {
-        let zero = vec![0.0; self.torque.len()];
-        self.window_max(&self.torque, &zero, t0, t1)
+        self.window_max(&self.torque, None, t0, t1)
     }
-    fn window_max(&self, a: &[f64], b: &[f64], t0: f64, t1: f64) -> Option<f64> {
+    fn window_max(&self, a: &[f64], b: Option<&[f64]>, t0: f64, t1: f64) -> Option<f64> {
         max_abs_diff(a, b, |k| self.t[k] >= t0 && self.t[k] <= t1)
     }
-    /// The recorded state (θ, δ, θ̇, δ̇) at sample k.
-    pub fn state_at(&self, k: usize) -> Vec<f64> {
-        let mut x = vec![self.theta[k]];
-        x.extend_from_slice(self.delta_at(k));
-        x.push(self.theta_dot[k]);
-        x.extend_from_slice(self.delta_dot_at(k));
-        x
-    }
-}
-
-pub(crate) struct Row<'a> {
-    pub t: f64,
-    pub x: &'a [f64],
-    pub y: f64,
-    pub y_ref: f64,
-    pub tip_x: f64,
-    pub tip_x_ref: f64,
-    pub u: f64,
 }
 
 /// The figures of merit of §5: maximum errors over the run and after the trajectory ends
-/// (residual vibration), and the maximum torque.
+/// (residual vibration), and the maximum torque. Computed over the recorded samples (every
+/// sample unless `record_every` > 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
     /// max |θ − θ_d| (deg).
     pub max_joint_error_deg: f64,
     /// max |y − y_d| (deg).
     pub max_output_error_deg: f64,
-    /// max |x_tip − L cos θ_d| (length).
-    pub max_tip_x_error: f64,
+    /// max |x_tip − L cos θ_d| (length); None for a plant that is not an arm.
+    pub max_tip_x_error: Option<f64>,
     /// max |θ − θ_d| for t > T (deg); None without samples after the trajectory.
     pub max_joint_error_after_deg: Option<f64>,
     /// max |y − y_d| for t > T (deg).
     pub max_output_error_after_deg: Option<f64>,
     /// max |x_tip − L cos θ_d| for t > T (length).
     pub max_tip_x_error_after: Option<f64>,
-    /// max |u|.
+    /// max |u| (commanded).
     pub max_abs_torque: f64,
 }
 
-fn max_abs_diff(a: &[f64], b: &[f64], keep: impl Fn(usize) -> bool) -> Option<f64> {
+/// max |a_k − b_k| (b = 0 if None) over the samples `keep` selects.
+fn max_abs_diff(a: &[f64], b: Option<&[f64]>, keep: impl Fn(usize) -> bool) -> Option<f64> {
     a.iter()
-        .zip(b)
         .enumerate()
         .filter(|(k, _)| keep(*k))
-        .map(|(_, (x, y))| (x - y).abs())
+        .map(|(k, x)| (x - b.map_or(0.0, |b| b[k])).abs())
         .fold(None, |m, v| Some(m.map_or(v, |m: f64| m.max(v))))
 }
 
 impl Metrics {
     /// The metrics of `record` for a trajectory ending at `trajectory_end` (s).
-    pub fn of(record: &Record, trajectory_end: Option<f64>) -> Self {
+    pub fn of(record: &Record<f64>, trajectory_end: Option<f64>) -> Self {
         let all = |_: usize| true;
         let end = trajectory_end.unwrap_or(f64::INFINITY);
         let after = |k: usize| record.t[k] > end + 1e-12;
+        let r = record;
         Self {
-            max_joint_error_deg: max_abs_diff(&record.theta, &record.theta_ref, all)
+            max_joint_error_deg: max_abs_diff(&r.theta, Some(&r.theta_ref), all)
                 .unwrap_or(0.0)
                 .to_degrees(),
-            max_output_error_deg: max_abs_diff(&record.output, &record.output_ref, all)
+            max_output_error_deg: max_abs_diff(&r.output, Some(&r.output_ref), all)
                 .unwrap_or(0.0)
                 .to_degrees(),
-            max_tip_x_error: max_abs_diff(&record.tip_x, &record.tip_x_ref, all).unwrap_or(0.0),
-            max_joint_error_after_deg: max_abs_diff(&record.theta, &record.theta_ref, after)
+            max_tip_x_error: max_abs_diff(&r.tip_x, Some(&r.tip_x_ref), all),
+            max_joint_error_after_deg: max_abs_diff(&r.theta, Some(&r.theta_ref), after)
                 .map(f64::to_degrees),
-            max_output_error_after_deg: max_abs_diff(&record.output, &record.output_ref, after)
+            max_output_error_after_deg: max_abs_diff(&r.output, Some(&r.output_ref), after)
                 .map(f64::to_degrees),
-            max_tip_x_error_after: max_abs_diff(&record.tip_x, &record.tip_x_ref, after),
-            max_abs_torque: record.torque.iter().fold(0.0, |m, u| m.max(u.abs())),
+            max_tip_x_error_after: max_abs_diff(&r.tip_x, Some(&r.tip_x_ref), after),
+            max_abs_torque: r.torque.iter().fold(0.0, |m, u| m.max(u.abs())),
         }
     }
+}
+
+/// The end-point x reference L cos y_d in the scalar type.
+pub(crate) fn tip_x_ref<T: Scalar>(length: f64, y_ref: T) -> T {
+    cast::<T>(length) * y_ref.cos()
 }

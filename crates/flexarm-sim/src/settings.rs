@@ -1,6 +1,21 @@
-//! Simulation settings.
+//! Simulation settings and the resource limits every run is checked against.
 
 use crate::SimError;
+
+/// The largest number of sample periods duration/sample_time of one run (10⁷: a 2.8 h run at
+/// 1 ms, or 1000 s at 0.1 ms).
+pub const MAX_SAMPLES: f64 = 1e7;
+
+/// The largest number of recorded values (samples/record_every × (state size + 12 columns)),
+/// about 3.2 GB of f64: a 60 s run at 0.1 ms with 200 modes records 2.5·10⁸.
+pub const MAX_RECORDED_VALUES: f64 = 4e8;
+
+/// Default of [`Settings::max_rhs_evaluations`]: 3·10⁸ plant evaluations (about 10 s for the
+/// two-mode arm), which a 1000 s paper-like run with Dopri5 does not reach.
+pub const DEFAULT_MAX_RHS_EVALUATIONS: u64 = 300_000_000;
+
+/// The largest value [`Settings::max_rhs_evaluations`] accepts (10¹²).
+pub const MAX_RHS_EVALUATIONS_LIMIT: u64 = 1_000_000_000_000;
 
 /// The integrator used between two samples (the torque is held constant there).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,6 +67,11 @@ pub struct Settings {
     /// Record every right-hand-side evaluation as (t, u) in [`crate::Simulation::rhs_log`]
     /// (for checking the zero-order hold; off by default).
     pub log_rhs: bool,
+    /// Record every k-th sample (and always the first and the last; default 1: every sample).
+    pub record_every: usize,
+    /// Stop with [`SimError::BudgetExceeded`] (keeping the partial trajectory) after this many
+    /// plant evaluations; fixed-step runs that would need more are refused before they start.
+    pub max_rhs_evaluations: u64,
 }
 
 impl Default for Settings {
@@ -63,6 +83,8 @@ impl Default for Settings {
             max_state_norm: 1e6,
             max_tip_deflection_ratio: 1.0,
             log_rhs: false,
+            record_every: 1,
+            max_rhs_evaluations: DEFAULT_MAX_RHS_EVALUATIONS,
         }
     }
 }
@@ -80,7 +102,38 @@ fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
 }
 
 impl Settings {
-    /// Checks every field.
+    /// Checks every field, and the budgets for a plant of `state_dim` states: the number of
+    /// samples ([`MAX_SAMPLES`]), the recorded values ([`MAX_RECORDED_VALUES`]) and, for the
+    /// fixed-step solver, its plant evaluations ([`Settings::max_rhs_evaluations`]).
+    pub fn validate_for(&self, state_dim: usize) -> Result<(), SimError> {
+        self.validate()?;
+        let samples = self.duration / self.sample_time;
+        let recorded = (samples / self.record_every as f64).ceil() + 2.0;
+        let values = recorded * (state_dim as f64 + 12.0);
+        if values > MAX_RECORDED_VALUES {
+            return Err(SimError::Budget {
+                what: "recorded values (duration / sample_time / record_every x (states + 12))",
+                requested: values,
+                limit: MAX_RECORDED_VALUES,
+                hint: "record fewer samples with record_every, or shorten the run",
+            });
+        }
+        if let Solver::Rk4 { substeps } = self.solver {
+            let evals = (samples.round() * substeps as f64 * 4.0).max(4.0);
+            if evals > self.max_rhs_evaluations as f64 {
+                return Err(SimError::Budget {
+                    what: "RK4 evaluations (duration / sample_time x substeps x 4)",
+                    requested: evals,
+                    limit: self.max_rhs_evaluations as f64,
+                    hint: "use fewer substeps or an adaptive solver, or raise max_rhs_evaluations",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks every field and the number of samples (not the state-size-dependent budgets:
+    /// see [`Settings::validate_for`]).
     pub fn validate(&self) -> Result<(), SimError> {
         positive("duration", self.duration)?;
         positive("sample_time", self.sample_time)?;
@@ -91,12 +144,42 @@ impl Settings {
                 reason: "must not exceed the duration",
             });
         }
+        let samples = self.duration / self.sample_time;
+        if samples > MAX_SAMPLES {
+            return Err(SimError::Budget {
+                what: "duration / sample_time (samples)",
+                requested: samples,
+                limit: MAX_SAMPLES,
+                hint: "shorten the run or sample less often",
+            });
+        }
         positive("max_state_norm", self.max_state_norm)?;
         positive("max_tip_deflection_ratio", self.max_tip_deflection_ratio)?;
+        if self.record_every == 0 {
+            return Err(SimError::InvalidSetting {
+                name: "record_every",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        if self.max_rhs_evaluations == 0 || self.max_rhs_evaluations > MAX_RHS_EVALUATIONS_LIMIT {
+            return Err(SimError::InvalidSetting {
+                name: "max_rhs_evaluations",
+                value: self.max_rhs_evaluations as f64,
+                reason: "must be in 1..=1e12",
+            });
+        }
         match self.solver {
             Solver::Dopri5 { rtol, atol } | Solver::Dop853 { rtol, atol } => {
                 positive("rtol", rtol)?;
                 positive("atol", atol)?;
+                if !(1e-14..=1.0).contains(&rtol) {
+                    return Err(SimError::InvalidSetting {
+                        name: "rtol",
+                        value: rtol,
+                        reason: "must lie in [1e-14, 1] (below 1e-14 the step control works on round-off)",
+                    });
+                }
             }
             Solver::Rk4 { substeps } => {
                 if substeps == 0 {
@@ -111,8 +194,14 @@ impl Settings {
         Ok(())
     }
 
-    /// Number of sample periods, round(duration / sample_time).
+    /// Number of sample periods, round(duration / sample_time), at least 1 (saturating: call
+    /// [`Settings::validate`] first for a bounded count).
     pub fn periods(&self) -> usize {
-        (self.duration / self.sample_time).round().max(1.0) as usize
+        let n = (self.duration / self.sample_time).round();
+        if n.is_nan() {
+            1
+        } else {
+            n.clamp(1.0, usize::MAX as f64) as usize
+        }
     }
 }

@@ -19,12 +19,11 @@
 //! ```
 
 use crate::io::Outcome;
-use crate::scenario::{ControllerKind, ScenarioError};
+use crate::scenario::{ControllerKind, Ctx, ScenarioError, ScenarioFile, SweepTable};
 use crate::{Metrics, Scenario};
 use flexarm_control::Gains;
 use flexarm_dynamics::modes::{Beam, BeamParameters};
 use rayon::prelude::*;
-use serde::Deserialize;
 use std::path::Path;
 
 /// The swept parameter.
@@ -71,25 +70,13 @@ pub fn metric_value(m: &Metrics, name: &str) -> Option<f64> {
     match name {
         "max_joint_error_deg" => Some(m.max_joint_error_deg),
         "max_output_error_deg" => Some(m.max_output_error_deg),
-        "max_tip_x_error" => Some(m.max_tip_x_error),
+        "max_tip_x_error" => m.max_tip_x_error,
         "max_joint_error_after_deg" => m.max_joint_error_after_deg,
         "max_output_error_after_deg" => m.max_output_error_after_deg,
         "max_tip_x_error_after" => m.max_tip_x_error_after,
         "max_abs_torque" => Some(m.max_abs_torque),
         _ => None,
     }
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SweepTable {
-    parameter: String,
-    from: f64,
-    to: f64,
-    count: i64,
-    draws: Option<String>,
-    seed: Option<u64>,
-    metric: Option<String>,
 }
 
 /// A validated sweep.
@@ -126,58 +113,33 @@ pub struct SweepRow {
     pub rhs_evaluations: u64,
 }
 
-/// SplitMix64: a tiny, well-known generator, so that random draws are reproducible from the
-/// seed alone (no `rand` dependency for one uniform stream).
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 impl Sweep {
-    /// Reads and validates a sweep file.
+    /// Reads and validates a sweep file (at most [`crate::scenario::MAX_INPUT_BYTES`]).
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: shown.clone(),
-            source,
-        })?;
+        let text = crate::scenario::read(path)?;
         Self::from_toml(&text, &shown)
     }
 
-    /// Parses and validates sweep text (a scenario plus a `[sweep]` table).
+    /// Parses and validates sweep text (a scenario plus a `[sweep]` table). Errors name the
+    /// `table.key` and the line of the text as written.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
         let invalid = |key: &str, value: String, reason: &str| ScenarioError::Invalid {
             path: path.into(),
             key: key.into(),
-            value,
+            value: crate::scenario::shorten(&value, 80),
             reason: reason.into(),
         };
-        let mut table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| ScenarioError::Parse {
-                    path: path.into(),
-                    message: e.message().to_string(),
-                })?;
-        let sweep = table.remove("sweep").ok_or_else(|| {
+        let ctx = Ctx { path };
+        let mut file: ScenarioFile = ctx.parse(text)?;
+        let sweep: SweepTable = file.sweep.take().ok_or_else(|| {
             invalid(
                 "sweep",
                 "(missing)".into(),
                 "a sweep file needs a [sweep] table",
             )
         })?;
-        let sweep: SweepTable =
-            sweep
-                .try_into()
-                .map_err(|e: toml::de::Error| ScenarioError::Parse {
-                    path: path.into(),
-                    message: format!("[sweep]: {}", e.message()),
-                })?;
-        let base_text =
-            toml::to_string(&table).map_err(|e| invalid("", String::new(), &e.to_string()))?;
-        let base = Scenario::from_toml(&base_text, path)?;
+        let base = Scenario::from_file(file, &ctx)?;
         let parameter = match sweep.parameter.as_str() {
             "eta" => SweepParameter::Eta,
             "payload_scale" => SweepParameter::PayloadScale,
@@ -235,11 +197,17 @@ impl Sweep {
                     .collect()
             }
             "random" => {
-                let mut state = sweep.seed.unwrap_or(0);
+                let seed = sweep.seed.unwrap_or(0);
+                if seed < 0 {
+                    return Err(invalid(
+                        "sweep.seed",
+                        seed.to_string(),
+                        "must be an integer >= 0",
+                    ));
+                }
+                let mut state = seed as u64;
                 (0..n)
-                    .map(|_| {
-                        a + (b - a) * ((splitmix64(&mut state) >> 11) as f64 / (1u64 << 53) as f64)
-                    })
+                    .map(|_| a + (b - a) * crate::sensor::uniform(&mut state))
                     .collect()
             }
             other => {

@@ -40,8 +40,8 @@ fn max_state_diff(a: &flexarm_sim::Simulation, b: &flexarm_sim::Simulation) -> f
     assert_eq!(a.record.len(), b.record.len());
     let mut worst: f64 = 0.0;
     for k in 0..a.record.len() {
-        let (xa, xb) = (a.record.state_at(k), b.record.state_at(k));
-        for (u, v) in xa.iter().zip(&xb) {
+        let (xa, xb) = (a.record.state_at(k).unwrap(), b.record.state_at(k).unwrap());
+        for (u, v) in xa.iter().zip(xb) {
             worst = worst.max((u - v).abs());
         }
     }
@@ -127,7 +127,7 @@ fn free_undamped_motion_conserves_energy() {
     let e0 = plant.energy(&x0).unwrap();
     let mut worst: f64 = 0.0;
     for k in 0..sim.record.len() {
-        let e = plant.energy(&sim.record.state_at(k)).unwrap();
+        let e = plant.energy(sim.record.state_at(k).unwrap()).unwrap();
         worst = worst.max(((e - e0) / e0).abs());
     }
     assert!(worst < 1e-8, "relative energy drift {worst}");

@@ -106,7 +106,7 @@ fn bad_scenarios_name_the_key_and_value() {
             &["simulation.solver", "euler"],
         ),
         ("[simulation]\nsubsteps = 4\n", &["simulation.substeps"]),
-        ("[plant]\nmodes = 3\n", &["plant.modes"]),
+        ("[plant]\nmodes = 1\n", &["plant.modes"]),
         (
             "[plant]\npayload_scale = -2.0\n",
             &["plant.payload_scale", "-2"],

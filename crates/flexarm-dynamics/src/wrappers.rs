@@ -1,0 +1,322 @@
+//! Plant wrappers that compose around any [`Plant`]: torque saturation, hub friction, a
+//! first-order actuator and a payload change at a given time (a grasp).
+//!
+//! Each keeps the inner plant's [`ArmKinematics`] (the arm's states stay first), so the
+//! simulator still records the link's output and tip. They nest:
+//!
+//! ```
+//! use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
+//! use flexarm_dynamics::{Arm, FlexibleArm, Plant};
+//! let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+//! // command → saturation at 2 ft·lb → motor lag of 5 ms → hub with friction → the arm.
+//! let plant = TorqueSaturation::new(
+//!     FirstOrderActuator::new(HubFriction::new(arm, 0.05, 0.02, 1e-3)?, 0.005)?,
+//!     2.0,
+//! )?;
+//! assert_eq!(plant.state_dim(), 7); // (θ, δ₁, δ₂, θ̇, δ̇₁, δ̇₂) and the motor torque
+//! assert_eq!(plant.applied_torque(0.0, &[0.0; 7], 5.0), 0.0); // the motor starts at rest
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::{cast, ArmKinematics, DynamicsError, Plant, Scalar};
+use std::cell::Cell;
+
+fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(DynamicsError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(DynamicsError::InvalidParameter {
+            field,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
+
+/// Torque saturation: the plant receives u_a = clamp(u, −u_max, u_max) (ft·lb, or the caller's
+/// units) for a commanded u.
+#[derive(Debug, Clone)]
+pub struct TorqueSaturation<P> {
+    inner: P,
+    limit: f64,
+}
+
+impl<P> TorqueSaturation<P> {
+    /// `limit` = u_max > 0.
+    pub fn new(inner: P, limit: f64) -> Result<Self, DynamicsError> {
+        Ok(Self {
+            inner,
+            limit: positive("torque_limit", limit)?,
+        })
+    }
+    /// u_max.
+    pub fn limit(&self) -> f64 {
+        self.limit
+    }
+    /// The wrapped plant.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+    fn clamp<T: Scalar>(&self, u: T) -> T {
+        let l: T = cast(self.limit);
+        if u > l {
+            l
+        } else if u < -l {
+            -l
+        } else {
+            u
+        }
+    }
+}
+
+impl<T: Scalar, P: Plant<T>> Plant<T> for TorqueSaturation<P> {
+    fn state_dim(&self) -> usize {
+        self.inner.state_dim()
+    }
+    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+        self.inner.rhs(t, x, self.clamp(u), dx)
+    }
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        self.inner.kinematics()
+    }
+    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
+        self.inner.applied_torque(t, x, self.clamp(u))
+    }
+    fn transforms_torque(&self) -> bool {
+        true
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.inner.breakpoints()
+    }
+    fn enter_segment(&self, t: f64) {
+        self.inner.enter_segment(t)
+    }
+}
+
+/// Hub friction, viscous plus Coulomb, as a torque opposing the joint's motion:
+/// τ_f(θ̇) = b θ̇ + τ_c tanh(θ̇ / v_s), so the arm receives u − τ_f(θ̇).
+///
+/// The Coulomb part is the smooth (regularized) model: tanh replaces sign(θ̇) within about
+/// ±v_s (rad/s) of rest, which keeps f Lipschitz for the integrators; there is no stiction
+/// (no stick-slip state). The friction power τ_f θ̇ ≥ 0 is dissipated:
+/// dE/dt = u θ̇ − τ_f(θ̇) θ̇ − δ̇ᵀFδ̇ for the arm.
+#[derive(Debug, Clone)]
+pub struct HubFriction<P> {
+    inner: P,
+    viscous: f64,
+    coulomb: f64,
+    velocity: f64,
+    theta_dot: usize,
+}
+
+impl<P> HubFriction<P> {
+    /// b (`viscous`, ft·lb·s/rad) ≥ 0, τ_c (`coulomb`, ft·lb) ≥ 0 and the regularization
+    /// velocity v_s > 0 (rad/s) around an arm plant (one with [`Plant::kinematics`]).
+    pub fn new<T: Scalar>(
+        inner: P,
+        viscous: f64,
+        coulomb: f64,
+        velocity: f64,
+    ) -> Result<Self, DynamicsError>
+    where
+        P: Plant<T>,
+    {
+        let m = inner
+            .kinematics()
+            .map(|k| k.modes())
+            .ok_or(DynamicsError::InvalidParameter {
+                field: "hub_viscous_friction",
+                value: viscous,
+                reason: "hub friction needs an arm plant (theta_dot at index m + 1)",
+            })?;
+        Ok(Self {
+            inner,
+            viscous: non_negative("hub_viscous_friction", viscous)?,
+            coulomb: non_negative("hub_coulomb_friction", coulomb)?,
+            velocity: positive("hub_friction_velocity", velocity)?,
+            theta_dot: m + 1,
+        })
+    }
+    /// τ_f(θ̇) = b θ̇ + τ_c tanh(θ̇/v_s).
+    pub fn friction_torque<T: Scalar>(&self, theta_dot: T) -> T {
+        cast::<T>(self.viscous) * theta_dot
+            + cast::<T>(self.coulomb) * (theta_dot / cast::<T>(self.velocity)).tanh()
+    }
+    /// The wrapped plant.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+}
+
+impl<T: Scalar, P: Plant<T>> Plant<T> for HubFriction<P> {
+    fn state_dim(&self) -> usize {
+        self.inner.state_dim()
+    }
+    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+        let tf = self.friction_torque(x[self.theta_dot]);
+        self.inner.rhs(t, x, u - tf, dx)
+    }
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        self.inner.kinematics()
+    }
+    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
+        self.inner.applied_torque(t, x, u)
+    }
+    fn transforms_torque(&self) -> bool {
+        self.inner.transforms_torque()
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.inner.breakpoints()
+    }
+    fn enter_segment(&self, t: f64) {
+        self.inner.enter_segment(t)
+    }
+}
+
+/// A first-order actuator (motor with current loop): the torque τ reaching the plant follows
+/// the command with time constant T_a, τ̇ = (u − τ)/T_a. It adds one state, appended after
+/// the inner plant's: x = (x_inner, τ); τ(0) is part of the initial state (0 by default).
+#[derive(Debug, Clone)]
+pub struct FirstOrderActuator<P> {
+    inner: P,
+    time_constant: f64,
+}
+
+impl<P> FirstOrderActuator<P> {
+    /// T_a > 0 (s).
+    pub fn new(inner: P, time_constant: f64) -> Result<Self, DynamicsError> {
+        Ok(Self {
+            inner,
+            time_constant: positive("actuator_time_constant", time_constant)?,
+        })
+    }
+    /// T_a (s).
+    pub fn time_constant(&self) -> f64 {
+        self.time_constant
+    }
+    /// The wrapped plant.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+}
+
+impl<T: Scalar, P: Plant<T>> Plant<T> for FirstOrderActuator<P> {
+    fn state_dim(&self) -> usize {
+        self.inner.state_dim() + 1
+    }
+    /// # Panics
+    /// If `x` or `dx` is empty.
+    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+        let n = self.inner.state_dim();
+        let tau = x[n];
+        self.inner.rhs(t, &x[..n], tau, &mut dx[..n]);
+        dx[n] = (u - tau) / cast::<T>(self.time_constant);
+    }
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        self.inner.kinematics()
+    }
+    fn applied_torque(&self, t: T, x: &[T], _u: T) -> T {
+        let n = self.inner.state_dim();
+        self.inner.applied_torque(t, &x[..n], x[n])
+    }
+    fn transforms_torque(&self) -> bool {
+        true
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.inner.breakpoints()
+    }
+    fn enter_segment(&self, t: f64) {
+        self.inner.enter_segment(t)
+    }
+}
+
+/// A payload change at time t_g (a grasp or a release): the plant follows `before` for
+/// t < t_g and `after` from t_g on, with the state continuous across t_g (no impact is
+/// modelled: the new payload moves with the tip). Both plants must have the same state layout
+/// — for arms, the same mode shapes, e.g. `FlexibleArm::with_shapes(&heavier, light.shapes()
+/// .clone())`, so that δ keeps its meaning. The simulator integrates up to t_g exactly (it is a
+/// [`Plant::breakpoints`] entry) and switches in [`Plant::enter_segment`].
+#[derive(Debug)]
+pub struct PayloadChange<P> {
+    before: P,
+    after: P,
+    time: [f64; 1],
+    switched: Cell<bool>,
+}
+
+impl<P> PayloadChange<P> {
+    /// `before` until `time` (s, finite), `after` from then on.
+    pub fn new<T: Scalar>(before: P, after: P, time: f64) -> Result<Self, DynamicsError>
+    where
+        P: Plant<T>,
+    {
+        if !time.is_finite() {
+            return Err(DynamicsError::InvalidParameter {
+                field: "payload_change_time",
+                value: time,
+                reason: "must be finite",
+            });
+        }
+        if before.state_dim() != after.state_dim() {
+            return Err(DynamicsError::DimensionMismatch {
+                what: "plant after the payload change",
+                expected: before.state_dim(),
+                got: after.state_dim(),
+            });
+        }
+        Ok(Self {
+            before,
+            after,
+            time: [time],
+            switched: Cell::new(false),
+        })
+    }
+    /// t_g (s).
+    pub fn time(&self) -> f64 {
+        self.time[0]
+    }
+    fn active(&self) -> &P {
+        if self.switched.get() {
+            &self.after
+        } else {
+            &self.before
+        }
+    }
+}
+
+impl<T: Scalar, P: Plant<T>> Plant<T> for PayloadChange<P> {
+    fn state_dim(&self) -> usize {
+        self.before.state_dim()
+    }
+    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+        self.active().rhs(t, x, u, dx)
+    }
+    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
+        self.active().kinematics()
+    }
+    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
+        self.active().applied_torque(t, x, u)
+    }
+    fn transforms_torque(&self) -> bool {
+        self.before.transforms_torque() || self.after.transforms_torque()
+    }
+    fn breakpoints(&self) -> &[f64] {
+        &self.time
+    }
+    fn enter_segment(&self, t: f64) {
+        self.switched.set(t >= self.time[0]);
+        self.active().enter_segment(t)
+    }
+}

@@ -1,0 +1,357 @@
+//! Scenario files: the `[arm]` table (the controller's model) and optional `[plant]`,
+//! `[trajectory]`, `[controller]`, `[simulation]`, `[initial]` and `[sensor]` tables. Every key
+//! and default is listed in the README; the defaults are the paper's §5 set-up, so an empty file
+//! is a valid scenario (the paper's closed-loop joint inversion).
+//!
+//! ```toml
+//! [arm]                      # optional: the benchmark arm if absent
+//! length = 4.0
+//! mass_per_length = 0.0053
+//! flexural_rigidity = 28.6
+//! [plant]                    # optional overrides for the true plant
+//! payload_scale = 2.0
+//! torque_limit = 2.5         # saturation (ft·lb)
+//! [trajectory]
+//! kind = "cycloidal"         # or "polynomial"
+//! [controller]
+//! kind = "point-inversion"
+//! eta = 0.9
+//! [simulation]
+//! solver = "dop853"
+//! ```
+
+mod file;
+mod parse;
+
+pub use file::{parse_arm, read, read_arm, shorten, ArmTable, MAX_INPUT_BYTES, MAX_TABLE_MODES};
+pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
+
+use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
+use crate::{Observer, Settings, SimError, Simulation};
+use flexarm_control::{
+    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PointInversion, RestToRest,
+    Trajectory,
+};
+use flexarm_dynamics::modes::ModeShapes;
+use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
+use flexarm_dynamics::{Arm, FlexibleArm, Plant};
+use std::path::Path;
+
+/// The most modes a simulated model may have (controller's or plant's).
+pub const MAX_SIMULATION_MODES: usize = 1000;
+
+/// Errors of reading a scenario or arm file; each names the file and, where one is to blame,
+/// the `table.key` and the value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is larger than [`MAX_INPUT_BYTES`].
+    #[error("`{path}` is larger than the limit of {limit} bytes for an input file")]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// The limit (bytes).
+        limit: u64,
+    },
+    /// TOML syntax, unknown key, missing key or wrong type.
+    #[error("{path}:{}{}: {message}", line.map_or(String::new(), |l| format!(" line {l}:")), key.as_ref().map_or(String::new(), |k| format!(" `{k}`:")))]
+    Parse {
+        /// The file.
+        path: String,
+        /// The `table.key` concerned, if known.
+        key: Option<String>,
+        /// The line in the user's file, if known.
+        line: Option<usize>,
+        /// What the decoder reported.
+        message: String,
+    },
+    /// A key has a value outside its admissible range.
+    #[error("{path}: invalid value for `{key}` = {value}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key, e.g. `controller.eta`.
+        key: String,
+        /// The value as given (shortened).
+        value: String,
+        /// What it must satisfy.
+        reason: String,
+    },
+}
+
+/// The control law of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControllerKind {
+    /// `none`: u = 0 (free motion).
+    None,
+    /// `pd`.
+    Pd,
+    /// `pd-feedforward`.
+    PdFeedforward,
+    /// `joint-inversion` (closed loop).
+    JointInversion,
+    /// `joint-inversion-open-loop`.
+    JointInversionOpenLoop,
+    /// `point-inversion` at η.
+    PointInversion {
+        /// The output point.
+        eta: f64,
+    },
+}
+
+impl ControllerKind {
+    /// The TOML spelling.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ControllerKind::None => "none",
+            ControllerKind::Pd => "pd",
+            ControllerKind::PdFeedforward => "pd-feedforward",
+            ControllerKind::JointInversion => "joint-inversion",
+            ControllerKind::JointInversionOpenLoop => "joint-inversion-open-loop",
+            ControllerKind::PointInversion { .. } => "point-inversion",
+        }
+    }
+}
+
+/// The reference of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioTrajectory {
+    /// `kind = "cycloidal"`.
+    Cycloidal(Cycloidal),
+    /// `kind = "polynomial"`.
+    Polynomial(RestToRest),
+}
+
+impl Trajectory<f64> for ScenarioTrajectory {
+    fn sample(&self, t: f64) -> flexarm_control::Reference<f64> {
+        match self {
+            ScenarioTrajectory::Cycloidal(c) => c.sample(t),
+            ScenarioTrajectory::Polynomial(p) => p.sample(t),
+        }
+    }
+    fn duration(&self) -> Option<f64> {
+        match self {
+            ScenarioTrajectory::Cycloidal(c) => Trajectory::<f64>::duration(c),
+            ScenarioTrajectory::Polynomial(p) => Trajectory::<f64>::duration(p),
+        }
+    }
+}
+
+/// The `[plant]` wrappers of a scenario (each off when `None`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantOptions {
+    /// Torque saturation u_max (ft·lb).
+    pub torque_limit: Option<f64>,
+    /// Hub friction (viscous b, Coulomb τ_c, regularization velocity v_s).
+    pub friction: Option<(f64, f64, f64)>,
+    /// First-order actuator time constant T_a (s).
+    pub actuator_time_constant: Option<f64>,
+}
+
+/// The `[sensor]` table of a scenario.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SensorOptions {
+    /// Encoder counts per revolution (quantization of θ).
+    pub encoder_counts_per_rev: Option<u64>,
+    /// Gaussian noise σ (one for all channels, or one per channel) and its seed.
+    pub noise: Option<(Vec<f64>, u64)>,
+    /// Measurement delay in samples.
+    pub delay_samples: usize,
+}
+
+/// A validated scenario: the controller's model, the plant, the reference, the law, the sensor
+/// and the settings, ready to [`Scenario::run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file it came from (for messages).
+    pub path: String,
+    /// The controller's arm.
+    pub nominal: Arm,
+    /// The true plant's arm (physical overrides applied; the controller's shapes are kept and
+    /// extended to its number of modes).
+    pub plant_arm: Arm,
+    /// The plant wrappers.
+    pub plant_options: PlantOptions,
+    /// The sensor.
+    pub sensor: SensorOptions,
+    /// The law.
+    pub controller_kind: ControllerKind,
+    /// Gains.
+    pub gains: Gains,
+    /// Options of the inversion laws.
+    pub options: InversionOptions,
+    /// The reference trajectory.
+    pub trajectory: ScenarioTrajectory,
+    /// Start angle (rad): θ(0) unless `[initial] theta` is given.
+    pub start: f64,
+    /// The initial plant state (θ, δ, θ̇, δ̇ with the plant's modes, then 0 for the actuator).
+    pub initial_state: Vec<f64>,
+    /// Simulation settings.
+    pub settings: Settings,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file (at most [`MAX_INPUT_BYTES`]).
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let text = read(path)?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates scenario text; `path` is used in messages. Builds the models and
+    /// the controller once, so that an η beyond η* or an unstable open-loop generator is
+    /// reported here, naming the key.
+    pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
+        let ctx = Ctx { path };
+        let file: ScenarioFile = ctx.parse(text)?;
+        if file.sweep.is_some() {
+            return Err(ctx.invalid(
+                "sweep",
+                "(a table)",
+                "a [sweep] table belongs in a sweep file (flexarm sweep), not in a scenario",
+            ));
+        }
+        Self::from_file(file, &ctx)
+    }
+
+    /// The controller's model and the plant's arm model (in the controller's shapes, extended
+    /// to the plant's modes).
+    pub fn models(&self) -> Result<(FlexibleArm<f64>, FlexibleArm<f64>), SimError> {
+        let model = FlexibleArm::<f64>::new(&self.nominal)?;
+        let plant = self.plant_model(&model)?;
+        Ok((model, plant))
+    }
+
+    fn plant_model(&self, model: &FlexibleArm<f64>) -> Result<FlexibleArm<f64>, SimError> {
+        let shapes = if self.plant_arm.modes() == model.modes() {
+            model.shapes().clone()
+        } else {
+            ModeShapes::for_beam(
+                self.nominal.beam(),
+                self.nominal.basis(),
+                self.plant_arm.modes(),
+            )
+            .map_err(flexarm_dynamics::DynamicsError::from)?
+        };
+        Ok(FlexibleArm::<f64>::with_shapes(&self.plant_arm, shapes)?)
+    }
+
+    /// The plant: the arm model wrapped in hub friction, the actuator and the saturation as
+    /// configured (innermost first).
+    pub fn plant_on(&self, arm: FlexibleArm<f64>) -> Result<Box<dyn Plant<f64>>, SimError> {
+        let o = self.plant_options;
+        let mut plant: Box<dyn Plant<f64>> = Box::new(arm);
+        if let Some((b, tc, vs)) = o.friction {
+            plant = Box::new(HubFriction::new(plant, b, tc, vs)?);
+        }
+        if let Some(ta) = o.actuator_time_constant {
+            plant = Box::new(FirstOrderActuator::new(plant, ta)?);
+        }
+        if let Some(limit) = o.torque_limit {
+            plant = Box::new(TorqueSaturation::new(plant, limit)?);
+        }
+        Ok(plant)
+    }
+
+    /// η of the controlled output (0 for the joint laws).
+    pub fn output_eta(&self) -> f64 {
+        match self.controller_kind {
+            ControllerKind::PointInversion { eta } => eta,
+            _ => 0.0,
+        }
+    }
+
+    /// A fresh controller for this scenario, on the controller's model.
+    pub fn controller(&self) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
+        self.controller_on(&FlexibleArm::<f64>::new(&self.nominal)?)
+    }
+
+    /// A fresh controller on an already built controller's `model`.
+    pub(crate) fn controller_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
+        let m = model.modes();
+        let mm = self.plant_arm.modes();
+        // The generator starts from the controller's view of the initial deflection.
+        let x0 = &self.initial_state;
+        let delta0: Vec<f64> = x0[1..m + 1].to_vec();
+        let delta_dot0: Vec<f64> = x0[mm + 2..mm + 2 + m].to_vec();
+        Ok(match self.controller_kind {
+            ControllerKind::None => Box::new(()),
+            ControllerKind::Pd => Box::new(Pd::new(model, self.gains)),
+            ControllerKind::PdFeedforward => Box::new(Pd::with_feedforward(model, self.gains)),
+            ControllerKind::JointInversion => Box::new(JointInversion::closed_loop(
+                model,
+                self.gains,
+                self.options,
+            )?),
+            ControllerKind::JointInversionOpenLoop => Box::new(JointInversion::open_loop(
+                model,
+                self.gains,
+                &self.trajectory,
+                &delta0,
+                &delta_dot0,
+                self.settings.duration,
+                self.options,
+            )?),
+            ControllerKind::PointInversion { eta } => {
+                Box::new(PointInversion::new(model, eta, self.gains, self.options)?)
+            }
+        })
+    }
+
+    /// The sensor chain of `[sensor]` (with the truncation to the controller's modes first
+    /// when the plant has more).
+    pub fn sensor_chain(&self) -> Result<SensorChain<f64>, SimError> {
+        let mut chain = SensorChain::new();
+        let (m, mm) = (self.nominal.modes(), self.plant_arm.modes());
+        if mm > m {
+            chain = chain.then(ModalTruncation::new(mm, m)?);
+        }
+        if let Some(c) = self.sensor.encoder_counts_per_rev {
+            chain = chain.then(EncoderQuantization::new(c)?);
+        }
+        if let Some((std, seed)) = &self.sensor.noise {
+            chain = chain.then(GaussianNoise::new(std.clone(), *seed)?);
+        }
+        if self.sensor.delay_samples > 0 {
+            chain = chain.then(Delay::new(self.sensor.delay_samples));
+        }
+        Ok(chain)
+    }
+
+    /// Runs the scenario from its initial state.
+    pub fn run(&self) -> Result<Simulation, SimError> {
+        self.run_observed(&mut [])
+    }
+
+    /// Runs the scenario with extra observers (a progress bar, an early stop, …).
+    pub fn run_observed(
+        &self,
+        observers: &mut [&mut dyn Observer<f64>],
+    ) -> Result<Simulation, SimError> {
+        let (model, arm) = self.models()?;
+        let mut controller = self.controller_on(&model)?;
+        let plant = self.plant_on(arm)?;
+        let mut sensor = self.sensor_chain()?;
+        let mut b = Simulation::builder(plant.as_ref(), controller.as_mut(), &self.trajectory)
+            .initial_state(&self.initial_state)
+            .output_eta(self.output_eta())
+            .settings(self.settings);
+        if !sensor.is_empty() {
+            b = b.sensor(&mut sensor);
+        }
+        for o in observers.iter_mut() {
+            b = b.observer(&mut **o);
+        }
+        b.run()
+    }
+}

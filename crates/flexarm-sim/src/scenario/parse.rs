@@ -1,0 +1,523 @@
+//! Validation of a parsed scenario file: every value is checked and every error names its
+//! `table.key`.
+
+use super::file::{finite_non_negative, NoiseStd, PlantTable, SimulationTable};
+use super::{
+    ControllerKind, Ctx, PlantOptions, Scenario, ScenarioError, ScenarioFile, ScenarioTrajectory,
+    SensorOptions, MAX_SIMULATION_MODES,
+};
+use crate::{SimError, Solver};
+use flexarm_control::{ControlError, Cycloidal, Gains, InversionOptions, RestToRest};
+use flexarm_dynamics::modes::{Beam, BeamParameters};
+use flexarm_dynamics::Arm;
+
+impl Scenario {
+    pub(crate) fn from_file(file: ScenarioFile, ctx: &Ctx<'_>) -> Result<Self, ScenarioError> {
+        let nominal = match &file.arm {
+            Some(a) => a.validate(ctx)?,
+            None => Arm::de_luca_siciliano_1989().map_err(|e| ctx.dynamics("arm", e))?,
+        };
+        if nominal.modes() > MAX_SIMULATION_MODES {
+            return Err(ctx.invalid(
+                "arm.modes",
+                nominal.modes(),
+                format!("a simulated model has at most {MAX_SIMULATION_MODES} modes"),
+            ));
+        }
+        let (plant_arm, plant_options) = apply_plant(ctx, &nominal, file.plant.as_ref())?;
+        let t = file.trajectory.unwrap_or_default();
+        let start = t.start_deg.unwrap_or(0.0);
+        let end = t.end_deg.unwrap_or(90.0);
+        let duration = t.duration.unwrap_or(2.0);
+        for (key, v) in [("trajectory.start_deg", start), ("trajectory.end_deg", end)] {
+            if !(v.is_finite() && v.abs() <= 1e9) {
+                return Err(ctx.invalid(key, v, "must be finite, at most 1e9 deg in magnitude"));
+            }
+        }
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(ctx.invalid("trajectory.duration", duration, "must be finite and > 0"));
+        }
+        let trajectory = match t.kind.as_deref().unwrap_or("cycloidal") {
+            "cycloidal" => {
+                if let Some(s) = t.smoothness {
+                    return Err(ctx.invalid(
+                        "trajectory.smoothness",
+                        s,
+                        "only for kind = \"polynomial\"",
+                    ));
+                }
+                ScenarioTrajectory::Cycloidal(
+                    Cycloidal::new(start.to_radians(), end.to_radians(), duration)
+                        .map_err(|e| ctx.invalid("trajectory", "(its parameters)", e))?,
+                )
+            }
+            "polynomial" => {
+                let k = t.smoothness.unwrap_or(2);
+                if !(1..=8).contains(&k) {
+                    return Err(ctx.invalid(
+                        "trajectory.smoothness",
+                        k,
+                        "must be an integer in 1..=8",
+                    ));
+                }
+                ScenarioTrajectory::Polynomial(
+                    RestToRest::new(start.to_radians(), end.to_radians(), duration, k as usize)
+                        .map_err(|e| ctx.invalid("trajectory", "(its parameters)", e))?,
+                )
+            }
+            other => {
+                return Err(ctx.invalid(
+                    "trajectory.kind",
+                    format!("{other:?}"),
+                    "expected \"cycloidal\" or \"polynomial\"",
+                ))
+            }
+        };
+        let c = file.controller.unwrap_or_default();
+        let gains =
+            Gains::new(c.kp.unwrap_or(2500.0), c.kv.unwrap_or(100.0)).map_err(|e| match e {
+                ControlError::InvalidParameter {
+                    name,
+                    value,
+                    reason,
+                } => ctx.invalid(&format!("controller.{name}"), value, reason),
+                other => ctx.invalid("controller", "(its gains)", other),
+            })?;
+        let options = InversionOptions {
+            compensate_damping: c.compensate_damping.unwrap_or(false),
+            allow_unstable: c.allow_unstable.unwrap_or(false),
+        };
+        let controller_kind = match c.kind.as_deref().unwrap_or("joint-inversion") {
+            "none" => ControllerKind::None,
+            "pd" => ControllerKind::Pd,
+            "pd-feedforward" => ControllerKind::PdFeedforward,
+            "joint-inversion" => ControllerKind::JointInversion,
+            "joint-inversion-open-loop" => ControllerKind::JointInversionOpenLoop,
+            "point-inversion" => {
+                let eta = c.eta.ok_or_else(|| {
+                    ctx.invalid(
+                        "controller.eta",
+                        "(missing)",
+                        "required for kind = \"point-inversion\"",
+                    )
+                })?;
+                ControllerKind::PointInversion { eta }
+            }
+            other => {
+                return Err(ctx.invalid(
+                    "controller.kind",
+                    format!("{other:?}"),
+                    "expected \"none\", \"pd\", \"pd-feedforward\", \"joint-inversion\", \"joint-inversion-open-loop\" or \"point-inversion\"",
+                ))
+            }
+        };
+        if let Some(eta) = c.eta {
+            if !matches!(controller_kind, ControllerKind::PointInversion { .. }) {
+                return Err(ctx.invalid(
+                    "controller.eta",
+                    eta,
+                    "only for kind = \"point-inversion\"",
+                ));
+            }
+        }
+        let settings = simulation_settings(ctx, file.simulation.unwrap_or_default())?;
+        let initial_state = initial_state(ctx, &file.initial, &nominal, &plant_arm, start)?;
+        let extra = usize::from(plant_options.actuator_time_constant.is_some());
+        let mut initial_state = initial_state;
+        initial_state.extend(std::iter::repeat_n(0.0, extra));
+        let sensor = sensor_options(ctx, &file.sensor, nominal.modes())?;
+        settings
+            .validate_for(initial_state.len())
+            .map_err(|e| setting_error(ctx, &settings, e))?;
+        let scenario = Self {
+            path: ctx.path.into(),
+            nominal,
+            plant_arm,
+            plant_options,
+            sensor,
+            controller_kind,
+            gains,
+            options,
+            trajectory,
+            start: start.to_radians(),
+            initial_state,
+            settings,
+        };
+        scenario.check_buildable(ctx, file.plant.is_some())?;
+        Ok(scenario)
+    }
+
+    /// Builds the models, the plant, the sensor and the controller once, so that design errors
+    /// (η beyond η*, an unstable generator, a non-finite model) are reported here by key.
+    fn check_buildable(&self, ctx: &Ctx<'_>, has_plant_table: bool) -> Result<(), ScenarioError> {
+        let model = flexarm_dynamics::FlexibleArm::<f64>::new(&self.nominal)
+            .map_err(|e| ctx.dynamics("arm", e))?;
+        // Plant errors concern the [plant] table only if the file has one.
+        let table = if has_plant_table { "plant" } else { "arm" };
+        let plant = self.plant_model(&model).map_err(|e| match e {
+            SimError::Dynamics(d) => ctx.dynamics(table, d),
+            other => ctx.invalid(table, "(its parameters)", other),
+        })?;
+        self.plant_on(plant)
+            .map_err(|e| ctx.invalid("plant", "(its wrappers)", e))?;
+        self.sensor_chain()
+            .map_err(|e| ctx.invalid("sensor", "(its keys)", e))?;
+        if let Err(e) = self.controller_on(&model) {
+            return Err(match e {
+                SimError::Control(ControlError::InvalidEta { eta, length }) => ctx.invalid(
+                    "controller.eta",
+                    eta,
+                    format!("must lie in (0, L] = (0, {length}]"),
+                ),
+                SimError::Control(ControlError::UnstableDesign { eta, eta_star }) => ctx.invalid(
+                    "controller.eta",
+                    eta,
+                    format!("at or beyond eta* = {eta_star} the inversion is unstable; set allow_unstable = true to run it anyway"),
+                ),
+                SimError::Control(ControlError::InvalidParameter {
+                    name: "eta",
+                    value,
+                    reason,
+                }) => ctx.invalid("controller.eta", value, reason),
+                SimError::Control(ControlError::Integration(reason)) => ctx.invalid(
+                    "simulation.duration",
+                    self.settings.duration,
+                    format!("the open-loop deflection generator cannot be integrated over this horizon: {reason}"),
+                ),
+                SimError::Control(e @ ControlError::UnstableGenerator { .. }) => {
+                    ctx.invalid("controller.kind", "\"joint-inversion-open-loop\"", e)
+                }
+                other => ctx.invalid("controller", "(its design)", other),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The key of a settings error.
+fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioError {
+    match e {
+        SimError::InvalidSetting {
+            name,
+            value,
+            reason,
+        } => ctx.invalid(&format!("simulation.{name}"), value, reason),
+        SimError::Budget {
+            what,
+            requested,
+            limit,
+            hint,
+        } => {
+            let (key, value) = if what.starts_with("duration") {
+                ("simulation.duration", s.duration)
+            } else if what.starts_with("recorded") {
+                ("simulation.record_every", s.record_every as f64)
+            } else {
+                ("simulation.substeps", requested)
+            };
+            ctx.invalid(
+                key,
+                value,
+                format!("{what} = {requested:e} exceeds the limit of {limit:e}; {hint}"),
+            )
+        }
+        other => ctx.invalid("simulation", "(its keys)", other),
+    }
+}
+
+/// The plant's arm and wrappers from `[plant]`.
+fn apply_plant(
+    ctx: &Ctx<'_>,
+    nominal: &Arm,
+    plant: Option<&PlantTable>,
+) -> Result<(Arm, PlantOptions), ScenarioError> {
+    let Some(p) = plant else {
+        return Ok((*nominal, PlantOptions::default()));
+    };
+    if p.mode_basis.is_some() {
+        return Err(ctx.invalid(
+            "plant.mode_basis",
+            "(given)",
+            "cannot be overridden: the plant uses the controller's mode basis",
+        ));
+    }
+    let modes = match p.modes {
+        None => nominal.modes(),
+        Some(mm) => {
+            let m = nominal.modes() as i64;
+            if !(m..=MAX_SIMULATION_MODES as i64).contains(&mm) {
+                return Err(ctx.invalid(
+                    "plant.modes",
+                    mm,
+                    format!("must be an integer from the controller's arm.modes = {m} to {MAX_SIMULATION_MODES}"),
+                ));
+            }
+            mm as usize
+        }
+    };
+    let b = nominal.beam().parameters();
+    let scale = match p.payload_scale {
+        Some(s) => finite_non_negative(ctx, "plant.payload_scale", s)?,
+        None => 1.0,
+    };
+    let beam = Beam::new(BeamParameters {
+        length: p.length.unwrap_or(b.length),
+        mass_per_length: p.mass_per_length.unwrap_or(b.mass_per_length),
+        flexural_rigidity: p.flexural_rigidity.unwrap_or(b.flexural_rigidity),
+        payload_mass: p.payload_mass.unwrap_or(b.payload_mass) * scale,
+        payload_inertia: p.payload_inertia.unwrap_or(b.payload_inertia) * scale,
+    })
+    .map_err(|e| ctx.model("plant", e))?;
+    let arm = Arm::new(
+        beam,
+        p.hub_inertia.unwrap_or(nominal.hub_inertia()),
+        modes,
+        nominal.basis(),
+        p.modal_damping.unwrap_or(nominal.modal_damping()),
+    )
+    .map_err(|e| ctx.dynamics("plant", e))?;
+    let positive = |key: &str, v: Option<f64>| match v {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(ctx.invalid(key, v, "must be finite and > 0"))
+        }
+        v => Ok(v),
+    };
+    let torque_limit = positive("plant.torque_limit", p.torque_limit)?;
+    let actuator_time_constant =
+        positive("plant.actuator_time_constant", p.actuator_time_constant)?;
+    let velocity = positive("plant.hub_friction_velocity", p.hub_friction_velocity)?;
+    let viscous = p
+        .hub_viscous_friction
+        .map(|v| finite_non_negative(ctx, "plant.hub_viscous_friction", v))
+        .transpose()?;
+    let coulomb = p
+        .hub_coulomb_friction
+        .map(|v| finite_non_negative(ctx, "plant.hub_coulomb_friction", v))
+        .transpose()?;
+    let friction = if viscous.is_some() || coulomb.is_some() {
+        Some((
+            viscous.unwrap_or(0.0),
+            coulomb.unwrap_or(0.0),
+            velocity.unwrap_or(1e-3),
+        ))
+    } else {
+        if velocity.is_some() {
+            return Err(ctx.invalid(
+                "plant.hub_friction_velocity",
+                velocity.unwrap_or_default(),
+                "only with hub_viscous_friction or hub_coulomb_friction",
+            ));
+        }
+        None
+    };
+    Ok((
+        arm,
+        PlantOptions {
+            torque_limit,
+            friction,
+            actuator_time_constant,
+        },
+    ))
+}
+
+/// The plant's initial state from `[initial]` (θ defaults to the start angle, the rest to 0).
+fn initial_state(
+    ctx: &Ctx<'_>,
+    table: &Option<super::file::InitialTable>,
+    nominal: &Arm,
+    plant: &Arm,
+    start_deg: f64,
+) -> Result<Vec<f64>, ScenarioError> {
+    let (m, mm) = (nominal.modes(), plant.modes());
+    let mut x = vec![0.0; 2 * mm + 2];
+    x[0] = start_deg.to_radians();
+    let Some(t) = table else {
+        return Ok(x);
+    };
+    for (key, v, i) in [
+        ("initial.theta", t.theta, 0),
+        ("initial.theta_dot", t.theta_dot, mm + 1),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v.abs() <= 1e9) {
+                return Err(ctx.invalid(key, v, "must be finite, at most 1e9 in magnitude"));
+            }
+            x[i] = v;
+        }
+    }
+    for (key, v, offset) in [
+        ("initial.delta", &t.delta, 1),
+        ("initial.delta_dot", &t.delta_dot, mm + 2),
+    ] {
+        if let Some(v) = v {
+            if v.len() != m && v.len() != mm {
+                return Err(ctx.invalid(
+                    key,
+                    format!("an array of {} entries", v.len()),
+                    if m == mm {
+                        format!("needs arm.modes = {m} entries")
+                    } else {
+                        format!("needs arm.modes = {m} or plant.modes = {mm} entries")
+                    },
+                ));
+            }
+            if let Some(bad) = v.iter().find(|d| !(d.is_finite() && d.abs() <= 1e9)) {
+                return Err(ctx.invalid(
+                    key,
+                    bad,
+                    "entries must be finite, at most 1e9 in magnitude",
+                ));
+            }
+            x[offset..offset + v.len()].copy_from_slice(v);
+        }
+    }
+    Ok(x)
+}
+
+fn sensor_options(
+    ctx: &Ctx<'_>,
+    table: &Option<super::file::SensorTable>,
+    modes: usize,
+) -> Result<SensorOptions, ScenarioError> {
+    let Some(t) = table else {
+        return Ok(SensorOptions::default());
+    };
+    let encoder_counts_per_rev = match t.encoder_counts_per_rev {
+        None => None,
+        Some(c) if (1..=1i64 << 48).contains(&c) => Some(c as u64),
+        Some(c) => {
+            return Err(ctx.invalid(
+                "sensor.encoder_counts_per_rev",
+                c,
+                "must be an integer in 1..=2^48",
+            ))
+        }
+    };
+    let channels = 2 * modes + 2;
+    let noise = match &t.noise_std {
+        None => {
+            if let Some(s) = t.noise_seed {
+                return Err(ctx.invalid("sensor.noise_seed", s, "only with noise_std"));
+            }
+            None
+        }
+        Some(std) => {
+            let std = match std {
+                NoiseStd::One(s) => vec![*s],
+                NoiseStd::PerChannel(v) => {
+                    if v.len() != channels {
+                        return Err(ctx.invalid(
+                            "sensor.noise_std",
+                            format!("an array of {} entries", v.len()),
+                            format!("needs one number, or one per measured channel (2 arm.modes + 2 = {channels})"),
+                        ));
+                    }
+                    v.clone()
+                }
+            };
+            if let Some(bad) = std.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+                return Err(ctx.invalid("sensor.noise_std", bad, "must be finite and >= 0"));
+            }
+            let seed = t.noise_seed.unwrap_or(0);
+            if seed < 0 {
+                return Err(ctx.invalid("sensor.noise_seed", seed, "must be an integer >= 0"));
+            }
+            Some((std, seed as u64))
+        }
+    };
+    let delay_samples = match t.delay_samples {
+        None => 0,
+        Some(d) if (0..=1_000_000).contains(&d) => d as usize,
+        Some(d) => {
+            return Err(ctx.invalid(
+                "sensor.delay_samples",
+                d,
+                "must be an integer in 0..=1000000",
+            ))
+        }
+    };
+    Ok(SensorOptions {
+        encoder_counts_per_rev,
+        noise,
+        delay_samples,
+    })
+}
+
+fn simulation_settings(
+    ctx: &Ctx<'_>,
+    s: SimulationTable,
+) -> Result<crate::Settings, ScenarioError> {
+    let d = crate::Settings::default();
+    let rtol = s.rtol.unwrap_or(1e-9);
+    let atol = s.atol.unwrap_or(1e-12);
+    let solver_name = s.solver.as_deref().unwrap_or("dopri5");
+    if let Some(n) = s.substeps {
+        if solver_name != "rk4" {
+            return Err(ctx.invalid("simulation.substeps", n, "only for solver = \"rk4\""));
+        }
+    }
+    for (key, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
+        if let (Some(v), "rk4") = (v, solver_name) {
+            return Err(ctx.invalid(key, v, "only for the adaptive solvers"));
+        }
+    }
+    let solver = match solver_name {
+        "dopri5" => Solver::Dopri5 { rtol, atol },
+        "dop853" => Solver::Dop853 { rtol, atol },
+        "rk4" => {
+            let n = s.substeps.unwrap_or(1);
+            if !(1..=1_000_000).contains(&n) {
+                return Err(ctx.invalid(
+                    "simulation.substeps",
+                    n,
+                    "must be an integer in 1..=1000000",
+                ));
+            }
+            Solver::Rk4 {
+                substeps: n as usize,
+            }
+        }
+        other => {
+            return Err(ctx.invalid(
+                "simulation.solver",
+                format!("{other:?}"),
+                "expected \"dopri5\", \"dop853\" or \"rk4\"",
+            ))
+        }
+    };
+    let record_every = match s.record_every {
+        None => 1,
+        Some(k) if (1..=1_000_000_000).contains(&k) => k as usize,
+        Some(k) => {
+            return Err(ctx.invalid(
+                "simulation.record_every",
+                k,
+                "must be an integer in 1..=1e9",
+            ))
+        }
+    };
+    let max_rhs_evaluations = match s.max_rhs_evaluations {
+        None => d.max_rhs_evaluations,
+        Some(k) if k >= 1 && k as u64 <= crate::settings::MAX_RHS_EVALUATIONS_LIMIT => k as u64,
+        Some(k) => {
+            return Err(ctx.invalid(
+                "simulation.max_rhs_evaluations",
+                k,
+                "must be an integer in 1..=1e12",
+            ))
+        }
+    };
+    let settings = crate::Settings {
+        duration: s.duration.unwrap_or(d.duration),
+        sample_time: s.sample_time.unwrap_or(d.sample_time),
+        solver,
+        max_state_norm: s.max_state_norm.unwrap_or(d.max_state_norm),
+        record_every,
+        max_rhs_evaluations,
+        ..d
+    };
+    settings
+        .validate()
+        .map_err(|e| setting_error(ctx, &settings, e))?;
+    Ok(settings)
+}
