@@ -10,7 +10,9 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod exit;
 pub mod figures;
+pub mod outdir;
 pub mod paper;
 
 pub use flexarm_control as control;

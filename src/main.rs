@@ -2,14 +2,25 @@
 
 use clap::{Parser, Subcommand};
 use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
+use flexarm::exit;
 use flexarm::modes::{Identification, ModalQuantities};
+use flexarm::outdir::{OutputDir, Policy};
 use flexarm::sim::io::{write_run, Outcome};
 use flexarm::sim::scenario::read_arm;
 use flexarm::sim::Scenario;
 use std::cell::RefCell;
+use std::fmt::Display;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The largest `--modes` accepted (the same bound as the `modes` key of an `[arm]` table).
+const MAX_MODES: u64 = 100_000;
+/// The largest `--threads` accepted.
+const MAX_THREADS: u64 = 1024;
+/// Set in the environment, makes `flexarm run` panic once its output directory is prepared:
+/// the tests use it to check the panic hook (exit code 70, temporary output removed).
+const PANIC_FOR_TESTS: &str = "FLEXARM_PANIC_FOR_TESTS";
 
 thread_local! {
     /// Everything the command prints on stdout, written in one go at exit (so that a closed
@@ -53,39 +64,48 @@ enum Command {
         /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
         #[arg(long)]
         arm: Option<PathBuf>,
-        /// Number of modes (default: the arm's `modes` key; 2 for the benchmark arm).
-        #[arg(long)]
-        modes: Option<usize>,
+        /// Number of modes, 0 to 100000 (default: the arm's `modes` key; 2 for the benchmark
+        /// arm).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=MAX_MODES))]
+        modes: Option<u64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
     },
-    /// Reproduces §5 of the paper: the nine runs, figures 3-19 (SVG) and REPORT.md.
+    /// Reproduces §5 of the paper: the nine runs, figures 3-19 (SVG) and REPORT.md (exit code
+    /// 4 if a run ended unexpectedly).
     Paper {
-        /// Output directory (created if missing).
+        /// Output directory, owned by this command: replaced whole (atomically) on every run.
         #[arg(long, default_value = "paper-output")]
         out: PathBuf,
     },
-    /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 2 if the
-    /// run diverged).
+    /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 3 if the
+    /// run diverged or the solver failed).
     Run {
         /// The scenario (TOML).
         scenario: PathBuf,
-        /// Output directory (created if missing).
+        /// Output directory: created if missing; must be empty unless --force.
         #[arg(long)]
         out: PathBuf,
+        /// Replace DIR if it is not empty (atomically: DIR never holds files of two runs).
+        #[arg(long)]
+        force: bool,
     },
     /// Runs a parameter sweep (a scenario plus a [sweep] table) in parallel; writes
-    /// DIR/sweep.csv (one row per run) and DIR/sweep.svg (the chosen metric against the parameter).
+    /// DIR/sweep.csv (one row per run) and DIR/sweep.svg (the chosen metric against the
+    /// parameter). Exit code 1 if every run was refused, 3 if no run completed.
     Sweep {
         /// The sweep file (TOML).
         sweep: PathBuf,
-        /// Output directory (created if missing).
+        /// Output directory: created if missing; must be empty unless --force.
         #[arg(long)]
         out: PathBuf,
-        /// Worker threads (default: one per core).
+        /// Replace DIR if it is not empty (atomically: DIR never holds files of two runs).
         #[arg(long)]
-        threads: Option<usize>,
+        force: bool,
+        /// Worker threads, 1 to 1024 (default: one per core).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
+        threads: Option<u64>,
     },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
     Stability {
@@ -99,46 +119,92 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    install_panic_hook();
+    if let Err(e) = flexarm::outdir::install_signal_handler() {
+        eprintln!("flexarm: warning: cannot install the signal handler ({e}); an interrupt may leave temporary output behind");
+    }
+    // Usage errors exit with clap's code 2 here.
     let cli = Cli::parse();
     let result = run(cli);
     flush_stdout();
     match result {
-        Ok(code) => code,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(exit::INVALID_INPUT)
         }
     }
+}
+
+/// A panic is a bug: instead of the default report, one line naming it, the temporary output
+/// removed, and exit code 70.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        let at = info
+            .location()
+            .map(|l| format!(" (at {}:{})", l.file(), l.line()))
+            .unwrap_or_default();
+        flexarm::outdir::remove_all_in_progress(false);
+        eprintln!("flexarm: internal error: {message}{at} (please report)");
+        std::process::exit(exit::INTERNAL.into());
+    }));
 }
 
 type AnyResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-fn run(cli: Cli) -> AnyResult<ExitCode> {
+/// `label: message`, unless the message already names `label` (most file errors do).
+fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
+    let message = e.to_string();
+    if message.contains(label) {
+        message.into()
+    } else {
+        format!("{label}: {message}").into()
+    }
+}
+
+/// How an arm is named in messages: its file, or `benchmark arm`.
+fn arm_label(path: &Option<PathBuf>) -> String {
+    match path {
+        Some(p) => p.display().to_string(),
+        None => "benchmark arm".into(),
+    }
+}
+
+fn run(cli: Cli) -> AnyResult<u8> {
     match cli.command {
-        Command::Modes { arm, modes, json } => {
-            run_modes(arm, modes, json).map(|_| ExitCode::SUCCESS)
-        }
-        Command::Stability { arm, json } => run_stability(arm, json).map(|_| ExitCode::SUCCESS),
-        Command::Run { scenario, out } => run_scenario(&scenario, &out),
+        Command::Modes { arm, modes, json } => run_modes(arm, modes, json).map(|_| exit::OK),
+        Command::Stability { arm, json } => run_stability(arm, json).map(|_| exit::OK),
+        Command::Run {
+            scenario,
+            out,
+            force,
+        } => run_scenario(&scenario, &out, Policy::from_force(force)),
         Command::Paper { out } => run_paper(&out),
         Command::Sweep {
             sweep,
             out,
+            force,
             threads,
-        } => run_sweep(&sweep, &out, threads),
+        } => run_sweep(&sweep, &out, Policy::from_force(force), threads),
     }
 }
 
-/// `flexarm sweep`: exit 0 whatever the individual runs did (diverged runs are rows).
-fn run_sweep(
-    path: &std::path::Path,
-    out: &std::path::Path,
-    threads: Option<usize>,
-) -> AnyResult<ExitCode> {
+/// `flexarm sweep`: exit 0 when at least one run completed, 3 when every run that started
+/// diverged or failed, 1 when every run was refused (the files are written in all three cases).
+fn run_sweep(path: &Path, out: &Path, policy: Policy, threads: Option<u64>) -> AnyResult<u8> {
     use flexarm::figures::{Figure, Series};
     use flexarm::sim::sweep::{metric_value, sweep_csv};
     use std::io::IsTerminal;
     let sweep = flexarm::sim::Sweep::read(path)?;
+    let dir = OutputDir::prepare(out, policy)?;
+    // Bounded by the value parser; the conversion cannot fail.
+    let threads = threads.map(|n| usize::try_from(n).unwrap_or(1));
     let n = sweep.values.len() as u64;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(n)
@@ -146,13 +212,16 @@ fn run_sweep(
         indicatif::ProgressBar::hidden()
     };
     let start = std::time::Instant::now();
-    let rows = sweep.run(threads, &|| bar.inc(1))?;
+    let rows = sweep
+        .run(threads, &|| bar.inc(1))
+        .map_err(|e| format!("cannot start the sweep's worker threads: {e}"))?;
     bar.finish_and_clear();
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create `{}`: {e}", out.display()))?;
+    let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
     flexarm::sim::io::write_atomic(
-        &out.join("sweep.csv"),
+        &dir.path().join("sweep.csv"),
         sweep_csv(sweep.parameter, &rows).as_bytes(),
-    )?;
+    )
+    .map_err(cannot_write)?;
     let mut points: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| !r.diverged && r.error.is_none())
@@ -185,7 +254,10 @@ fn run_sweep(
         }],
         x_range: None,
     };
-    flexarm::sim::io::write_atomic(&out.join("sweep.svg"), fig.to_svg()?.as_bytes())?;
+    let svg = fig.to_svg().map_err(|e| in_file("sweep.svg", e))?;
+    flexarm::sim::io::write_atomic(&dir.path().join("sweep.svg"), svg.as_bytes())
+        .map_err(cannot_write)?;
+    dir.publish()?;
     say!(
         "{}: {} runs ({diverged} diverged, {failed} refused or failed) in {:.2} s; wrote sweep.csv and sweep.svg into {}",
         path.display(),
@@ -193,12 +265,26 @@ fn run_sweep(
         start.elapsed().as_secs_f64(),
         out.display()
     );
-    Ok(ExitCode::SUCCESS)
+    let code = exit::sweep(&rows);
+    if code == exit::INVALID_INPUT {
+        eprintln!(
+            "{}: every run was refused (see the error column of sweep.csv)",
+            path.display()
+        );
+    } else if code == exit::DIVERGED {
+        eprintln!(
+            "{}: no run completed: every run that started diverged or failed",
+            path.display()
+        );
+    }
+    Ok(code)
 }
 
-/// `flexarm paper`: exit 0 when every run ended as expected (all complete, η = 2 diverges).
-fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
+/// `flexarm paper`: exit 0 when every run ended as expected (all complete, η = 2 diverges), 4
+/// otherwise. The output directory is replaced whole.
+fn run_paper(out: &Path) -> AnyResult<u8> {
     let start = std::time::Instant::now();
+    let dir = OutputDir::prepare(out, Policy::Replace)?;
     let rep = flexarm::paper::Reproduction::compute(|r| {
         let m = r.metrics();
         let how = match r.divergence_time() {
@@ -213,8 +299,9 @@ fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
             r.elapsed.as_secs_f64() * 1e3
         );
     })?;
-    rep.write(out)
+    rep.write(dir.path())
         .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
+    dir.publish()?;
     let claims = rep.claims();
     let reproduced = claims
         .iter()
@@ -227,23 +314,25 @@ fn run_paper(out: &std::path::Path) -> AnyResult<ExitCode> {
         start.elapsed().as_secs_f64()
     );
     let unexpected = rep.unexpected();
-    if unexpected.is_empty() {
-        Ok(ExitCode::SUCCESS)
-    } else {
-        for u in unexpected {
-            eprintln!("unexpected: {u}");
-        }
-        Ok(ExitCode::FAILURE)
+    for u in &unexpected {
+        eprintln!("unexpected: {u}");
     }
+    Ok(exit::paper(unexpected.len()))
 }
 
-/// `flexarm run`: exit 0 when the run completes, 2 when it diverged or the solver failed
+/// `flexarm run`: exit 0 when the run completes, 3 when it diverged or the solver failed
 /// (both files are still written, with the partial trajectory).
-fn run_scenario(path: &std::path::Path, out: &std::path::Path) -> AnyResult<ExitCode> {
+fn run_scenario(path: &Path, out: &Path, policy: Policy) -> AnyResult<u8> {
     let scenario = Scenario::read(path)?;
-    let (sim, outcome) = Outcome::split(scenario.run())?;
-    write_run(out, &sim, &outcome)
+    let dir = OutputDir::prepare(out, policy)?;
+    if std::env::var_os(PANIC_FOR_TESTS).is_some() {
+        panic!("{PANIC_FOR_TESTS} is set");
+    }
+    let label = path.display().to_string();
+    let (sim, outcome) = Outcome::split(scenario.run()).map_err(|e| in_file(&label, e))?;
+    write_run(dir.path(), &sim, &outcome)
         .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
+    dir.publish()?;
     let m = sim.metrics();
     say!(
         "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}",
@@ -255,25 +344,26 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path) -> AnyResult<Exit
         m.max_abs_torque
     );
     match outcome {
-        Outcome::Completed => Ok(ExitCode::SUCCESS),
+        Outcome::Completed => Ok(exit::OK),
         Outcome::Diverged { t, reason } => {
             eprintln!("{}: diverged at t = {t} s: {reason}", path.display());
-            Ok(ExitCode::from(2))
+            Ok(exit::DIVERGED)
         }
         Outcome::SolverFailed { t, reason } => {
             eprintln!("{}: solver failed at t = {t} s: {reason}", path.display());
-            Ok(ExitCode::from(2))
+            Ok(exit::DIVERGED)
         }
     }
 }
 
 /// The arm of `--arm FILE`, or the paper's benchmark arm (with its identification).
 fn load_arm(path: &Option<PathBuf>) -> AnyResult<(Arm, Option<Identification>)> {
+    let label = arm_label(path);
     match path {
-        Some(p) => Ok((read_arm(p)?, None)),
+        Some(p) => Ok((read_arm(p).map_err(|e| in_file(&label, e))?, None)),
         None => Ok((
-            Arm::de_luca_siciliano_1989()?,
-            Some(Identification::de_luca_siciliano_1989()?),
+            Arm::de_luca_siciliano_1989().map_err(|e| in_file(&label, e))?,
+            Some(Identification::de_luca_siciliano_1989().map_err(|e| in_file(&label, e))?),
         )),
     }
 }
@@ -315,10 +405,16 @@ fn describe(arm: &Arm, id: &Option<Identification>, path: &Option<PathBuf>) {
     );
 }
 
-fn run_modes(path: Option<PathBuf>, modes: Option<usize>, json: bool) -> AnyResult<()> {
+fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult<()> {
+    let label = arm_label(&path);
     let (arm, id) = load_arm(&path)?;
-    let n = modes.unwrap_or(arm.modes());
-    let q = ModalQuantities::for_beam(arm.beam(), arm.basis(), n)?;
+    // `--modes` is bounded by its value parser, so it fits a usize.
+    let n = match modes {
+        Some(m) => usize::try_from(m).map_err(|e| format!("--modes {m}: {e}"))?,
+        None => arm.modes(),
+    };
+    let q =
+        ModalQuantities::for_beam(arm.beam(), arm.basis(), n).map_err(|e| in_file(&label, e))?;
     if json {
         let value = serde_json::json!({
             "basis": arm.basis().as_str(),
@@ -361,21 +457,22 @@ fn run_modes(path: Option<PathBuf>, modes: Option<usize>, json: bool) -> AnyResu
 }
 
 fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
+    let label = arm_label(&path);
     let (arm, id) = load_arm(&path)?;
-    let model = FlexibleArm::<f64>::new(&arm)?;
-    let zeros = model.gamma_zeros()?;
+    let model = FlexibleArm::<f64>::new(&arm).map_err(|e| in_file(&label, e))?;
+    let zeros = model.gamma_zeros().map_err(|e| in_file(&label, e))?;
     let eta_star = zeros.first().copied();
     let l = arm.beam().length();
     let etas: Vec<f64> = (0..=8).map(|k| l * k as f64 / 8.0).collect();
     let mut rows = Vec::new();
     for &eta in &etas {
-        let gamma = model.gamma(eta)?;
+        let gamma = model.gamma(eta).map_err(|e| in_file(&label, e))?;
         match model.zero_dynamics(eta) {
             Ok(zd) => rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues)),
             Err(DynamicsError::SingularZeroDynamics { .. }) => {
                 rows.push((eta, gamma, "undefined (Gamma = 0)", vec![]))
             }
-            Err(e) => return Err(e.into()),
+            Err(e) => return Err(in_file(&label, format!("η = {eta}: {e}"))),
         }
     }
     if json {

@@ -263,11 +263,11 @@ fn run_writes_trajectory_and_summary() {
 }
 
 #[test]
-fn diverged_run_still_writes_both_files_and_exits_2() {
+fn diverged_run_still_writes_both_files_and_exits_3() {
     let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 2.0\nallow_unstable = true\n[simulation]\nduration = 0.1\n");
     let dir = temp_dir("run-diverged");
     let (code, _, err) = flexarm(&["run", file.path(), "--out", dir.to_str().unwrap()]);
-    assert_eq!(code, 2, "{err}");
+    assert_eq!(code, 3, "{err}");
     assert!(err.contains("diverged"), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();

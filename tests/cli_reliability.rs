@@ -1,0 +1,451 @@
+//! Exit codes, the overwrite policy of output directories, interrupts and the panic hook,
+//! through the built `flexarm` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
+
+/// A short completed run.
+const SHORT: &str = "[simulation]\nduration = 0.05\n";
+/// Another short completed run, with different output.
+const SHORT_2: &str = "[controller]\nkind = \"pd\"\n[simulation]\nduration = 0.07\n";
+/// A short run that diverges (η = 2 ft is beyond η*).
+const DIVERGING: &str = "[controller]\nkind = \"point-inversion\"\neta = 2.0\nallow_unstable = true\n[simulation]\nduration = 0.1\n";
+/// A run of several seconds.
+const LONG: &str =
+    "[simulation]\nduration = 200\nsolver = \"rk4\"\nsubsteps = 50\nsample_time = 0.001\n";
+
+struct Output {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+    elapsed: Duration,
+}
+
+fn flexarm(args: &[&str]) -> Output {
+    flexarm_env(args, &[])
+}
+
+fn flexarm_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let start = Instant::now();
+    let out = Command::new(BIN)
+        .args(args)
+        .envs(env.iter().copied())
+        .stdin(Stdio::null())
+        .output()
+        .expect("the flexarm binary runs");
+    Output {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        elapsed: start.elapsed(),
+    }
+}
+
+/// A scratch directory of its own for each test, removed on drop.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(tag: &str) -> Self {
+        let d =
+            std::env::temp_dir().join(format!("flexarm-reliability-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        Scratch(d)
+    }
+    fn file(&self, name: &str, body: &str) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    }
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+    /// Fails if a temporary or old sibling directory is left in the scratch directory.
+    fn assert_no_leftovers(&self) {
+        let left: Vec<String> = names(&self.0)
+            .into_iter()
+            .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn assert_no_panic(o: &Output) {
+    assert!(
+        !o.stderr.contains("panicked") && !o.stderr.contains("internal error"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn usage_errors_exit_2_naming_the_flag() {
+    for args in [
+        &["frobnicate"][..],
+        &["run"],
+        &["modes", "--modes", "10000000"],
+        &["modes", "--modes", "9223372036854775808"],
+        &["modes", "--modes", "100001"],
+        &["modes", "--modes=-1"],
+        &["sweep", "x.toml", "--out", "d", "--threads", "0"],
+        &["sweep", "x.toml", "--out", "d", "--threads", "100000"],
+    ] {
+        let o = flexarm(args);
+        assert_eq!(o.code, Some(2), "{args:?}: {}", o.stderr);
+        assert_no_panic(&o);
+        if let Some(flag) = args.iter().find(|a| a.starts_with("--") && **a != "--out") {
+            let flag = flag.split('=').next().unwrap_or_default();
+            assert!(o.stderr.contains(flag), "{args:?}: {}", o.stderr);
+        }
+        assert!(
+            o.elapsed < Duration::from_secs(10),
+            "{args:?} took {:?}",
+            o.elapsed
+        );
+    }
+    // The bound itself is accepted.
+    let o = flexarm(&["modes", "--modes", "0", "--json"]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+}
+
+#[test]
+fn run_exit_codes_0_1_and_3() {
+    let t = Scratch::new("run-codes");
+    let ok = t.file("ok.toml", SHORT);
+    let o = flexarm(&["run", s(&ok), "--out", s(&t.join("ok"))]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(o.stdout.contains("51 samples"), "{}", o.stdout);
+
+    let diverging = t.file("diverging.toml", DIVERGING);
+    let o = flexarm(&["run", s(&diverging), "--out", s(&t.join("diverged"))]);
+    assert_eq!(o.code, Some(3), "{}", o.stderr);
+    assert!(o.stderr.contains("diverged"), "{}", o.stderr);
+    assert_eq!(
+        names(&t.join("diverged")),
+        ["summary.json", "trajectory.csv"]
+    );
+
+    let bad = t.file("bad.toml", "[simulation]\nduration = -1\n");
+    let o = flexarm(&["run", s(&bad), "--out", s(&t.join("bad"))]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(
+        o.stderr.contains(s(&bad)) && o.stderr.contains("simulation.duration"),
+        "{}",
+        o.stderr
+    );
+    assert!(!t.join("bad").exists());
+
+    let o = flexarm(&["run", s(&t.join("missing.toml")), "--out", s(&t.join("m"))]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(o.stderr.contains("missing.toml"), "{}", o.stderr);
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn an_empty_scenario_is_the_papers_default_set_up() {
+    // Only the duration is shortened; an empty file is also accepted (checked by parsing it
+    // with the library, which is what `flexarm run` does, without the 4 s simulation).
+    let t = Scratch::new("empty");
+    let empty = t.file("empty.toml", "");
+    flexarm::sim::Scenario::read(&empty).expect("an empty scenario is valid");
+}
+
+const SWEEP_HEAD: &str = "[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.1\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\n";
+
+#[test]
+fn sweep_exit_codes_0_1_and_3() {
+    let t = Scratch::new("sweep-codes");
+    for (name, range, code) in [
+        ("mixed", "from = 0.5\nto = 2.0\ncount = 2\n", 0),
+        // η beyond L = 4 ft: every run is refused.
+        ("refused", "from = 5\nto = 6\ncount = 3\n", 1),
+        // η beyond η*: every run diverges.
+        ("diverged", "from = 2\nto = 3\ncount = 2\n", 3),
+    ] {
+        let file = t.file(&format!("{name}.toml"), &format!("{SWEEP_HEAD}{range}"));
+        let out = t.join(name);
+        let o = flexarm(&["sweep", s(&file), "--out", s(&out), "--threads", "2"]);
+        assert_eq!(o.code, Some(code), "{name}: {}", o.stderr);
+        // The files are written in every case.
+        assert_eq!(names(&out), ["sweep.csv", "sweep.svg"], "{name}");
+    }
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn exit_code_helpers() {
+    assert_eq!(flexarm::exit::paper(0), 0);
+    assert_eq!(flexarm::exit::paper(1), 4);
+    assert_eq!(flexarm::exit::sweep(&[]), 0);
+}
+
+#[test]
+fn a_panic_exits_70_with_one_line_and_no_leftovers() {
+    let t = Scratch::new("panic");
+    let scenario = t.file("s.toml", SHORT);
+    let out = t.join("out");
+    let o = flexarm_env(
+        &["run", s(&scenario), "--out", s(&out)],
+        &[("FLEXARM_PANIC_FOR_TESTS", "1")],
+    );
+    assert_eq!(o.code, Some(70), "{}", o.stderr);
+    assert!(
+        o.stderr.starts_with("flexarm: internal error: ") && o.stderr.contains("(please report)"),
+        "{}",
+        o.stderr
+    );
+    assert!(!o.stderr.contains("panicked"), "{}", o.stderr);
+    assert!(!out.exists());
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn out_as_a_regular_file_fails_before_simulating() {
+    let t = Scratch::new("out-file");
+    let long = t.file("long.toml", LONG);
+    let target = t.file("target", "precious\n");
+    for cmd in ["run", "sweep"] {
+        let input = if cmd == "run" {
+            long.clone()
+        } else {
+            t.file(
+                "sweep.toml",
+                &format!("{LONG}[sweep]\nparameter = \"kp\"\nfrom = 1000\nto = 2000\ncount = 2\n"),
+            )
+        };
+        for force in [false, true] {
+            let mut args = vec![cmd, s(&input), "--out", s(&target)];
+            if force {
+                args.push("--force");
+            }
+            let o = flexarm(&args);
+            assert_eq!(o.code, Some(1), "{args:?}: {}", o.stderr);
+            assert!(
+                o.stderr.contains(s(&target)) && o.stderr.contains("not a directory"),
+                "{}",
+                o.stderr
+            );
+            assert!(o.elapsed < Duration::from_secs(3), "took {:?}", o.elapsed);
+            assert_eq!(read(&target), b"precious\n");
+        }
+    }
+    // A file in the way of the parent is reported before simulating too.
+    let o = flexarm(&["run", s(&long), "--out", s(&target.join("sub"))]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(o.elapsed < Duration::from_secs(3), "took {:?}", o.elapsed);
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn a_second_run_without_force_leaves_the_first_intact() {
+    let t = Scratch::new("second");
+    let first = t.file("first.toml", SHORT);
+    let second = t.file("second.toml", SHORT_2);
+    let out = t.join("out");
+    assert_eq!(flexarm(&["run", s(&first), "--out", s(&out)]).code, Some(0));
+    let csv = read(&out.join("trajectory.csv"));
+    let summary = read(&out.join("summary.json"));
+    let o = flexarm(&["run", s(&second), "--out", s(&out)]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("--force") && o.stderr.contains(s(&out)),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    assert_eq!(read(&out.join("trajectory.csv")), csv);
+    assert_eq!(read(&out.join("summary.json")), summary);
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn force_replaces_the_directory_whole() {
+    let t = Scratch::new("force");
+    let first = t.file("first.toml", SHORT);
+    let second = t.file("second.toml", SHORT_2);
+    let out = t.join("out");
+    let reference = t.join("reference");
+    assert_eq!(flexarm(&["run", s(&first), "--out", s(&out)]).code, Some(0));
+    std::fs::write(out.join("stale.txt"), "from before").unwrap();
+    assert_eq!(
+        flexarm(&["run", s(&second), "--out", s(&reference)]).code,
+        Some(0)
+    );
+    let o = flexarm(&["run", s(&second), "--out", s(&out), "--force"]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    for f in ["summary.json", "trajectory.csv"] {
+        assert_eq!(read(&out.join(f)), read(&reference.join(f)), "{f}");
+    }
+    // --force into a missing or empty directory is an ordinary run.
+    let empty = t.join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    assert_eq!(
+        flexarm(&["run", s(&first), "--out", s(&empty), "--force"]).code,
+        Some(0)
+    );
+    assert_eq!(names(&empty), ["summary.json", "trajectory.csv"]);
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn a_directory_in_place_of_summary_json() {
+    let t = Scratch::new("summary-dir");
+    let scenario = t.file("s.toml", SHORT);
+    let out = t.join("out");
+    std::fs::create_dir_all(out.join("summary.json").join("inner")).unwrap();
+    // Without --force the directory is not empty: refused, untouched.
+    let o = flexarm(&["run", s(&scenario), "--out", s(&out)]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(out.join("summary.json/inner").is_dir());
+    // With --force the result is one consistent run.
+    let o = flexarm(&["run", s(&scenario), "--out", s(&out), "--force"]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    let rows = String::from_utf8(read(&out.join("trajectory.csv")))
+        .unwrap()
+        .lines()
+        .count() as u64;
+    assert_eq!(summary["samples"].as_u64(), Some(rows - 1));
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn sweep_refuses_a_non_empty_directory_unless_forced() {
+    let t = Scratch::new("sweep-force");
+    let file = t.file(
+        "sweep.toml",
+        &format!("{SWEEP_HEAD}from = 0.5\nto = 1.0\ncount = 2\n"),
+    );
+    let out = t.join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "mine").unwrap();
+    let o = flexarm(&["sweep", s(&file), "--out", s(&out)]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(o.stderr.contains("--force"), "{}", o.stderr);
+    assert_eq!(names(&out), ["keep.txt"]);
+    let o = flexarm(&["sweep", s(&file), "--out", s(&out), "--force"]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(names(&out), ["sweep.csv", "sweep.svg"]);
+    t.assert_no_leftovers();
+}
+
+#[test]
+fn the_current_directory_is_never_replaced() {
+    let t = Scratch::new("cwd");
+    let scenario = t.file("s.toml", SHORT);
+    let o = Command::new(BIN)
+        .args(["run", s(&scenario), "--out", ".", "--force"])
+        .current_dir(&t.0)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(names(&t.0), ["s.toml"]);
+}
+
+/// Waits for `child` to exit, killing it after `limit`.
+fn wait_with_limit(child: &mut std::process::Child, limit: Duration) -> std::process::ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn sigterm_removes_the_temporary_directory_and_exits_130() {
+    let t = Scratch::new("sigterm");
+    let long = t.file("long.toml", LONG);
+    let out = t.join("out");
+    for signal in ["TERM", "INT"] {
+        let mut child = Command::new(BIN)
+            .args(["run", s(&long), "--out", s(&out)])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary directory exists (the simulation is under way), then a bit.
+        let start = Instant::now();
+        while !names(&t.0).iter().any(|n| n.contains(".tmp-")) {
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "no temporary directory appeared"
+            );
+            assert!(child.try_wait().unwrap().is_none(), "exited too early");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        std::thread::sleep(Duration::from_millis(1000));
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the long run finished within a second: make it longer"
+        );
+        let kill = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let status = wait_with_limit(&mut child, Duration::from_secs(30));
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(130), "SIG{signal}: {status:?} {err}");
+        assert!(err.contains("interrupted"), "{err}");
+        assert!(
+            !out.exists(),
+            "SIG{signal}: the output directory was created"
+        );
+        t.assert_no_leftovers();
+    }
+}
+
+#[test]
+fn paper_twice_into_the_same_directory() {
+    let t = Scratch::new("paper");
+    let out = t.join("paper-output");
+    let o = flexarm(&["paper", "--out", s(&out)]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let first = names(&out);
+    assert!(first.contains(&"REPORT.md".to_string()), "{first:?}");
+    std::fs::write(out.join("stale.txt"), "from before").unwrap();
+    let o = flexarm(&["paper", "--out", s(&out)]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    // Replaced whole: the same files, and nothing else.
+    assert_eq!(names(&out), first);
+    assert!(out.join("runs/point_inversion_2p0/summary.json").is_file());
+    t.assert_no_leftovers();
+}

@@ -1,0 +1,737 @@
+//! A catalogue of hostile inputs against the built `flexarm` binary (`run`, `modes --arm`,
+//! `stability --arm`, `sweep`): every key of every table of the README with non-finite,
+//! negative, zero, huge and tiny numbers and wrong types, plus structural damage (nested
+//! headers, unknown and duplicate keys, empty files, binary garbage, directories, missing files,
+//! `/dev/null`, deep nesting).
+//!
+//! For every case: no panic, no crash, done within 30 s, exit code 0 only for a valid input, and
+//! on failure a message naming the file and, for a bad key, `table.key`.
+//!
+//! Run with `cargo test --release --test hostile_inputs -- --ignored --nocapture`; set
+//! `HOSTILE_FILTER=text` to run only the cases whose name contains `text`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
+const LIMIT: Duration = Duration::from_secs(30);
+const THREADS: usize = 2;
+
+/// Which command reads the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cmd {
+    Run,
+    Modes,
+    Stability,
+    Sweep,
+}
+
+impl Cmd {
+    fn name(self) -> &'static str {
+        match self {
+            Cmd::Run => "run",
+            Cmd::Modes => "modes",
+            Cmd::Stability => "stability",
+            Cmd::Sweep => "sweep",
+        }
+    }
+}
+
+/// What the outcome must be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Expect {
+    /// Exit 0.
+    Valid,
+    /// Exit 1, naming the file and the needle.
+    Invalid,
+    /// Either exit 0, or a failure (1 naming the file and the needle, or 3 naming the file):
+    /// for values whose validity is a policy choice (e.g. 1e300 as a gain).
+    Either,
+}
+
+/// The input file of a case.
+#[derive(Debug, Clone)]
+enum Input {
+    Text(String),
+    Bytes(Vec<u8>),
+    /// A directory where the file should be.
+    Directory,
+    /// A path that does not exist.
+    Missing,
+    /// A fixed path such as `/dev/null`.
+    Fixed(&'static str),
+}
+
+#[derive(Debug, Clone)]
+struct Case {
+    name: String,
+    cmd: Cmd,
+    input: Input,
+    expect: Expect,
+    /// Must appear in stderr on a failure with exit code 1 (besides the file path).
+    needle: Option<String>,
+}
+
+/// The domain of a key, which decides what each hostile value should do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Domain {
+    /// A finite number > 0.
+    Positive,
+    /// A finite number > 0 that sets the amount of work (so absurd values must be refused).
+    PositiveWork,
+    /// A finite number >= 0.
+    NonNegative,
+    /// Any finite number (angles).
+    Finite,
+    /// η in (0, L].
+    Eta,
+    /// A sweep bound (η from 0.5 to 1 ft by default).
+    SweepBound,
+    /// An integer in a small range starting at `lo` (`modes`, `smoothness`, `substeps`,
+    /// `count`): huge values must be refused.
+    SmallInt { lo: i64 },
+    /// An unsigned integer of any size (a seed).
+    AnyUnsigned,
+    /// One of a few strings.
+    Enum,
+    /// A boolean.
+    Bool,
+    /// Not allowed at all (`plant.modes`, `plant.mode_basis`).
+    Forbidden,
+}
+
+use Domain::*;
+
+/// The hostile values: (label, TOML text for a float key, TOML text for an integer key).
+const VALUES: &[(&str, &str, &str)] = &[
+    ("nan", "nan", "nan"),
+    ("inf", "inf", "inf"),
+    ("-inf", "-inf", "-inf"),
+    ("-1", "-1.0", "-1"),
+    ("0", "0.0", "0"),
+    ("1e300", "1e300", "1e300"),
+    ("-1e300", "-1e300", "-1e300"),
+    ("1e-300", "1e-300", "1e-300"),
+    ("i64max", "9223372036854775807", "9223372036854775807"),
+    ("string", "\"hostile\"", "\"hostile\""),
+    ("array", "[1, 2]", "[1, 2]"),
+    ("table", "{ a = 1 }", "{ a = 1 }"),
+    ("bool", "true", "true"),
+];
+
+fn expect_for(domain: Domain, value: &str) -> Expect {
+    use Expect::*;
+    let numeric = !matches!(value, "string" | "array" | "table" | "bool");
+    match domain {
+        Forbidden => Invalid,
+        Bool => {
+            if value == "bool" {
+                Valid
+            } else {
+                Invalid
+            }
+        }
+        Enum => Invalid,
+        _ if !numeric => Invalid,
+        _ if matches!(value, "nan" | "inf" | "-inf") => Invalid,
+        Positive => match value {
+            "-1" | "0" | "-1e300" => Invalid,
+            _ => Either,
+        },
+        PositiveWork => match value {
+            "-1" | "0" | "-1e300" => Invalid,
+            _ => Either,
+        },
+        NonNegative => match value {
+            "-1" | "-1e300" => Invalid,
+            "0" | "1e-300" => Valid,
+            _ => Either,
+        },
+        Finite => match value {
+            "-1" | "0" | "1e-300" => Valid,
+            _ => Either,
+        },
+        Eta => match value {
+            "1e-300" => Either,
+            _ => Invalid,
+        },
+        SweepBound => match value {
+            "1e-300" => Either,
+            _ => Invalid,
+        },
+        SmallInt { lo } => match value {
+            "0" if lo == 0 => Either,
+            "-1" | "0" | "i64max" => Invalid,
+            // Floats for an integer key.
+            _ => Invalid,
+        },
+        AnyUnsigned => match value {
+            "0" | "i64max" => Valid,
+            _ => Invalid,
+        },
+    }
+}
+
+/// Whether the domain takes integers (so -1 and 0 are written as integers).
+fn integer_key(domain: Domain) -> bool {
+    matches!(
+        domain,
+        SmallInt { .. } | AnyUnsigned | Enum | Bool | Forbidden
+    )
+}
+
+type Tables = BTreeMap<&'static str, Vec<(&'static str, String)>>;
+
+fn render(tables: &Tables) -> String {
+    let mut s = String::new();
+    for (table, keys) in tables {
+        s.push_str(&format!("[{table}]\n"));
+        for (k, v) in keys {
+            s.push_str(&format!("{k} = {v}\n"));
+        }
+    }
+    s
+}
+
+fn set(tables: &mut Tables, table: &'static str, key: &'static str, value: String) {
+    let keys = tables.entry(table).or_default();
+    match keys.iter_mut().find(|(k, _)| *k == key) {
+        Some(entry) => entry.1 = value,
+        None => keys.push((key, value)),
+    }
+}
+
+fn t(pairs: &[(&'static str, &'static str, &str)]) -> Tables {
+    let mut tables = Tables::new();
+    for (table, key, value) in pairs {
+        set(&mut tables, table, key, value.to_string());
+    }
+    tables
+}
+
+const ARM_KEYS: &[(&str, Domain)] = &[
+    ("length", Positive),
+    ("mass_per_length", Positive),
+    ("flexural_rigidity", Positive),
+    ("payload_mass", NonNegative),
+    ("payload_inertia", NonNegative),
+    ("hub_inertia", NonNegative),
+    ("modes", SmallInt { lo: 0 }),
+    ("mode_basis", Enum),
+    ("modal_damping", NonNegative),
+];
+
+const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
+    ("plant", "length", Positive),
+    ("plant", "mass_per_length", Positive),
+    ("plant", "flexural_rigidity", Positive),
+    ("plant", "payload_mass", NonNegative),
+    ("plant", "payload_inertia", NonNegative),
+    ("plant", "hub_inertia", NonNegative),
+    ("plant", "modal_damping", NonNegative),
+    ("plant", "payload_scale", NonNegative),
+    ("plant", "modes", Forbidden),
+    ("plant", "mode_basis", Forbidden),
+    ("trajectory", "kind", Enum),
+    ("trajectory", "start_deg", Finite),
+    ("trajectory", "end_deg", Finite),
+    ("trajectory", "duration", Positive),
+    ("trajectory", "smoothness", SmallInt { lo: 1 }),
+    ("controller", "kind", Enum),
+    ("controller", "kp", Positive),
+    ("controller", "kv", Positive),
+    ("controller", "eta", Eta),
+    ("controller", "compensate_damping", Bool),
+    ("controller", "allow_unstable", Bool),
+    ("simulation", "duration", PositiveWork),
+    ("simulation", "sample_time", PositiveWork),
+    ("simulation", "solver", Enum),
+    ("simulation", "rtol", PositiveWork),
+    ("simulation", "atol", PositiveWork),
+    ("simulation", "substeps", SmallInt { lo: 1 }),
+    ("simulation", "max_state_norm", Positive),
+];
+
+const SWEEP_KEYS: &[(&str, Domain)] = &[
+    ("parameter", Enum),
+    ("from", SweepBound),
+    ("to", SweepBound),
+    ("count", SmallInt { lo: 1 }),
+    ("draws", Enum),
+    ("seed", AnyUnsigned),
+    ("metric", Enum),
+];
+
+/// The benchmark beam as an `[arm]` table of a scenario.
+fn scenario_arm() -> Vec<(&'static str, &'static str, &'static str)> {
+    vec![
+        ("arm", "length", "4.0"),
+        ("arm", "mass_per_length", "0.005157"),
+        ("arm", "flexural_rigidity", "28.75"),
+        ("arm", "payload_mass", "0.002485"),
+        ("arm", "hub_inertia", "1.0"),
+    ]
+}
+
+/// A short scenario with what the key under test needs to matter.
+fn scenario_base(table: &str, key: &str) -> Tables {
+    let mut pairs = vec![("simulation", "duration", "0.01")];
+    match (table, key) {
+        ("arm", _) => pairs.extend(scenario_arm()),
+        ("controller", "eta") => pairs.push(("controller", "kind", "\"point-inversion\"")),
+        ("trajectory", "smoothness") => pairs.push(("trajectory", "kind", "\"polynomial\"")),
+        ("simulation", "substeps") => pairs.push(("simulation", "solver", "\"rk4\"")),
+        _ => {}
+    }
+    t(&pairs)
+}
+
+fn sweep_base(key: &str) -> Tables {
+    let mut pairs = vec![
+        ("controller", "kind", "\"point-inversion\""),
+        ("controller", "eta", "0.5"),
+        ("simulation", "duration", "0.01"),
+        ("simulation", "solver", "\"rk4\""),
+        ("sweep", "parameter", "\"eta\""),
+        ("sweep", "from", "0.5"),
+        ("sweep", "to", "1.0"),
+        ("sweep", "count", "2"),
+    ];
+    if key == "seed" {
+        pairs.push(("sweep", "draws", "\"random\""));
+    }
+    t(&pairs)
+}
+
+fn arm_base() -> Tables {
+    t(&[
+        ("arm", "length", "2.0"),
+        ("arm", "mass_per_length", "3.0"),
+        ("arm", "flexural_rigidity", "50.0"),
+        ("arm", "hub_inertia", "0.5"),
+    ])
+}
+
+fn value_cases(
+    cases: &mut Vec<Case>,
+    cmd: Cmd,
+    base: Tables,
+    table: &'static str,
+    key: &'static str,
+    domain: Domain,
+) {
+    for (label, float_text, int_text) in VALUES {
+        let text = if integer_key(domain) {
+            int_text
+        } else {
+            float_text
+        };
+        let mut tables = base.clone();
+        set(&mut tables, table, key, text.to_string());
+        cases.push(Case {
+            name: format!("{}:{table}.{key}={label}", cmd.name()),
+            cmd,
+            input: Input::Text(render(&tables)),
+            expect: expect_for(domain, label),
+            needle: Some(format!("{table}.{key}")),
+        });
+    }
+}
+
+fn structural_cases(cases: &mut Vec<Case>, cmd: Cmd, base: &Tables) {
+    let body = render(base);
+    let named = |name: &str, text: String, expect: Expect, needle: Option<&str>| Case {
+        name: format!("{}:{name}", cmd.name()),
+        cmd,
+        input: Input::Text(text),
+        expect,
+        needle: needle.map(str::to_string),
+    };
+    let tables: &[&str] = match cmd {
+        Cmd::Modes | Cmd::Stability => &["arm"],
+        Cmd::Run => &["arm", "plant", "trajectory", "controller", "simulation"],
+        Cmd::Sweep => &["sweep", "controller", "simulation"],
+    };
+    for table in tables {
+        let first_key = match *table {
+            "arm" => "length",
+            "plant" => "length",
+            "trajectory" => "kind",
+            "controller" => "kind",
+            "simulation" => "duration",
+            _ => "parameter",
+        };
+        // `[table.key]` makes the key a table.
+        let mut text = body.clone();
+        text.push_str(&format!("[{table}.{first_key}]\nx = 1\n"));
+        cases.push(named(
+            &format!("nested-header-[{table}.{first_key}]"),
+            text,
+            Expect::Invalid,
+            Some(first_key),
+        ));
+        // An unknown key in the table.
+        let mut tables = base.clone();
+        set(
+            &mut tables,
+            table_static(table),
+            "no_such_key",
+            "1.0".into(),
+        );
+        if *table == "arm" && cmd == Cmd::Run {
+            for (t, k, v) in scenario_arm() {
+                set(&mut tables, t, k, v.into());
+            }
+        }
+        cases.push(named(
+            &format!("unknown-key-{table}"),
+            render(&tables),
+            Expect::Invalid,
+            Some("no_such_key"),
+        ));
+    }
+    // Unknown tables, duplicate keys and tables.
+    cases.push(named(
+        "unknown-table",
+        format!("{body}[no_such_table]\nx = 1\n"),
+        Expect::Invalid,
+        Some("no_such_table"),
+    ));
+    let (dup_table, dup_key, dup_value) = match cmd {
+        Cmd::Modes | Cmd::Stability => ("arm", "length", "2.0"),
+        Cmd::Run | Cmd::Sweep => ("simulation", "duration", "0.01"),
+    };
+    cases.push(named(
+        "duplicate-key",
+        body.replace(
+            &format!("{dup_key} = {dup_value}\n"),
+            &format!("{dup_key} = {dup_value}\n{dup_key} = {dup_value}\n"),
+        ),
+        Expect::Invalid,
+        Some(dup_key),
+    ));
+    cases.push(named(
+        "duplicate-table",
+        format!("{body}[{dup_table}]\n"),
+        Expect::Invalid,
+        Some(dup_table),
+    ));
+    cases.push(named(
+        "dotted-key-into-scalar",
+        format!("{body}[{dup_table}]\n{dup_key}.x = 1\n"),
+        Expect::Invalid,
+        None,
+    ));
+    // Deep nesting, a long key and a long string.
+    cases.push(named(
+        "deep-array",
+        format!(
+            "{body}[{dup_table}]\nx = {}1{}\n",
+            "[".repeat(100_000),
+            "]".repeat(100_000)
+        ),
+        Expect::Invalid,
+        None,
+    ));
+    cases.push(named(
+        "deep-inline-table",
+        format!(
+            "{body}[{dup_table}]\nx = {}{}\n",
+            "{ a = ".repeat(50_000),
+            " }".repeat(50_000)
+        ),
+        Expect::Invalid,
+        None,
+    ));
+    cases.push(named(
+        "long-key",
+        format!("{body}[{dup_table}]\n{} = 1\n", "k".repeat(1_000_000)),
+        Expect::Invalid,
+        None,
+    ));
+    cases.push(named(
+        "unterminated-string",
+        format!("{body}[{dup_table}]\nx = \"abc\n"),
+        Expect::Invalid,
+        None,
+    ));
+    cases.push(named(
+        "crlf-line-endings",
+        body.replace('\n', "\r\n"),
+        Expect::Valid,
+        None,
+    ));
+    // Files that are not TOML or not files.
+    let empty_ok = if cmd == Cmd::Run {
+        Expect::Valid
+    } else {
+        Expect::Invalid
+    };
+    cases.push(named("empty-file", String::new(), empty_ok, None));
+    cases.push(Case {
+        name: format!("{}:binary-garbage", cmd.name()),
+        cmd,
+        input: Input::Bytes((0..4096u32).map(|i| (i * 7919 % 251) as u8).collect()),
+        expect: Expect::Invalid,
+        needle: None,
+    });
+    cases.push(Case {
+        name: format!("{}:invalid-utf8", cmd.name()),
+        cmd,
+        input: Input::Bytes([body.as_bytes(), b"# \xff\xfe\n"].concat()),
+        expect: Expect::Invalid,
+        needle: None,
+    });
+    for (name, input) in [
+        ("a-directory", Input::Directory),
+        ("missing-file", Input::Missing),
+    ] {
+        cases.push(Case {
+            name: format!("{}:{name}", cmd.name()),
+            cmd,
+            input,
+            expect: Expect::Invalid,
+            needle: None,
+        });
+    }
+    cases.push(Case {
+        name: format!("{}:/dev/null", cmd.name()),
+        cmd,
+        input: Input::Fixed("/dev/null"),
+        expect: empty_ok,
+        needle: None,
+    });
+}
+
+fn table_static(table: &str) -> &'static str {
+    match table {
+        "arm" => "arm",
+        "plant" => "plant",
+        "trajectory" => "trajectory",
+        "controller" => "controller",
+        "simulation" => "simulation",
+        _ => "sweep",
+    }
+}
+
+fn catalogue() -> Vec<Case> {
+    let mut cases = Vec::new();
+    // Arm files for `modes --arm` and `stability --arm`.
+    for cmd in [Cmd::Modes, Cmd::Stability] {
+        for (key, domain) in ARM_KEYS {
+            value_cases(&mut cases, cmd, arm_base(), "arm", key, *domain);
+        }
+        structural_cases(&mut cases, cmd, &arm_base());
+    }
+    // Scenario files for `run`: the [arm] table, then the others.
+    for (key, domain) in ARM_KEYS {
+        value_cases(
+            &mut cases,
+            Cmd::Run,
+            scenario_base("arm", key),
+            "arm",
+            key,
+            *domain,
+        );
+    }
+    for (table, key, domain) in SCENARIO_KEYS {
+        value_cases(
+            &mut cases,
+            Cmd::Run,
+            scenario_base(table, key),
+            table,
+            key,
+            *domain,
+        );
+    }
+    structural_cases(&mut cases, Cmd::Run, &scenario_base("simulation", "x"));
+    // Sweep files.
+    for (key, domain) in SWEEP_KEYS {
+        value_cases(
+            &mut cases,
+            Cmd::Sweep,
+            sweep_base(key),
+            "sweep",
+            key,
+            *domain,
+        );
+    }
+    structural_cases(&mut cases, Cmd::Sweep, &sweep_base("x"));
+    cases
+}
+
+/// What one case did, or why it failed.
+fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
+    let dir = scratch.join(format!("case-{index}"));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let file: PathBuf = match &case.input {
+        Input::Text(text) => {
+            let p = dir.join("input.toml");
+            std::fs::write(&p, text).map_err(|e| e.to_string())?;
+            p
+        }
+        Input::Bytes(bytes) => {
+            let p = dir.join("input.toml");
+            std::fs::write(&p, bytes).map_err(|e| e.to_string())?;
+            p
+        }
+        Input::Directory => {
+            let p = dir.join("input.toml");
+            std::fs::create_dir_all(&p).map_err(|e| e.to_string())?;
+            p
+        }
+        Input::Missing => dir.join("no-such-input.toml"),
+        Input::Fixed(p) => PathBuf::from(p),
+    };
+    let file_text = file.to_str().unwrap().to_string();
+    let out = dir.join("out");
+    let out_text = out.to_str().unwrap().to_string();
+    let mut args: Vec<&str> = vec![case.cmd.name()];
+    match case.cmd {
+        Cmd::Run => args.extend([file_text.as_str(), "--out", out_text.as_str()]),
+        Cmd::Sweep => args.extend([
+            file_text.as_str(),
+            "--out",
+            out_text.as_str(),
+            "--threads",
+            "1",
+        ]),
+        Cmd::Modes | Cmd::Stability => args.extend(["--arm", file_text.as_str()]),
+    }
+    let stdout_path = dir.join("stdout");
+    let stderr_path = dir.join("stderr");
+    let start = Instant::now();
+    let mut child = Command::new(BIN)
+        .args(&args)
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&stdout_path).map_err(|e| e.to_string())?)
+        .stderr(std::fs::File::create(&stderr_path).map_err(|e| e.to_string())?)
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    let status = loop {
+        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
+            break status;
+        }
+        if start.elapsed() > LIMIT {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("still running after {LIMIT:?} (killed)"));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let elapsed = start.elapsed();
+    let stderr = std::fs::read_to_string(&stderr_path).unwrap_or_else(|_| {
+        String::from_utf8_lossy(&std::fs::read(&stderr_path).unwrap_or_default()).into_owned()
+    });
+    let short = |s: &str| {
+        let one_line = s.trim().replace('\n', " | ");
+        if one_line.chars().count() > 300 {
+            format!("{}…", one_line.chars().take(300).collect::<String>())
+        } else {
+            one_line
+        }
+    };
+    let code = status.code();
+    let fail = |why: String| {
+        Err(format!(
+            "{why} [exit {}, {:.1} s] stderr: {}",
+            code.map_or_else(|| format!("{status}"), |c| c.to_string()),
+            elapsed.as_secs_f64(),
+            short(&stderr)
+        ))
+    };
+    if stderr.contains("panicked") || stderr.contains("internal error") {
+        return fail("panicked".into());
+    }
+    let Some(code) = code else {
+        return fail("killed by a signal".into());
+    };
+    if matches!(code, 101 | 70 | 134 | 139) {
+        return fail("crashed".into());
+    }
+    let names_file = stderr.contains(&file_text);
+    let names_needle = case.needle.as_ref().is_none_or(|n| stderr.contains(n));
+    let result = match (case.expect, code) {
+        (Expect::Valid, 0) | (Expect::Either, 0) => Ok(()),
+        (Expect::Valid, _) => fail("rejected a valid input".into()),
+        (Expect::Invalid, 0) => fail("accepted an invalid input".into()),
+        (Expect::Invalid, 1) | (Expect::Either, 1) => {
+            if !names_file {
+                fail("the error does not name the file".into())
+            } else if !names_needle {
+                fail(format!(
+                    "the error does not name `{}`",
+                    case.needle.as_deref().unwrap_or_default()
+                ))
+            } else {
+                Ok(())
+            }
+        }
+        (Expect::Either, 3) => {
+            if names_file {
+                Ok(())
+            } else {
+                fail("the divergence message does not name the file".into())
+            }
+        }
+        (Expect::Invalid, 3) => fail("an invalid input was simulated (exit 3)".into()),
+        (_, _) => fail("unexpected exit code".into()),
+    };
+    if result.is_ok() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    result
+}
+
+#[test]
+#[ignore] // un-ignore once the reliability fixes are merged
+fn hostile_inputs_are_refused_cleanly() {
+    let filter = std::env::var("HOSTILE_FILTER").unwrap_or_default();
+    let cases: Vec<Case> = catalogue()
+        .into_iter()
+        .filter(|c| c.name.contains(&filter))
+        .collect();
+    assert!(cases.len() >= 300 || !filter.is_empty(), "{}", cases.len());
+    let scratch = std::env::temp_dir().join(format!("flexarm-hostile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&scratch);
+    std::fs::create_dir_all(&scratch).unwrap();
+    let next = AtomicUsize::new(0);
+    let failures: Mutex<Vec<(usize, String)>> = Mutex::new(Vec::new());
+    let start = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..THREADS {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some(case) = cases.get(i) else { break };
+                if let Err(why) = check(case, i, &scratch) {
+                    failures
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push((i, format!("{}: {why}", case.name)));
+                }
+            });
+        }
+    });
+    let mut failures = failures.into_inner().unwrap_or_else(|e| e.into_inner());
+    failures.sort();
+    let _ = std::fs::remove_dir_all(&scratch);
+    eprintln!(
+        "hostile inputs: {} cases, {} failed, in {:.1} s",
+        cases.len(),
+        failures.len(),
+        start.elapsed().as_secs_f64()
+    );
+    for (_, f) in &failures {
+        eprintln!("FAIL {f}");
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} hostile cases failed (listed above)",
+        failures.len(),
+        cases.len()
+    );
+}
