@@ -168,6 +168,26 @@ fn run_exit_codes_0_1_and_3() {
 }
 
 #[test]
+fn analysis_errors_name_the_arm_file() {
+    let t = Scratch::new("arm-errors");
+    // Parsed fine, but the model of so heavy a payload cannot be analysed.
+    let arm = t.file(
+        "heavy.toml",
+        "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nhub_inertia = 0.5\npayload_mass = 1e300\n",
+    );
+    let o = flexarm(&["stability", "--arm", s(&arm)]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(
+        o.stderr.starts_with(&format!("error: {}", s(&arm))),
+        "{}",
+        o.stderr
+    );
+    assert!(o.stdout.is_empty(), "{}", o.stdout);
+    // The benchmark arm is fine; its errors would say `benchmark arm`.
+    assert_eq!(flexarm(&["stability", "--json"]).code, Some(0));
+}
+
+#[test]
 fn an_empty_scenario_is_the_papers_default_set_up() {
     // Only the duration is shortened; an empty file is also accepted (checked by parsing it
     // with the library, which is what `flexarm run` does, without the 4 s simulation).

@@ -44,7 +44,7 @@ impl Cmd {
 /// What the outcome must be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Expect {
-    /// Exit 0.
+    /// Exit 0, or 3 naming the file (a valid scenario may diverge).
     Valid,
     /// Exit 1, naming the file and the needle.
     Invalid,
@@ -81,6 +81,8 @@ struct Case {
 enum Domain {
     /// A finite number > 0.
     Positive,
+    /// A gain: finite and > 0; whether 0 is refused is a policy choice.
+    Gain,
     /// A finite number > 0 that sets the amount of work (so absurd values must be refused).
     PositiveWork,
     /// A finite number >= 0.
@@ -89,7 +91,8 @@ enum Domain {
     Finite,
     /// η in (0, L].
     Eta,
-    /// A sweep bound (η from 0.5 to 1 ft by default).
+    /// A sweep bound (η from 0.5 to 1 ft by default, two runs): with one good end the sweep
+    /// completes, so any finite value may be accepted; a failure must name the key.
     SweepBound,
     /// An integer in a small range starting at `lo` (`modes`, `smoothness`, `substeps`,
     /// `count`): huge values must be refused.
@@ -142,6 +145,10 @@ fn expect_for(domain: Domain, value: &str) -> Expect {
             "-1" | "0" | "-1e300" => Invalid,
             _ => Either,
         },
+        Gain => match value {
+            "-1" | "-1e300" => Invalid,
+            _ => Either,
+        },
         PositiveWork => match value {
             "-1" | "0" | "-1e300" => Invalid,
             _ => Either,
@@ -159,10 +166,7 @@ fn expect_for(domain: Domain, value: &str) -> Expect {
             "1e-300" => Either,
             _ => Invalid,
         },
-        SweepBound => match value {
-            "1e-300" => Either,
-            _ => Invalid,
-        },
+        SweepBound => Either,
         SmallInt { lo } => match value {
             "0" if lo == 0 => Either,
             "-1" | "0" | "i64max" => Invalid,
@@ -242,8 +246,8 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("trajectory", "duration", Positive),
     ("trajectory", "smoothness", SmallInt { lo: 1 }),
     ("controller", "kind", Enum),
-    ("controller", "kp", Positive),
-    ("controller", "kv", Positive),
+    ("controller", "kp", Gain),
+    ("controller", "kv", Gain),
     ("controller", "eta", Eta),
     ("controller", "compensate_damping", Bool),
     ("controller", "allow_unstable", Bool),
@@ -657,7 +661,7 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
     let names_needle = case.needle.as_ref().is_none_or(|n| stderr.contains(n));
     let result = match (case.expect, code) {
         (Expect::Valid, 0) | (Expect::Either, 0) => Ok(()),
-        (Expect::Valid, _) => fail("rejected a valid input".into()),
+        (Expect::Valid, 1) => fail("rejected a valid input".into()),
         (Expect::Invalid, 0) => fail("accepted an invalid input".into()),
         (Expect::Invalid, 1) | (Expect::Either, 1) => {
             if !names_file {
@@ -671,7 +675,9 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
                 Ok(())
             }
         }
-        (Expect::Either, 3) => {
+        (Expect::Either, 3) | (Expect::Valid, 3)
+            if case.cmd == Cmd::Run || case.cmd == Cmd::Sweep =>
+        {
             if names_file {
                 Ok(())
             } else {
