@@ -50,7 +50,8 @@ fn flush_stdout() {
 #[command(
     name = "flexarm",
     version,
-    about = "One-link flexible arms after De Luca & Siciliano (1989)"
+    about = "One-link flexible arms after De Luca & Siciliano (1989)",
+    after_help = "Exit codes: 0 success; 1 invalid input or I/O error; 2 usage error; 3 the simulation diverged or the solver failed (outputs still written); 4 `paper`: a run ended unexpectedly; 70 internal error; 130 interrupted."
 )]
 struct Cli {
     #[command(subcommand)]

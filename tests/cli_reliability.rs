@@ -407,50 +407,90 @@ fn wait_with_limit(child: &mut std::process::Child, limit: Duration) -> std::pro
     }
 }
 
+/// Starts `flexarm ARGS`, waits until its temporary directory exists in `scratch` and one more
+/// second, sends `signal` and returns the exit status and stderr.
+fn interrupt(args: &[&str], scratch: &Path, signal: &str) -> (std::process::ExitStatus, String) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !names(scratch).iter().any(|n| n.contains(".tmp-")) {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "no temporary directory appeared"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "exited too early");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the long run finished within a second: make it longer"
+    );
+    let kill = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = wait_with_limit(&mut child, Duration::from_secs(30));
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    (status, err)
+}
+
 #[test]
-fn sigterm_removes_the_temporary_directory_and_exits_130() {
+fn sigterm_sigint_sighup_remove_the_temporary_directory_and_exit_130() {
     let t = Scratch::new("sigterm");
     let long = t.file("long.toml", LONG);
+    let sweep = t.file(
+        "sweep.toml",
+        &format!("{LONG}[sweep]\nparameter = \"kp\"\nfrom = 1000\nto = 2000\ncount = 2\n"),
+    );
     let out = t.join("out");
-    for signal in ["TERM", "INT"] {
-        let mut child = Command::new(BIN)
-            .args(["run", s(&long), "--out", s(&out)])
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Wait until the temporary directory exists (the simulation is under way), then a bit.
-        let start = Instant::now();
-        while !names(&t.0).iter().any(|n| n.contains(".tmp-")) {
-            assert!(
-                start.elapsed() < Duration::from_secs(20),
-                "no temporary directory appeared"
-            );
-            assert!(child.try_wait().unwrap().is_none(), "exited too early");
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        std::thread::sleep(Duration::from_millis(1000));
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the long run finished within a second: make it longer"
+    for (cmd, input, signal) in [
+        ("run", &long, "TERM"),
+        ("run", &long, "INT"),
+        ("run", &long, "HUP"),
+        ("sweep", &sweep, "TERM"),
+    ] {
+        let (status, err) = interrupt(&[cmd, s(input), "--out", s(&out)], &t.0, signal);
+        assert_eq!(
+            status.code(),
+            Some(130),
+            "{cmd} SIG{signal}: {status:?} {err}"
         );
-        let kill = Command::new("kill")
-            .args([format!("-{signal}"), child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(kill.success());
-        let status = wait_with_limit(&mut child, Duration::from_secs(30));
-        let mut err = String::new();
-        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-        assert_eq!(status.code(), Some(130), "SIG{signal}: {status:?} {err}");
         assert!(err.contains("interrupted"), "{err}");
         assert!(
             !out.exists(),
-            "SIG{signal}: the output directory was created"
+            "{cmd} SIG{signal}: the output directory was created"
         );
         t.assert_no_leftovers();
     }
+}
+
+#[test]
+fn an_interrupted_forced_run_leaves_the_previous_output_intact() {
+    let t = Scratch::new("sigterm-force");
+    let short = t.file("short.toml", SHORT);
+    let long = t.file("long.toml", LONG);
+    let out = t.join("out");
+    assert_eq!(flexarm(&["run", s(&short), "--out", s(&out)]).code, Some(0));
+    let csv = read(&out.join("trajectory.csv"));
+    let summary = read(&out.join("summary.json"));
+    let (status, err) = interrupt(
+        &["run", s(&long), "--out", s(&out), "--force"],
+        &t.0,
+        "TERM",
+    );
+    assert_eq!(status.code(), Some(130), "{status:?} {err}");
+    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    assert_eq!(read(&out.join("trajectory.csv")), csv);
+    assert_eq!(read(&out.join("summary.json")), summary);
+    t.assert_no_leftovers();
 }
 
 #[test]
