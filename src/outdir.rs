@@ -8,7 +8,8 @@
 //! * if it is not empty and replacing was allowed ([`Policy::Replace`]), the old directory is
 //!   first renamed to a hidden sibling `.<name>.old-<pid>-<n>`, the temporary directory is
 //!   renamed into place and the old one is removed. At no instant does the directory hold files
-//!   of two runs.
+//!   of two runs (between the two renames it is briefly absent). If the second rename fails, the
+//!   old directory is put back.
 //!
 //! An [`OutputDir`] that is dropped without being published removes its temporary directory.
 //! Every temporary directory in progress is also kept in a process-wide registry, so that
@@ -87,7 +88,7 @@ fn io_error(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) ->
     }
 }
 
-/// The temporary directories (and old directories being replaced) of this process.
+/// The temporary directories of this process that are not published yet.
 static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 fn registry() -> MutexGuard<'static, Vec<PathBuf>> {
@@ -113,7 +114,7 @@ fn remove_tree(path: &Path) -> std::io::Result<()> {
     last
 }
 
-/// Removes every temporary directory in progress (and any old directory being replaced).
+/// Removes every temporary directory in progress.
 /// Returns the number of directories removed. If the registry is busy (a directory is being
 /// published right now), waits for that to finish when `wait` is true, and otherwise does
 /// nothing and returns 0 (for a panic hook, which must not wait for its own thread).
@@ -296,7 +297,7 @@ impl OutputDir {
     pub fn publish(mut self) -> Result<(), OutputDirError> {
         // Held throughout, so an interrupt sees either the old or the new directory.
         let mut list = registry();
-        let result = self.publish_locked(&mut list);
+        let result = self.publish_locked();
         if result.is_ok() {
             self.published = true;
             unregister(&mut list, &self.tmp);
@@ -305,7 +306,7 @@ impl OutputDir {
         result
     }
 
-    fn publish_locked(&self, list: &mut Vec<PathBuf>) -> Result<(), OutputDirError> {
+    fn publish_locked(&self) -> Result<(), OutputDirError> {
         let target = &self.target;
         let move_in =
             || std::fs::rename(&self.tmp, target).map_err(io_error("create", &self.requested));
@@ -321,18 +322,21 @@ impl OutputDir {
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
                 let old = sibling(parent, &name, "old", false)?;
+                // `old` is not registered for removal: until the new directory is in place it
+                // holds the user's only copy of the previous output.
                 std::fs::rename(target, &old).map_err(io_error("move aside", &self.requested))?;
-                list.push(old.clone());
                 if let Err(e) = move_in() {
                     // Put the previous directory back: it is whole, unlike nothing at all.
-                    if std::fs::rename(&old, target).is_ok() {
-                        unregister(list, &old);
-                    }
-                    return Err(e);
+                    return match std::fs::rename(&old, target) {
+                        Ok(()) => Err(e),
+                        Err(source) => Err(OutputDirError::Io {
+                            action: "restore the previous output, kept at",
+                            path: old,
+                            source,
+                        }),
+                    };
                 }
-                let removed = remove_tree(&old);
-                unregister(list, &old);
-                removed.map_err(io_error("remove the previous output kept at", &old))
+                remove_tree(&old).map_err(io_error("remove the previous output kept at", &old))
             }
         }
     }
