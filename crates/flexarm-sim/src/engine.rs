@@ -143,8 +143,9 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
         self.settings.solver = solver;
         self
     }
-    /// What the controller measures (default: the whole state, or its first m modes when the
-    /// controller's model has fewer modes than the plant).
+    /// What the controller measures. Default: for an arm plant its (θ, δ, θ̇, δ̇), in the
+    /// controller's number of modes when the controller's model has fewer than the plant (and
+    /// without further states such as a motor's); for another plant the whole state.
     pub fn sensor(mut self, sensor: &'a mut dyn Sensor<T>) -> Self {
         self.sensor = Some(sensor);
         self
@@ -229,10 +230,14 @@ impl<T: Scalar> System<f64, DVector<f64>> for Held<'_, T> {
     }
 }
 
-/// Preallocated buffers of the RK4 stepper.
+/// Preallocated buffers of the RK4 stepper, and the compensation of its summation.
 struct Rk4Work<T> {
     k: [Vec<T>; 4],
     tmp: Vec<T>,
+    /// Kahan compensation of x += Δx, carried over the whole run: in f32 the increments of a
+    /// slowly moving angle near π/2 fall below half an ulp and would be lost (the state
+    /// stagnates); the compensated sum keeps them.
+    carry: Vec<T>,
 }
 
 /// `steps` classical RK4 steps of size h on the held-torque plant, in place, no allocation.
@@ -264,7 +269,11 @@ fn rk4_steps<T: Scalar>(
         }
         sys.eval(t + h, &w.tmp, k4);
         for i in 0..n {
-            x[i] += sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
+            // Kahan summation: x += Δx with the rounding error of the last update fed back.
+            let dx = sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]) - w.carry[i];
+            let sum = x[i] + dx;
+            w.carry[i] = (sum - x[i]) - dx;
+            x[i] = sum;
         }
     }
 }
@@ -337,17 +346,23 @@ impl<'a, T: Scalar> Engine<'a, T> {
             }
             None => None,
         };
-        // What the controller sees, and whether it fits its model.
+        // What the controller sees, and whether it fits its model. By default: for an arm, its
+        // (θ, δ, θ̇, δ̇) in the controller's number of modes (a plant's further states, e.g. a
+        // motor's, are not measured); for another plant, the whole state.
         let mut truncation = None;
-        let measured = match &b.sensor {
-            Some(s) => s.output_dim(n),
-            None => match (b.controller.state_dim(), &arm) {
-                (Some(d), Some(a)) if d < n && d >= 2 && d % 2 == 0 && d / 2 - 1 < a.m => {
-                    truncation = Some(ModalTruncation::new(a.m, d / 2 - 1)?);
-                    d
+        let measured = match (&b.sensor, &arm) {
+            (Some(s), _) => s.output_dim(n),
+            (None, Some(a)) => {
+                let m = match b.controller.state_dim() {
+                    Some(d) if d >= 2 && d % 2 == 0 && d / 2 - 1 <= a.m => d / 2 - 1,
+                    _ => a.m,
+                };
+                if 2 * m + 2 != n {
+                    truncation = Some(ModalTruncation::new(a.m, m)?);
                 }
-                _ => n,
-            },
+                2 * m + 2
+            }
+            (None, None) => n,
         };
         if let Some(d) = b.controller.state_dim() {
             if d != measured {
@@ -470,6 +485,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 work: Rk4Work {
                     k: std::array::from_fn(|_| vec![T::zero(); n]),
                     tmp: vec![T::zero(); n],
+                    carry: vec![T::zero(); n],
                 },
             },
             Solver::Dopri5 { rtol, atol } => Stepper::Dopri5 { rtol, atol },

@@ -92,6 +92,12 @@ pub enum SimError {
         /// The scalar type asked for.
         scalar: &'static str,
     },
+    /// A run of a sweep could not be set up for its parameter value.
+    #[error("refused: {reason}")]
+    Refused {
+        /// Why.
+        reason: String,
+    },
     /// An error of a control law.
     #[error(transparent)]
     Control(#[from] ControlError),

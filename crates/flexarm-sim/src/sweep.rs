@@ -20,9 +20,11 @@
 
 use crate::io::Outcome;
 use crate::scenario::{ControllerKind, Ctx, ScenarioError, ScenarioFile, SweepTable};
-use crate::{Metrics, Scenario};
+use crate::{Metrics, Scenario, SimError, Simulation};
 use flexarm_control::Gains;
+use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::modes::{Beam, BeamParameters};
+use flexarm_dynamics::Plant;
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -226,12 +228,27 @@ impl Sweep {
                 "not a metric of summary.json",
             ));
         }
-        Ok(Self {
+        let sweep = Self {
             base,
             parameter,
             values,
             metric,
-        })
+        };
+        // The ends of the range must give runnable scenarios (a refused end is an input error,
+        // not a sweep of refused rows).
+        for (key, v) in [("sweep.from", a), ("sweep.to", b)] {
+            let check = sweep
+                .scenario(v)
+                .and_then(|s| s.check_buildable(&ctx, true).map_err(|e| e.to_string()));
+            if let Err(e) = check {
+                return Err(invalid(
+                    key,
+                    v.to_string(),
+                    &format!("{} = {v} is not admissible: {e}", sweep.parameter.as_str()),
+                ));
+            }
+        }
+        Ok(sweep)
     }
 
     /// The scenario of run `index`, or why it is invalid.
@@ -268,8 +285,29 @@ impl Sweep {
         Ok(s)
     }
 
-    fn run_one(&self, index: usize) -> SweepRow {
-        let value = self.values[index];
+    fn run_one(&self, value: f64) -> Result<Simulation, SimError> {
+        let scenario = self
+            .scenario(value)
+            .map_err(|reason| SimError::Refused { reason })?;
+        scenario.run()
+    }
+
+    /// Runs every value on `threads` threads (None: rayon's default, one per core), calling
+    /// `progress` after each run. Rows come back in input order, identical for any thread
+    /// count; a run that diverges or is refused is a row, not an aborted sweep.
+    pub fn run(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError> {
+        run_parallel(&self.values, threads, progress, |v| self.run_one(v))
+    }
+}
+
+impl SweepRow {
+    /// The row of run `index` with parameter `value` from its result: metrics of the (possibly
+    /// partial) run, or the reason it could not start.
+    pub fn from_result(index: usize, value: f64, result: Result<Simulation, SimError>) -> Self {
         let mut row = SweepRow {
             index,
             value,
@@ -280,14 +318,7 @@ impl Sweep {
             samples: 0,
             rhs_evaluations: 0,
         };
-        let scenario = match self.scenario(value) {
-            Ok(s) => s,
-            Err(e) => {
-                row.error = Some(e);
-                return row;
-            }
-        };
-        let (sim, outcome) = match Outcome::split(scenario.run()) {
+        let (sim, outcome) = match Outcome::split(result) {
             Ok(split) => split,
             Err(e) => {
                 row.error = Some(e.to_string());
@@ -311,30 +342,112 @@ impl Sweep {
         }
         row
     }
+}
 
-    /// Runs every value on `threads` threads (None: rayon's default, one per core), calling
-    /// `progress` after each run. Rows come back in input order, identical for any thread
-    /// count; a run that diverges or is refused is a row, not an aborted sweep.
-    pub fn run(
-        &self,
-        threads: Option<usize>,
-        progress: &(dyn Fn() + Sync),
-    ) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError> {
-        let mut builder = rayon::ThreadPoolBuilder::new();
-        if let Some(n) = threads {
-            builder = builder.num_threads(n.max(1));
+/// Runs `run(value)` for every value on `threads` threads (None: one per core) and returns the
+/// rows in input order, identical for any thread count; `progress` is called after each run.
+/// The primitive under [`Sweep::run`] and [`CustomSweep::run`].
+pub fn run_parallel<F>(
+    values: &[f64],
+    threads: Option<usize>,
+    progress: &(dyn Fn() + Sync),
+    run: F,
+) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError>
+where
+    F: Fn(f64) -> Result<Simulation, SimError> + Sync,
+{
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n.max(1));
+    }
+    let pool = builder.build()?;
+    Ok(pool.install(|| {
+        values
+            .par_iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let row = SweepRow::from_result(i, v, run(v));
+                progress();
+                row
+            })
+            .collect()
+    }))
+}
+
+/// A sweep over anything: for each parameter value a closure builds the plant and the
+/// controller (a user's own law or plant included), which are simulated on a common reference
+/// with common settings, in parallel, rows in input order.
+///
+/// ```
+/// use flexarm_control::{Cycloidal, Gains, Pd};
+/// use flexarm_dynamics::{Arm, FlexibleArm};
+/// use flexarm_sim::{sweep::CustomSweep, Settings};
+/// let arm = Arm::de_luca_siciliano_1989()?;
+/// let reference = Cycloidal::de_luca_siciliano_1989();
+/// let rows = CustomSweep::new(vec![1000.0, 2500.0], &reference)
+///     .settings(Settings { duration: 0.2, ..Settings::default() })
+///     .run(|kp| {
+///         let model = FlexibleArm::<f64>::new(&arm)?;
+///         let law = Pd::new(&model, Gains::new(kp, 100.0)?);
+///         Ok((model, law))
+///     })?;
+/// assert_eq!(rows.len(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct CustomSweep<'a, R> {
+    values: Vec<f64>,
+    trajectory: &'a R,
+    settings: crate::Settings,
+    threads: Option<usize>,
+    progress: Option<&'a (dyn Fn() + Sync)>,
+}
+
+impl<'a, R: Trajectory<f64> + Sync> CustomSweep<'a, R> {
+    /// A sweep of `values` on `trajectory` with the default settings.
+    pub fn new(values: Vec<f64>, trajectory: &'a R) -> Self {
+        Self {
+            values,
+            trajectory,
+            settings: crate::Settings::default(),
+            threads: None,
+            progress: None,
         }
-        let pool = builder.build()?;
-        Ok(pool.install(|| {
-            (0..self.values.len())
-                .into_par_iter()
-                .map(|i| {
-                    let row = self.run_one(i);
-                    progress();
-                    row
-                })
-                .collect()
-        }))
+    }
+    /// The settings of every run.
+    pub fn settings(mut self, settings: crate::Settings) -> Self {
+        self.settings = settings;
+        self
+    }
+    /// Worker threads (default: one per core).
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = Some(threads);
+        self
+    }
+    /// Called after each run.
+    pub fn progress(mut self, progress: &'a (dyn Fn() + Sync)) -> Self {
+        self.progress = Some(progress);
+        self
+    }
+    /// Builds and runs every value: `build(value)` gives the plant and the controller (an error
+    /// makes a refused row).
+    pub fn run<P, C, F>(&self, build: F) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError>
+    where
+        P: Plant<f64>,
+        C: Controller<f64>,
+        F: Fn(f64) -> Result<(P, C), SimError> + Sync,
+    {
+        let none = || {};
+        run_parallel(
+            &self.values,
+            self.threads,
+            self.progress.unwrap_or(&none),
+            |v| {
+                let (plant, mut controller) = build(v)?;
+                Simulation::builder(&plant, &mut controller, self.trajectory)
+                    .settings(self.settings)
+                    .run()
+            },
+        )
     }
 }
 

@@ -308,14 +308,17 @@ impl Scenario {
         })
     }
 
-    /// The sensor chain of `[sensor]` (with the truncation to the controller's modes first
-    /// when the plant has more).
+    /// The sensor chain of `[sensor]`: the arm state in the controller's modes, then the
+    /// encoder, the noise and the delay (empty without a `[sensor]` key: the simulator's default).
     pub fn sensor_chain(&self) -> Result<SensorChain<f64>, SimError> {
         let mut chain = SensorChain::new();
         let (m, mm) = (self.nominal.modes(), self.plant_arm.modes());
-        if mm > m {
-            chain = chain.then(ModalTruncation::new(mm, m)?);
+        let s = &self.sensor;
+        if s.encoder_counts_per_rev.is_none() && s.noise.is_none() && s.delay_samples == 0 {
+            // The simulator's default (the controller's modes of the arm state).
+            return Ok(chain);
         }
+        chain = chain.then(ModalTruncation::new(mm, m)?);
         if let Some(c) = self.sensor.encoder_counts_per_rev {
             chain = chain.then(EncoderQuantization::new(c)?);
         }

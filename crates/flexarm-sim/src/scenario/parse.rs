@@ -149,7 +149,11 @@ impl Scenario {
 
     /// Builds the models, the plant, the sensor and the controller once, so that design errors
     /// (η beyond η*, an unstable generator, a non-finite model) are reported here by key.
-    fn check_buildable(&self, ctx: &Ctx<'_>, has_plant_table: bool) -> Result<(), ScenarioError> {
+    pub(crate) fn check_buildable(
+        &self,
+        ctx: &Ctx<'_>,
+        has_plant_table: bool,
+    ) -> Result<(), ScenarioError> {
         let model = flexarm_dynamics::FlexibleArm::<f64>::new(&self.nominal)
             .map_err(|e| ctx.dynamics("arm", e))?;
         // Plant errors concern the [plant] table only if the file has one.
@@ -198,6 +202,15 @@ impl Scenario {
 fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioError {
     match e {
         SimError::InvalidSetting {
+            name: "sample_time",
+            value,
+            reason: "must not exceed the duration",
+        } => ctx.invalid(
+            "simulation.sample_time",
+            value,
+            format!("must not exceed simulation.duration = {}", s.duration),
+        ),
+        SimError::InvalidSetting {
             name,
             value,
             reason,
@@ -209,7 +222,11 @@ fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioErr
             hint,
         } => {
             let (key, value) = if what.starts_with("duration") {
-                ("simulation.duration", s.duration)
+                return ctx.invalid(
+                    "simulation.duration",
+                    s.duration,
+                    format!("simulation.duration / simulation.sample_time = {requested:e} samples exceeds the limit of {limit:e}; {hint}"),
+                );
             } else if what.starts_with("recorded") {
                 ("simulation.record_every", s.record_every as f64)
             } else {
