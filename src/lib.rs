@@ -14,6 +14,7 @@ pub mod exit;
 pub mod figures;
 pub mod outdir;
 pub mod paper;
+pub mod progress;
 
 pub use flexarm_control as control;
 pub use flexarm_dynamics as dynamics;

@@ -330,7 +330,16 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy) -> AnyResult<u8> {
         panic!("{PANIC_FOR_TESTS} is set");
     }
     let label = path.display().to_string();
-    let (sim, outcome) = Outcome::split(scenario.run()).map_err(|e| in_file(&label, e))?;
+    // A progress bar on a terminal for runs of more than about a second of work.
+    let samples = scenario.settings.periods() + 1;
+    let long = samples as f64 * (scenario.plant_arm.modes() as f64 + 4.0) > 2e5;
+    let mut progress = flexarm::progress::ProgressObserver::new(
+        samples,
+        long && std::io::IsTerminal::is_terminal(&std::io::stderr()),
+    );
+    let result = scenario.run_observed(&mut [&mut progress]);
+    progress.finish();
+    let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
     write_run(dir.path(), &sim, &outcome)
         .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
     dir.publish()?;

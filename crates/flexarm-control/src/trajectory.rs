@@ -32,9 +32,7 @@ impl<T: Scalar, F: Fn(T) -> Reference<T>> Trajectory<T> for F {
     }
 }
 
-fn c<T: Scalar>(x: f64) -> T {
-    nalgebra::convert(x)
-}
+use flexarm_dynamics::cast as c;
 
 /// The held reference of a rest-to-rest motion outside (0, T): y₀ before, y₀ + Δ after.
 fn held<T: Scalar>(t: T, tf: T, y0: T, dy: T) -> Option<Reference<T>> {

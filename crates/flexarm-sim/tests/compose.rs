@@ -355,3 +355,95 @@ fn a_closure_sweep_of_a_custom_law_equals_single_runs() {
     assert_ne!(rows[0].metrics, rows[2].metrics);
     let _ = m;
 }
+
+/// A plant that is not an arm: a rigid hub with a motor lag, J θ̈ = τ − b θ̇, T τ̇ = u − τ.
+struct LaggedHub;
+
+impl Plant<f64> for LaggedHub {
+    fn state_dim(&self) -> usize {
+        3
+    }
+    fn rhs(&self, _t: f64, x: &[f64], u: f64, dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = (x[2] - 0.5 * x[1]) / 2.0;
+        dx[2] = (u - x[2]) / 0.01;
+    }
+}
+
+#[test]
+fn a_plant_that_is_not_an_arm_simulates_and_records_its_state() {
+    let reference = Cycloidal::de_luca_siciliano_1989();
+    let mut pd = |_t: f64, x: &[f64], r: &Reference<f64>| 200.0 * (r.y - x[0]) - 40.0 * x[1];
+    struct Closure<F>(F);
+    impl<F: FnMut(f64, &[f64], &Reference<f64>) -> f64> Controller<f64> for Closure<F> {
+        fn torque(&mut self, t: f64, x: &[f64], r: &Reference<f64>) -> f64 {
+            (self.0)(t, x, r)
+        }
+    }
+    let mut law = Closure(&mut pd);
+    let sim = Simulation::builder(&LaggedHub, &mut law, &reference)
+        .settings(settings(3.0, DOP853))
+        .run()
+        .unwrap();
+    let r = &sim.record;
+    assert_eq!(r.layout.modes, None);
+    assert_eq!(r.state.len(), 3 * r.len());
+    assert!(r.tip_x.is_empty() && r.theta_dot.is_empty());
+    assert_eq!(r.output, r.theta);
+    // The hub follows the move (PD on a lagged rigid hub): within a few degrees at the end.
+    let end = r.state_at(r.len() - 1).unwrap();
+    assert!(
+        (end[0] - std::f64::consts::FRAC_PI_2).abs() < 0.05,
+        "{end:?}"
+    );
+    let m = sim.metrics();
+    assert!(m.max_tip_x_error.is_none());
+    let csv = flexarm_sim::io::trajectory_csv(&sim);
+    assert!(
+        csv.starts_with("t,output,output_ref,torque,x_1,x_2,x_3\n"),
+        "{}",
+        &csv[..60]
+    );
+}
+
+#[test]
+fn a_payload_change_inside_a_sample_is_integrated_up_to_its_time() {
+    let m = model();
+    let reference = Cycloidal::de_luca_siciliano_1989();
+    let s = settings(2.5, DOP853);
+    let bare = Simulation::builder(&m, &mut joint_inversion(&m), &reference)
+        .settings(s)
+        .run()
+        .unwrap();
+    // The same plant on both sides of t = 1.0004 s: the integration restarts there, so the run
+    // equals the bare one to the solver's tolerance (not bit for bit).
+    let same = PayloadChange::new(m.clone(), m.clone(), 1.0004).unwrap();
+    let split = Simulation::builder(&same, &mut joint_inversion(&m), &reference)
+        .settings(s)
+        .run()
+        .unwrap();
+    assert!(split.stats.solver_steps > bare.stats.solver_steps);
+    let worst = split
+        .record
+        .state
+        .iter()
+        .zip(&bare.record.state)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst:e}");
+    // A heavier payload from 1.0004 s on: identical before, different after.
+    let heavy_arm = arm().with_beam(arm().beam().with_payload_scaled(3.0).unwrap());
+    let heavy = FlexibleArm::with_shapes(&heavy_arm, m.shapes().clone()).unwrap();
+    let grasp = PayloadChange::new(m.clone(), heavy, 1.0004).unwrap();
+    let g = Simulation::builder(&grasp, &mut joint_inversion(&m), &reference)
+        .settings(s)
+        .run()
+        .unwrap();
+    let n = 6;
+    let k_switch = 1000; // t = 1.000 s, the last sample before the grasp
+    assert_eq!(
+        &g.record.state[..(k_switch + 1) * n],
+        &split.record.state[..(k_switch + 1) * n]
+    );
+    assert!((g.record.tip_deflection[2000] - split.record.tip_deflection[2000]).abs() > 1e-4);
+}
