@@ -588,15 +588,13 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 });
             }
             if evals.get() > settings.max_rhs_evaluations {
-                if (k + 1) % every != 0 {
-                    // The last completed sample belongs in the partial record.
-                    let r = self.b.trajectory.sample(cast(t1));
-                    sensor.measure(t1, &x, &mut y);
-                    let u1 = self.b.controller.torque(cast(t1), &y, &r);
-                    sim.stats.samples += 1;
-                    let s = self.sample(k + 1, t1, &x, &y, r, u1);
-                    sim.record.push(&s);
-                }
+                // The state reached at t1 belongs in the partial record.
+                let r = self.b.trajectory.sample(cast(t1));
+                sensor.measure(t1, &x, &mut y);
+                let u1 = self.b.controller.torque(cast(t1), &y, &r);
+                sim.stats.samples += 1;
+                let s = self.sample(k + 1, t1, &x, &y, r, u1);
+                sim.record.push(&s);
                 return Err(SimError::BudgetExceeded {
                     t: t1,
                     limit: settings.max_rhs_evaluations,
