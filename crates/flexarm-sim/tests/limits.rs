@@ -25,7 +25,7 @@ fn sample_and_memory_budgets_are_checked_before_allocating() {
         ..Settings::default()
     };
     long.validate_for(402).unwrap();
-    assert!(600_001.0 * 414.0 < MAX_RECORDED_VALUES);
+    const { assert!(600_001.0 * 414.0 < MAX_RECORDED_VALUES) };
     for (duration, sample_time) in [(1e9, 1e-3), (4.0, 1e-12), (1e20, 1.0), (1e16, 1e-3)] {
         let s = Settings {
             duration,
