@@ -4,11 +4,11 @@
 use crate::observer::{Flow, Observer};
 use crate::record::{tip_x_ref, ArmSample, Layout, Sample};
 use crate::sensor::{ModalTruncation, Sensor};
+use crate::stepper::{advance, Held, Rk4Work, Stepper};
 use crate::{Metrics, Record, Settings, SimError, Solver};
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::{cast, to_f64, FlexibleArm, Plant, Scalar};
-use nalgebra::{DVector, RowDVector};
-use ode_solvers::{Dop853, Dopri5, System};
+use nalgebra::RowDVector;
 use std::cell::{Cell, RefCell};
 
 /// Counters of work done.
@@ -191,93 +191,6 @@ pub fn simulate(
         .run()
 }
 
-/// The plant with the torque held at `u` (the zero-order hold), counting its evaluations.
-#[derive(Clone, Copy)]
-struct Held<'a, T: Scalar> {
-    plant: &'a dyn Plant<T>,
-    u: T,
-    evals: &'a Cell<u64>,
-    log: Option<&'a RefCell<Vec<(f64, f64)>>>,
-    /// Buffers for the f64 ↔ T conversion of the adaptive solvers.
-    buffers: &'a RefCell<(Vec<T>, Vec<T>)>,
-    /// T_s (s).
-    period: f64,
-}
-
-impl<T: Scalar> Held<'_, T> {
-    fn eval(&self, t: f64, x: &[T], dx: &mut [T]) {
-        self.evals.set(self.evals.get() + 1);
-        if let Some(log) = self.log {
-            log.borrow_mut().push((t, to_f64(self.u)));
-        }
-        self.plant.rhs(cast(t), x, self.u, dx);
-    }
-}
-
-/// ode_solvers works on f64 vectors: the state is copied into T buffers (an exact copy when T
-/// is f64, the only scalar the adaptive solvers are allowed with).
-impl<T: Scalar> System<f64, DVector<f64>> for Held<'_, T> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        let mut b = self.buffers.borrow_mut();
-        let (x, dx) = &mut *b;
-        for (xi, yi) in x.iter_mut().zip(y.iter()) {
-            *xi = cast(*yi);
-        }
-        self.eval(t, x, dx);
-        for (o, d) in dy.iter_mut().zip(dx.iter()) {
-            *o = to_f64(*d);
-        }
-    }
-}
-
-/// Preallocated buffers of the RK4 stepper, and the compensation of its summation.
-struct Rk4Work<T> {
-    k: [Vec<T>; 4],
-    tmp: Vec<T>,
-    /// Kahan compensation of x += Δx, carried over the whole run: in f32 the increments of a
-    /// slowly moving angle near π/2 fall below half an ulp and would be lost (the state
-    /// stagnates); the compensated sum keeps them.
-    carry: Vec<T>,
-}
-
-/// `steps` classical RK4 steps of size h on the held-torque plant, in place, no allocation.
-fn rk4_steps<T: Scalar>(
-    sys: &Held<'_, T>,
-    x: &mut [T],
-    t0: f64,
-    h: f64,
-    steps: usize,
-    w: &mut Rk4Work<T>,
-) {
-    let n = x.len();
-    let (half, sixth, two): (T, T, T) = (cast(0.5 * h), cast(h / 6.0), cast(2.0));
-    let hh: T = cast(h);
-    for s in 0..steps {
-        let t = t0 + s as f64 * h;
-        let [k1, k2, k3, k4] = &mut w.k;
-        sys.eval(t, x, k1);
-        for i in 0..n {
-            w.tmp[i] = x[i] + half * k1[i];
-        }
-        sys.eval(t + 0.5 * h, &w.tmp, k2);
-        for i in 0..n {
-            w.tmp[i] = x[i] + half * k2[i];
-        }
-        sys.eval(t + 0.5 * h, &w.tmp, k3);
-        for i in 0..n {
-            w.tmp[i] = x[i] + hh * k3[i];
-        }
-        sys.eval(t + h, &w.tmp, k4);
-        for i in 0..n {
-            // Kahan summation: x += Δx with the rounding error of the last update fed back.
-            let dx = sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]) - w.carry[i];
-            let sum = x[i] + dx;
-            w.carry[i] = (sum - x[i]) - dx;
-            x[i] = sum;
-        }
-    }
-}
-
 /// The arm quantities of the recorded plant, precomputed once.
 struct ArmRows<T: Scalar> {
     m: usize,
@@ -295,12 +208,6 @@ impl<T: Scalar> ArmRows<T> {
     fn tip_deflection(&self, x: &[T]) -> T {
         Self::dot(&self.tip, &x[1..self.m + 1])
     }
-}
-
-enum Stepper<T> {
-    Rk4 { substeps: usize, work: Rk4Work<T> },
-    Dopri5 { rtol: f64, atol: f64 },
-    Dop853 { rtol: f64, atol: f64 },
 }
 
 struct Engine<'a, T: Scalar> {
@@ -574,12 +481,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 // Keep the offending state as the last sample when it is still finite, with
                 // the torque the controller would apply there.
                 if x.iter().all(|v| v.is_finite()) {
-                    let r = self.b.trajectory.sample(cast(t1));
-                    sensor.measure(t1, &x, &mut y);
-                    let u1 = self.b.controller.torque(cast(t1), &y, &r);
-                    sim.stats.samples += 1;
-                    let s = self.sample(k + 1, t1, &x, &y, r, u1);
-                    sim.record.push(&s);
+                    self.record_last(&mut sim, sensor, k + 1, t1, &x, &mut y);
                 }
                 return Err(SimError::Diverged {
                     t: t1,
@@ -589,12 +491,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
             }
             if evals.get() > settings.max_rhs_evaluations {
                 // The state reached at t1 belongs in the partial record.
-                let r = self.b.trajectory.sample(cast(t1));
-                sensor.measure(t1, &x, &mut y);
-                let u1 = self.b.controller.torque(cast(t1), &y, &r);
-                sim.stats.samples += 1;
-                let s = self.sample(k + 1, t1, &x, &y, r, u1);
-                sim.record.push(&s);
+                self.record_last(&mut sim, sensor, k + 1, t1, &x, &mut y);
                 return Err(SimError::BudgetExceeded {
                     t: t1,
                     limit: settings.max_rhs_evaluations,
@@ -603,6 +500,25 @@ impl<'a, T: Scalar> Engine<'a, T> {
             }
         }
         Ok(finish(sim, &evals, &log))
+    }
+
+    /// Records the state x reached at t (sample k) with the torque the controller would apply
+    /// there: the last sample of a run that stops before its end.
+    fn record_last(
+        &mut self,
+        sim: &mut Simulation<T>,
+        sensor: &mut dyn Sensor<T>,
+        k: usize,
+        t: f64,
+        x: &[T],
+        y: &mut Vec<T>,
+    ) {
+        let r = self.b.trajectory.sample(cast(t));
+        sensor.measure(t, x, y);
+        let u = self.b.controller.torque(cast(t), y, &r);
+        sim.stats.samples += 1;
+        let s = self.sample(k, t, x, y, r, u);
+        sim.record.push(&s);
     }
 
     /// Why the state x ends a run as diverged, if it does.
@@ -634,59 +550,5 @@ impl<'a, T: Scalar> Engine<'a, T> {
             }
         }
         None
-    }
-}
-
-/// Integrates the held plant over [a, b], a whole sample period of length `whole` = Some(T_s)
-/// or a part of one (split at a breakpoint).
-fn advance<T: Scalar>(
-    stepper: &mut Stepper<T>,
-    held: Held<'_, T>,
-    x: &mut [T],
-    (a, b): (f64, f64),
-    whole: Option<f64>,
-    stats: &mut Stats,
-) -> Result<(), String> {
-    let to_vec = |x: &[T]| DVector::from_iterator(x.len(), x.iter().map(|v| to_f64(*v)));
-    let back = |x: &mut [T], y: &DVector<f64>| {
-        for (xi, yi) in x.iter_mut().zip(y.iter()) {
-            *xi = cast(*yi);
-        }
-    };
-    match stepper {
-        Stepper::Rk4 { substeps, work } => {
-            // `substeps` steps of T_s/substeps over a whole period; over a part of one, equal
-            // steps of about that size.
-            let (steps, h) = match whole {
-                Some(ts) => (*substeps, ts / *substeps as f64),
-                None => {
-                    let n = (*substeps as f64 * (b - a) / held.period).ceil().max(1.0);
-                    (n as usize, (b - a) / n)
-                }
-            };
-            rk4_steps(&held, x, a, h, steps, work);
-            stats.solver_steps += steps as u64;
-            Ok(())
-        }
-        Stepper::Dopri5 { rtol, atol } => {
-            let mut s = Dopri5::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
-            let st = s.integrate().map_err(|e| e.to_string())?;
-            stats.solver_steps += st.accepted_steps as u64;
-            stats.rejected_steps += st.rejected_steps as u64;
-            if let Some(y) = s.y_out().last() {
-                back(x, y);
-            }
-            Ok(())
-        }
-        Stepper::Dop853 { rtol, atol } => {
-            let mut s = Dop853::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
-            let st = s.integrate().map_err(|e| e.to_string())?;
-            stats.solver_steps += st.accepted_steps as u64;
-            stats.rejected_steps += st.rejected_steps as u64;
-            if let Some(y) = s.y_out().last() {
-                back(x, y);
-            }
-            Ok(())
-        }
     }
 }

@@ -15,6 +15,7 @@ mod record;
 pub mod scenario;
 pub mod sensor;
 pub mod settings;
+mod stepper;
 pub mod sweep;
 
 pub use engine::{simulate, Simulation, SimulationBuilder, Stats};
