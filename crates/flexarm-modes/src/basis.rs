@@ -1,5 +1,6 @@
 //! Sets of mode shapes (a modal basis) and their dimensionless modal integrals.
 
+use crate::error::non_finite;
 use crate::{frequency_roots, Beam, ModeShape, ModesError, ShapeValues};
 use std::fmt;
 use std::str::FromStr;
@@ -74,23 +75,41 @@ pub struct ModeShapes {
 impl ModeShapes {
     /// The first `n` shapes for dimensionless payload M₀ = `mass_ratio`, J₀ = `inertia_ratio`
     /// (`n = 0` gives an empty set: the rigid arm).
+    ///
+    /// Errors: those of [`frequency_roots`] ([`ModesError::TooManyModes`] beyond
+    /// [`crate::MAX_MODES`], before any allocation), and [`ModesError::NonFinite`] naming the
+    /// mode and quantity if any β, shape coefficient, tip or clamp value, first moment or
+    /// curvature integral is not finite (payload ratios too extreme for f64).
     pub fn new(n: usize, mass_ratio: f64, inertia_ratio: f64) -> Result<Self, ModesError> {
         let betas = frequency_roots(n, mass_ratio, inertia_ratio)?;
-        let shapes: Vec<ModeShape> = betas
-            .iter()
-            .map(|&b| ModeShape::from_root(b, mass_ratio, inertia_ratio))
-            .collect();
-        let tips: Vec<ShapeValues> = shapes.iter().map(ModeShape::tip).collect();
-        let first_moments = shapes
-            .iter()
-            .zip(&tips)
-            .map(|(s, t)| (t.shear - t.curvature + s.root().curvature) / s.beta().powi(4))
-            .collect();
-        let curvature_integrals = shapes
-            .iter()
-            .zip(&tips)
-            .map(|(s, t)| s.beta().powi(4) - t.shear * t.value + t.curvature * t.slope)
-            .collect();
+        let (m, j) = (mass_ratio, inertia_ratio);
+        let mut shapes = Vec::with_capacity(n);
+        let mut tips = Vec::with_capacity(n);
+        let mut first_moments = Vec::with_capacity(n);
+        let mut curvature_integrals = Vec::with_capacity(n);
+        for (i, &b) in betas.iter().enumerate() {
+            let which = || format!("mode {}", i + 1);
+            if !b.is_finite() {
+                return Err(non_finite(format!("beta of {}", which()), b, m, j));
+            }
+            let s = ModeShape::from_root(b, m, j);
+            s.check_finite(&which(), m, j)?;
+            let t = s.tip();
+            let first_moment = (t.shear - t.curvature + s.root().curvature) / s.beta().powi(4);
+            let curvature_integral = s.beta().powi(4) - t.shear * t.value + t.curvature * t.slope;
+            for (what, v) in [
+                ("first moment", first_moment),
+                ("curvature integral", curvature_integral),
+            ] {
+                if !v.is_finite() {
+                    return Err(non_finite(format!("{what} of {}", which()), v, m, j));
+                }
+            }
+            shapes.push(s);
+            tips.push(t);
+            first_moments.push(first_moment);
+            curvature_integrals.push(curvature_integral);
+        }
         Ok(Self {
             mass_ratio,
             inertia_ratio,

@@ -22,8 +22,9 @@ pub struct BeamParameters {
 /// A uniform Euler–Bernoulli link, clamped at the hub (ξ = 0) and carrying a payload of mass
 /// M_L and inertia J_L at the tip (ξ = 1) — the beam of §2 of the paper.
 ///
-/// Built only through [`Beam::new`], which checks every field: all finite, L, ρA, EI > 0,
-/// M_L, J_L ≥ 0.
+/// Built only through [`Beam::new`], which checks every field — all finite, L, ρA, EI > 0,
+/// M_L, J_L ≥ 0 — and every derived quantity the eigenproblem and the model use (ρAL, ρAL³/3,
+/// ρAL², M, J, √(EI/(ρAL⁴)), EI/L³ finite, and positive where they must be).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Beam {
     p: BeamParameters,
@@ -53,17 +54,88 @@ fn non_negative(field: &'static str, value: f64) -> Result<f64, ModesError> {
     }
 }
 
+/// A derived quantity must be finite (and > 0 if `positive`); the error lists the `[arm]`
+/// keys it is computed from.
+fn derived(
+    quantity: &'static str,
+    value: f64,
+    positive: bool,
+    parameters: &[(&'static str, f64)],
+) -> Result<(), ModesError> {
+    let ok = value.is_finite() && (!positive || value > 0.0);
+    if ok {
+        Ok(())
+    } else {
+        Err(ModesError::DegenerateParameters {
+            quantity,
+            value,
+            requirement: if positive { "finite and > 0" } else { "finite" },
+            parameters: parameters.to_vec(),
+        })
+    }
+}
+
 impl Beam {
     /// Validates `p` and builds the beam. The error names the first offending field and value
     /// (field names as in the `[arm]` table: `length`, `mass_per_length`, `flexural_rigidity`,
     /// `payload_mass`, `payload_inertia`).
+    ///
+    /// Admissible fields can still combine into a derived quantity that over- or underflows
+    /// f64 (e.g. `length` = 1e300 gives ρAL³ = ∞); that is a
+    /// [`ModesError::DegenerateParameters`] listing the keys it is computed from, with their
+    /// values. Checked, with the exact expressions the accessors use: ρAL, ρAL³/3 and ρAL²
+    /// (finite, > 0), M = M_L/(ρAL) and J = J_L/(ρAL³) (finite), √(EI/(ρAL⁴)) and EI/L³
+    /// (finite, > 0).
     pub fn new(p: BeamParameters) -> Result<Self, ModesError> {
         positive("length", p.length)?;
         positive("mass_per_length", p.mass_per_length)?;
         positive("flexural_rigidity", p.flexural_rigidity)?;
         non_negative("payload_mass", p.payload_mass)?;
         non_negative("payload_inertia", p.payload_inertia)?;
-        Ok(Self { p })
+        let beam = Self { p };
+        let l = ("length", p.length);
+        let rho_a = ("mass_per_length", p.mass_per_length);
+        let ei = ("flexural_rigidity", p.flexural_rigidity);
+        let ml = ("payload_mass", p.payload_mass);
+        let jl = ("payload_inertia", p.payload_inertia);
+        derived("the link mass rho_A L", beam.link_mass(), true, &[rho_a, l])?;
+        derived(
+            "the link inertia rho_A L^3 / 3",
+            beam.link_inertia(),
+            true,
+            &[rho_a, l],
+        )?;
+        derived(
+            "the first-moment scale rho_A L^2",
+            p.mass_per_length * p.length * p.length,
+            true,
+            &[rho_a, l],
+        )?;
+        derived(
+            "the mass ratio M_L / (rho_A L)",
+            beam.mass_ratio(),
+            false,
+            &[ml, rho_a, l],
+        )?;
+        derived(
+            "the inertia ratio J_L / (rho_A L^3)",
+            beam.inertia_ratio(),
+            false,
+            &[jl, rho_a, l],
+        )?;
+        derived(
+            "the frequency scale sqrt(EI / (rho_A L^4))",
+            beam.frequency_scale(),
+            true,
+            &[ei, rho_a, l],
+        )?;
+        derived(
+            "the stiffness scale EI / L^3",
+            beam.stiffness_scale(),
+            true,
+            &[ei, l],
+        )?;
+        Ok(beam)
     }
 
     /// The validated parameters.
@@ -110,6 +182,10 @@ impl Beam {
     pub fn frequency_scale(&self) -> f64 {
         let l2 = self.p.length * self.p.length;
         (self.p.flexural_rigidity / self.p.mass_per_length).sqrt() / l2
+    }
+    /// The factor EI/L³ (force/length) with which k_i = EI/L³ ∫(φ_i'')² dξ (paper §2).
+    pub fn stiffness_scale(&self) -> f64 {
+        self.p.flexural_rigidity / self.p.length.powi(3)
     }
     /// A copy with the payload mass and inertia multiplied by `factor` (the paper's "double
     /// load" runs use `factor = 2`).

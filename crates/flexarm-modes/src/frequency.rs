@@ -1,7 +1,14 @@
 //! The clamped-mass frequency equation of §2 of the paper and its roots β_1 < β_2 < ….
 
+use crate::error::non_finite;
 use crate::ModesError;
 use std::f64::consts::PI;
+
+/// The largest basis the eigenproblem accepts: [`frequency_roots`], [`crate::ModeShapes`] and
+/// [`crate::ModalQuantities`] refuse more modes with [`ModesError::TooManyModes`] before
+/// allocating anything. At the limit the root search scans about 64·10⁶ grid points (a couple
+/// of seconds) and the shapes take a few tens of MB; far beyond any assumed-mode model.
+pub const MAX_MODES: usize = 1_000_000;
 
 /// The frequency equation exactly as printed in §2 of the paper:
 ///
@@ -58,11 +65,22 @@ fn check_ratio(field: &'static str, value: f64) -> Result<(), ModesError> {
 /// (the roots are asymptotically π apart for every M, J) and is finer near β = 0, where large
 /// payloads push the first roots; each sign change is refined by Brent's method to full
 /// precision. A root that falls exactly on a grid point is taken once.
+///
+/// Errors: [`ModesError::TooManyModes`] for `n` > [`MAX_MODES`] (checked before any
+/// allocation), [`ModesError::InvalidParameter`] for negative or non-finite ratios,
+/// [`ModesError::NonFinite`] if the equation evaluates to NaN (ratios so large that
+/// MJβ⁴ overflows), [`ModesError::RootSearch`] if fewer than `n` roots are found.
 pub fn frequency_roots(
     n: usize,
     mass_ratio: f64,
     inertia_ratio: f64,
 ) -> Result<Vec<f64>, ModesError> {
+    if n > MAX_MODES {
+        return Err(ModesError::TooManyModes {
+            requested: n,
+            limit: MAX_MODES,
+        });
+    }
     check_ratio("mass_ratio", mass_ratio)?;
     check_ratio("inertia_ratio", inertia_ratio)?;
     let f = |b: f64| frequency_equation_scaled(b, mass_ratio, inertia_ratio);
@@ -72,12 +90,28 @@ pub fn frequency_roots(
     let small = (1.0 / (mass_ratio / 3.0 + inertia_ratio + 1e-300)).powf(0.25);
     let mut a = 0.25 * small.min(1.0);
     let mut fa = f(a);
+    if fa.is_nan() {
+        return Err(non_finite(
+            format!("the frequency equation at beta = {a}"),
+            fa,
+            mass_ratio,
+            inertia_ratio,
+        ));
+    }
     // Asymptotically β_n ≈ (n − 1/2)π; leave generous headroom before giving up.
     let beta_max = (n as f64 + 2.0) * PI + 10.0;
     while roots.len() < n && a < beta_max {
         let h = (a / 8.0).min(PI / 64.0);
         let b = a + h;
         let fb = f(b);
+        if fb.is_nan() {
+            return Err(non_finite(
+                format!("the frequency equation at beta = {b}"),
+                fb,
+                mass_ratio,
+                inertia_ratio,
+            ));
+        }
         if fb == 0.0 {
             roots.push(b);
         } else if fa != 0.0 && fa.signum() != fb.signum() {

@@ -38,7 +38,7 @@ pub use basis::{ModeBasis, ModeShapes, UnknownBasis};
 pub use beam::{Beam, BeamParameters};
 pub use error::ModesError;
 pub use frequency::{
-    find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots,
+    find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots, MAX_MODES,
 };
 pub use identify::{identify, Candidate, Identification, ModalTargets};
 pub use modal::ModalQuantities;

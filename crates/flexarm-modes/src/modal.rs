@@ -27,6 +27,10 @@ pub struct ModalQuantities {
 
 impl ModalQuantities {
     /// The modal quantities of `beam` in the basis `shapes`.
+    ///
+    /// With an extreme beam and many modes ω_i = β_i²√(EI/(ρAL⁴)) or k_i = EI/L³∫(φ_i'')² can
+    /// overflow f64 here; [`ModalQuantities::try_new`] (used by
+    /// [`ModalQuantities::for_beam`]) refuses that instead.
     pub fn new(beam: &Beam, shapes: &ModeShapes) -> Self {
         let l = beam.length();
         let scale = beam.frequency_scale();
@@ -54,8 +58,49 @@ impl ModalQuantities {
         }
     }
 
-    /// The first `n` modal quantities of `beam` in `basis`.
+    /// [`ModalQuantities::new`], or [`ModesError::NonFinite`] naming the first quantity (and
+    /// mode) that is not finite and the `[arm]` keys it is computed from. The values are those
+    /// of [`ModalQuantities::new`].
+    pub fn try_new(beam: &Beam, shapes: &ModeShapes) -> Result<Self, ModesError> {
+        let q = Self::new(beam, shapes);
+        let columns: [(&str, &[f64], &[&'static str]); 6] = [
+            ("beta", &q.beta, &[]),
+            (
+                "angular frequency",
+                &q.angular_frequency,
+                &["flexural_rigidity", "mass_per_length", "length"],
+            ),
+            (
+                "modal stiffness",
+                &q.stiffness,
+                &["flexural_rigidity", "length"],
+            ),
+            ("sigma", &q.sigma, &["mass_per_length", "length"]),
+            ("tip value", &q.tip_value, &[]),
+            ("tip slope", &q.tip_slope, &[]),
+        ];
+        for (what, values, keys) in columns {
+            if let Some((i, &v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                let (m, j) = (shapes.mass_ratio(), shapes.inertia_ratio());
+                return Err(ModesError::NonFinite {
+                    quantity: format!("{what} of mode {}", i + 1),
+                    value: v,
+                    mass_ratio: m,
+                    inertia_ratio: j,
+                    keys: if keys.is_empty() {
+                        crate::error::payload_keys(m, j)
+                    } else {
+                        keys.to_vec()
+                    },
+                });
+            }
+        }
+        Ok(q)
+    }
+
+    /// The first `n` modal quantities of `beam` in `basis` (errors as
+    /// [`ModeShapes::for_beam`] and [`ModalQuantities::try_new`]).
     pub fn for_beam(beam: &Beam, basis: ModeBasis, n: usize) -> Result<Self, ModesError> {
-        Ok(Self::new(beam, &ModeShapes::for_beam(beam, basis, n)?))
+        Self::try_new(beam, &ModeShapes::for_beam(beam, basis, n)?)
     }
 }

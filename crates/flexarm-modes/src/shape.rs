@@ -15,6 +15,7 @@
 //! In both forms the coefficients come from the two tip conditions of §2 of the paper,
 //! φ''(1) = Jβ⁴ φ'(1) and φ'''(1) = −Mβ⁴ φ(1), written as the 2 × 2 system Q(β)·c = 0.
 
+use crate::error::non_finite;
 use crate::quadrature;
 use crate::ModesError;
 
@@ -131,7 +132,8 @@ impl ModeShape {
     ///
     /// `beta` must be a root for the result to satisfy all four boundary conditions; the tip
     /// conditions then hold to round-off. Errors on non-finite or non-positive `beta`, or
-    /// negative / non-finite ratios.
+    /// negative / non-finite ratios, and with [`ModesError::NonFinite`] if the shape's
+    /// coefficients or its tip or clamp values are not finite (ratios too extreme for f64).
     pub fn new(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> Result<Self, ModesError> {
         if !(beta.is_finite() && beta > 0.0) {
             return Err(ModesError::InvalidParameter {
@@ -149,7 +151,34 @@ impl ModeShape {
                 });
             }
         }
-        Ok(Self::from_root(beta, mass_ratio, inertia_ratio))
+        let shape = Self::from_root(beta, mass_ratio, inertia_ratio);
+        shape.check_finite("mode", mass_ratio, inertia_ratio)?;
+        Ok(shape)
+    }
+
+    /// [`ModesError::NonFinite`] unless the coefficients and the tip and clamp values are all
+    /// finite; `which` names the mode in the message (e.g. `mode 3`).
+    pub(crate) fn check_finite(&self, which: &str, m: f64, j: f64) -> Result<(), ModesError> {
+        let (c1, c2) = match self.form {
+            Form::KrylovDuncan { a, b } => (a, b),
+            Form::Exponential { a, d } => (a, d),
+        };
+        let (tip, root) = (self.tip(), self.root());
+        for (what, v) in [
+            ("shape coefficient", c1),
+            ("shape coefficient", c2),
+            ("tip value", tip.value),
+            ("tip slope", tip.slope),
+            ("tip curvature", tip.curvature),
+            ("tip shear", tip.shear),
+            ("root curvature", root.curvature),
+            ("root shear", root.shear),
+        ] {
+            if !v.is_finite() {
+                return Err(non_finite(format!("{what} of {which}"), v, m, j));
+            }
+        }
+        Ok(())
     }
 
     pub(crate) fn from_root(beta: f64, m: f64, j: f64) -> Self {
