@@ -1,6 +1,25 @@
 //! The error type of `flexarm-dynamics`.
 
 use flexarm_modes::ModesError;
+use std::fmt::Write as _;
+
+/// `` `key` = value, … `` for the [`DynamicsError::NonFinite`] message.
+fn list_parameters(parameters: &[(&'static str, f64)]) -> String {
+    let mut s = String::new();
+    for (i, (k, v)) in parameters.iter().enumerate() {
+        let sep = if i == 0 { "" } else { ", " };
+        let _ = write!(s, "{sep}`{k}` = {v:e}");
+    }
+    s
+}
+
+/// `` `a`, `b` `` for the [`DynamicsError::NonFinite`] message.
+fn list_keys(keys: &[&'static str]) -> String {
+    keys.iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// Everything that can go wrong when building or analysing the arm model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,6 +71,32 @@ pub enum DynamicsError {
     Eigen {
         /// What was being computed.
         what: &'static str,
+    },
+    /// A constant of the model (b₁₁, B₁₂, D₀, W, g, B₁₂ᵀg, k, f, the dense B₂₂, …) is not
+    /// finite in f64 or in the model's scalar type: the arm's parameters are too extreme.
+    #[error(
+        "model constant {quantity} = {value:e} is not finite: the `[arm]` parameters {} are too \
+         extreme (arm: {})",
+        list_keys(.keys),
+        list_parameters(.parameters)
+    )]
+    NonFinite {
+        /// The constant, with its index where it has one (e.g. `B12[2]`).
+        quantity: String,
+        /// Its value in f64 (finite if only the conversion to the scalar type overflowed).
+        value: f64,
+        /// The `[arm]` keys it is computed from.
+        keys: Vec<&'static str>,
+        /// All the arm's parameters (`[arm]` keys) with their values.
+        parameters: Vec<(&'static str, f64)>,
+    },
+    /// More modes than [`crate::MAX_MODEL_MODES`].
+    #[error("{requested} modes requested; the model accepts at most {limit}")]
+    TooManyModes {
+        /// Modes requested.
+        requested: usize,
+        /// The limit, [`crate::MAX_MODEL_MODES`].
+        limit: usize,
     },
     /// An error of the beam eigenproblem.
     #[error(transparent)]

@@ -36,6 +36,7 @@ pub use error::DynamicsError;
 pub use flexarm_modes as modes;
 pub use inverse::{Accelerations, InverseInertia};
 pub use model::FlexibleArm;
+pub use model::MAX_MODEL_MODES;
 pub use output::LinkPoint;
 pub use plant::Plant;
 

@@ -5,6 +5,62 @@ use crate::{Arm, DynamicsError, Scalar};
 use flexarm_modes::ModeShapes;
 use nalgebra::{DMatrix, DVector};
 
+/// The largest number of modes m a [`FlexibleArm`] accepts ([`DynamicsError::TooManyModes`]
+/// beyond it). Construction allocates the dense m × m B₂₂ and [`FlexibleArm::gamma_zeros`] /
+/// [`FlexibleArm::eta_star`] scan Γ on 400(m + 1) points (O(m²) work). At m = 1000, in
+/// release on a shared 2-core machine: building the model of the benchmark arm takes 0.015 s,
+/// η* 0.002 s (the scan stops at the first zero) and the full scan of `gamma_zeros` (the worst
+/// case of η*, 1000 zeros refined) 1.5 s — so every one-off call on the model stays within a
+/// few seconds. Assumed-mode models of practical use have m ≤ 20.
+pub const MAX_MODEL_MODES: usize = 1000;
+
+const PAYLOAD_KEYS: [&str; 4] = [
+    "payload_mass",
+    "payload_inertia",
+    "length",
+    "mass_per_length",
+];
+
+/// Every `[arm]` parameter of `arm` with its value.
+fn arm_parameters(arm: &Arm) -> Vec<(&'static str, f64)> {
+    let b = arm.beam();
+    vec![
+        ("length", b.length()),
+        ("mass_per_length", b.mass_per_length()),
+        ("flexural_rigidity", b.flexural_rigidity()),
+        ("payload_mass", b.payload_mass()),
+        ("payload_inertia", b.payload_inertia()),
+        ("hub_inertia", arm.hub_inertia()),
+        ("modal_damping", arm.modal_damping()),
+    ]
+}
+
+/// [`DynamicsError::NonFinite`] for the first entry of `values` that is not finite (in f64,
+/// or after conversion to `T`); `quantity` is suffixed with the index when there are several.
+fn check_finite<T: Scalar>(
+    arm: &Arm,
+    quantity: &str,
+    values: &[f64],
+    keys: &[&'static str],
+) -> Result<(), DynamicsError> {
+    let bad = values
+        .iter()
+        .position(|&v| !v.is_finite() || !nalgebra::ComplexField::is_finite(&c::<T>(v)));
+    match bad {
+        None => Ok(()),
+        Some(i) => Err(DynamicsError::NonFinite {
+            quantity: if values.len() > 1 {
+                format!("{quantity}[{i}]")
+            } else {
+                quantity.to_string()
+            },
+            value: values[i],
+            keys: keys.to_vec(),
+            parameters: arm_parameters(arm),
+        }),
+    }
+}
+
 /// Converts an f64 constant into the model's scalar type.
 pub(crate) fn c<T: Scalar>(x: f64) -> T {
     nalgebra::convert(x)
@@ -46,10 +102,27 @@ pub struct FlexibleArm<T: Scalar> {
     b22: DMatrix<T>,
 }
 
+/// [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`].
+fn check_size(m: usize) -> Result<(), DynamicsError> {
+    if m > MAX_MODEL_MODES {
+        Err(DynamicsError::TooManyModes {
+            requested: m,
+            limit: MAX_MODEL_MODES,
+        })
+    } else {
+        Ok(())
+    }
+}
+
 impl<T: Scalar> FlexibleArm<T> {
     /// The model of `arm` in its own basis (clamped-mass modes of its own payload, or
     /// clamped-free modes).
+    ///
+    /// Errors: [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`] (before any
+    /// allocation), those of the eigenproblem (`Modes`), and those of
+    /// [`FlexibleArm::with_shapes`].
     pub fn new(arm: &Arm) -> Result<Self, DynamicsError> {
+        check_size(arm.modes())?;
         let shapes = ModeShapes::for_beam(arm.beam(), arm.basis(), arm.modes())?;
         Self::with_shapes(arm, shapes)
     }
@@ -58,8 +131,16 @@ impl<T: Scalar> FlexibleArm<T> {
     /// shapes of a nominal arm, so that a plant with a different payload keeps the controller's
     /// meaning of δ (the paper's "mismatch between the actual and the assumed boundary
     /// conditions"). `shapes.len()` must equal `arm.modes()`.
+    ///
+    /// Errors: [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`],
+    /// [`DynamicsError::DimensionMismatch`] for a basis of another size,
+    /// [`DynamicsError::NonFinite`] naming the constant (Φ_e, Φ'_e/L, B₁₂, D₀, UᵀD₀⁻¹U, W, k,
+    /// f, the dense B₂₂, b₁₁, g = B₂₂⁻¹B₁₂, B₁₂ᵀg) and the arm's parameters if any is not
+    /// finite in f64 or in `T`, and [`DynamicsError::NotPositiveDefinite`] for a non-physical
+    /// inertia matrix.
     pub fn with_shapes(arm: &Arm, shapes: ModeShapes) -> Result<Self, DynamicsError> {
         let m = arm.modes();
+        check_size(m)?;
         if shapes.len() != m {
             return Err(DynamicsError::DimensionMismatch {
                 what: "shapes",
@@ -82,6 +163,13 @@ impl<T: Scalar> FlexibleArm<T> {
         let b12: Vec<f64> = (0..m)
             .map(|i| ml * l * phi[i] + jl * slope[i] + sigma[i])
             .collect();
+        let fin = |quantity: &str, values: &[f64], keys: &[&'static str]| {
+            check_finite::<T>(arm, quantity, values, keys)
+        };
+        fin("Phi_e", &phi, &PAYLOAD_KEYS)?;
+        fin("Phi'_e / L", &slope, &PAYLOAD_KEYS)?;
+        fin("sigma", &sigma, &["mass_per_length", "length"])?;
+        fin("B12", &b12, &PAYLOAD_KEYS)?;
         // B₂₂ = ρAL G + M_L ΦΦᵀ + J_L Φ'Φ'ᵀ/L², with the Gram matrix of the shapes written as
         // G = diag(1 + M₀φ_i² + J₀φ'_i²) − M₀ΦΦᵀ − J₀Φ'Φ'ᵀ (their orthogonality relation).
         let (m0, j0) = (shapes.mass_ratio(), shapes.inertia_ratio());
@@ -90,6 +178,8 @@ impl<T: Scalar> FlexibleArm<T> {
             .collect();
         let cm = ml - mb * m0;
         let cj = jl - mb * l * l * j0;
+        fin("D0", &d0, &PAYLOAD_KEYS)?;
+        fin("C", &[cm, cj], &PAYLOAD_KEYS)?;
         // X = UᵀD₀⁻¹U, W = C (I + X C)⁻¹.
         let mut x = [[0.0; 2]; 2];
         for i in 0..m {
@@ -100,12 +190,19 @@ impl<T: Scalar> FlexibleArm<T> {
                 }
             }
         }
+        fin("U^T D0^-1 U", &[x[0][0], x[0][1], x[1][1]], &PAYLOAD_KEYS)?;
         let cc = [cm, cj];
         let s = [
             [1.0 + x[0][0] * cc[0], x[0][1] * cc[1]],
             [x[1][0] * cc[0], 1.0 + x[1][1] * cc[1]],
         ];
+        fin(
+            "I + U^T D0^-1 U C",
+            &[s[0][0], s[0][1], s[1][0], s[1][1]],
+            &PAYLOAD_KEYS,
+        )?;
         let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        fin("det(I + U^T D0^-1 U C)", &[det], &PAYLOAD_KEYS)?;
         if det.is_nan() || det <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }
@@ -117,6 +214,7 @@ impl<T: Scalar> FlexibleArm<T> {
             [cc[0] * sinv[0][0], cc[0] * sinv[0][1]],
             [cc[1] * sinv[1][0], cc[1] * sinv[1][1]],
         ];
+        fin("W", &[w[0][0], w[0][1], w[1][0], w[1][1]], &PAYLOAD_KEYS)?;
         let stiffness: Vec<f64> = shapes
             .curvature_integrals()
             .iter()
@@ -126,11 +224,29 @@ impl<T: Scalar> FlexibleArm<T> {
             .iter()
             .map(|k| arm.modal_damping() * k.sqrt())
             .collect();
+        fin("k", &stiffness, &["flexural_rigidity", "length"])?;
+        fin(
+            "f",
+            &damping,
+            &["modal_damping", "flexural_rigidity", "length"],
+        )?;
         // Dense B₂₂ in full from the shapes' own integrals (independent of the low-rank form).
         let b22 = DMatrix::from_fn(m, m, |i, j| {
             mb * shapes.mass_integral(i, j) + ml * phi[i] * phi[j] + jl * slope[i] * slope[j]
         });
+        fin("B22", b22.as_slice(), &PAYLOAD_KEYS)?;
         let b11_rigid = beam.link_inertia() + jl + ml * l * l + arm.hub_inertia();
+        fin(
+            "b11(0)",
+            &[b11_rigid],
+            &[
+                "payload_mass",
+                "payload_inertia",
+                "length",
+                "mass_per_length",
+                "hub_inertia",
+            ],
+        )?;
         // g = B₂₂⁻¹B₁₂ and B₁₂ᵀg in f64 (then converted), so that low-precision scalars get the
         // correctly rounded constants and the positive-definiteness test is exact.
         let inv_d0: Vec<f64> = d0.iter().map(|d| 1.0 / d).collect();
@@ -149,6 +265,8 @@ impl<T: Scalar> FlexibleArm<T> {
         let mut g = vec![0.0; m];
         parts64.solve(|i| b12[i], &mut g);
         let b12_g: f64 = b12.iter().zip(&g).map(|(a, b)| a * b).sum();
+        fin("g = B22^-1 B12", &g, &PAYLOAD_KEYS)?;
+        fin("B12^T B22^-1 B12", &[b12_g], &PAYLOAD_KEYS)?;
         if (b11_rigid - b12_g).is_nan() || b11_rigid - b12_g <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }

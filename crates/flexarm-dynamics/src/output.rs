@@ -131,20 +131,149 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 }
 
+/// Grid steps between exact evaluations of the shapes in [`GammaScan`].
+const SCAN_BLOCK: usize = 32;
+
+/// Γ(η_i) at the grid points η_i = L·i/n of [`FlexibleArm::gamma_zeros`], in increasing i,
+/// for its sign scan — with exactly the signs (and exact zeros) of [`FlexibleArm::gamma`] at
+/// O(m) multiply-adds per point instead of m shape evaluations.
+///
+/// Every [`SCAN_BLOCK`] points the shapes are evaluated exactly (the anchor ξ_a); in between,
+/// each φ_j solves φ⁗ = β_j⁴φ, so with x = β_j(ξ − ξ_a) ∈ [0, ~0.26],
+/// φ_j = α cos x + b sin x + γ eˣ + δ e⁻ˣ, where α = (y₀ − y₂)/2, b = (y₁ − y₃)/2,
+/// γ = (y₀ + y₁ + y₂ + y₃)/4, δ = (y₀ − y₁ + y₂ − y₃)/4 and y_k = φ_j⁽ᵏ⁾(ξ_a)/β_jᵏ (all O(1)),
+/// with cos, sin, e^{±x} tabulated once per mode and offset. Relative to the scale
+/// A = Σ_j |g_j|·4 max_k |y_k| / η of the terms of Σ_j g_jφ_j/η, this differs from the value
+/// [`FlexibleArm::gamma`] computes by at most ~(10 + 2m + β_m/4)ε: a few ulps per shape
+/// evaluation and per propagation, m ulps of summation order in each, and the ulp by which
+/// η/L differs from i/n times φ' ≤ β_m max|y|. Wherever the approximation is within
+/// (10⁻¹⁰ + 32(m + β_m)ε)(1 + A) of zero (or not finite) — more than ten times that bound —
+/// Γ is recomputed exactly by [`FlexibleArm::gamma`].
+/// Elsewhere the exact Γ has the approximation's sign and is not zero, so the scan takes the
+/// same branches, and the roots are refined on exact Γ: the zeros are bit-identical.
+struct GammaScan<'a> {
+    model: &'a FlexibleArm<f64>,
+    n: usize,
+    /// cos x, sin x, eˣ, e⁻ˣ at x = kβ_j/n, index k·m + j, k < SCAN_BLOCK.
+    tables: [Vec<f64>; 4],
+    /// g_j·(α, b, γ, δ) of the current block.
+    coef: [Vec<f64>; 4],
+    /// Σ_j |g_j| · 4 max_k |y_k| of the current block (bounds every term of Σ g_j φ_j).
+    bound: f64,
+    /// Grid index of the current anchor (`usize::MAX` before the first).
+    anchor: usize,
+    /// Relative margin of the sign test (see [`GammaScan`]).
+    tolerance: f64,
+}
+
+impl<'a> GammaScan<'a> {
+    fn new(model: &'a FlexibleArm<f64>, n: usize) -> Self {
+        let m = model.m;
+        let betas: Vec<f64> = model.shapes().shapes().iter().map(|s| s.beta()).collect();
+        let beta_max = betas.last().copied().unwrap_or(0.0);
+        let mut tables = [(); 4].map(|_| Vec::with_capacity(SCAN_BLOCK * m));
+        for k in 0..SCAN_BLOCK {
+            for &b in &betas {
+                let x = k as f64 * b / n as f64;
+                let (sn, cs) = x.sin_cos();
+                let e = x.exp();
+                tables[0].push(cs);
+                tables[1].push(sn);
+                tables[2].push(e);
+                tables[3].push(1.0 / e);
+            }
+        }
+        Self {
+            model,
+            n,
+            tables,
+            coef: [(); 4].map(|_| vec![0.0; m]),
+            bound: 0.0,
+            anchor: usize::MAX,
+            tolerance: 1e-10 + 32.0 * (m as f64 + beta_max) * f64::EPSILON,
+        }
+    }
+
+    fn set_anchor(&mut self, a: usize) {
+        let xi = a as f64 / self.n as f64;
+        let g = &self.model.g;
+        let mut bound = 0.0;
+        for (j, shape) in self.model.shapes().shapes().iter().enumerate() {
+            let b = shape.beta();
+            let v = shape.eval(xi).unwrap_or_default();
+            let y = [
+                v.value,
+                v.slope / b,
+                v.curvature / (b * b),
+                v.shear / (b * b * b),
+            ];
+            let gj = g[j];
+            self.coef[0][j] = gj * 0.5 * (y[0] - y[2]);
+            self.coef[1][j] = gj * 0.5 * (y[1] - y[3]);
+            self.coef[2][j] = gj * 0.25 * (y[0] + y[1] + y[2] + y[3]);
+            self.coef[3][j] = gj * 0.25 * (y[0] - y[1] + y[2] - y[3]);
+            let ymax = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            bound += gj.abs() * 4.0 * ymax;
+        }
+        self.bound = bound;
+        self.anchor = a;
+    }
+
+    /// Γ at grid index `i` ≥ 1 (η = `eta` = L·i/n), exact wherever its sign could be in
+    /// doubt.
+    fn value(&mut self, i: usize, eta: f64) -> f64 {
+        let a = i - i % SCAN_BLOCK;
+        if a != self.anchor {
+            self.set_anchor(a);
+        }
+        let m = self.model.m;
+        let row = (i - a) * m;
+        let [c0, c1, c2, c3] = &self.coef;
+        let [t0, t1, t2, t3] = &self.tables;
+        let (t0, t1, t2, t3) = (
+            &t0[row..row + m],
+            &t1[row..row + m],
+            &t2[row..row + m],
+            &t3[row..row + m],
+        );
+        let mut sum = 0.0;
+        for j in 0..m {
+            sum += c0[j] * t0[j] + c1[j] * t1[j] + c2[j] * t2[j] + c3[j] * t3[j];
+        }
+        let approx = 1.0 - sum / eta;
+        let tol = self.tolerance * (1.0 + self.bound / eta);
+        if approx.is_finite() && approx.abs() >= tol {
+            approx
+        } else {
+            self.model.gamma(eta).unwrap_or(f64::NAN)
+        }
+    }
+}
+
 impl FlexibleArm<f64> {
     /// All zeros of Γ(η) on (0, L] (length units), increasing: sign changes of Γ on a grid of
     /// 400(m + 1) points (Γ has at most ~m oscillations), each refined by Brent's method, plus
     /// η = L if Γ(L) = 0 exactly.
+    ///
+    /// The grid signs are those of [`FlexibleArm::gamma`], obtained at O(m) multiply-adds per
+    /// point (the shapes are evaluated exactly every 32 points, see the source), and the roots
+    /// are refined on [`FlexibleArm::gamma`] itself.
     pub fn gamma_zeros(&self) -> Result<Vec<f64>, DynamicsError> {
+        Ok(self.scan_zeros(false))
+    }
+
+    /// The zeros of [`FlexibleArm::gamma_zeros`], or only the first one.
+    fn scan_zeros(&self, first_only: bool) -> Vec<f64> {
         let l = self.arm().beam().length();
         let n = 400 * (self.m + 1);
         let gamma = |eta: f64| self.gamma(eta).unwrap_or(f64::NAN);
+        let mut scan = GammaScan::new(self, n);
         let mut zeros = Vec::new();
         let mut a = 0.0;
         let mut ga: f64 = 1.0;
         for i in 1..=n {
             let b = l * i as f64 / n as f64;
-            let gb = gamma(b);
+            let gb = scan.value(i, b);
             if gb == 0.0 {
                 zeros.push(b);
             } else if ga != 0.0 && ga.signum() != gb.signum() {
@@ -152,15 +281,19 @@ impl FlexibleArm<f64> {
                     zeros.push(z);
                 }
             }
+            if first_only && !zeros.is_empty() {
+                break;
+            }
             a = b;
             ga = gb;
         }
-        Ok(zeros)
+        zeros
     }
 
     /// η*: the first zero of Γ on (0, L] (paper §4), `None` if Γ has none. Inversion for
-    /// points η ∈ [0, η*) has stable zero dynamics.
+    /// points η ∈ [0, η*) has stable zero dynamics. The scan of [`FlexibleArm::gamma_zeros`]
+    /// stops at the first zero.
     pub fn eta_star(&self) -> Result<Option<f64>, DynamicsError> {
-        Ok(self.gamma_zeros()?.first().copied())
+        Ok(self.scan_zeros(true).first().copied())
     }
 }
