@@ -130,8 +130,17 @@ impl<T: Scalar> Pd<T> {
 
 impl<T: Scalar> Controller<T> for Pd<T> {
     /// Reads θ = x₀ and θ̇ = x_{m+1} only, so it runs on a plant with any number of modes.
+    ///
+    /// # Panics
+    /// If the state does not have 2m + 2 entries for some m ≥ 0 (an even number, at least 2).
+    #[track_caller]
     fn torque(&mut self, _t: T, x: &[T], r: &Reference<T>) -> T {
-        let m = x.len() / 2 - 1;
+        let n = x.len();
+        assert!(
+            n >= 2 && n % 2 == 0,
+            "Pd::torque: expected a state of 2m + 2 entries (an even number >= 2), got {n}"
+        );
+        let m = n / 2 - 1;
         let ff = if self.feedforward {
             r.y_ddot
         } else {

@@ -50,9 +50,23 @@ pub enum ControlError {
         /// Why (centrifugal loss of stiffness, or growth of δ).
         reason: String,
     },
-    /// The ODE solver failed while integrating the δ generator.
-    #[error("integration of the deflection generator failed: {0}")]
-    Integration(String),
+    /// The ODE solver did not integrate the δ generator over the whole horizon (step budget
+    /// exhausted, step-size underflow or stiffness).
+    #[error(
+        "the open-loop deflection generator could not integrate a horizon of {horizon} s \
+         within {max_steps} steps{}: {reason}",
+        match stopped_at { Some(t) => format!(" (stopped at t = {t} s)"), None => String::new() }
+    )]
+    GeneratorFailed {
+        /// The requested horizon (s): the simulation's duration for the open-loop law.
+        horizon: f64,
+        /// The step budget ([`crate::DeflectionGenerator::max_steps`]).
+        max_steps: u32,
+        /// Where the solver stopped, if it says.
+        stopped_at: Option<f64>,
+        /// The solver's message.
+        reason: String,
+    },
     /// An error of the dynamics model.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),

@@ -44,6 +44,19 @@ struct Core<T: Scalar> {
 }
 
 impl<T: Scalar> Core<T> {
+    /// Panics unless `x` has the 2m + 2 entries of the model's state (the hot-path size check
+    /// of the inversion laws; `law` names the caller in the message).
+    #[track_caller]
+    fn assert_state(&self, law: &str, x: &[T]) {
+        let expected = 2 * self.m + 2;
+        assert!(
+            x.len() == expected,
+            "{law}: expected a state of 2m + 2 = {expected} entries (m = {}), got {}",
+            self.m,
+            x.len()
+        );
+    }
+
     fn new(
         model: &FlexibleArm<T>,
         p: Option<Vec<T>>,
@@ -229,7 +242,12 @@ impl JointInversion<f64> {
 }
 
 impl<T: Scalar> Controller<T> for JointInversion<T> {
+    /// # Panics
+    /// If `x` does not have the 2m + 2 entries of the model's state (also for the open loop,
+    /// which reads only θ and θ̇).
+    #[track_caller]
     fn torque(&mut self, t: T, x: &[T], r: &Reference<T>) -> T {
+        self.core.assert_state("JointInversion::torque", x);
         let m = self.core.m;
         let e = r.y - x[0];
         let e_dot = r.y_dot - x[m + 1];
@@ -311,7 +329,12 @@ impl<T: Scalar> PointInversion<T> {
         self.core.gamma
     }
     /// y(η) and ẏ(η) of the state x.
+    ///
+    /// # Panics
+    /// If `x` does not have the 2m + 2 entries of the model's state.
+    #[track_caller]
     pub fn output(&self, x: &[T]) -> (T, T) {
+        self.core.assert_state("PointInversion::output", x);
         self.core.output(x)
     }
     /// u_η*(a, θ̇, δ, δ̇) itself (paper §4).
@@ -327,7 +350,11 @@ impl<T: Scalar> PointInversion<T> {
 }
 
 impl<T: Scalar> Controller<T> for PointInversion<T> {
+    /// # Panics
+    /// If `x` does not have the 2m + 2 entries of the model's state.
+    #[track_caller]
     fn torque(&mut self, _t: T, x: &[T], r: &Reference<T>) -> T {
+        self.core.assert_state("PointInversion::torque", x);
         let m = self.core.m;
         let (y, y_dot) = self.core.output(x);
         let a = r.y_ddot + self.gains.feedback(r.y - y, r.y_dot - y_dot);

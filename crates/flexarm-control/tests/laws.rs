@@ -177,7 +177,7 @@ fn open_loop_torque_equals_closed_loop_torque_along_the_desired_motion() {
         "|u_OL − u_CL| = {worst} (max |u| = {biggest})"
     );
     // And the generator's δ_d is the plant's δ at the end.
-    let (d, _) = ol.generator().unwrap().sample(3.0);
+    let (d, _) = ol.generator().unwrap().sample(3.0).unwrap();
     assert!(
         (d[0] - x[1]).abs() < 1e-6 * x[1].abs().max(1e-3),
         "{} vs {}",
