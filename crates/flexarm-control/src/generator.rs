@@ -76,8 +76,8 @@ impl System<f64, DVector<f64>> for GeneratorSystem<'_> {
 
 impl DeflectionGenerator {
     /// The step budget of the integration on [0, `horizon`] for `model`:
-    /// max(100 000, ⌈horizon · 5000 · max(1, ω_max/100)⌉), capped so that the dense output
-    /// stays within 1 GiB (and u32).
+    /// ⌈horizon · 5000 · max(1, ω_max/100)⌉, capped so that the dense output stays within
+    /// 1 GiB (≈ (300 + 80m) bytes per step), but never below ode_solvers' default of 100 000.
     ///
     /// Dopri5 at rtol 1e-10 takes about 12 steps per radian of the fastest mode (≈ 1100 steps
     /// per second for the paper's arm, ω₂ ≈ 90 rad/s); 5000 steps per second per 100 rad/s is
@@ -92,7 +92,8 @@ impl DeflectionGenerator {
             .fold(0.0f64, f64::max);
         let wanted = (horizon * 5000.0 * (omega_max / 100.0).max(1.0)).ceil();
         let cap = (DENSE_OUTPUT_BUDGET_BYTES / dense_bytes_per_step(model.modes())).floor();
-        let steps = wanted.max(100_000.0).min(cap).min(u32::MAX as f64);
+        // Never below ode_solvers' default, so that no model integrates less than before.
+        let steps = wanted.min(cap).max(100_000.0).min(u32::MAX as f64);
         if steps.is_nan() {
             100_000
         } else {
@@ -230,7 +231,13 @@ impl DeflectionGenerator {
         let length = model.arm().beam().length();
         let mut last = first.clone();
         for s in 0..=samples {
-            let t = horizon * s as f64 / samples as f64;
+            // The held final state is read at horizon · 4000 / 4000, the time it has always
+            // been read at (equal to the horizon up to an ulp), whatever the sample count.
+            let t = if s == samples {
+                horizon * 4000.0 / 4000.0
+            } else {
+                horizon * s as f64 / samples as f64
+            };
             let y = dense
                 .evaluate(t)
                 .ok_or_else(|| failed(None, format!("no dense output at t = {t}")))?;

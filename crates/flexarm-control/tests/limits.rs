@@ -292,3 +292,24 @@ fn generator_failure_is_structured() {
     assert!(msg.contains("horizon of 5 s"), "{msg}");
     assert!(msg.contains(&format!("{} steps", 100_000)), "{msg}");
 }
+
+#[test]
+fn step_budget_grows_with_the_horizon_and_stays_bounded() {
+    let model = model();
+    // Short horizons keep ode_solvers' default budget (so they integrate as before).
+    assert_eq!(DeflectionGenerator::max_steps(&model, 4.0), 100_000);
+    let mut last = 0;
+    for horizon in [10.0, 100.0, 300.0, 600.0, 3600.0, 1e9] {
+        let n = DeflectionGenerator::max_steps(&model, horizon);
+        assert!(n >= last && n >= 100_000, "{horizon}: {n}");
+        last = n;
+    }
+    // The paper's arm needs ~1100 steps per second: ten minutes fit with a margin.
+    assert!(DeflectionGenerator::max_steps(&model, 600.0) as f64 > 2.0 * 1100.0 * 600.0);
+    // Memory bound: a huge horizon of a 200-mode model keeps the dense output (at least
+    // 5 vectors of 2m f64 per step) far below 2 GiB.
+    let big = FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(200)).unwrap();
+    let n = DeflectionGenerator::max_steps(&big, 1e9) as f64;
+    assert!(n >= 100_000.0);
+    assert!(n * 5.0 * 2.0 * 200.0 * 8.0 < 2.0 * 1024.0f64.powi(3), "{n}");
+}
