@@ -73,18 +73,22 @@ pub enum DynamicsError {
         what: &'static str,
     },
     /// A constant of the model (b₁₁, B₁₂, D₀, W, g, B₁₂ᵀg, k, f, the dense B₂₂, …) is not
-    /// finite in f64 or in the model's scalar type: the arm's parameters are too extreme.
+    /// finite in f64 or in the model's scalar type, or b₁₁(0) − B₁₂ᵀB₂₂⁻¹B₁₂ is not positive
+    /// in the scalar type: the arm's parameters are too extreme (for that type).
     #[error(
-        "model constant {quantity} = {value:e} is not finite: the `[arm]` parameters {} are too \
-         extreme (arm: {})",
+        "model constant {quantity} = {value:e} is not {requirement}: the `[arm]` parameters {} \
+         are too extreme (arm: {})",
         list_keys(.keys),
         list_parameters(.parameters)
     )]
     NonFinite {
         /// The constant, with its index where it has one (e.g. `B12[2]`).
         quantity: String,
-        /// Its value in f64 (finite if only the conversion to the scalar type overflowed).
+        /// Its value (in f64, or in the scalar type when only that fails).
         value: f64,
+        /// What it must be: `finite`, or `finite and > 0 in the model's scalar type` for
+        /// 1/d₁₁(0) = b₁₁(0) − B₁₂ᵀB₂₂⁻¹B₁₂, which low-precision scalars can cancel.
+        requirement: &'static str,
         /// The `[arm]` keys it is computed from.
         keys: Vec<&'static str>,
         /// All the arm's parameters (`[arm]` keys) with their values.

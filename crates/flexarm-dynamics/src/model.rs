@@ -55,6 +55,7 @@ fn check_finite<T: Scalar>(
                 quantity.to_string()
             },
             value: values[i],
+            requirement: "finite",
             keys: keys.to_vec(),
             parameters: arm_parameters(arm),
         }),
@@ -269,6 +270,24 @@ impl<T: Scalar> FlexibleArm<T> {
         fin("B12^T B22^-1 B12", &[b12_g], &PAYLOAD_KEYS)?;
         if (b11_rigid - b12_g).is_nan() || b11_rigid - b12_g <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
+        }
+        // In a low-precision scalar type the Schur complement b₁₁(0) − B₁₂ᵀg can cancel (a
+        // payload of ~10⁹ link masses in f32): refuse a model whose d₁₁ would be ∞ or negative.
+        let schur_t = c::<T>(b11_rigid) - c::<T>(b12_g);
+        if !(nalgebra::ComplexField::is_finite(&schur_t) && schur_t > T::zero()) {
+            return Err(DynamicsError::NonFinite {
+                quantity: "b11(0) - B12^T B22^-1 B12 (1/d11 at rest) in the model's scalar type"
+                    .to_string(),
+                value: schur_t.to_subset_unchecked(),
+                requirement: "finite and > 0 in the model's scalar type",
+                keys: vec![
+                    "payload_mass",
+                    "payload_inertia",
+                    "length",
+                    "mass_per_length",
+                ],
+                parameters: arm_parameters(arm),
+            });
         }
         let conv = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|&x| c::<T>(x)));
         Ok(Self {

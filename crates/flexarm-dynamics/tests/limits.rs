@@ -96,6 +96,16 @@ fn check_model<T: Scalar>(arm: &Arm) -> Result<(), Vec<&'static str>> {
     assert!(all_finite(model.b22_inv_b12().iter().copied()), "{arm:?}");
     let b11 = model.b11(&vec![T::zero(); m]).unwrap();
     assert!(b11.is_finite() && b11 > T::zero(), "{arm:?}");
+    // The joint's response to a unit torque at rest is finite too.
+    let acc = model
+        .forward_dynamics(&vec![T::zero(); 2 * m + 2], T::one())
+        .unwrap();
+    assert!(
+        acc.theta_ddot.is_finite(),
+        "{} {arm:?}",
+        std::any::type_name::<T>()
+    );
+    assert!(all_finite(acc.delta_ddot.iter().copied()), "{arm:?}");
     Ok(())
 }
 
@@ -104,6 +114,12 @@ fn outcome(p: Params, modes: usize) -> Result<(), Vec<&'static str>> {
     for basis in [ModeBasis::ClampedMass, ModeBasis::ClampedFree] {
         let arm = Arm::new(beam, p.hub, modes, basis, p.damping).map_err(|e| named_keys(&e))?;
         check_model::<f64>(&arm)?;
+        // Γ's zeros of a finite model: no panic, finite zeros on (0, L].
+        let model = FlexibleArm::<f64>::new(&arm).unwrap();
+        let l = arm.beam().length();
+        for z in model.gamma_zeros().unwrap() {
+            assert!(z > 0.0 && z <= l, "{arm:?}: {z}");
+        }
         // f32 may fail where f64 succeeds (smaller range), but also only with a named error.
         let _ = check_model::<f32>(&arm);
     }
@@ -192,6 +208,20 @@ fn heavy_payload_errors_name_the_payload() {
     let mut p = paper();
     p.beam.payload_mass *= 1e9;
     assert_eq!(outcome(p, 2), Ok(()));
+    // ... in f64. In f32 its b₁₁(0) − B₁₂ᵀB₂₂⁻¹B₁₂ (≈ I₀ + J₀ next to M_L L² ≈ 4·10⁷) cancels:
+    // refused, naming the payload, instead of an infinite d₁₁.
+    let arm = Arm::de_luca_siciliano_1989().unwrap();
+    let arm = arm.with_beam(Beam::new(p.beam).unwrap());
+    let m64 = FlexibleArm::<f64>::new(&arm).unwrap();
+    let d11 = m64.d11(&[0.0, 0.0]).unwrap();
+    assert!(d11.is_finite() && d11 > 0.0);
+    match FlexibleArm::<f32>::new(&arm).unwrap_err() {
+        e @ DynamicsError::NonFinite { requirement, .. } => {
+            assert!(requirement.contains("scalar type"), "{e}");
+            assert!(named_keys(&e).contains(&"payload_mass"));
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -211,6 +241,7 @@ fn non_finite_model_errors_list_the_arm() {
             value,
             keys,
             parameters,
+            ..
         } => {
             assert!(!value.is_finite(), "{e}");
             assert!(!quantity.is_empty(), "{e}");
