@@ -169,6 +169,24 @@ fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     }
 }
 
+/// The most modes `flexarm stability` analyses (nine dense 2m × 2m eigenproblems).
+const MAX_ANALYSIS_MODES: usize = 200;
+
+/// `arm.length = …, arm.mass_per_length = …, …` of an arm, for analysis errors.
+fn arm_keys(arm: &Arm) -> String {
+    let p = arm.beam().parameters();
+    format!(
+        "arm.length = {}, arm.mass_per_length = {}, arm.flexural_rigidity = {}, arm.payload_mass = {}, arm.payload_inertia = {}, arm.hub_inertia = {}, arm.modes = {}",
+        p.length,
+        p.mass_per_length,
+        p.flexural_rigidity,
+        p.payload_mass,
+        p.payload_inertia,
+        arm.hub_inertia(),
+        arm.modes()
+    )
+}
+
 /// How an arm is named in messages: its file, or `benchmark arm`.
 fn arm_label(path: &Option<PathBuf>) -> String {
     match path {
@@ -423,8 +441,8 @@ fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult
         Some(m) => usize::try_from(m).map_err(|e| format!("--modes {m}: {e}"))?,
         None => arm.modes(),
     };
-    let q =
-        ModalQuantities::for_beam(arm.beam(), arm.basis(), n).map_err(|e| in_file(&label, e))?;
+    let q = ModalQuantities::for_beam(arm.beam(), arm.basis(), n)
+        .map_err(|e| flexarm::sim::scenario::arm_model_error(&label, DynamicsError::from(e)))?;
     if json {
         let value = serde_json::json!({
             "basis": arm.basis().as_str(),
@@ -469,20 +487,36 @@ fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult
 fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
     let label = arm_label(&path);
     let (arm, id) = load_arm(&path)?;
-    let model = FlexibleArm::<f64>::new(&arm).map_err(|e| in_file(&label, e))?;
-    let zeros = model.gamma_zeros().map_err(|e| in_file(&label, e))?;
+    if arm.modes() > MAX_ANALYSIS_MODES {
+        return Err(in_file(
+            &label,
+            format!(
+                "invalid value for `arm.modes` = {}: the stability analysis (dense eigenproblems of size 2m) takes at most {MAX_ANALYSIS_MODES} modes",
+                arm.modes()
+            ),
+        ));
+    }
+    let model = FlexibleArm::<f64>::new(&arm)
+        .map_err(|e| flexarm::sim::scenario::arm_model_error(&label, e))?;
+    // Analysis errors of a valid model still name the arm's keys and values.
+    let keys = arm_keys(&arm);
+    let zeros = model
+        .gamma_zeros()
+        .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
     let eta_star = zeros.first().copied();
     let l = arm.beam().length();
     let etas: Vec<f64> = (0..=8).map(|k| l * k as f64 / 8.0).collect();
     let mut rows = Vec::new();
     for &eta in &etas {
-        let gamma = model.gamma(eta).map_err(|e| in_file(&label, e))?;
+        let gamma = model
+            .gamma(eta)
+            .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
         match model.zero_dynamics(eta) {
             Ok(zd) => rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues)),
             Err(DynamicsError::SingularZeroDynamics { .. }) => {
                 rows.push((eta, gamma, "undefined (Gamma = 0)", vec![]))
             }
-            Err(e) => return Err(in_file(&label, format!("η = {eta}: {e}"))),
+            Err(e) => return Err(in_file(&label, format!("η = {eta}: {e} ({keys})"))),
         }
     }
     if json {

@@ -212,7 +212,13 @@ fn sweep_exit_codes_0_1_and_3() {
         let out = t.join(name);
         let o = flexarm(&["sweep", s(&file), "--out", s(&out), "--threads", "2"]);
         assert_eq!(o.code, Some(code), "{name}: {}", o.stderr);
-        // The files are written in every case.
+        if name == "refused" {
+            // Ends of the range that no run can use are an input error, found before running.
+            assert!(o.stderr.contains("sweep.from"), "{}", o.stderr);
+            assert!(!out.exists());
+            continue;
+        }
+        // The files are written otherwise.
         assert_eq!(names(&out), ["sweep.csv", "sweep.svg"], "{name}");
     }
     t.assert_no_leftovers();

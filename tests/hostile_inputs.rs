@@ -7,7 +7,7 @@
 //! For every case: no panic, no crash, done within 30 s, exit code 0 only for a valid input, and
 //! on failure a message naming the file and, for a bad key, `table.key`.
 //!
-//! Run with `cargo test --release --test hostile_inputs -- --ignored --nocapture`; set
+//! Run with `cargo test --release --test hostile_inputs -- --nocapture`; set
 //! `HOSTILE_FILTER=text` to run only the cases whose name contains `text`.
 
 use std::collections::BTreeMap;
@@ -238,8 +238,19 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("plant", "hub_inertia", NonNegative),
     ("plant", "modal_damping", NonNegative),
     ("plant", "payload_scale", NonNegative),
-    ("plant", "modes", Forbidden),
+    ("plant", "modes", SmallInt { lo: 2 }),
     ("plant", "mode_basis", Forbidden),
+    ("plant", "torque_limit", Positive),
+    ("plant", "hub_viscous_friction", NonNegative),
+    ("plant", "hub_coulomb_friction", NonNegative),
+    ("plant", "hub_friction_velocity", Positive),
+    ("plant", "actuator_time_constant", Positive),
+    ("initial", "theta", Finite),
+    ("initial", "theta_dot", Finite),
+    ("sensor", "encoder_counts_per_rev", SmallInt { lo: 1 }),
+    ("sensor", "noise_std", NonNegative),
+    ("sensor", "noise_seed", AnyUnsigned),
+    ("sensor", "delay_samples", SmallInt { lo: 0 }),
     ("trajectory", "kind", Enum),
     ("trajectory", "start_deg", Finite),
     ("trajectory", "end_deg", Finite),
@@ -258,6 +269,8 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("simulation", "atol", PositiveWork),
     ("simulation", "substeps", SmallInt { lo: 1 }),
     ("simulation", "max_state_norm", Positive),
+    ("simulation", "record_every", SmallInt { lo: 1 }),
+    ("simulation", "max_rhs_evaluations", SmallInt { lo: 1 }),
 ];
 
 const SWEEP_KEYS: &[(&str, Domain)] = &[
@@ -289,6 +302,8 @@ fn scenario_base(table: &str, key: &str) -> Tables {
         ("controller", "eta") => pairs.push(("controller", "kind", "\"point-inversion\"")),
         ("trajectory", "smoothness") => pairs.push(("trajectory", "kind", "\"polynomial\"")),
         ("simulation", "substeps") => pairs.push(("simulation", "solver", "\"rk4\"")),
+        ("plant", "hub_friction_velocity") => pairs.push(("plant", "hub_viscous_friction", "0.01")),
+        ("sensor", "noise_seed") => pairs.push(("sensor", "noise_std", "1e-6")),
         _ => {}
     }
     t(&pairs)
@@ -357,7 +372,15 @@ fn structural_cases(cases: &mut Vec<Case>, cmd: Cmd, base: &Tables) {
     };
     let tables: &[&str] = match cmd {
         Cmd::Modes | Cmd::Stability => &["arm"],
-        Cmd::Run => &["arm", "plant", "trajectory", "controller", "simulation"],
+        Cmd::Run => &[
+            "arm",
+            "plant",
+            "trajectory",
+            "controller",
+            "simulation",
+            "initial",
+            "sensor",
+        ],
         Cmd::Sweep => &["sweep", "controller", "simulation"],
     };
     for table in tables {
@@ -694,7 +717,6 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
 }
 
 #[test]
-#[ignore] // un-ignore once the reliability fixes are merged
 fn hostile_inputs_are_refused_cleanly() {
     let filter = std::env::var("HOSTILE_FILTER").unwrap_or_default();
     let cases: Vec<Case> = catalogue()

@@ -193,7 +193,9 @@ impl Sweep {
                         if n == 1 {
                             a
                         } else {
-                            a + (b - a) * i as f64 / (n - 1) as f64
+                            // (1 − s)a + s b: exact at both ends, whatever the magnitudes.
+                            let s = i as f64 / (n - 1) as f64;
+                            (1.0 - s) * a + s * b
                         }
                     })
                     .collect()
@@ -234,19 +236,35 @@ impl Sweep {
             values,
             metric,
         };
-        // The ends of the range must give runnable scenarios (a refused end is an input error,
-        // not a sweep of refused rows).
-        for (key, v) in [("sweep.from", a), ("sweep.to", b)] {
-            let check = sweep
+        // A range whose ends no run can use is an input error (found here, by key), not a sweep
+        // of refused rows; with one usable end the other values are rows like any other.
+        let check = |v: f64| {
+            sweep
                 .scenario(v)
-                .and_then(|s| s.check_buildable(&ctx, true).map_err(|e| e.to_string()));
-            if let Err(e) = check {
-                return Err(invalid(
-                    key,
-                    v.to_string(),
-                    &format!("{} = {v} is not admissible: {e}", sweep.parameter.as_str()),
-                ));
-            }
+                .and_then(|s| s.check_buildable(&ctx, true).map_err(|e| e.to_string()))
+        };
+        let ends: Vec<(&str, f64)> = if n == 1 {
+            vec![("sweep.from", a)]
+        } else {
+            vec![("sweep.from", a), ("sweep.to", b)]
+        };
+        let refused: Vec<(&str, f64, String)> = ends
+            .iter()
+            .filter_map(|&(key, v)| check(v).err().map(|e| (key, v, e)))
+            .collect();
+        if refused.len() == ends.len() {
+            let keys: Vec<&str> = refused.iter().map(|r| r.0).collect();
+            let values: Vec<String> = refused.iter().map(|r| r.1.to_string()).collect();
+            return Err(invalid(
+                &keys.join(", "),
+                values.join(", "),
+                &format!(
+                    "no run of the range can start: {} = {} is not admissible: {}",
+                    sweep.parameter.as_str(),
+                    refused[0].1,
+                    refused[0].2
+                ),
+            ));
         }
         Ok(sweep)
     }

@@ -172,7 +172,7 @@ fn parse_errors_name_the_key_and_the_users_line() {
         e.contains("w.toml") && e.contains("sweep.count") && e.contains("line 8"),
         "{e}"
     );
-    let sweep = "[sweep]\nparameter = \"kp\"\nfrom = -5.0\nto = 2.0\ncount = 3\n";
+    let sweep = "[sweep]\nparameter = \"kp\"\nfrom = -5.0\nto = -2.0\ncount = 3\n";
     let e = Sweep::from_toml(sweep, "w.toml").unwrap_err().to_string();
     assert!(e.contains("sweep.from"), "{e}");
     // A [sweep] table does not belong in a scenario.

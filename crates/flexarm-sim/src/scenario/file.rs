@@ -168,6 +168,16 @@ struct ArmOnlyFile {
     arm: ArmTable,
 }
 
+/// The physical keys of an arm table, for errors that all of them may have caused.
+const PHYSICAL_KEYS: [&str; 6] = [
+    "length",
+    "mass_per_length",
+    "flexural_rigidity",
+    "payload_mass",
+    "payload_inertia",
+    "hub_inertia",
+];
+
 /// At most `max` characters of `s`, with "…" when cut (messages never echo huge inputs).
 pub fn shorten(s: &str, max: usize) -> String {
     if s.chars().count() <= max {
@@ -225,8 +235,30 @@ impl Ctx<'_> {
                 value,
                 reason,
             } => self.invalid(&format!("{table}.{field}"), value, reason),
+            ModesError::DegenerateParameters { ref parameters, .. } => {
+                let keys: Vec<&str> = parameters.iter().map(|(k, _)| *k).collect();
+                let values: Vec<String> = parameters.iter().map(|(_, v)| v.to_string()).collect();
+                self.invalid(&self.keys(table, &keys), values.join(", "), &e)
+            }
+            ModesError::NonFinite { ref keys, .. } => {
+                self.invalid(&self.keys(table, keys), "(as given)", &e)
+            }
+            ModesError::TooManyModes { requested, .. } => {
+                self.invalid(&format!("{table}.modes"), requested, &e)
+            }
             other => self.invalid(table, "(its parameters)", other),
         }
+    }
+
+    /// `table.a, table.b` for the keys `a`, `b` (or the table alone without keys).
+    fn keys(&self, table: &str, keys: &[&str]) -> String {
+        if keys.is_empty() {
+            return table.to_string();
+        }
+        keys.iter()
+            .map(|k| format!("{table}.{k}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// Maps a dynamics error to the key of `table` it concerns.
@@ -238,6 +270,17 @@ impl Ctx<'_> {
                 reason,
             } => self.invalid(&format!("{table}.{field}"), value, reason),
             DynamicsError::Modes(m) => self.model(table, m),
+            DynamicsError::NonFinite { ref keys, .. } => {
+                self.invalid(&self.keys(table, keys), "(as given)", &e)
+            }
+            DynamicsError::TooManyModes { requested, .. } => {
+                self.invalid(&format!("{table}.modes"), requested, &e)
+            }
+            DynamicsError::NotPositiveDefinite => self.invalid(
+                &self.keys(table, &PHYSICAL_KEYS),
+                "(as given)",
+                "the inertia matrix is numerically not positive definite: the parameters are too extreme for f64",
+            ),
             other => self.invalid(table, "(its parameters)", other),
         }
     }

@@ -37,8 +37,15 @@ use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturati
 use flexarm_dynamics::{Arm, FlexibleArm, Plant};
 use std::path::Path;
 
-/// The most modes a simulated model may have (controller's or plant's).
-pub const MAX_SIMULATION_MODES: usize = 1000;
+/// The error of building a model of the `[arm]` of file `path`, naming the `arm.*` keys to blame
+/// (for commands that build models from an arm file).
+pub fn arm_model_error(path: &str, e: flexarm_dynamics::DynamicsError) -> ScenarioError {
+    Ctx { path }.dynamics("arm", e)
+}
+
+/// The most modes a simulated model may have (controller's or plant's): the dynamics' own
+/// [`flexarm_dynamics::MAX_MODEL_MODES`].
+pub const MAX_SIMULATION_MODES: usize = flexarm_dynamics::MAX_MODEL_MODES;
 
 /// Errors of reading a scenario or arm file; each names the file and, where one is to blame,
 /// the `table.key` and the value.
@@ -196,6 +203,8 @@ pub struct Scenario {
     pub initial_state: Vec<f64>,
     /// Simulation settings.
     pub settings: Settings,
+    /// `plant.payload_scale` as given (for messages).
+    pub payload_scale: Option<f64>,
 }
 
 impl Scenario {

@@ -142,6 +142,7 @@ impl Scenario {
             start: start.to_radians(),
             initial_state,
             settings,
+            payload_scale: file.plant.as_ref().and_then(|p| p.payload_scale),
         };
         scenario.check_buildable(ctx, file.plant.is_some())?;
         Ok(scenario)
@@ -158,9 +159,16 @@ impl Scenario {
             .map_err(|e| ctx.dynamics("arm", e))?;
         // Plant errors concern the [plant] table only if the file has one.
         let table = if has_plant_table { "plant" } else { "arm" };
-        let plant = self.plant_model(&model).map_err(|e| match e {
-            SimError::Dynamics(d) => ctx.dynamics(table, d),
-            other => ctx.invalid(table, "(its parameters)", other),
+        let plant = self.plant_model(&model).map_err(|e| {
+            let mut err = match e {
+                SimError::Dynamics(d) => ctx.dynamics(table, d),
+                other => ctx.invalid(table, "(its parameters)", other),
+            };
+            // A payload scale multiplies the payload keys: name it too.
+            if let (ScenarioError::Invalid { key, .. }, Some(_)) = (&mut err, self.payload_scale) {
+                key.push_str(", plant.payload_scale");
+            }
+            err
         })?;
         self.plant_on(plant)
             .map_err(|e| ctx.invalid("plant", "(its wrappers)", e))?;
@@ -183,10 +191,12 @@ impl Scenario {
                     value,
                     reason,
                 }) => ctx.invalid("controller.eta", value, reason),
-                SimError::Control(ControlError::Integration(reason)) => ctx.invalid(
+                SimError::Control(ControlError::GeneratorFailed {
+                    max_steps, reason, ..
+                }) => ctx.invalid(
                     "simulation.duration",
                     self.settings.duration,
-                    format!("the open-loop deflection generator cannot be integrated over this horizon: {reason}"),
+                    format!("the open-loop deflection generator cannot integrate this horizon within its limit of {max_steps} steps: {reason}"),
                 ),
                 SimError::Control(e @ ControlError::UnstableGenerator { .. }) => {
                     ctx.invalid("controller.kind", "\"joint-inversion-open-loop\"", e)
