@@ -95,45 +95,65 @@ impl Gains {
     }
     /// k_p e + k_v ė in the scalar type.
     pub(crate) fn feedback<T: Scalar>(&self, e: T, e_dot: T) -> T {
-        nalgebra::convert::<f64, T>(self.kp) * e + nalgebra::convert::<f64, T>(self.kv) * e_dot
+        flexarm_dynamics::cast::<T>(self.kp) * e + flexarm_dynamics::cast::<T>(self.kv) * e_dot
     }
 }
 
 /// Conventional co-located PD designed on the rigid arm (paper §5, DESIGN §3):
 /// u = b̂ (k_v(θ̇_d − θ̇) + k_p(θ_d − θ)), b̂ = b₁₁(0) of the controller's model.
-/// With `feedforward`, u = b̂ (θ̈_d + k_v ė + k_p e) ([`PdFeedforward`]).
+/// [`PdFeedforward`] adds the acceleration feedforward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pd<T: Scalar> {
     b_hat: T,
     gains: Gains,
-    feedforward: bool,
 }
 
-/// PD plus acceleration feedforward: u = b̂ (θ̈_d + k_v ė + k_p e) (paper §5).
-pub type PdFeedforward<T> = Pd<T>;
+/// PD plus acceleration feedforward designed on the rigid arm: u = b̂ (θ̈_d + k_v ė + k_p e)
+/// (paper §5), b̂ = b₁₁(0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PdFeedforward<T: Scalar> {
+    pd: Pd<T>,
+}
 
 impl<T: Scalar> Pd<T> {
     /// Plain PD on `model` (whose b₁₁(0) is b̂).
     pub fn new(model: &FlexibleArm<T>, gains: Gains) -> Self {
-        Self::build(model, gains, false)
-    }
-    /// PD with acceleration feedforward.
-    pub fn with_feedforward(model: &FlexibleArm<T>, gains: Gains) -> Self {
-        Self::build(model, gains, true)
-    }
-    fn build(model: &FlexibleArm<T>, gains: Gains, feedforward: bool) -> Self {
         let zero = vec![T::zero(); model.modes()];
         // b11 of a correctly sized zero vector cannot fail.
         let b_hat = model.b11(&zero).unwrap_or_else(|_| T::one());
-        Self {
-            b_hat,
-            gains,
-            feedforward,
-        }
+        Self { b_hat, gains }
+    }
+    /// PD with acceleration feedforward on `model`: the same as [`PdFeedforward::new`].
+    pub fn with_feedforward(model: &FlexibleArm<T>, gains: Gains) -> PdFeedforward<T> {
+        PdFeedforward::new(model, gains)
     }
     /// b̂ = b₁₁(0).
     pub fn b_hat(&self) -> T {
         self.b_hat
+    }
+    /// b̂ (a + k_v ė + k_p e) from θ and θ̇ of the state x.
+    #[track_caller]
+    fn law(&self, x: &[T], r: &Reference<T>, a: T) -> T {
+        let n = x.len();
+        assert!(
+            n >= 2 && n % 2 == 0,
+            "Pd::torque: expected a state of 2m + 2 entries (an even number >= 2), got {n}"
+        );
+        let m = n / 2 - 1;
+        self.b_hat * (a + self.gains.feedback(r.y - x[0], r.y_dot - x[m + 1]))
+    }
+}
+
+impl<T: Scalar> PdFeedforward<T> {
+    /// PD + feedforward on `model` (whose b₁₁(0) is b̂).
+    pub fn new(model: &FlexibleArm<T>, gains: Gains) -> Self {
+        Self {
+            pd: Pd::new(model, gains),
+        }
+    }
+    /// b̂ = b₁₁(0).
+    pub fn b_hat(&self) -> T {
+        self.pd.b_hat
     }
 }
 
@@ -144,17 +164,17 @@ impl<T: Scalar> Controller<T> for Pd<T> {
     /// If the state does not have 2m + 2 entries for some m ≥ 0 (an even number, at least 2).
     #[track_caller]
     fn torque(&mut self, _t: T, x: &[T], r: &Reference<T>) -> T {
-        let n = x.len();
-        assert!(
-            n >= 2 && n % 2 == 0,
-            "Pd::torque: expected a state of 2m + 2 entries (an even number >= 2), got {n}"
-        );
-        let m = n / 2 - 1;
-        let ff = if self.feedforward {
-            r.y_ddot
-        } else {
-            T::zero()
-        };
-        self.b_hat * (ff + self.gains.feedback(r.y - x[0], r.y_dot - x[m + 1]))
+        self.law(x, r, T::zero())
+    }
+}
+
+impl<T: Scalar> Controller<T> for PdFeedforward<T> {
+    /// Reads θ, θ̇ and ÿ_d only, so it runs on a plant with any number of modes.
+    ///
+    /// # Panics
+    /// If the state does not have 2m + 2 entries for some m ≥ 0 (an even number, at least 2).
+    #[track_caller]
+    fn torque(&mut self, _t: T, x: &[T], r: &Reference<T>) -> T {
+        self.pd.law(x, r, r.y_ddot)
     }
 }

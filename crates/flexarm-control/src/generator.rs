@@ -286,15 +286,15 @@ impl DeflectionGenerator {
         let tf: f64 = t.to_subset_unchecked();
         let m = self.m;
         if !tf.is_finite() {
-            let nan = nalgebra::convert::<f64, T>(f64::NAN);
+            let nan = flexarm_dynamics::cast::<T>(f64::NAN);
             delta[..m].fill(nan);
             delta_dot[..m].fill(nan);
             return;
         }
         let write = |y: &DVector<f64>, delta: &mut [T], delta_dot: &mut [T]| {
             for i in 0..m {
-                delta[i] = nalgebra::convert::<f64, T>(y[i]);
-                delta_dot[i] = nalgebra::convert::<f64, T>(y[m + i]);
+                delta[i] = flexarm_dynamics::cast::<T>(y[i]);
+                delta_dot[i] = flexarm_dynamics::cast::<T>(y[m + i]);
             }
         };
         if m == 0 || tf <= 0.0 {

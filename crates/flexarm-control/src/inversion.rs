@@ -5,9 +5,7 @@ use crate::controller::Gains;
 use crate::{ControlError, Controller, Reference, Trajectory};
 use flexarm_dynamics::{FlexibleArm, Scalar};
 
-fn c<T: Scalar>(x: f64) -> T {
-    nalgebra::convert(x)
-}
+use flexarm_dynamics::cast as c;
 
 /// Options shared by the inversion laws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

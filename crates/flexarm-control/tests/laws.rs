@@ -261,3 +261,24 @@ fn constructors_reject_bad_input() {
     assert!(flexarm_control::RestToRest::new(0.0, 1.0, 1.0, 0).is_err());
     assert!(flexarm_control::RestToRest::new(0.0, 1.0, 1.0, 9).is_err());
 }
+
+#[test]
+fn pd_feedforward_is_its_own_law() {
+    use flexarm_control::PdFeedforward;
+    let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap();
+    let gains = Gains::de_luca_siciliano_1989();
+    let r = flexarm_control::Reference {
+        y: 0.3,
+        y_dot: 0.7,
+        y_ddot: 1.9,
+    };
+    let x = [0.25, 0.01, -0.002, 0.6, 0.1, 0.0];
+    let mut pd = Pd::new(&model, gains);
+    let mut ff = PdFeedforward::new(&model, gains);
+    let b_hat = model.b11(&[0.0, 0.0]).unwrap();
+    // u_FF − u_PD = b̂ ÿ_d, and u_PD = b̂ (k_v ė + k_p e) by hand.
+    let u_pd = pd.torque(0.0, &x, &r);
+    assert!((u_pd - b_hat * (100.0 * (0.7 - 0.6) + 2500.0 * (0.3 - 0.25))).abs() < 1e-12);
+    assert!((ff.torque(0.0, &x, &r) - u_pd - b_hat * 1.9).abs() < 1e-12);
+    assert_eq!(ff.b_hat(), b_hat);
+}

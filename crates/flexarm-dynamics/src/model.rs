@@ -62,10 +62,8 @@ fn check_finite<T: Scalar>(
     }
 }
 
-/// Converts an f64 constant into the model's scalar type.
-pub(crate) fn c<T: Scalar>(x: f64) -> T {
-    nalgebra::convert(x)
-}
+/// The crate-wide conversion [`crate::cast`] under a short name for the formulas.
+pub(crate) use crate::cast as c;
 
 /// The assumed-mode model of a one-link flexible arm, generic over the scalar type (f32, f64,
 /// dual numbers, …).

@@ -29,8 +29,8 @@ pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
 use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
 use crate::{Observer, Settings, SimError, Simulation};
 use flexarm_control::{
-    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PointInversion, RestToRest,
-    Trajectory,
+    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PdFeedforward,
+    PointInversion, RestToRest, Trajectory,
 };
 use flexarm_dynamics::modes::ModeShapes;
 use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
@@ -296,7 +296,7 @@ impl Scenario {
         Ok(match self.controller_kind {
             ControllerKind::None => Box::new(()),
             ControllerKind::Pd => Box::new(Pd::new(model, self.gains)),
-            ControllerKind::PdFeedforward => Box::new(Pd::with_feedforward(model, self.gains)),
+            ControllerKind::PdFeedforward => Box::new(PdFeedforward::new(model, self.gains)),
             ControllerKind::JointInversion => Box::new(JointInversion::closed_loop(
                 model,
                 self.gains,
