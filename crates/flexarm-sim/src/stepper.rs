@@ -4,7 +4,7 @@
 use crate::engine::Stats;
 use flexarm_dynamics::{cast, to_f64, Plant, Scalar};
 use nalgebra::DVector;
-use ode_solvers::{Dop853, Dopri5, System};
+use ode_solvers::{Dop853, Dopri5, OutputType, System};
 use std::cell::{Cell, RefCell};
 
 /// The plant with the torque held at `u` (the zero-order hold), counting its evaluations.
@@ -102,6 +102,33 @@ pub(crate) enum Stepper<T> {
 
 /// Integrates the held plant over [a, b], a whole sample period of length `whole` = Some(T_s)
 /// or a part of one (split at a breakpoint).
+///
+/// END_STATE — why the adaptive solvers run with `OutputType::Sparse`. The state at b is the
+/// last entry of `y_out()`. With ode_solvers 0.6.2's default Dense output and the output
+/// increment dx = b − a (one output point, at b), that entry is *not* y(b) as soon as a period
+/// takes more than one accepted step (Dopri5) or more than two (Dop853): after every accepted
+/// step `solution_output` checks `|xd − x_end| < 1e-9` ("ensure the last point is added"), and
+/// with dx = b − a the next output abscissa xd equals x_end right after the first output has
+/// been written. So it pushes (x_end, dense polynomial of the *current* step evaluated at
+/// θ = (x_end − x_old)/h), an extrapolation far outside the step [x_old, x_old + h], and then
+/// moves xd past x_end, so the true end of the last step is never written. Dopri5 does this
+/// after step 1 (step 1 of length h writes x = a, then the end point at θ = (b − a)/h);
+/// Dop853, whose first call writes the initial point in its own branch (with the state already
+/// advanced by step 1), after step 2. The quartic (Dopri5) / degree-7 (Dop853) interpolant
+/// extrapolated by θ ≫ 1 is accurate for the slow modes but amplifies the fast ones, so the
+/// per-period map becomes unstable on the highest modes. Measured on the paper's PD scenario
+/// with Dopri5 at rtol 1e-9 (end state from Dense vs Sparse output over the same steps):
+/// m = 2 takes 1 step in 3993 of 4000 periods, where both agree to 9e-16 (2e-13 in the 2-step
+/// periods); m = 9 takes 2…6 steps in every period, they differ by up to 5e-8 and the run
+/// stays stable; m = 10 takes 4…5 steps per period from the start (first step 1e-4…2.6e-4 s,
+/// θ ≈ 4…10), the difference grows about ×10 per period, 4e-9 at t = 2 ms to 2e5 at 19 ms
+/// (δ_10-dot at 2 ms: −4.5e-9 Dense, −7.8e-10 true; then the step count climbs to 78 and
+/// θ to ~90 as the corrupted state grows), and the run stops as diverged at 19 ms. Dop853 and
+/// rtol 1e-12 fail the same way; RK4 (no output interpolation) is fine. The step sizes,
+/// `hinit`, the error norm and the stiffness test are not at fault: with the true end state
+/// the same solvers run m = 10 to 4 s (0.058336 deg, as RK4). Sparse output pushes (x, y)
+/// after every accepted step, so its last entry is the end of the last step, which lands on
+/// x_end; every other parameter stays `new`'s default.
 pub(crate) fn advance<T: Scalar>(
     stepper: &mut Stepper<T>,
     held: Held<'_, T>,
@@ -133,6 +160,8 @@ pub(crate) fn advance<T: Scalar>(
         }
         Stepper::Dopri5 { rtol, atol } => {
             let mut s = Dopri5::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
+            // Sparse, not Dense: see END_STATE above.
+            s.set_output(OutputType::Sparse);
             let st = s.integrate().map_err(|e| e.to_string())?;
             stats.solver_steps += st.accepted_steps as u64;
             stats.rejected_steps += st.rejected_steps as u64;
@@ -143,6 +172,9 @@ pub(crate) fn advance<T: Scalar>(
         }
         Stepper::Dop853 { rtol, atol } => {
             let mut s = Dop853::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
+            // Sparse, not Dense: see END_STATE above (and Sparse skips the 3 extra RHS
+            // evaluations per step of Dop853's dense output, which nothing here uses).
+            s.set_output(OutputType::Sparse);
             let st = s.integrate().map_err(|e| e.to_string())?;
             stats.solver_steps += st.accepted_steps as u64;
             stats.rejected_steps += st.rejected_steps as u64;
