@@ -119,8 +119,8 @@ pub(crate) enum Stepper<T> {
 /// per-period map becomes unstable on the highest modes. On y' = iωy with T_s = 1 ms, the
 /// Dopri5 step map has |R| = 1.0000 for every step taken here, but the extrapolated end value
 /// has modulus 4.3 (first step h = 2.5e-4 s), 5.6 (1e-4 s), 7.2 (1e-5 s) at ω_10 = 3975 rad/s,
-/// and 0.74 / 1.43 / 2.06 at ω_9 = 3168 rad/s (below 1 for h ≳ 1.8e-4 s, which is why m = 9
-/// survived); a single 1 ms step is no way out either (|R| = 3.5 at ω_10, rejected). Measured on the paper's PD scenario
+/// and 0.74 / 1.43 / 2.06 at ω_9 = 3168 rad/s (below 1 for h ≳ 1.8e-4 s: m = 9 survived as
+/// its first step is 3.1e-4 s on average, shorter than 1.8e-4 s in 2 of 4000 periods); a single 1 ms step is no way out either (|R| = 3.5 at ω_10, rejected). Measured on the paper's PD scenario
 /// with Dopri5 at rtol 1e-9 (end state from Dense vs Sparse output over the same steps):
 /// m = 2 takes 1 step in 3993 of 4000 periods, where both agree to 9e-16 (2e-13 in the 2-step
 /// periods); m = 9 takes 2…6 steps in every period, they differ by up to 5e-8 and the run
