@@ -28,8 +28,12 @@ pub trait Controller<T: Scalar> {
     /// Clears internal state before a new run (default: nothing to clear).
     fn reset(&mut self) {}
 
-    /// The state size the law was designed for (2m + 2 of its model), if it has one; the
-    /// simulator refuses a plant of another size.
+    /// The measurement size the law was designed for (2m + 2 of its model), if it has one.
+    /// Every built-in law with a model returns it, and so should a user's law built on a
+    /// [`flexarm_dynamics::FlexibleArm`]: the simulator then gives it the plant's first m modes
+    /// (when the plant has more) and refuses a sensor or plant of another size. The default,
+    /// `None`, means "any size": the law must then read the state by its length (as
+    /// [`flexarm_dynamics::ArmState::new`] does) and no size check is made.
     fn state_dim(&self) -> Option<usize> {
         None
     }
