@@ -261,8 +261,8 @@ fn non_finite_model_errors_list_the_arm() {
     assert!(matches!(e, DynamicsError::NonFinite { .. }), "{e}");
 }
 
-/// Building the model at the limit and computing η* within a few seconds (release; in debug
-/// this is slower, hence ignored by default):
+/// Prints the times of building the model at the limit and computing η* (a measurement, not a
+/// check; ignored by default):
 /// `cargo test --release -p flexarm-dynamics --test limits -- --ignored --nocapture`.
 #[test]
 #[ignore]
@@ -285,7 +285,8 @@ fn model_at_the_limit_is_fast() {
             zeros.len()
         );
         assert_eq!(zeros.first().copied(), eta_star);
-        assert!(build + scan < 5.0);
+        // Times are printed, never asserted (shared machines); measured 0.013 s + 1.5 s at
+        // m = 1000 in release.
     }
 }
 
