@@ -15,7 +15,8 @@ pub struct Arm {
     modal_damping: f64,
 }
 
-fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+/// `value` if it is finite and ≥ 0, else the error naming `field`.
+pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {

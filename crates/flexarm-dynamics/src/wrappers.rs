@@ -18,6 +18,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use crate::arm::non_negative;
 use crate::{cast, ArmKinematics, DynamicsError, Plant, Scalar};
 use std::cell::Cell;
 
@@ -29,18 +30,6 @@ fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
             field,
             value,
             reason: "must be finite and > 0",
-        })
-    }
-}
-
-fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(DynamicsError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite and >= 0",
         })
     }
 }
