@@ -349,6 +349,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
         let periods = settings.periods();
         let ts = settings.sample_time;
         let every = settings.record_every;
+        let budget = settings.rhs_budget(n);
         let layout = Layout {
             state_dim: n,
             modes: self.arm.as_ref().map(|a| a.m),
@@ -489,12 +490,12 @@ impl<'a, T: Scalar> Engine<'a, T> {
                     partial: Box::new(finish(sim, &evals, &log).to_f64()),
                 });
             }
-            if evals.get() > settings.max_rhs_evaluations {
+            if evals.get() > budget {
                 // The state reached at t1 belongs in the partial record.
                 self.record_last(&mut sim, sensor, k + 1, t1, &x, &mut y);
                 return Err(SimError::BudgetExceeded {
                     t: t1,
-                    limit: settings.max_rhs_evaluations,
+                    limit: budget,
                     partial: Box::new(finish(sim, &evals, &log).to_f64()),
                 });
             }

@@ -10,12 +10,15 @@ pub const MAX_SAMPLES: f64 = 1e7;
 /// about 3.2 GB of f64: a 60 s run at 0.1 ms with 200 modes records 2.5·10⁸.
 pub const MAX_RECORDED_VALUES: f64 = 4e8;
 
-/// Default of [`Settings::max_rhs_evaluations`]: 3·10⁸ plant evaluations (about 10 s for the
-/// two-mode arm), which a 1000 s paper-like run with Dopri5 does not reach.
-pub const DEFAULT_MAX_RHS_EVALUATIONS: u64 = 300_000_000;
+/// The default work budget of a run, in plant evaluations × state size: 2.5·10⁸, a few seconds
+/// on one core whatever the number of modes (about 4·10⁷ evaluations of the two-mode arm, which
+/// a 1000 s paper-like run with Dopri5 does not reach; 1.2·10⁵ evaluations at 1000 modes). See
+/// [`Settings::rhs_budget`].
+pub const DEFAULT_WORK: f64 = 2.5e8;
 
 /// The largest value [`Settings::max_rhs_evaluations`] accepts (10¹²).
 pub const MAX_RHS_EVALUATIONS_LIMIT: u64 = 1_000_000_000_000;
+const MAX_RHS_EVALUATIONS_EXCLUSIVE: u64 = MAX_RHS_EVALUATIONS_LIMIT + 1;
 
 /// The integrator used between two samples (the torque is held constant there).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,7 +74,8 @@ pub struct Settings {
     pub record_every: usize,
     /// Stop with [`SimError::BudgetExceeded`] (keeping the partial trajectory) after this many
     /// plant evaluations; fixed-step runs that would need more are refused before they start.
-    pub max_rhs_evaluations: u64,
+    /// `None` (the default): [`DEFAULT_WORK`] / state size ([`Settings::rhs_budget`]).
+    pub max_rhs_evaluations: Option<u64>,
 }
 
 impl Default for Settings {
@@ -84,7 +88,7 @@ impl Default for Settings {
             max_tip_deflection_ratio: 1.0,
             log_rhs: false,
             record_every: 1,
-            max_rhs_evaluations: DEFAULT_MAX_RHS_EVALUATIONS,
+            max_rhs_evaluations: None,
         }
     }
 }
@@ -102,6 +106,14 @@ fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
 }
 
 impl Settings {
+    /// The plant-evaluation budget of a run of a plant with `state_dim` states:
+    /// [`Settings::max_rhs_evaluations`], or [`DEFAULT_WORK`] / `state_dim`.
+    pub fn rhs_budget(&self, state_dim: usize) -> u64 {
+        self.max_rhs_evaluations
+            .unwrap_or((DEFAULT_WORK / state_dim.max(1) as f64) as u64)
+            .max(1)
+    }
+
     /// Checks every field, and the budgets for a plant of `state_dim` states: the number of
     /// samples ([`MAX_SAMPLES`]), the recorded values ([`MAX_RECORDED_VALUES`]) and, for the
     /// fixed-step solver, its plant evaluations ([`Settings::max_rhs_evaluations`]).
@@ -120,11 +132,12 @@ impl Settings {
         }
         if let Solver::Rk4 { substeps } = self.solver {
             let evals = (samples.round() * substeps as f64 * 4.0).max(4.0);
-            if evals > self.max_rhs_evaluations as f64 {
+            let budget = self.rhs_budget(state_dim) as f64;
+            if evals > budget {
                 return Err(SimError::Budget {
                     what: "RK4 evaluations (duration / sample_time x substeps x 4)",
                     requested: evals,
-                    limit: self.max_rhs_evaluations as f64,
+                    limit: budget,
                     hint: "use fewer substeps or an adaptive solver, or raise max_rhs_evaluations",
                 });
             }
@@ -162,10 +175,10 @@ impl Settings {
                 reason: "must be at least 1",
             });
         }
-        if self.max_rhs_evaluations == 0 || self.max_rhs_evaluations > MAX_RHS_EVALUATIONS_LIMIT {
+        if let Some(n @ (0 | MAX_RHS_EVALUATIONS_EXCLUSIVE..)) = self.max_rhs_evaluations {
             return Err(SimError::InvalidSetting {
                 name: "max_rhs_evaluations",
-                value: self.max_rhs_evaluations as f64,
+                value: n as f64,
                 reason: "must be in 1..=1e12",
             });
         }

@@ -84,6 +84,29 @@ fn scenario_budget_errors_name_the_key_and_the_limit() {
         "[arm]\nlength = 4.0\nmass_per_length = 0.005\nflexural_rigidity = 28.0\nmodes = 100000\n",
     );
     assert!(e.contains("arm.modes") && e.contains("1000"), "{e}");
+    // The documented maximum of modes is refused for an explicit adaptive solver before it
+    // starts (its fastest mode would need ~10⁴ steps per sample), naming the key and the budget.
+    let start = Instant::now();
+    let e = err_of(
+        "[arm]\nlength = 4.0\nmass_per_length = 0.005\nflexural_rigidity = 28.0\nmodes = 1000\n",
+    );
+    assert!(
+        e.contains("simulation.solver") && e.contains("max_rhs_evaluations"),
+        "{e}"
+    );
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // The default budget scales with the state size.
+    let d = Settings::default();
+    assert_eq!(d.rhs_budget(6), 41_666_666);
+    assert_eq!(d.rhs_budget(2002), 124_875);
+    assert_eq!(
+        Settings {
+            max_rhs_evaluations: Some(7),
+            ..d
+        }
+        .rhs_budget(6),
+        7
+    );
     let e = err_of("[simulation]\nrtol = 1e-300\n");
     assert!(e.contains("simulation.rtol"), "{e}");
     let e = err_of("[simulation]\nmax_rhs_evaluations = 0\n");
@@ -97,7 +120,7 @@ fn the_work_budget_stops_a_run_with_its_partial_trajectory() {
     let reference = Cycloidal::de_luca_siciliano_1989();
     let err = Simulation::builder(&m, &mut law, &reference)
         .settings(Settings {
-            max_rhs_evaluations: 5_000,
+            max_rhs_evaluations: Some(5_000),
             ..Settings::default()
         })
         .run()

@@ -129,6 +129,7 @@ impl Scenario {
         settings
             .validate_for(initial_state.len())
             .map_err(|e| setting_error(ctx, &settings, e))?;
+        explicit_work(ctx, &settings, &plant_arm, initial_state.len())?;
         let scenario = Self {
             path: ctx.path.into(),
             nominal,
@@ -206,6 +207,41 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// Refuses an adaptive explicit solver whose stability limit alone (h ω_max ≲ 3.3 for Dopri5,
+/// ≲ 6 for Dop853, on the imaginary axis) would take more plant evaluations than the budget:
+/// with many modes the fastest one, ω_M ≈ ((M − ½)π)² √(EI/(ρA L⁴)), forces tiny steps whatever
+/// the tolerance (a run of 1000 modes would otherwise take hours).
+fn explicit_work(
+    ctx: &Ctx<'_>,
+    settings: &crate::Settings,
+    plant: &Arm,
+    state_dim: usize,
+) -> Result<(), ScenarioError> {
+    let (bound, per_step, name) = match settings.solver {
+        Solver::Dopri5 { .. } => (3.3, 6.0, "dopri5"),
+        Solver::Dop853 { .. } => (6.0, 12.0, "dop853"),
+        Solver::Rk4 { .. } => return Ok(()),
+    };
+    let m = plant.modes() as f64;
+    if m == 0.0 {
+        return Ok(());
+    }
+    let omega = ((m - 0.5) * std::f64::consts::PI).powi(2) * plant.beam().frequency_scale();
+    let steps = (settings.sample_time * omega / bound).max(1.0);
+    let evals = settings.periods() as f64 * steps * per_step;
+    let budget = settings.rhs_budget(state_dim) as f64;
+    if evals > budget {
+        return Err(ctx.invalid(
+            "simulation.solver",
+            format!("{name:?}"),
+            format!(
+                "with {m} modes the fastest mode (about {omega:.3e} rad/s) needs at least {steps:.0} steps per sample, about {evals:.2e} plant evaluations in all, beyond the budget of {budget:.2e} (simulation.max_rhs_evaluations); use fewer modes, a shorter run, or raise the budget"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The key of a settings error.
@@ -524,8 +560,10 @@ fn simulation_settings(
         }
     };
     let max_rhs_evaluations = match s.max_rhs_evaluations {
-        None => d.max_rhs_evaluations,
-        Some(k) if k >= 1 && k as u64 <= crate::settings::MAX_RHS_EVALUATIONS_LIMIT => k as u64,
+        None => None,
+        Some(k) if k >= 1 && k as u64 <= crate::settings::MAX_RHS_EVALUATIONS_LIMIT => {
+            Some(k as u64)
+        }
         Some(k) => {
             return Err(ctx.invalid(
                 "simulation.max_rhs_evaluations",
