@@ -56,6 +56,10 @@ impl SweepParameter {
     }
 }
 
+/// The most work one sweep may ask for: runs × samples per run × (state size / 6), 2·10⁷ (5000
+/// runs of the paper's 4 s move: a few tens of seconds on two cores).
+pub const MAX_SWEEP_SAMPLES: f64 = 2e7;
+
 /// Metrics that can be plotted, as in `summary.json`.
 pub const METRICS: [&str; 7] = [
     "max_joint_error_deg",
@@ -175,6 +179,18 @@ impl Sweep {
                 "sweep.count",
                 sweep.count.to_string(),
                 "must be an integer in 1..=1000000",
+            ));
+        }
+        // The sweep's work: runs × samples × (state size / 6), 6 being the paper's two-mode arm.
+        let weight = (base.initial_state.len() as f64 / 6.0).max(1.0);
+        let work = sweep.count as f64 * (base.settings.periods() + 1) as f64 * weight;
+        if work > MAX_SWEEP_SAMPLES {
+            return Err(invalid(
+                "sweep.count",
+                sweep.count.to_string(),
+                &format!(
+                    "count x samples per run x (states / 6) = {work:.3e} exceeds the limit of {MAX_SWEEP_SAMPLES:e} for one sweep; use fewer runs or shorter ones, or split the sweep into several files"
+                ),
             ));
         }
         let n = sweep.count as usize;

@@ -82,6 +82,8 @@ fn bad_sweep_files_name_the_key() {
             "sweep.parameter",
         ),
         (ETA.replace("count = 10", "count = 0"), "sweep.count"),
+        // The documented maximum of runs, each of 501 samples: too much work for one sweep.
+        (ETA.replace("count = 10", "count = 1000000"), "sweep.count"),
         (
             ETA.replace("count = 10", "count = 10\nmetric = \"speed\""),
             "sweep.metric",
