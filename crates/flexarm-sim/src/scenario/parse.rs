@@ -129,7 +129,8 @@ impl Scenario {
         settings
             .validate_for(initial_state.len())
             .map_err(|e| setting_error(ctx, &settings, e))?;
-        explicit_work(ctx, &settings, &plant_arm, initial_state.len())?;
+        let table = if file.plant.is_some() { "plant" } else { "arm" };
+        explicit_work(ctx, &settings, &plant_arm, table, initial_state.len())?;
         let scenario = Self {
             path: ctx.path.into(),
             nominal,
@@ -217,6 +218,7 @@ fn explicit_work(
     ctx: &Ctx<'_>,
     settings: &crate::Settings,
     plant: &Arm,
+    table: &str,
     state_dim: usize,
 ) -> Result<(), ScenarioError> {
     let (bound, per_step, name) = match settings.solver {
@@ -229,6 +231,7 @@ fn explicit_work(
         return Ok(());
     }
     let omega = ((m - 0.5) * std::f64::consts::PI).powi(2) * plant.beam().frequency_scale();
+    let p = plant.beam().parameters();
     let steps = (settings.sample_time * omega / bound).max(1.0);
     let evals = settings.periods() as f64 * steps * per_step;
     let budget = settings.rhs_budget(state_dim) as f64;
@@ -237,7 +240,8 @@ fn explicit_work(
             "simulation.solver",
             format!("{name:?}"),
             format!(
-                "with {m} modes the fastest mode (about {omega:.3e} rad/s) needs at least {steps:.0} steps per sample, about {evals:.2e} plant evaluations in all, beyond the budget of {budget:.2e} (simulation.max_rhs_evaluations); use fewer modes, a shorter run, or raise the budget"
+                "with {m} modes the fastest mode (about {omega:.3e} rad/s, set by {table}.flexural_rigidity = {}, {table}.mass_per_length = {}, {table}.length = {} and the modes) needs at least {steps:.3e} steps per sample, about {evals:.2e} plant evaluations in all, beyond the budget of {budget:.2e} (simulation.max_rhs_evaluations); use fewer modes, a shorter run, or raise the budget",
+                p.flexural_rigidity, p.mass_per_length, p.length
             ),
         ));
     }
