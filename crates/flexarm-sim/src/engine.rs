@@ -4,7 +4,7 @@
 use crate::observer::{Flow, Observer};
 use crate::record::{tip_x_ref, ArmSample, Layout, Sample};
 use crate::sensor::{ModalTruncation, Sensor};
-use crate::stepper::{advance, Held, Rk4Work, Stepper};
+use crate::stepper::{advance, Dopri5Stepper, Held, Rk4Work, Stepper};
 use crate::{Metrics, Record, Settings, SimError, Solver};
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::{cast, to_f64, FlexibleArm, Plant, Scalar};
@@ -222,14 +222,11 @@ impl<'a, T: Scalar> Engine<'a, T> {
     fn new(b: SimulationBuilder<'a, T>) -> Result<Self, SimError> {
         let n = b.plant.state_dim();
         b.settings.validate_for(n)?;
-        if !matches!(b.settings.solver, Solver::Rk4 { .. })
+        if matches!(b.settings.solver, Solver::Dop853 { .. })
             && std::any::TypeId::of::<T>() != std::any::TypeId::of::<f64>()
         {
             return Err(SimError::UnsupportedSolver {
-                solver: match b.settings.solver {
-                    Solver::Dop853 { .. } => "dop853",
-                    _ => "dopri5",
-                },
+                solver: "dop853",
                 scalar: std::any::type_name::<T>(),
             });
         }
@@ -395,7 +392,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                     carry: vec![T::zero(); n],
                 },
             },
-            Solver::Dopri5 { rtol, atol } => Stepper::Dopri5 { rtol, atol },
+            Solver::Dopri5 { rtol, atol } => Stepper::Dopri5(Dopri5Stepper::new(n, rtol, atol)),
             Solver::Dop853 { rtol, atol } => Stepper::Dop853 { rtol, atol },
         };
         let mut y = Vec::with_capacity(n);

@@ -1,10 +1,10 @@
-//! The integrators between two samples: the held-torque plant, the allocation-free RK4 stepper
-//! (generic over the scalar) and ode_solvers' Dopri5 and Dop853 (f64).
+//! The integrators between two samples: the held-torque plant, the allocation-free RK4 and
+//! Dormand–Prince 5(4) steppers (generic over the scalar) and ode_solvers' Dop853 (f64).
 
 use crate::engine::Stats;
 use flexarm_dynamics::{cast, to_f64, Plant, Scalar};
 use nalgebra::DVector;
-use ode_solvers::{Dop853, Dopri5, OutputType, System};
+use ode_solvers::{Dop853, OutputType, System};
 use std::cell::{Cell, RefCell};
 
 /// The plant with the torque held at `u` (the zero-order hold), counting its evaluations.
@@ -31,7 +31,7 @@ impl<T: Scalar> Held<'_, T> {
 }
 
 /// ode_solvers works on f64 vectors: the state is copied into T buffers (an exact copy when T
-/// is f64, the only scalar the adaptive solvers are allowed with).
+/// is f64, the only scalar Dop853 is allowed with).
 impl<T: Scalar> System<f64, DVector<f64>> for Held<'_, T> {
     fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
         let mut b = self.buffers.borrow_mut();
@@ -94,9 +94,333 @@ pub(crate) fn rk4_steps<T: Scalar>(
     }
 }
 
+/// The Dormand–Prince 5(4) coefficients of ode_solvers 0.6.2's `Dopri5` (copied from its
+/// `butcher_tableau::dopri54`, which is private to the crate): the stage matrix (row s gives
+/// stage s + 2; the last row is the 5th-order solution, FSAL), the nodes and the error weights
+/// (5th- minus 4th-order weights).
+const DP_A: [[f64; 6]; 6] = [
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+const DP_C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const DP_E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+/// The PI step-size controller of ode_solvers' `Dopri5::new`: α = 0.2 − 0.04·0.75, β = 0.04,
+/// safety factor 0.9, step ratio between 1/5 (facc1 = 1/fac_min, fac_min = 0.2) and 10
+/// (facc2 = 1/fac_max, fac_max = 10).
+const PI_ALPHA: f64 = 0.2 - 0.04 * 0.75;
+const PI_BETA: f64 = 0.04;
+const PI_SAFETY: f64 = 0.9;
+const PI_FACC1: f64 = 1.0 / 0.2;
+const PI_FACC2: f64 = 1.0 / 10.0;
+/// ode_solvers' limits: at most this many step attempts in one call (one period here), and
+/// its stiffness test every this many accepted steps of a call, with its threshold on h·λ,
+/// the number of consecutive stiff tests that fail and of non-stiff ones that reset the count.
+const MAX_STEPS: u32 = 100_000;
+const STIFF_EVERY: u32 = 1000;
+const STIFF_THRESHOLD: f64 = 3.25;
+const STIFF_MAX: u32 = 15;
+const NON_STIFF_RESET: u32 = 6;
+
+/// Our own Dormand–Prince 5(4) stepper, kept across the sample periods.
+///
+/// Why not ode_solvers' `Dopri5`: its API integrates one interval per solver object, so the
+/// simulator had to build a new solver every sample period (1 ms): every period paid `hinit`
+/// (2 RHS evaluations plus the start-up of the step size from scratch), the allocation of its
+/// stage vectors and its output vectors. On the paper's 4 s run (m = 2, rtol 1e-9,
+/// atol 1e-12) that was 6.4 ms of which the 37 980 RHS evaluations took ~1.5 ms: about 3/4
+/// of the run time was that overhead. This stepper is the same method — the same tableau, the
+/// same error norm sqrt(mean((errᵢ / (atol + rtol·max(|y0ᵢ|, |y1ᵢ|)))²)), the same PI
+/// controller and rejection logic, the same `hinit`, the same "stretch the step by up to 1 %
+/// to land on the end" rule and the same failure limits — but it keeps its step size, the
+/// controller's memory and its workspace from one period to the next. The held torque u
+/// jumps at every sample, so the FSAL stage k1 = f(t_k, x_k) is recomputed at the start of
+/// every call (the last stage of the previous period used the old u); `hinit` runs only at
+/// the very first call. A step never crosses the end of the interval: the last one is cut to
+/// land on it, and the proposal it was cut from is remembered for the next period (a cut step
+/// is short, so its own proposal would restart the next period too small). Generic over the
+/// scalar like the RK4 path (the stages in T, the error norm and the step-size logic on the
+/// f64 values), and allocation-free per period: the 7 stage vectors and the temporaries are
+/// allocated once. Measured on that run: 2.2 ms, but 44 039 RHS evaluations (6673 steps for
+/// 4000 periods, none rejected): the carried PI proposal settles where the error is about
+/// 0.45, just below T_s while a 1 ms step has an error near 0.5, so such periods take a
+/// ~0.97 ms step and a short remainder, where the per-period solver's fresh `hinit` (≥ T_s
+/// there) took a single 1 ms step (accepted, error < 1). Two deviations from ode_solvers are
+/// deliberate: the controller's memory (fac_old, the rejection flag) is carried over instead
+/// of reset at every period, and every rejected step is counted (ode_solvers does not count
+/// those before the first accepted step of a call).
+pub(crate) struct Dopri5Stepper<T> {
+    rtol: f64,
+    atol: f64,
+    /// The stages k1 … k7 (k7 = f at the 5th-order solution: the next step's k1 within a
+    /// period, FSAL).
+    k: [Vec<T>; 7],
+    /// The argument of the current stage; after the last stage, the 5th-order solution.
+    y1: Vec<T>,
+    /// The argument of stage 6, for the stiffness test.
+    y_stiff: Vec<T>,
+    /// `DP_A` in T.
+    a: [[T; 6]; 6],
+    /// The step size proposed for the next step; 0 before the first call (→ `hinit`).
+    h: f64,
+    /// The PI controller's memory: the error of the last accepted step (≥ 1e-4).
+    fac_old: f64,
+    /// Whether the last step was rejected (the next accepted one may not grow the step).
+    reject: bool,
+}
+
+impl<T: Scalar> Dopri5Stepper<T> {
+    /// A stepper for an n-dimensional state.
+    pub(crate) fn new(n: usize, rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol,
+            k: std::array::from_fn(|_| vec![T::zero(); n]),
+            y1: vec![T::zero(); n],
+            y_stiff: vec![T::zero(); n],
+            a: DP_A.map(|row| row.map(cast)),
+            h: 0.0,
+            fac_old: 1e-4,
+            reject: false,
+        }
+    }
+
+    /// The error scale atol + rtol·|y| of a component of magnitude |y|.
+    fn scale(&self, y: f64) -> f64 {
+        self.atol + y.abs() * self.rtol
+    }
+
+    /// ode_solvers' `Dopri5::hinit` (Hairer's initial step): the initial step size at (t, x),
+    /// bounded by h_max. Leaves f(t, x) in k1.
+    fn hinit(&mut self, sys: &Held<'_, T>, t: f64, x: &[T], h_max: f64) -> f64 {
+        sys.eval(t, x, &mut self.k[0]);
+        let (mut d0, mut d1) = (0.0, 0.0);
+        for (xi, fi) in x.iter().zip(&self.k[0]) {
+            let y = to_f64(*xi);
+            let sc = self.scale(y);
+            d0 += (y / sc) * (y / sc);
+            let f = to_f64(*fi);
+            d1 += (f / sc) * (f / sc);
+        }
+        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6
+        } else {
+            0.01 * (d0 / d1).sqrt()
+        };
+        h0 = h0.min(h_max);
+        let hh: T = cast(h0);
+        for ((y1, xi), fi) in self.y1.iter_mut().zip(x).zip(&self.k[0]) {
+            *y1 = *xi + *fi * hh;
+        }
+        sys.eval(t + h0, &self.y1, &mut self.k[1]);
+        let mut d2 = 0.0;
+        for ((xi, f0), f1) in x.iter().zip(&self.k[0]).zip(&self.k[1]) {
+            let sc = self.scale(to_f64(*xi));
+            let df = (to_f64(*f1) - to_f64(*f0)) / sc;
+            d2 += df * df;
+        }
+        d2 = d2.sqrt() / h0;
+        let h1 = if d1.sqrt().max(d2.abs()) <= 1e-15 {
+            1e-6_f64.max(h0.abs() * 1e-3)
+        } else {
+            (0.01 / d1.sqrt().max(d2)).powf(1.0 / 5.0)
+        };
+        (100.0 * h0.abs()).min(h1.min(h_max))
+    }
+
+    /// Stages 2 … 7 of a step of size h from (t, x), k1 given: leaves the 5th-order solution
+    /// in y1 and f there in k7.
+    fn stages(&mut self, sys: &Held<'_, T>, x: &[T], t: f64, h: f64) {
+        let hh: T = cast(h);
+        for s in 1..7 {
+            let (done, rest) = self.k.split_at_mut(s);
+            let row = &self.a[s - 1];
+            for (i, (y1, xi)) in self.y1.iter_mut().zip(x).enumerate() {
+                let mut acc = row[0] * done[0][i];
+                for (aj, kj) in row[1..s].iter().zip(&done[1..]) {
+                    acc += *aj * kj[i];
+                }
+                *y1 = *xi + hh * acc;
+            }
+            sys.eval(t + h * DP_C[s], &self.y1, &mut rest[0]);
+            if s == 5 {
+                self.y_stiff.copy_from_slice(&self.y1);
+            }
+        }
+    }
+
+    /// The error norm of the step of size h from x to y1 (ode_solvers' formula, on the f64
+    /// values).
+    fn error_norm(&self, x: &[T], h: f64) -> f64 {
+        let n = x.len();
+        let mut sum = 0.0;
+        for i in 0..n {
+            let mut e = 0.0;
+            for (ej, kj) in DP_E.iter().zip(&self.k) {
+                e += *ej * to_f64(kj[i]);
+            }
+            let e = e * h;
+            let sc = self.scale(to_f64(x[i]).abs().max(to_f64(self.y1[i]).abs()));
+            sum += (e / sc) * (e / sc);
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    /// ode_solvers' `Controller::accept`: whether the step of size h with error `err` is
+    /// accepted, and the next step size.
+    fn control(&mut self, err: f64, h: f64, h_max: f64) -> (bool, f64) {
+        let fac11 = err.powf(PI_ALPHA);
+        let mut fac = fac11 * self.fac_old.powf(-PI_BETA);
+        fac = PI_FACC2.max(PI_FACC1.min(fac / PI_SAFETY));
+        let mut h_new = h / fac;
+        if err <= 1.0 {
+            self.fac_old = err.max(1e-4);
+            if h_new.abs() > h_max {
+                h_new = h_max;
+            }
+            if self.reject {
+                h_new = h_new.abs().min(h.abs());
+            }
+            self.reject = false;
+            (true, h_new)
+        } else {
+            h_new = h / PI_FACC1.min(fac11 / PI_SAFETY);
+            self.reject = true;
+            (false, h_new)
+        }
+    }
+
+    /// ode_solvers' stiffness test h·|k7 − k6| / |y1 − y_stiff| (on the f64 values).
+    fn h_lambda(&self, h: f64) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..self.y1.len() {
+            let dk = to_f64(self.k[6][i]) - to_f64(self.k[5][i]);
+            let dy = to_f64(self.y1[i]) - to_f64(self.y_stiff[i]);
+            num += dk * dk;
+            den += dy * dy;
+        }
+        if den > 0.0 {
+            h * (num / den).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// Integrates the held plant from (a, x) to b in place. The step-count and step-size
+    /// limits and the stiffness test are ode_solvers', per call (per period), with its error
+    /// messages.
+    fn advance(
+        &mut self,
+        sys: &Held<'_, T>,
+        x: &mut [T],
+        (a, b): (f64, f64),
+        stats: &mut Stats,
+    ) -> Result<(), String> {
+        // ode_solvers' h_max is the length of its interval, here the period (the steps are
+        // cut at the end of a shorter interval anyway).
+        let h_max = sys.period;
+        if self.h > 0.0 && self.h.is_finite() {
+            // u changed at a: the FSAL stage of the last step is stale.
+            sys.eval(a, x, &mut self.k[0]);
+        } else {
+            self.h = self.hinit(sys, a, x, h_max);
+        }
+        let mut t = a;
+        let (mut attempts, mut accepted, mut stiff, mut non_stiff) = (0u32, 0u32, 0u32, 0u32);
+        loop {
+            if attempts > MAX_STEPS {
+                return Err(format!(
+                    "Stopped at x = {t}. Need more than {attempts} steps."
+                ));
+            }
+            if 0.1 * self.h.abs() <= f64::EPSILON * t.abs() {
+                return Err(format!("Stopped at x = {t}. Step size underflow."));
+            }
+            let proposal = self.h;
+            // ode_solvers' rule: a step that would end within 1 % of b is stretched to b.
+            let (h, last) = if t + 1.01 * proposal - b > 0.0 {
+                (b - t, true)
+            } else {
+                (proposal, false)
+            };
+            attempts += 1;
+            self.stages(sys, x, t, h);
+            let err = self.error_norm(x, h);
+            let (ok, h_new) = self.control(err, h, h_max);
+            if ok {
+                accepted += 1;
+                stats.solver_steps += 1;
+                if accepted % STIFF_EVERY == 0 || stiff > 0 {
+                    if self.h_lambda(h) > STIFF_THRESHOLD {
+                        stiff += 1;
+                        non_stiff = 0;
+                        if stiff == STIFF_MAX {
+                            return Err(format!("The problem seems to become stiff at x = {t}."));
+                        }
+                    } else {
+                        non_stiff += 1;
+                        if non_stiff == NON_STIFF_RESET {
+                            stiff = 0;
+                        }
+                    }
+                }
+                x.copy_from_slice(&self.y1);
+                self.k.swap(0, 6);
+                t += h;
+                if last {
+                    // A step cut to land on b: carry the proposal it was cut from (or its
+                    // own, if larger) into the next period.
+                    self.h = if h < proposal {
+                        h_new.max(proposal).min(h_max)
+                    } else {
+                        h_new
+                    };
+                    return Ok(());
+                }
+            } else {
+                stats.rejected_steps += 1;
+            }
+            self.h = h_new;
+        }
+    }
+}
+
 pub(crate) enum Stepper<T> {
     Rk4 { substeps: usize, work: Rk4Work<T> },
-    Dopri5 { rtol: f64, atol: f64 },
+    Dopri5(Dopri5Stepper<T>),
     Dop853 { rtol: f64, atol: f64 },
 }
 
@@ -132,7 +456,9 @@ pub(crate) enum Stepper<T> {
 /// `hinit`, the error norm and the stiffness test are not at fault: with the true end state
 /// the same solvers run m = 10 to 4 s (0.058336 deg, as RK4). Sparse output pushes (x, y)
 /// after every accepted step, so its last entry is the end of the last step, which lands on
-/// x_end; every other parameter stays `new`'s default.
+/// x_end; every other parameter stays `new`'s default. (Dopri5 now runs on our own
+/// [`Dopri5Stepper`], which has no output interpolation: its end state is the end of its last
+/// step.)
 pub(crate) fn advance<T: Scalar>(
     stepper: &mut Stepper<T>,
     held: Held<'_, T>,
@@ -162,18 +488,7 @@ pub(crate) fn advance<T: Scalar>(
             stats.solver_steps += steps as u64;
             Ok(())
         }
-        Stepper::Dopri5 { rtol, atol } => {
-            let mut s = Dopri5::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
-            // Sparse, not Dense: see END_STATE above.
-            s.set_output(OutputType::Sparse);
-            let st = s.integrate().map_err(|e| e.to_string())?;
-            stats.solver_steps += st.accepted_steps as u64;
-            stats.rejected_steps += st.rejected_steps as u64;
-            if let Some(y) = s.y_out().last() {
-                back(x, y);
-            }
-            Ok(())
-        }
+        Stepper::Dopri5(s) => s.advance(&held, x, (a, b), stats),
         Stepper::Dop853 { rtol, atol } => {
             let mut s = Dop853::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
             // Sparse, not Dense: see END_STATE above (and Sparse skips the 3 extra RHS

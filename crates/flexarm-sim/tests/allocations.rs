@@ -1,5 +1,5 @@
-//! No heap allocation per sample in the simulation loop's steady state (fixed-step RK4 path;
-//! the adaptive solvers allocate inside ode_solvers, counted and reported here).
+//! No heap allocation per sample in the simulation loop's steady state (the fixed-step RK4
+//! and our Dopri5 stepper; Dop853 allocates inside ode_solvers, counted and reported here).
 
 // A counting global allocator needs `unsafe impl GlobalAlloc`; this test file is the only
 // place in the workspace that allows unsafe code (denied everywhere else).
@@ -86,15 +86,29 @@ fn allocations_do_not_grow_with_the_number_of_samples() {
             "{name}: {short} allocations for 100 samples, {long} for 1000"
         );
     }
-    // Adaptive solvers: ode_solvers allocates its state vectors per call; report how many.
-    let mut law = JointInversion::closed_loop(&plant, gains, InversionOptions::default()).unwrap();
+    // Our Dopri5 stepper (kept across the periods, workspace allocated once): none per sample
+    // either, for every law.
     let dopri = Solver::Dopri5 {
         rtol: 1e-9,
         atol: 1e-12,
     };
-    let per_sample = (allocations(&plant, &mut law, 1.0, dopri)
-        - allocations(&plant, &mut law, 0.1, dopri)) as f64
+    for (name, law) in laws.iter_mut() {
+        let short = allocations(&plant, law.as_mut(), 0.1, dopri);
+        let long = allocations(&plant, law.as_mut(), 1.0, dopri);
+        assert_eq!(
+            short, long,
+            "{name}, Dopri5: {short} allocations for 100 samples, {long} for 1000"
+        );
+    }
+    // Dop853: ode_solvers allocates its state vectors per call; report how many.
+    let mut law = JointInversion::closed_loop(&plant, gains, InversionOptions::default()).unwrap();
+    let dop853 = Solver::Dop853 {
+        rtol: 1e-9,
+        atol: 1e-12,
+    };
+    let per_sample = (allocations(&plant, &mut law, 1.0, dop853)
+        - allocations(&plant, &mut law, 0.1, dop853)) as f64
         / 900.0;
-    eprintln!("Dopri5: {per_sample:.1} allocations per sample (inside ode_solvers)");
-    assert!(per_sample > 0.0 && per_sample < 100.0);
+    eprintln!("Dop853: {per_sample:.1} allocations per sample (inside ode_solvers)");
+    assert!(per_sample > 0.0 && per_sample < 1000.0);
 }

@@ -204,9 +204,13 @@ fn f32_simulation_matches_f64() {
         .map(|(a, b)| (a - f64::from(*b)).abs())
         .fold(0.0, f64::max);
     assert!(worst.to_degrees() < 1e-4, "{} deg", worst.to_degrees());
-    // The adaptive solvers are refused for f32.
+    // Dop853 (ode_solvers, f64 vectors) is refused for f32.
+    let dop853 = Solver::Dop853 {
+        rtol: 1e-9,
+        atol: 1e-12,
+    };
     let err = Simulation::builder(&m32, &mut law32, &reference)
-        .settings(settings(1.0, Solver::default()))
+        .settings(settings(1.0, dop853))
         .run()
         .unwrap_err();
     assert!(err.to_string().contains("f64 only"), "{err}");
