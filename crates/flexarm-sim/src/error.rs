@@ -82,9 +82,9 @@ pub enum SimError {
         /// Everything recorded up to then.
         partial: Box<Simulation>,
     },
-    /// The solver needs another scalar type (the adaptive solvers run in f64 only).
+    /// The solver needs another scalar type (Dop853 runs in f64 only).
     #[error(
-        "solver `{solver}` runs in f64 only, not in `{scalar}`: use the fixed-step rk4 solver"
+        "solver `{solver}` runs in f64 only, not in `{scalar}`: use dopri5 or rk4, which run in any scalar"
     )]
     UnsupportedSolver {
         /// The solver.

@@ -1,11 +1,13 @@
 //! # flexarm-sim
 //!
 //! Sampled-data simulation of the one-link flexible arm as in §5 of De Luca & Siciliano (1989):
-//! the controller runs every T_s (1 ms by default) and holds its torque, the plant is
-//! integrated in between by ode_solvers' Dopri5 or Dop853 (adaptive) or by RK4 with fixed
-//! substeps. Runs record every sample, count their work, stop with a structured error that
-//! keeps the partial trajectory when they diverge, and compute the paper's metrics. Scenarios
-//! are TOML files ([`Scenario`]).
+//! the controller runs every T_s (1 ms by default) and holds its torque, any [`flexarm_dynamics::Plant`]
+//! is integrated in between by a Dormand–Prince 5(4) stepper that keeps its step size across
+//! the samples (any scalar), ode_solvers' Dop853 (f64) or RK4 with fixed substeps (any scalar).
+//! Sensors shape what the controller measures, observers watch (and may stop) the run. Runs
+//! record every sample, count their work, stop with a structured error that keeps the partial
+//! trajectory when they diverge or exhaust their budget, and compute the paper's metrics.
+//! Scenarios are TOML files ([`Scenario`]); [`Simulation::builder`] is the library entry.
 
 mod engine;
 mod error;

@@ -23,7 +23,9 @@ const MAX_RHS_EVALUATIONS_EXCLUSIVE: u64 = MAX_RHS_EVALUATIONS_LIMIT + 1;
 /// The integrator used between two samples (the torque is held constant there).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Solver {
-    /// ode_solvers' Dormand–Prince 5(4), adaptive.
+    /// Dormand–Prince 5(4), adaptive, with ode_solvers' tableau and error control, its step size
+    /// kept from one sample period to the next (only the first stage restarts at each change of
+    /// the held torque); runs in any scalar.
     Dopri5 {
         /// Relative tolerance.
         rtol: f64,
