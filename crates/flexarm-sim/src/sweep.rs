@@ -130,20 +130,10 @@ impl Sweep {
     /// Parses and validates sweep text (a scenario plus a `[sweep]` table). Errors name the
     /// `table.key` and the line of the text as written.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
-        let invalid = |key: &str, value: String, reason: &str| ScenarioError::Invalid {
-            path: path.into(),
-            key: key.into(),
-            value: crate::scenario::shorten(&value, 80),
-            reason: reason.into(),
-        };
         let ctx = Ctx { path };
         let mut file: ScenarioFile = ctx.parse(text)?;
         let sweep: SweepTable = file.sweep.take().ok_or_else(|| {
-            invalid(
-                "sweep",
-                "(missing)".into(),
-                "a sweep file needs a [sweep] table",
-            )
+            ctx.invalid("sweep", "(missing)", "a sweep file needs a [sweep] table")
         })?;
         let base = Scenario::from_file(file, &ctx)?;
         let parameter = match sweep.parameter.as_str() {
@@ -153,7 +143,7 @@ impl Sweep {
             "kp" => SweepParameter::Kp,
             "kv" => SweepParameter::Kv,
             other => {
-                return Err(invalid(
+                return Err(ctx.invalid(
                     "sweep.parameter",
                     format!("{other:?}"),
                     "expected \"eta\", \"payload_scale\", \"modal_damping\", \"kp\" or \"kv\"",
@@ -163,32 +153,26 @@ impl Sweep {
         if parameter == SweepParameter::Eta
             && !matches!(base.controller_kind, ControllerKind::PointInversion { .. })
         {
-            return Err(invalid(
+            return Err(ctx.invalid(
                 "sweep.parameter",
-                "\"eta\"".into(),
+                "\"eta\"",
                 "needs controller.kind = \"point-inversion\"",
             ));
         }
         for (key, v) in [("sweep.from", sweep.from), ("sweep.to", sweep.to)] {
             if !v.is_finite() {
-                return Err(invalid(key, v.to_string(), "must be finite"));
+                return Err(ctx.invalid(key, v.to_string(), "must be finite"));
             }
         }
-        if !(1..=1_000_000).contains(&sweep.count) {
-            return Err(invalid(
-                "sweep.count",
-                sweep.count.to_string(),
-                "must be an integer in 1..=1000000",
-            ));
-        }
+        ctx.int_in("sweep.count", sweep.count, 1..=1_000_000, "1..=1000000")?;
         // The sweep's work: runs × samples × (state size / 6), 6 being the paper's two-mode arm.
         let weight = (base.initial_state.len() as f64 / 6.0).max(1.0);
         let work = sweep.count as f64 * (base.settings.periods() + 1) as f64 * weight;
         if work > MAX_SWEEP_SAMPLES {
-            return Err(invalid(
+            return Err(ctx.invalid(
                 "sweep.count",
                 sweep.count.to_string(),
-                &format!(
+                format!(
                     "count x samples per run x (states / 6) = {work:.3e} exceeds the limit of {MAX_SWEEP_SAMPLES:e} for one sweep; use fewer runs or shorter ones, or split the sweep into several files"
                 ),
             ));
@@ -198,7 +182,7 @@ impl Sweep {
         let values: Vec<f64> = match sweep.draws.as_deref().unwrap_or("grid") {
             "grid" => {
                 if sweep.seed.is_some() {
-                    return Err(invalid(
+                    return Err(ctx.invalid(
                         "sweep.seed",
                         sweep.seed.unwrap_or_default().to_string(),
                         "only for draws = \"random\"",
@@ -219,7 +203,7 @@ impl Sweep {
             "random" => {
                 let seed = sweep.seed.unwrap_or(0);
                 if seed < 0 {
-                    return Err(invalid(
+                    return Err(ctx.invalid(
                         "sweep.seed",
                         seed.to_string(),
                         "must be an integer >= 0",
@@ -231,7 +215,7 @@ impl Sweep {
                     .collect()
             }
             other => {
-                return Err(invalid(
+                return Err(ctx.invalid(
                     "sweep.draws",
                     format!("{other:?}"),
                     "expected \"grid\" or \"random\"",
@@ -240,7 +224,7 @@ impl Sweep {
         };
         let metric = sweep.metric.unwrap_or_else(|| "max_tip_x_error".into());
         if !METRICS.contains(&metric.as_str()) {
-            return Err(invalid(
+            return Err(ctx.invalid(
                 "sweep.metric",
                 format!("{metric:?}"),
                 "not a metric of summary.json",
@@ -271,10 +255,10 @@ impl Sweep {
         if refused.len() == ends.len() {
             let keys: Vec<&str> = refused.iter().map(|r| r.0).collect();
             let values: Vec<String> = refused.iter().map(|r| r.1.to_string()).collect();
-            return Err(invalid(
+            return Err(ctx.invalid(
                 &keys.join(", "),
                 values.join(", "),
-                &format!(
+                format!(
                     "no run of the range can start: {} = {} is not admissible: {}",
                     sweep.parameter.as_str(),
                     refused[0].1,

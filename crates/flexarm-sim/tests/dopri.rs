@@ -2,31 +2,15 @@
 //! against a tight Dop853 reference on the paper's closed loop, fifth-order convergence and
 //! tolerance-proportional accuracy on a held-torque linear oscillator, other scalar types.
 
-use flexarm_control::{Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference};
-use flexarm_dynamics::{cast, Arm, FlexibleArm, Plant, Scalar};
-use flexarm_sim::{simulate, Settings, Simulation, Solver};
+use flexarm_control::{Controller, Reference};
+use flexarm_dynamics::{cast, Plant, Scalar};
+use flexarm_sim::{Settings, Simulation, Solver};
 
+mod common;
+
+/// The paper's 4 s closed-loop run.
 fn paper_run(solver: Solver) -> Simulation {
-    let plant = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap();
-    let mut law = JointInversion::closed_loop(
-        &plant,
-        Gains::de_luca_siciliano_1989(),
-        InversionOptions::default(),
-    )
-    .unwrap();
-    let settings = Settings {
-        solver,
-        ..Settings::default()
-    };
-    simulate(
-        &plant,
-        &mut law,
-        &Cycloidal::de_luca_siciliano_1989(),
-        &[0.0; 6],
-        0.0,
-        &settings,
-    )
-    .unwrap()
+    common::closed_loop_run(solver, 4.0)
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {

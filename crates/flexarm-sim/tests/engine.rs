@@ -6,33 +6,8 @@ use flexarm_control::{
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::{simulate, Settings, SimError, Solver};
 
-fn benchmark() -> FlexibleArm<f64> {
-    FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap()
-}
-
-fn closed_loop_run(solver: Solver, duration: f64) -> flexarm_sim::Simulation {
-    let plant = benchmark();
-    let mut law = JointInversion::closed_loop(
-        &plant,
-        Gains::de_luca_siciliano_1989(),
-        InversionOptions::default(),
-    )
-    .unwrap();
-    let settings = Settings {
-        duration,
-        solver,
-        ..Settings::default()
-    };
-    simulate(
-        &plant,
-        &mut law,
-        &Cycloidal::de_luca_siciliano_1989(),
-        &[0.0; 6],
-        0.0,
-        &settings,
-    )
-    .unwrap()
-}
+mod common;
+use common::{benchmark, closed_loop_run};
 
 /// Largest difference over all recorded states, relative to the largest |entry| of each
 /// component.

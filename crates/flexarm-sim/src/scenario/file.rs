@@ -204,6 +204,22 @@ impl Ctx<'_> {
         }
     }
 
+    /// `v` if it lies in `range`, else the error "must be an integer in `shown`" naming `key`
+    /// (the one check of every bounded integer key).
+    pub fn int_in(
+        &self,
+        key: &str,
+        v: i64,
+        range: std::ops::RangeInclusive<i64>,
+        shown: &str,
+    ) -> Result<i64, ScenarioError> {
+        if range.contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, v, format!("must be an integer in {shown}")))
+        }
+    }
+
     /// Deserializes `text`, reporting the `table.key` path, the line and the decoder's message.
     pub fn parse<T: serde::de::DeserializeOwned>(&self, text: &str) -> Result<T, ScenarioError> {
         let de = toml::Deserializer::new(text);
@@ -304,13 +320,12 @@ impl ArmTable {
             payload_inertia: self.payload_inertia,
         })
         .map_err(|e| ctx.model("arm", e))?;
-        if !(0..=MAX_TABLE_MODES).contains(&self.modes) {
-            return Err(ctx.invalid(
-                "arm.modes",
-                self.modes,
-                format!("must be an integer in 0..={MAX_TABLE_MODES}"),
-            ));
-        }
+        ctx.int_in(
+            "arm.modes",
+            self.modes,
+            0..=MAX_TABLE_MODES,
+            &format!("0..={MAX_TABLE_MODES}"),
+        )?;
         let basis = self
             .mode_basis
             .parse::<ModeBasis>()

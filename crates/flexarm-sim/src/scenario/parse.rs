@@ -52,14 +52,12 @@ impl Scenario {
                 )
             }
             "polynomial" => {
-                let k = t.smoothness.unwrap_or(2);
-                if !(1..=8).contains(&k) {
-                    return Err(ctx.invalid(
-                        "trajectory.smoothness",
-                        k,
-                        "must be an integer in 1..=8",
-                    ));
-                }
+                let k = ctx.int_in(
+                    "trajectory.smoothness",
+                    t.smoothness.unwrap_or(2),
+                    1..=8,
+                    "1..=8",
+                )?;
                 ScenarioTrajectory::Polynomial(
                     RestToRest::new(start.to_radians(), end.to_radians(), duration, k as usize)
                         .map_err(|e| ctx.invalid("trajectory", "(its parameters)", e))?,
@@ -449,17 +447,11 @@ fn sensor_options(
     let Some(t) = table else {
         return Ok(SensorOptions::default());
     };
-    let encoder_counts_per_rev = match t.encoder_counts_per_rev {
-        None => None,
-        Some(c) if (1..=1i64 << 48).contains(&c) => Some(c as u64),
-        Some(c) => {
-            return Err(ctx.invalid(
-                "sensor.encoder_counts_per_rev",
-                c,
-                "must be an integer in 1..=2^48",
-            ))
-        }
-    };
+    let encoder_counts_per_rev = t
+        .encoder_counts_per_rev
+        .map(|c| ctx.int_in("sensor.encoder_counts_per_rev", c, 1..=1 << 48, "1..=2^48"))
+        .transpose()?
+        .map(|c| c as u64);
     let channels = 2 * modes + 2;
     let noise = match &t.noise_std {
         None => {
@@ -494,14 +486,7 @@ fn sensor_options(
     };
     let delay_samples = match t.delay_samples {
         None => 0,
-        Some(d) if (0..=1_000_000).contains(&d) => d as usize,
-        Some(d) => {
-            return Err(ctx.invalid(
-                "sensor.delay_samples",
-                d,
-                "must be an integer in 0..=1000000",
-            ))
-        }
+        Some(d) => ctx.int_in("sensor.delay_samples", d, 0..=1_000_000, "0..=1000000")? as usize,
     };
     Ok(SensorOptions {
         encoder_counts_per_rev,
@@ -532,14 +517,12 @@ fn simulation_settings(
         "dopri5" => Solver::Dopri5 { rtol, atol },
         "dop853" => Solver::Dop853 { rtol, atol },
         "rk4" => {
-            let n = s.substeps.unwrap_or(1);
-            if !(1..=1_000_000).contains(&n) {
-                return Err(ctx.invalid(
-                    "simulation.substeps",
-                    n,
-                    "must be an integer in 1..=1000000",
-                ));
-            }
+            let n = ctx.int_in(
+                "simulation.substeps",
+                s.substeps.unwrap_or(1),
+                1..=1_000_000,
+                "1..=1000000",
+            )?;
             Solver::Rk4 {
                 substeps: n as usize,
             }
@@ -554,28 +537,14 @@ fn simulation_settings(
     };
     let record_every = match s.record_every {
         None => 1,
-        Some(k) if (1..=1_000_000_000).contains(&k) => k as usize,
-        Some(k) => {
-            return Err(ctx.invalid(
-                "simulation.record_every",
-                k,
-                "must be an integer in 1..=1e9",
-            ))
-        }
+        Some(k) => ctx.int_in("simulation.record_every", k, 1..=1_000_000_000, "1..=1e9")? as usize,
     };
-    let max_rhs_evaluations = match s.max_rhs_evaluations {
-        None => None,
-        Some(k) if k >= 1 && k as u64 <= crate::settings::MAX_RHS_EVALUATIONS_LIMIT => {
-            Some(k as u64)
-        }
-        Some(k) => {
-            return Err(ctx.invalid(
-                "simulation.max_rhs_evaluations",
-                k,
-                "must be an integer in 1..=1e12",
-            ))
-        }
-    };
+    let limit = crate::settings::MAX_RHS_EVALUATIONS_LIMIT as i64;
+    let max_rhs_evaluations = s
+        .max_rhs_evaluations
+        .map(|k| ctx.int_in("simulation.max_rhs_evaluations", k, 1..=limit, "1..=1e12"))
+        .transpose()?
+        .map(|k| k as u64);
     let settings = crate::Settings {
         duration: s.duration.unwrap_or(d.duration),
         sample_time: s.sample_time.unwrap_or(d.sample_time),
