@@ -150,7 +150,7 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
         self.sensor = Some(sensor);
         self
     }
-    /// Adds an observer, called at every sample (after the built-in record).
+    /// Adds an observer, called at every sample instant, in the order added.
     pub fn observer(mut self, observer: &'a mut dyn Observer<T>) -> Self {
         self.observers.push(observer);
         self
@@ -411,12 +411,13 @@ impl<'a, T: Scalar> Engine<'a, T> {
             let u = self.b.controller.torque(cast(t), &y, &r);
             sim.stats.samples += 1;
             let sample = self.sample(k, t, &x, &y, r, u);
-            if k % every == 0 || k == periods || !u.is_finite() {
-                sim.record.push(&sample);
-            }
             let mut stop = false;
             for o in observers.iter_mut() {
                 stop |= o.observe(&sample) == Flow::Stop;
+            }
+            // Every `every`-th sample, the last one, and the one a run ends at.
+            if k % every == 0 || k == periods || stop || !u.is_finite() {
+                sim.record.push(&sample);
             }
             if !u.is_finite() {
                 return Err(SimError::Diverged {
@@ -426,9 +427,6 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 });
             }
             if stop {
-                if k % every != 0 && k != periods {
-                    sim.record.push(&sample);
-                }
                 sim.stopped_early = Some(t);
                 break;
             }
