@@ -356,7 +356,6 @@ impl Scenario {
         let mut sensor = self.sensor_chain()?;
         let mut b = Simulation::builder(plant.as_ref(), controller.as_mut(), &self.trajectory)
             .initial_state(&self.initial_state)
-            .output_eta(self.output_eta())
             .settings(self.settings);
         if !sensor.is_empty() {
             b = b.sensor(&mut sensor);
