@@ -119,10 +119,11 @@ impl Scenario {
             }
         }
         let settings = simulation_settings(ctx, file.simulation.unwrap_or_default())?;
-        let initial_state = initial_state(ctx, &file.initial, &nominal, &plant_arm, start)?;
-        let extra = usize::from(plant_options.actuator_time_constant.is_some());
-        let mut initial_state = initial_state;
-        initial_state.extend(std::iter::repeat_n(0.0, extra));
+        let mut initial_state = initial_state(ctx, &file.initial, &nominal, &plant_arm, start)?;
+        // The actuator's torque state starts at 0.
+        if plant_options.actuator_time_constant.is_some() {
+            initial_state.push(0.0);
+        }
         let sensor = sensor_options(ctx, &file.sensor, nominal.modes())?;
         settings
             .validate_for(initial_state.len())
