@@ -84,6 +84,7 @@ fn paper_run(c: &mut Criterion) {
             },
         ),
         ("rk4_1_substep", Solver::Rk4 { substeps: 1 }),
+        ("exponential_3_nodes", Solver::DEFAULT_EXPONENTIAL),
     ] {
         let settings = Settings {
             solver,
@@ -98,6 +99,36 @@ fn paper_run(c: &mut Criterion) {
                 )
                 .unwrap();
                 simulate(&plant, &mut law, &traj, &[0.0; 6], 0.0, &settings).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+/// The 4 s closed-loop joint inversion of an m-mode plant, under the paper's two-mode law
+/// (`law_modes` = 2) or an m-mode one, with the default exponential integrator (issue 12). Each
+/// iteration builds the solver's modal form afresh (it is part of the run).
+fn many_modes_run(c: &mut Criterion) {
+    let traj = Cycloidal::de_luca_siciliano_1989();
+    let mut g = c.benchmark_group("many_modes_run");
+    g.sample_size(10);
+    for (m, law_modes) in [(50, 2), (50, 50), (200, 2), (200, 200)] {
+        let plant = model(m);
+        let nominal = model(law_modes);
+        let settings = Settings {
+            solver: Solver::DEFAULT_EXPONENTIAL,
+            ..Settings::default()
+        };
+        let x0 = vec![0.0; 2 * m + 2];
+        g.bench_function(format!("m{m}_law{law_modes}_exponential"), |b| {
+            b.iter(|| {
+                let mut law = JointInversion::closed_loop(
+                    &nominal,
+                    Gains::de_luca_siciliano_1989(),
+                    InversionOptions::default(),
+                )
+                .unwrap();
+                simulate(&plant, &mut law, &traj, &x0, 0.0, &settings).unwrap()
             })
         });
     }
@@ -120,5 +151,12 @@ fn modes(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, torque, forward_dynamics, paper_run, modes);
+criterion_group!(
+    benches,
+    torque,
+    forward_dynamics,
+    paper_run,
+    many_modes_run,
+    modes
+);
 criterion_main!(benches);

@@ -1,5 +1,6 @@
 //! Accuracy of the benchmarked solver settings on the paper's closed-loop run (m = 2, 4 s, 1 ms
-//! sampling) against a tight-tolerance Dop853 reference: the figures quoted in BENCHMARKS.md.
+//! sampling) against a tight-tolerance Dop853 reference: the figures quoted in BENCHMARKS.md
+//! (Dopri5, RK4 and the exponential integrator).
 //!
 //! Run with `cargo run --release --example solver_accuracy`.
 
@@ -46,6 +47,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
         ("RK4, 1 substep", Solver::Rk4 { substeps: 1 }),
         ("RK4, 4 substeps", Solver::Rk4 { substeps: 4 }),
+        (
+            "exponential, 2 nodes",
+            Solver::Exponential {
+                nodes: 2,
+                substeps: 1,
+            },
+        ),
+        ("exponential, 3 nodes", Solver::DEFAULT_EXPONENTIAL),
     ] {
         let sim = run(&plant, solver)?;
         let r = &reference.record;

@@ -363,13 +363,14 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy) -> AnyResult<u8> {
     dir.publish()?;
     let m = sim.metrics();
     say!(
-        "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}",
+        "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}, solver {}",
         path.display(),
         sim.stats.samples,
         m.max_joint_error_deg,
         m.max_output_error_deg,
         m.max_tip_x_error.unwrap_or(f64::NAN),
-        m.max_abs_torque
+        m.max_abs_torque,
+        sim.solver.name()
     );
     match outcome {
         Outcome::Completed => Ok(exit::OK),

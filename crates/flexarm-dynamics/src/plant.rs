@@ -75,6 +75,23 @@ pub trait Plant<T: Scalar> {
     /// (see [`crate::wrappers::PayloadChange`]) select the regime here, so that the stage
     /// evaluations at the segment's ends belong to the right side. Default: nothing.
     fn enter_segment(&self, _t: f64) {}
+    /// The m-mode arm this plant integrates, when its right-hand side is exactly that arm's
+    /// driven at the hub by [`Plant::hub_torque`]:
+    /// `rhs(t, x, u) = arm.rhs(t, x, hub_torque(t, x[0], x[m + 1], u))`, with the state being
+    /// the arm's 2m + 2 entries and nothing else. The simulator's exponential integrator
+    /// (`flexarm-sim`'s `Solver::Exponential`) needs this structure: it propagates the linear
+    /// part of that arm exactly and only the non-linear hub terms numerically. Default `None`
+    /// (a plant with more states, e.g. a motor lag, or a plant that is not an arm).
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        None
+    }
+
+    /// The torque τ(t, θ, θ̇, u) that drives [`Plant::hub_driven_arm`] at the hub when the
+    /// controller commands u (a saturation, hub friction); it may depend on the hub angle θ
+    /// (rad) and rate θ̇ (rad/s) only. Default: u.
+    fn hub_torque(&self, _t: T, _theta: T, _theta_dot: T, u: T) -> T {
+        u
+    }
 }
 
 /// What the simulator and the metrics need from a plant whose state starts with an arm's
@@ -164,6 +181,10 @@ impl<T: Scalar> Plant<T> for FlexibleArm<T> {
     fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
         Some(self)
     }
+
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        Some(self)
+    }
 }
 
 impl<T: Scalar, P: Plant<T> + ?Sized> Plant<T> for Box<P> {
@@ -187,6 +208,12 @@ impl<T: Scalar, P: Plant<T> + ?Sized> Plant<T> for Box<P> {
     }
     fn enter_segment(&self, t: f64) {
         (**self).enter_segment(t)
+    }
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        (**self).hub_driven_arm()
+    }
+    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+        (**self).hub_torque(t, theta, theta_dot, u)
     }
 }
 

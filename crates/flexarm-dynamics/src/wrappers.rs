@@ -19,7 +19,7 @@
 //! ```
 
 use crate::arm::non_negative;
-use crate::{cast, ArmKinematics, DynamicsError, Plant, Scalar};
+use crate::{cast, ArmKinematics, DynamicsError, FlexibleArm, Plant, Scalar};
 use std::cell::Cell;
 
 fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
@@ -91,6 +91,13 @@ impl<T: Scalar, P: Plant<T>> Plant<T> for TorqueSaturation<P> {
     }
     fn enter_segment(&self, t: f64) {
         self.inner.enter_segment(t)
+    }
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        self.inner.hub_driven_arm()
+    }
+    /// The inner plant's hub torque at the saturated command.
+    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+        self.inner.hub_torque(t, theta, theta_dot, self.clamp(u))
     }
 }
 
@@ -171,6 +178,14 @@ impl<T: Scalar, P: Plant<T>> Plant<T> for HubFriction<P> {
     }
     fn enter_segment(&self, t: f64) {
         self.inner.enter_segment(t)
+    }
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        self.inner.hub_driven_arm()
+    }
+    /// The inner plant's hub torque at u − τ_f(θ̇).
+    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+        self.inner
+            .hub_torque(t, theta, theta_dot, u - self.friction_torque(theta_dot))
     }
 }
 
@@ -307,5 +322,13 @@ impl<T: Scalar, P: Plant<T>> Plant<T> for PayloadChange<P> {
     fn enter_segment(&self, t: f64) {
         self.switched.set(t >= self.time[0]);
         self.active().enter_segment(t)
+    }
+    /// The active plant's arm (the simulator notices the switch and rebuilds what it derived
+    /// from the arm).
+    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
+        self.active().hub_driven_arm()
+    }
+    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+        self.active().hub_torque(t, theta, theta_dot, u)
     }
 }

@@ -1,6 +1,7 @@
 //! The sampled-data simulation loop of §5: the controller is evaluated every T_s and its
 //! torque held until the next sample, while the plant is integrated in between.
 
+use crate::exponential::ExponentialStepper;
 use crate::observer::{Flow, Observer};
 use crate::record::{tip_x_ref, ArmSample, Layout, Sample};
 use crate::sensor::{ModalTruncation, Sensor};
@@ -40,6 +41,8 @@ pub struct Simulation<T: Scalar = f64> {
     pub rhs_log: Vec<(f64, f64)>,
     /// Time of the sample after which an [`Observer`] stopped the run (a normal end).
     pub stopped_early: Option<f64>,
+    /// The integrator the run used ([`Solver::Auto`] resolved for the plant).
+    pub solver: Solver,
 }
 
 impl<T: Scalar> std::fmt::Debug for Simulation<T> {
@@ -90,6 +93,7 @@ impl<T: Scalar> Simulation<T> {
             trajectory_end: self.trajectory_end,
             rhs_log: self.rhs_log.clone(),
             stopped_early: self.stopped_early,
+            solver: self.solver,
         }
     }
 }
@@ -219,16 +223,46 @@ struct Engine<'a, T: Scalar> {
 }
 
 impl<'a, T: Scalar> Engine<'a, T> {
-    fn new(b: SimulationBuilder<'a, T>) -> Result<Self, SimError> {
+    fn new(mut b: SimulationBuilder<'a, T>) -> Result<Self, SimError> {
         let n = b.plant.state_dim();
         b.settings.validate_for(n)?;
-        if matches!(b.settings.solver, Solver::Dop853 { .. })
-            && std::any::TypeId::of::<T>() != std::any::TypeId::of::<f64>()
-        {
-            return Err(SimError::UnsupportedSolver {
-                solver: "dop853",
-                scalar: std::any::type_name::<T>(),
-            });
+        let is_f64 = std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>();
+        // The arm the exponential integrator would propagate: an f64 hub-driven arm whose
+        // state is exactly the arm's.
+        let modal_arm = b
+            .plant
+            .hub_driven_arm()
+            .filter(|a| is_f64 && a.state_dim() == n);
+        b.settings.solver = b
+            .settings
+            .solver
+            .resolve(modal_arm.map(omega_estimate), b.settings.sample_time);
+        match b.settings.solver {
+            Solver::Dop853 { .. } | Solver::Exponential { .. } if !is_f64 => {
+                return Err(SimError::UnsupportedSolver {
+                    solver: b.settings.solver.name(),
+                    scalar: std::any::type_name::<T>(),
+                });
+            }
+            Solver::Exponential { .. } if modal_arm.is_none() => {
+                return Err(SimError::SolverNotApplicable {
+                    solver: "exponential",
+                    reason: "it needs a plant that is an m-mode arm driven at the hub (Plant::hub_driven_arm, e.g. FlexibleArm with torque saturation, hub friction or a payload change, but not an actuator with its own state)",
+                });
+            }
+            Solver::Exponential { .. } => {
+                let evals = crate::exponential::work_estimate(n, b.settings.periods());
+                let budget = b.settings.rhs_budget(n) as f64;
+                if evals > budget {
+                    return Err(SimError::Budget {
+                        what: "exponential-integrator work (a dense 2m x 2m eigendecomposition, then one 2m x 2m product per sample), in plant-evaluation equivalents",
+                        requested: evals,
+                        limit: budget,
+                        hint: "use fewer modes or a shorter run, or raise max_rhs_evaluations",
+                    });
+                }
+            }
+            _ => {}
         }
         let eta = b.output_eta.unwrap_or_else(|| b.controller.output_eta());
         let arm = match b.plant.kinematics() {
@@ -359,6 +393,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
             trajectory_end: self.b.trajectory.duration(),
             rhs_log: Vec::new(),
             stopped_early: None,
+            solver: settings.solver,
         };
         let mut x = match self.b.initial_state.take() {
             Some(x0) => x0,
@@ -395,6 +430,11 @@ impl<'a, T: Scalar> Engine<'a, T> {
             },
             Solver::Dopri5 { rtol, atol } => Stepper::Dopri5(Dopri5Stepper::new(n, rtol, atol)),
             Solver::Dop853 { rtol, atol } => Stepper::Dop853 { rtol, atol },
+            Solver::Exponential { nodes, substeps } => {
+                Stepper::Exponential(Box::new(ExponentialStepper::new(nodes, substeps)))
+            }
+            // Resolved in `Engine::new`.
+            Solver::Auto => Stepper::Dopri5(Dopri5Stepper::new(n, 1e-9, 1e-12)),
         };
         let mut y = Vec::with_capacity(n);
         let buffers = RefCell::new((vec![T::zero(); n], vec![T::zero(); n]));
@@ -547,4 +587,17 @@ impl<'a, T: Scalar> Engine<'a, T> {
         }
         None
     }
+}
+
+/// The fastest clamped-basis modal frequency max_i √(k_i / (B₂₂)_ii) of an arm (rad/s), the
+/// estimate [`Solver::Auto`] compares with the sample time (O(m); the coupled frequencies of
+/// the free-hub arm lie close to it).
+fn omega_estimate<T: Scalar>(arm: &FlexibleArm<T>) -> f64 {
+    let b22 = arm.b22();
+    arm.stiffness()
+        .iter()
+        .enumerate()
+        .map(|(i, k)| (to_f64(*k) / to_f64(b22[(i, i)])).sqrt())
+        .filter(|w| w.is_finite())
+        .fold(0.0, f64::max)
 }

@@ -92,6 +92,14 @@ pub enum SimError {
         /// The scalar type asked for.
         scalar: &'static str,
     },
+    /// The solver cannot integrate this plant.
+    #[error("solver `{solver}` cannot integrate this plant: {reason}")]
+    SolverNotApplicable {
+        /// The solver.
+        solver: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
     /// A run of a sweep could not be set up for its parameter value.
     #[error("refused: {reason}")]
     Refused {

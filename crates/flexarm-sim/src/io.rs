@@ -174,6 +174,7 @@ pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
         "samples": sim.stats.samples,
         "rhs_evaluations": sim.stats.rhs_evaluations,
         "solver_steps": sim.stats.solver_steps,
+        "solver": sim.solver.name(),
         "output_eta": sim.output_eta,
         "stopped_early": json_number(sim.stopped_early),
         "recorded_samples": sim.record.len(),

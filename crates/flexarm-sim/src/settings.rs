@@ -21,7 +21,7 @@ pub const MAX_RHS_EVALUATIONS_LIMIT: u64 = 1_000_000_000_000;
 const MAX_RHS_EVALUATIONS_EXCLUSIVE: u64 = MAX_RHS_EVALUATIONS_LIMIT + 1;
 
 /// The integrator used between two samples (the torque is held constant there).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Solver {
     /// Dormand–Prince 5(4), adaptive, with ode_solvers' tableau and error control, its step size
     /// kept from one sample period to the next (only the first stage restarts at each change of
@@ -45,13 +45,70 @@ pub enum Solver {
         /// Substeps per sample period (≥ 1).
         substeps: usize,
     },
+    /// The exponential integrator for many modes (f64; plants with
+    /// [`flexarm_dynamics::Plant::hub_driven_arm`]): the linear part of the arm in complex
+    /// modal form, propagated exactly for any step (no stability limit from the fast modes,
+    /// no numerical damping), and the non-linear hub terms (payload terms n₁, n₂, M_L w² θ̈,
+    /// hub friction) by exponential collocation at `nodes` Gauss–Legendre nodes per step
+    /// (Hochbruck & Ostermann, Acta Numerica 2010, §2.3). O(m) per step, plus one O(m²)
+    /// transformation to the arm's coordinates per sample. See the crate's `exponential`
+    /// module.
+    Exponential {
+        /// Gauss–Legendre nodes per step, 1 ..= 6 (default 3).
+        nodes: usize,
+        /// Equal steps per sample period (≥ 1; default 1). A step whose collocation does not
+        /// converge is halved automatically.
+        substeps: usize,
+    },
+    /// Chosen from the plant at the start of a run ([`Solver::resolve`]): the exponential
+    /// integrator for an f64 arm whose fastest mode would force an explicit solver below its
+    /// stability limit (ω_max T_s > [`AUTO_EXPONENTIAL_OMEGA_TS`]), [`Solver::DEFAULT_DOPRI5`]
+    /// otherwise. The default.
+    #[default]
+    Auto,
 }
 
-impl Default for Solver {
-    fn default() -> Self {
-        Solver::Dopri5 {
-            rtol: 1e-9,
-            atol: 1e-12,
+/// [`Solver::Auto`] picks the exponential integrator above this ω_max·T_s (rad). Dopri5 needs
+/// about ω_max T_s / 3.3 steps per sample for stability alone; from about one such step per
+/// sample on (8–10 modes of the benchmark arm at 1 ms), the exponential integrator (O(m) per
+/// step, O(m²) per sample, no stability limit) is as fast or faster at equal or better
+/// accuracy (BENCHMARKS.md, "Many modes"). Below it the choice is Dopri5, which keeps the
+/// paper's runs on the integrator their published numbers were computed with.
+pub const AUTO_EXPONENTIAL_OMEGA_TS: f64 = 3.0;
+
+impl Solver {
+    /// Dopri5 at rtol 1e-9, atol 1e-12 (the paper runs' setting).
+    pub const DEFAULT_DOPRI5: Solver = Solver::Dopri5 {
+        rtol: 1e-9,
+        atol: 1e-12,
+    };
+    /// The exponential integrator's default: 3 nodes, one step per sample.
+    pub const DEFAULT_EXPONENTIAL: Solver = Solver::Exponential {
+        nodes: 3,
+        substeps: 1,
+    };
+
+    /// The solver a run uses: itself, or for [`Solver::Auto`] the choice for this plant,
+    /// scalar and sample time T_s (s). `omega_max` is the plant's fastest modal frequency
+    /// (rad/s) if it is an f64 arm the exponential integrator accepts, else `None`.
+    pub fn resolve(self, omega_max: Option<f64>, sample_time: f64) -> Solver {
+        match (self, omega_max) {
+            (Solver::Auto, Some(w)) if w * sample_time > AUTO_EXPONENTIAL_OMEGA_TS => {
+                Solver::DEFAULT_EXPONENTIAL
+            }
+            (Solver::Auto, _) => Solver::DEFAULT_DOPRI5,
+            (s, _) => s,
+        }
+    }
+
+    /// The solver's name as in a scenario's `simulation.solver`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Solver::Dopri5 { .. } => "dopri5",
+            Solver::Dop853 { .. } => "dop853",
+            Solver::Rk4 { .. } => "rk4",
+            Solver::Exponential { .. } => "exponential",
+            Solver::Auto => "auto",
         }
     }
 }
@@ -196,7 +253,7 @@ impl Settings {
                     });
                 }
             }
-            Solver::Rk4 { substeps } => {
+            Solver::Rk4 { substeps } | Solver::Exponential { substeps, .. } => {
                 if substeps == 0 {
                     return Err(SimError::InvalidSetting {
                         name: "substeps",
@@ -204,6 +261,16 @@ impl Settings {
                         reason: "must be at least 1",
                     });
                 }
+            }
+            Solver::Auto => {}
+        }
+        if let Solver::Exponential { nodes, .. } = self.solver {
+            if !(1..=crate::exponential::MAX_NODES).contains(&nodes) {
+                return Err(SimError::InvalidSetting {
+                    name: "nodes",
+                    value: nodes as f64,
+                    reason: "must be in 1..=6",
+                });
             }
         }
         Ok(())

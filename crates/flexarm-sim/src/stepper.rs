@@ -2,6 +2,7 @@
 //! Dormand–Prince 5(4) steppers (generic over the scalar) and ode_solvers' Dop853 (f64).
 
 use crate::engine::Stats;
+use crate::exponential::ExponentialStepper;
 use flexarm_dynamics::{cast, to_f64, Plant, Scalar};
 use nalgebra::DVector;
 use ode_solvers::{Dop853, OutputType, System};
@@ -422,6 +423,7 @@ pub(crate) enum Stepper<T> {
     Rk4 { substeps: usize, work: Rk4Work<T> },
     Dopri5(Dopri5Stepper<T>),
     Dop853 { rtol: f64, atol: f64 },
+    Exponential(Box<ExponentialStepper>),
 }
 
 /// Integrates the held plant over [a, b], a whole sample period of length `whole` = Some(T_s)
@@ -489,6 +491,7 @@ pub(crate) fn advance<T: Scalar>(
             Ok(())
         }
         Stepper::Dopri5(s) => s.advance(&held, x, (a, b), stats),
+        Stepper::Exponential(s) => s.advance(&held, x, (a, b), whole, stats),
         Stepper::Dop853 { rtol, atol } => {
             let mut s = Dop853::new(held, a, b, whole.unwrap_or(b - a), to_vec(x), *rtol, *atol);
             // Sparse, not Dense: see END_STATE above (and Sparse skips the 3 extra RHS

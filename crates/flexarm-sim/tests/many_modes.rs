@@ -77,6 +77,7 @@ fn pd_loop_is_stable_and_solvers_agree_for_2_to_64_modes() {
                 atol: ATOL,
             },
             Solver::Rk4 { substeps },
+            Solver::DEFAULT_EXPONENTIAL,
         ];
         let runs: Vec<(f64, f64, Vec<f64>)> = solvers.iter().map(|&s| pd_run(m, s)).collect();
         let e0 = runs[0].0;
@@ -91,14 +92,18 @@ fn pd_loop_is_stable_and_solvers_agree_for_2_to_64_modes() {
         };
         eprintln!(
             "m = {m:2}: max joint error {e0:.12} deg (Dopri5, {:.3} s); Dop853 rel. diff {:.1e}, \
-             state {:.1e} ({:.3} s); RK4 x{substeps} rel. diff {:.1e}, state {:.1e} ({:.3} s)",
+             state {:.1e} ({:.3} s); RK4 x{substeps} rel. diff {:.1e}, state {:.1e} ({:.3} s); \
+             exponential rel. diff {:.1e}, state {:.1e} ({:.3} s)",
             runs[0].1,
             rel(runs[1].0),
             state_rel(&runs[1].2),
             runs[1].1,
             rel(runs[2].0),
             state_rel(&runs[2].2),
-            runs[2].1
+            runs[2].1,
+            rel(runs[3].0),
+            state_rel(&runs[3].2),
+            runs[3].1
         );
         assert!(e0.is_finite() && e0 > 0.0, "m = {m}: {e0}");
         for (solver, (e, _, x)) in solvers.iter().zip(&runs) {

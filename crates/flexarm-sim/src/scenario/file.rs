@@ -105,6 +105,7 @@ pub(crate) struct SimulationTable {
     pub rtol: Option<f64>,
     pub atol: Option<f64>,
     pub substeps: Option<i64>,
+    pub nodes: Option<i64>,
     pub max_state_norm: Option<f64>,
     pub record_every: Option<i64>,
     pub max_rhs_evaluations: Option<i64>,

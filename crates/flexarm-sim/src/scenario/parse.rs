@@ -220,16 +220,44 @@ fn explicit_work(
     table: &str,
     state_dim: usize,
 ) -> Result<(), ScenarioError> {
-    let (bound, per_step, name) = match settings.solver {
-        Solver::Dopri5 { .. } => (3.3, 6.0, "dopri5"),
-        Solver::Dop853 { .. } => (6.0, 12.0, "dop853"),
-        Solver::Rk4 { .. } => return Ok(()),
-    };
+    // An arm plus other states (an actuator) is not a hub-driven arm: the exponential
+    // integrator refuses it and `auto` falls back to Dopri5.
+    let arm_only = state_dim == 2 * plant.modes() + 2;
     let m = plant.modes() as f64;
     if m == 0.0 {
         return Ok(());
     }
     let omega = ((m - 0.5) * std::f64::consts::PI).powi(2) * plant.beam().frequency_scale();
+    let auto_exponential =
+        arm_only && omega * settings.sample_time > crate::settings::AUTO_EXPONENTIAL_OMEGA_TS;
+    let (bound, per_step, name) = match settings.solver {
+        Solver::Dopri5 { .. } => (3.3, 6.0, "dopri5"),
+        Solver::Auto if !auto_exponential => (3.3, 6.0, "auto (here dopri5)"),
+        Solver::Dop853 { .. } => (6.0, 12.0, "dop853"),
+        Solver::Exponential { .. } if !arm_only => {
+            return Err(ctx.invalid(
+                "simulation.solver",
+                "\"exponential\"",
+                "the exponential integrator needs the arm alone: it cannot be combined with plant.actuator_time_constant (an actuator state); use \"dopri5\" or \"rk4\"",
+            ));
+        }
+        Solver::Exponential { .. } | Solver::Auto => {
+            let evals = crate::exponential::work_estimate(state_dim, settings.periods());
+            let budget = settings.rhs_budget(state_dim) as f64;
+            if evals > budget {
+                return Err(ctx.invalid(
+                    "simulation.solver",
+                    format!("{:?}", settings.solver.name()),
+                    format!(
+                        "with {m} modes the exponential integrator's work (a {n} x {n} eigendecomposition, then one such product per sample) is about {evals:.2e} plant-evaluation equivalents, beyond the budget of {budget:.2e} (simulation.max_rhs_evaluations); use fewer modes, a shorter run, or raise the budget",
+                        n = state_dim - 2
+                    ),
+                ));
+            }
+            return Ok(());
+        }
+        Solver::Rk4 { .. } => return Ok(()),
+    };
     let p = plant.beam().parameters();
     let steps = (settings.sample_time * omega / bound).max(1.0);
     let evals = settings.periods() as f64 * steps * per_step;
@@ -503,36 +531,66 @@ fn simulation_settings(
     let d = crate::Settings::default();
     let rtol = s.rtol.unwrap_or(1e-9);
     let atol = s.atol.unwrap_or(1e-12);
-    let solver_name = s.solver.as_deref().unwrap_or("dopri5");
+    // Without `solver`: "auto", unless a key of one solver says which (rtol/atol: dopri5,
+    // nodes: exponential, substeps: rk4).
+    let implied = if s.rtol.is_some() || s.atol.is_some() {
+        "dopri5"
+    } else if s.nodes.is_some() {
+        "exponential"
+    } else if s.substeps.is_some() {
+        "rk4"
+    } else {
+        "auto"
+    };
+    let solver_name = s.solver.as_deref().unwrap_or(implied);
     if let Some(n) = s.substeps {
-        if solver_name != "rk4" {
-            return Err(ctx.invalid("simulation.substeps", n, "only for solver = \"rk4\""));
+        if !matches!(solver_name, "rk4" | "exponential") {
+            return Err(ctx.invalid(
+                "simulation.substeps",
+                n,
+                "only for solver = \"rk4\" or \"exponential\"",
+            ));
+        }
+    }
+    if let Some(n) = s.nodes {
+        if solver_name != "exponential" {
+            return Err(ctx.invalid("simulation.nodes", n, "only for solver = \"exponential\""));
         }
     }
     for (key, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
-        if let (Some(v), "rk4") = (v, solver_name) {
-            return Err(ctx.invalid(key, v, "only for the adaptive solvers"));
+        if let (Some(v), "rk4" | "exponential" | "auto") = (v, solver_name) {
+            return Err(ctx.invalid(
+                key,
+                v,
+                "only for the adaptive solvers \"dopri5\" and \"dop853\"",
+            ));
         }
     }
+    let substeps = |ctx: &Ctx<'_>| {
+        ctx.int_in(
+            "simulation.substeps",
+            s.substeps.unwrap_or(1),
+            1..=1_000_000,
+            "1..=1000000",
+        )
+        .map(|n| n as usize)
+    };
     let solver = match solver_name {
+        "auto" => Solver::Auto,
         "dopri5" => Solver::Dopri5 { rtol, atol },
         "dop853" => Solver::Dop853 { rtol, atol },
-        "rk4" => {
-            let n = ctx.int_in(
-                "simulation.substeps",
-                s.substeps.unwrap_or(1),
-                1..=1_000_000,
-                "1..=1000000",
-            )?;
-            Solver::Rk4 {
-                substeps: n as usize,
-            }
-        }
+        "rk4" => Solver::Rk4 {
+            substeps: substeps(ctx)?,
+        },
+        "exponential" => Solver::Exponential {
+            nodes: ctx.int_in("simulation.nodes", s.nodes.unwrap_or(3), 1..=6, "1..=6")? as usize,
+            substeps: substeps(ctx)?,
+        },
         other => {
             return Err(ctx.invalid(
                 "simulation.solver",
                 format!("{other:?}"),
-                "expected \"dopri5\", \"dop853\" or \"rk4\"",
+                "expected \"auto\", \"dopri5\", \"dop853\", \"rk4\" or \"exponential\"",
             ))
         }
     };
