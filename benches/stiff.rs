@@ -1,0 +1,681 @@
+//! The stiff-solver comparison of issue 12: diffsol's BDF (variable-order NDF) and SDIRK
+//! (ESDIRK34, TR-BDF2) methods against the project's own solvers on the same sampled-data runs,
+//! and the numerical damping each adds to an undamped high mode. Results in BENCHMARKS.md
+//! ("Stiff solver comparison (feature `stiff-comparison`)").
+//!
+//! Run with
+//! `cargo bench --bench stiff --features stiff-comparison -- --warm-up-time 1 --measurement-time 3`:
+//! first the tables (best-of-N wall times, work counters and errors against a Dop853
+//! rtol 1e-12 run of the project's simulator), then criterion timings of the m = 2 runs.
+//! `STIFF_MODES` (default `2,50,200`) chooses the plants of the closed-loop table and
+//! `STIFF_PARTS` (default `loop,oscillator,criterion`) the parts that run.
+//!
+//! The project's solvers run through `Simulation::builder`. diffsol's run in the same loop,
+//! driven here: at every sample t_k the controller's torque is computed from the state (the
+//! plant's first m modes, as the simulator's default sensor gives them), held in the right-hand
+//! side, and the solver, kept across periods, is restarted at t_k (the state's derivative is set
+//! from the new torque through `state_mut`, which makes BDF restart at order 1) and stepped to
+//! the stop time t_k + T_s. The Jacobian is the dense one diffsol assembles column by column from
+//! a Jacobian-vector product, here a forward difference of the plant's `rhs` (one extra
+//! evaluation per column, f(x) itself cached).
+
+// criterion's macros are not used, but the bench has no docs of its own for its items.
+#![allow(missing_docs)]
+
+use std::cell::{Cell, RefCell};
+use std::time::Instant;
+
+use criterion::Criterion;
+use diffsol::{
+    DiffsolError, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
+    OdeSolverStopReason, Op, Vector, VectorCommon,
+};
+use flexarm::control::{
+    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference, Trajectory,
+};
+use flexarm::dynamics::{Arm, FlexibleArm, Plant};
+use flexarm::modes::ModeShapes;
+use flexarm::sim::sensor::ModalTruncation;
+use flexarm::sim::{Sensor, Settings, Simulation, Solver};
+
+/// Sample period (s) and run length (s): the paper's.
+const TS: f64 = 1e-3;
+const DURATION: f64 = 4.0;
+/// Budget of plant evaluations for the project's simulator (its default is scaled for safety;
+/// the explicit reference at m = 200 needs more).
+const BUDGET: u64 = 100_000_000_000;
+
+// ---------------------------------------------------------------------------------------------
+// The models.
+
+/// The paper's closed loop on a plant of `plant_modes` modes under the 2-mode controller.
+struct Case {
+    model: FlexibleArm<f64>,
+    plant: FlexibleArm<f64>,
+    trajectory: Cycloidal,
+}
+
+impl Case {
+    /// The benchmark arm (the controller's 2 clamped-mass modes); the plant is the same arm in
+    /// the same basis extended to `plant_modes` modes, as `[plant] modes` of a scenario builds it.
+    fn new(plant_modes: usize) -> Self {
+        let arm = Arm::de_luca_siciliano_1989().unwrap();
+        let model = FlexibleArm::<f64>::new(&arm).unwrap();
+        let plant = if plant_modes == model.modes() {
+            model.clone()
+        } else {
+            let shapes = ModeShapes::for_beam(arm.beam(), arm.basis(), plant_modes).unwrap();
+            FlexibleArm::<f64>::with_shapes(&arm.with_modes(plant_modes), shapes).unwrap()
+        };
+        Self {
+            model,
+            plant,
+            trajectory: Cycloidal::de_luca_siciliano_1989(),
+        }
+    }
+
+    fn law(&self) -> JointInversion<f64> {
+        JointInversion::closed_loop(
+            &self.model,
+            Gains::de_luca_siciliano_1989(),
+            InversionOptions::default(),
+        )
+        .unwrap()
+    }
+
+    /// Tip x = L cos θ − w(L) sin θ, w(L) = Φ_eᵀ δ.
+    fn tip_x(&self, x: &[f64]) -> f64 {
+        let mm = self.plant.modes();
+        let w: f64 = self
+            .plant
+            .tip_values()
+            .iter()
+            .zip(&x[1..mm + 1])
+            .map(|(p, d)| p * d)
+            .sum();
+        let l = self.plant.length();
+        l * x[0].cos() - w * x[0].sin()
+    }
+}
+
+/// ω_i ≈ √(k_i / b22_ii) of an arm model (the clamped-mass basis is nearly B₂₂-diagonal).
+fn modal_frequencies(model: &FlexibleArm<f64>) -> Vec<f64> {
+    let k = model.stiffness();
+    let b22 = model.b22();
+    (0..model.modes())
+        .map(|i| (k[i] / b22[(i, i)]).sqrt())
+        .collect()
+}
+
+/// y'' = −ω² y as a plant (state (y, ẏ), no input).
+struct Oscillator {
+    omega: f64,
+}
+
+impl Plant<f64> for Oscillator {
+    fn state_dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, x: &[f64], _u: f64, dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = -self.omega * self.omega * x[0];
+    }
+}
+
+impl Oscillator {
+    fn energy(&self, x: &[f64]) -> f64 {
+        0.5 * (x[1] * x[1] + self.omega * self.omega * x[0] * x[0])
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// diffsol in the sampled-data loop.
+
+/// A stiff method of diffsol.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Method {
+    Bdf,
+    Esdirk34,
+    TrBdf2,
+}
+
+impl Method {
+    fn name(self) -> &'static str {
+        match self {
+            Method::Bdf => "diffsol BDF",
+            Method::Esdirk34 => "diffsol ESDIRK34",
+            Method::TrBdf2 => "diffsol TR-BDF2",
+        }
+    }
+}
+
+/// A solver of the comparison: one of the project's or one of diffsol's, with its tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Contender {
+    Project(Solver),
+    Stiff(Method, f64),
+}
+
+impl Contender {
+    fn label(&self) -> String {
+        match *self {
+            Contender::Project(Solver::Dopri5 { rtol, .. }) => format!("Dopri5 rtol {rtol:e}"),
+            Contender::Project(Solver::Dop853 { rtol, .. }) => format!("Dop853 rtol {rtol:e}"),
+            Contender::Project(Solver::Rk4 { substeps }) => format!("RK4 {substeps} substep"),
+            Contender::Stiff(m, rtol) => format!("{} rtol {rtol:e}", m.name()),
+        }
+    }
+}
+
+/// The absolute tolerance paired with a relative one (the project's defaults pair 1e-9 with
+/// 1e-12).
+fn atol_for(rtol: f64) -> f64 {
+    rtol * 1e-3
+}
+
+/// A forward-difference Jacobian-vector product J(x)·v ≈ (f(x + εv) − f(x))/ε, with f(x)
+/// cached for the columns of one Jacobian (the key is x, t and the held input).
+struct ForwardDifference {
+    cache: RefCell<FdCache>,
+}
+
+struct FdCache {
+    key: Option<(f64, f64)>,
+    x: Vec<f64>,
+    f0: Vec<f64>,
+    xp: Vec<f64>,
+}
+
+impl ForwardDifference {
+    fn new(n: usize) -> Self {
+        Self {
+            cache: RefCell::new(FdCache {
+                key: None,
+                x: vec![0.0; n],
+                f0: vec![0.0; n],
+                xp: vec![0.0; n],
+            }),
+        }
+    }
+
+    fn jvp(
+        &self,
+        f: &dyn Fn(f64, &[f64], &mut [f64]),
+        u: f64,
+        t: f64,
+        x: &[f64],
+        v: &[f64],
+        y: &mut [f64],
+    ) {
+        let v_norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if v_norm == 0.0 {
+            y.fill(0.0);
+            return;
+        }
+        let c = &mut *self.cache.borrow_mut();
+        if c.key != Some((t, u)) || c.x != x {
+            c.x.copy_from_slice(x);
+            f(t, x, &mut c.f0);
+            c.key = Some((t, u));
+        }
+        let x_norm = x.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let eps = f64::EPSILON.sqrt() * (1.0 + x_norm) / v_norm;
+        for ((p, xi), vi) in c.xp.iter_mut().zip(x).zip(v) {
+            *p = xi + eps * vi;
+        }
+        f(t, &c.xp, y);
+        for (yi, f0) in y.iter_mut().zip(&c.f0) {
+            *yi = (*yi - f0) / eps;
+        }
+    }
+}
+
+/// Work counters of a run.
+#[derive(Debug, Clone, Copy, Default)]
+struct Work {
+    rhs: u64,
+    jacobians: usize,
+    factorizations: usize,
+    steps: usize,
+}
+
+/// Restarts `solver` at its current time with the held input already set (dy = f(y, u_new)),
+/// then steps it to `t1`.
+fn advance<'a, Eqn, S>(
+    solver: &mut S,
+    f: &dyn Fn(f64, &[f64], &mut [f64]),
+    t1: f64,
+) -> Result<(), DiffsolError>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    {
+        let s = solver.state_mut();
+        let t = *s.t;
+        f(t, s.y.inner().as_slice(), s.dy.inner_mut().as_mut_slice());
+    }
+    solver.set_stop_time(t1)?;
+    while !matches!(solver.step()?, OdeSolverStopReason::TstopReached) {}
+    Ok(())
+}
+
+/// Drives a sampled-data loop of `periods` periods of T_s with diffsol: at each sample,
+/// `on_sample(k, t, x)` returns the torque to hold over the next period.
+fn drive<'a, Eqn, S>(
+    mut solver: S,
+    periods: usize,
+    u: &Cell<f64>,
+    f: &dyn Fn(f64, &[f64], &mut [f64]),
+    on_sample: &mut dyn FnMut(usize, f64, &[f64]) -> f64,
+) -> Result<(usize, usize), DiffsolError>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    for k in 0..=periods {
+        let t = k as f64 * TS;
+        let uk = on_sample(k, t, solver.state().y.inner().as_slice());
+        if k == periods {
+            break;
+        }
+        u.set(uk);
+        advance(&mut solver, f, (k + 1) as f64 * TS)?;
+    }
+    let s = solver.get_statistics();
+    Ok((s.number_of_steps, s.number_of_linear_solver_setups))
+}
+
+/// Runs `plant` from `x0` for `periods` periods with diffsol's `method` at `rtol`, the torque
+/// coming from `on_sample`.
+fn run_stiff(
+    plant: &dyn Plant<f64>,
+    x0: &[f64],
+    periods: usize,
+    method: Method,
+    rtol: f64,
+    on_sample: &mut dyn FnMut(usize, f64, &[f64]) -> f64,
+) -> Result<Work, DiffsolError> {
+    let n = plant.state_dim();
+    let u = Cell::new(0.0);
+    let calls = Cell::new(0u64);
+    let f = |t: f64, x: &[f64], dx: &mut [f64]| {
+        calls.set(calls.get() + 1);
+        plant.rhs(t, x, u.get(), dx);
+    };
+    let fd = ForwardDifference::new(n);
+    let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        .rtol(rtol)
+        .atol([atol_for(rtol)])
+        .rhs_implicit(
+            |x: &[f64], _p: &[f64], t: f64, dx: &mut [f64]| f(t, x, dx),
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
+                fd.jvp(&f, u.get(), t, x, v, y)
+            },
+        )
+        .init(
+            |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(x0),
+            n,
+        )
+        .build()?;
+    problem.ode_options.max_number_timesteps = usize::MAX;
+    let (steps, factorizations) = match method {
+        Method::Bdf => drive(
+            problem.bdf::<NalgebraLU<f64>>()?,
+            periods,
+            &u,
+            &f,
+            on_sample,
+        )?,
+        Method::Esdirk34 => drive(
+            problem.esdirk34::<NalgebraLU<f64>>()?,
+            periods,
+            &u,
+            &f,
+            on_sample,
+        )?,
+        Method::TrBdf2 => drive(
+            problem.tr_bdf2::<NalgebraLU<f64>>()?,
+            periods,
+            &u,
+            &f,
+            on_sample,
+        )?,
+    };
+    let jacobians = problem.eqn.rhs().statistics().number_of_matrix_evals;
+    Ok(Work {
+        rhs: calls.get(),
+        jacobians,
+        factorizations,
+        steps,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The closed-loop runs.
+
+/// The sampled θ and tip x of a closed-loop run and its work.
+struct Trace {
+    theta: Vec<f64>,
+    tip_x: Vec<f64>,
+    work: Work,
+}
+
+fn periods() -> usize {
+    (DURATION / TS).round() as usize
+}
+
+fn closed_loop(case: &Case, contender: Contender) -> Trace {
+    let n = case.plant.state_dim();
+    let x0 = vec![0.0; n];
+    match contender {
+        Contender::Project(solver) => {
+            let mut law = case.law();
+            let sim: Simulation = Simulation::builder(&case.plant, &mut law, &case.trajectory)
+                .initial_state(&x0)
+                .output_eta(0.0)
+                .settings(Settings {
+                    duration: DURATION,
+                    sample_time: TS,
+                    solver,
+                    max_rhs_evaluations: Some(BUDGET),
+                    ..Settings::default()
+                })
+                .run()
+                .unwrap();
+            Trace {
+                theta: sim.record.theta.clone(),
+                tip_x: sim.record.tip_x.clone(),
+                work: Work {
+                    rhs: sim.stats.rhs_evaluations,
+                    steps: sim.stats.solver_steps as usize,
+                    ..Work::default()
+                },
+            }
+        }
+        Contender::Stiff(method, rtol) => {
+            let mut law = case.law();
+            let mut sensor = ModalTruncation::new(case.plant.modes(), case.model.modes()).unwrap();
+            let mut y = Vec::with_capacity(n);
+            let mut theta = Vec::with_capacity(periods() + 1);
+            let mut tip_x = Vec::with_capacity(periods() + 1);
+            let mut on_sample = |_k: usize, t: f64, x: &[f64]| {
+                theta.push(x[0]);
+                tip_x.push(case.tip_x(x));
+                sensor.measure(t, x, &mut y);
+                law.torque(t, &y, &case.trajectory.sample(t))
+            };
+            let work = run_stiff(&case.plant, &x0, periods(), method, rtol, &mut on_sample)
+                .unwrap_or_else(|e| panic!("{} failed: {e}", contender.label()));
+            Trace { theta, tip_x, work }
+        }
+    }
+}
+
+/// Max |a − b| over the samples.
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Best-of-`n` wall time (s) of `f`, and its last result.
+fn best_of<R>(n: usize, mut f: impl FnMut() -> R) -> (f64, R) {
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..n {
+        let t0 = Instant::now();
+        let r = f();
+        best = best.min(t0.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    (best, last.unwrap())
+}
+
+fn fmt_time(s: f64) -> String {
+    if s < 1.0 {
+        format!("{:.1} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
+}
+
+fn loop_table(modes: &[usize]) {
+    println!("\n## Closed-loop joint inversion, 4 s, 1 ms hold, 2-mode controller");
+    println!("| plant m | solver | wall (best of N) | RHS evals | Jacobians | LU | steps | max θ err (rad) | max tip-x err (ft) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for &m in modes {
+        let case = Case::new(m);
+        let reference_solver = Solver::Dop853 {
+            rtol: 1e-12,
+            atol: 1e-14,
+        };
+        let (t_ref, reference) = best_of(1, || {
+            closed_loop(&case, Contender::Project(reference_solver))
+        });
+        eprintln!(
+            "m = {m}: reference Dop853 rtol 1e-12 in {}",
+            fmt_time(t_ref)
+        );
+        println!(
+            "| {m} | Dop853 rtol 1e-12 (reference) | {} (N = 1) | {} | – | – | {} | – | – |",
+            fmt_time(t_ref),
+            reference.work.rhs,
+            reference.work.steps
+        );
+        let mut contenders = vec![
+            Contender::Project(Solver::Dopri5 {
+                rtol: 1e-6,
+                atol: 1e-9,
+            }),
+            Contender::Project(Solver::Dopri5 {
+                rtol: 1e-9,
+                atol: 1e-12,
+            }),
+            Contender::Project(Solver::Dop853 {
+                rtol: 1e-9,
+                atol: 1e-12,
+            }),
+        ];
+        if m == 2 {
+            contenders.push(Contender::Project(Solver::Rk4 { substeps: 1 }));
+        }
+        for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+            for rtol in [1e-6, 1e-9] {
+                contenders.push(Contender::Stiff(method, rtol));
+            }
+        }
+        for c in contenders {
+            // A first run tells how slow it is; fast ones are repeated.
+            let (t1, trace) = best_of(1, || closed_loop(&case, c));
+            let n = if t1 < 0.5 {
+                5
+            } else if t1 < 5.0 {
+                2
+            } else {
+                1
+            };
+            let (t, trace) = if n > 1 {
+                let (t, tr) = best_of(n - 1, || closed_loop(&case, c));
+                (t.min(t1), tr)
+            } else {
+                (t1, trace)
+            };
+            let (jac, lu) = match c {
+                Contender::Stiff(..) => (
+                    trace.work.jacobians.to_string(),
+                    trace.work.factorizations.to_string(),
+                ),
+                Contender::Project(_) => ("–".into(), "–".into()),
+            };
+            eprintln!("m = {m}: {} in {}", c.label(), fmt_time(t));
+            println!(
+                "| {m} | {} | {} (N = {n}) | {} | {jac} | {lu} | {} | {:.2e} | {:.2e} |",
+                c.label(),
+                fmt_time(t),
+                trace.work.rhs,
+                trace.work.steps,
+                max_diff(&trace.theta, &reference.theta),
+                max_diff(&trace.tip_x, &reference.tip_x),
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Numerical damping of an undamped mode.
+
+/// E(T)/E(0) of y'' = −ω² y from (1, 0) over 4 s in 1 ms periods, and the work.
+fn oscillator_run(omega: f64, contender: Contender) -> Result<(f64, Work), String> {
+    let osc = Oscillator { omega };
+    let x0 = [1.0, 0.0];
+    let e0 = osc.energy(&x0);
+    match contender {
+        Contender::Project(solver) => {
+            let zero = |_t: f64| Reference {
+                y: 0.0,
+                y_dot: 0.0,
+                y_ddot: 0.0,
+            };
+            let mut law = ();
+            let sim: Simulation = Simulation::builder(&osc, &mut law, &zero)
+                .initial_state(&x0)
+                .settings(Settings {
+                    duration: DURATION,
+                    sample_time: TS,
+                    solver,
+                    max_state_norm: 1e300,
+                    max_rhs_evaluations: Some(BUDGET),
+                    ..Settings::default()
+                })
+                .run()
+                .map_err(|e| e.to_string())?;
+            let x = sim.record.state_at(sim.record.len() - 1).unwrap();
+            Ok((
+                osc.energy(x) / e0,
+                Work {
+                    rhs: sim.stats.rhs_evaluations,
+                    steps: sim.stats.solver_steps as usize,
+                    ..Work::default()
+                },
+            ))
+        }
+        Contender::Stiff(method, rtol) => {
+            let mut last = [0.0; 2];
+            let mut on_sample = |_k: usize, _t: f64, x: &[f64]| {
+                last.copy_from_slice(x);
+                0.0
+            };
+            let work = run_stiff(&osc, &x0, periods(), method, rtol, &mut on_sample)
+                .map_err(|e| e.to_string())?;
+            Ok((osc.energy(&last) / e0, work))
+        }
+    }
+}
+
+fn oscillator_table() {
+    let omega_50 = modal_frequencies(&Case::new(50).plant)
+        .into_iter()
+        .fold(0.0, f64::max);
+    println!("\n## Numerical damping of y'' = -ω² y, y(0) = 1, 4 s in 1 ms periods");
+    println!("| ω (rad/s) | solver | wall | RHS evals | Jacobians | LU | steps | E(4 s)/E(0) − 1 | ζ_num |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (omega, what) in [(omega_50, "ω_50"), (1e4, "1e4")] {
+        let mut contenders = vec![Contender::Project(Solver::Dopri5 {
+            rtol: 1e-9,
+            atol: 1e-12,
+        })];
+        for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
+            for rtol in [1e-6, 1e-9] {
+                contenders.push(Contender::Stiff(method, rtol));
+            }
+        }
+        for c in contenders {
+            let (t, r) = best_of(1, || oscillator_run(omega, c));
+            eprintln!("ω = {omega:.4e}: {} in {}", c.label(), fmt_time(t));
+            match r {
+                Ok((ratio, work)) => {
+                    let zeta = -ratio.ln() / (2.0 * omega * DURATION);
+                    let (jac, lu) = match c {
+                        Contender::Stiff(..) => {
+                            (work.jacobians.to_string(), work.factorizations.to_string())
+                        }
+                        Contender::Project(_) => ("–".into(), "–".into()),
+                    };
+                    println!(
+                        "| {omega:.4e} ({what}) | {} | {} | {} | {jac} | {lu} | {} | {:+.2e} | {:+.2e} |",
+                        c.label(),
+                        fmt_time(t),
+                        work.rhs,
+                        work.steps,
+                        ratio - 1.0,
+                        zeta
+                    );
+                }
+                Err(e) => println!(
+                    "| {omega:.4e} ({what}) | {} | failed: {e} | | | | | | |",
+                    c.label()
+                ),
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// criterion timings of the m = 2 runs.
+
+fn criterion_m2(c: &mut Criterion) {
+    let case = Case::new(2);
+    let mut g = c.benchmark_group("stiff_comparison_m2");
+    g.sample_size(10);
+    for contender in [
+        Contender::Project(Solver::Dopri5 {
+            rtol: 1e-9,
+            atol: 1e-12,
+        }),
+        Contender::Project(Solver::Rk4 { substeps: 1 }),
+        Contender::Stiff(Method::Bdf, 1e-6),
+        Contender::Stiff(Method::Bdf, 1e-9),
+        Contender::Stiff(Method::Esdirk34, 1e-6),
+        Contender::Stiff(Method::Esdirk34, 1e-9),
+        Contender::Stiff(Method::TrBdf2, 1e-6),
+    ] {
+        g.bench_function(contender.label().replace(' ', "_"), |b| {
+            b.iter(|| closed_loop(&case, contender).work.rhs)
+        });
+    }
+    g.finish();
+}
+
+fn main() {
+    let parts = std::env::var("STIFF_PARTS").unwrap_or_else(|_| "loop,oscillator,criterion".into());
+    let modes: Vec<usize> = std::env::var("STIFF_MODES")
+        .unwrap_or_else(|_| "2,50,200".into())
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse()
+                .expect("STIFF_MODES: comma-separated mode counts")
+        })
+        .collect();
+    let case50 = Case::new(50);
+    let w = modal_frequencies(&case50.plant);
+    eprintln!(
+        "m = 50 benchmark arm: ω_1 = {:.4e}, ω_50 = {:.4e} rad/s",
+        w[0],
+        w[w.len() - 1]
+    );
+    if parts.contains("loop") {
+        loop_table(&modes);
+    }
+    if parts.contains("oscillator") {
+        oscillator_table();
+    }
+    if parts.contains("criterion") {
+        let mut c = Criterion::default().configure_from_args();
+        criterion_m2(&mut c);
+        c.final_summary();
+    }
+}
