@@ -135,6 +135,9 @@ impl Oscillator {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Method {
     Bdf,
+    /// BDF kept going across the samples as if the held torque were continuous: its history
+    /// is not reset at the torque's jumps (not a correct restart, for comparison only).
+    BdfNoRestart,
     Esdirk34,
     TrBdf2,
 }
@@ -143,6 +146,7 @@ impl Method {
     fn name(self) -> &'static str {
         match self {
             Method::Bdf => "diffsol BDF",
+            Method::BdfNoRestart => "diffsol BDF, no restart",
             Method::Esdirk34 => "diffsol ESDIRK34",
             Method::TrBdf2 => "diffsol TR-BDF2",
         }
@@ -240,17 +244,18 @@ struct Work {
 }
 
 /// Restarts `solver` at its current time with the held input already set (dy = f(y, u_new)),
-/// then steps it to `t1`.
+/// unless `restart` is false, then steps it to `t1`.
 fn advance<'a, Eqn, S>(
     solver: &mut S,
     f: &dyn Fn(f64, &[f64], &mut [f64]),
     t1: f64,
+    restart: bool,
 ) -> Result<(), DiffsolError>
 where
     Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
 {
-    {
+    if restart {
         let s = solver.state_mut();
         let t = *s.t;
         f(t, s.y.inner().as_slice(), s.dy.inner_mut().as_mut_slice());
@@ -264,6 +269,7 @@ where
 /// `on_sample(k, t, x)` returns the torque to hold over the next period.
 fn drive<'a, Eqn, S>(
     mut solver: S,
+    restart: bool,
     periods: usize,
     u: &Cell<f64>,
     f: &dyn Fn(f64, &[f64], &mut [f64]),
@@ -280,7 +286,7 @@ where
             break;
         }
         u.set(uk);
-        advance(&mut solver, f, (k + 1) as f64 * TS)?;
+        advance(&mut solver, f, (k + 1) as f64 * TS, restart)?;
     }
     let s = solver.get_statistics();
     Ok((s.number_of_steps, s.number_of_linear_solver_setups))
@@ -320,8 +326,9 @@ fn run_stiff(
         .build()?;
     problem.ode_options.max_number_timesteps = usize::MAX;
     let (steps, factorizations) = match method {
-        Method::Bdf => drive(
+        Method::Bdf | Method::BdfNoRestart => drive(
             problem.bdf::<NalgebraLU<f64>>()?,
+            method == Method::Bdf,
             periods,
             &u,
             &f,
@@ -329,6 +336,7 @@ fn run_stiff(
         )?,
         Method::Esdirk34 => drive(
             problem.esdirk34::<NalgebraLU<f64>>()?,
+            true,
             periods,
             &u,
             &f,
@@ -336,6 +344,7 @@ fn run_stiff(
         )?,
         Method::TrBdf2 => drive(
             problem.tr_bdf2::<NalgebraLU<f64>>()?,
+            true,
             periods,
             &u,
             &f,
@@ -465,27 +474,34 @@ fn loop_table(modes: &[usize]) {
             reference.work.rhs,
             reference.work.steps
         );
-        let mut contenders = vec![
-            Contender::Project(Solver::Dopri5 {
+        // Beyond 50 modes only the cheaper settings (the explicit solvers are stability-bound,
+        // so their tolerance hardly matters; the stiff ones at 1e-9 would take many minutes).
+        let heavy = m > 50;
+        let mut contenders = vec![Contender::Project(Solver::Dopri5 {
+            rtol: 1e-9,
+            atol: 1e-12,
+        })];
+        if !heavy {
+            contenders.push(Contender::Project(Solver::Dopri5 {
                 rtol: 1e-6,
                 atol: 1e-9,
-            }),
-            Contender::Project(Solver::Dopri5 {
+            }));
+            contenders.push(Contender::Project(Solver::Dop853 {
                 rtol: 1e-9,
                 atol: 1e-12,
-            }),
-            Contender::Project(Solver::Dop853 {
-                rtol: 1e-9,
-                atol: 1e-12,
-            }),
-        ];
+            }));
+        }
         if m == 2 {
             contenders.push(Contender::Project(Solver::Rk4 { substeps: 1 }));
         }
+        let tolerances: &[f64] = if heavy { &[1e-6] } else { &[1e-6, 1e-9] };
         for method in [Method::Bdf, Method::Esdirk34, Method::TrBdf2] {
-            for rtol in [1e-6, 1e-9] {
+            for &rtol in tolerances {
                 contenders.push(Contender::Stiff(method, rtol));
             }
+        }
+        if !heavy {
+            contenders.push(Contender::Stiff(Method::BdfNoRestart, 1e-6));
         }
         for c in contenders {
             // A first run tells how slow it is; fast ones are repeated.
