@@ -374,7 +374,7 @@ fn periods() -> usize {
     (DURATION / TS).round() as usize
 }
 
-fn closed_loop(case: &Case, contender: Contender) -> Trace {
+fn closed_loop(case: &Case, contender: Contender) -> Result<Trace, String> {
     let n = case.plant.state_dim();
     let x0 = vec![0.0; n];
     match contender {
@@ -391,8 +391,8 @@ fn closed_loop(case: &Case, contender: Contender) -> Trace {
                     ..Settings::default()
                 })
                 .run()
-                .unwrap();
-            Trace {
+                .map_err(|e| e.to_string())?;
+            Ok(Trace {
                 theta: sim.record.theta.clone(),
                 tip_x: sim.record.tip_x.clone(),
                 work: Work {
@@ -400,7 +400,7 @@ fn closed_loop(case: &Case, contender: Contender) -> Trace {
                     steps: sim.stats.solver_steps as usize,
                     ..Work::default()
                 },
-            }
+            })
         }
         Contender::Stiff(method, rtol) => {
             let mut law = case.law();
@@ -415,8 +415,8 @@ fn closed_loop(case: &Case, contender: Contender) -> Trace {
                 law.torque(t, &y, &case.trajectory.sample(t))
             };
             let work = run_stiff(&case.plant, &x0, periods(), method, rtol, &mut on_sample)
-                .unwrap_or_else(|e| panic!("{} failed: {e}", contender.label()));
-            Trace { theta, tip_x, work }
+                .map_err(|e| e.to_string())?;
+            Ok(Trace { theta, tip_x, work })
         }
     }
 }
@@ -457,23 +457,43 @@ fn loop_table(modes: &[usize]) {
     println!("|---|---|---|---|---|---|---|---|---|");
     for &m in modes {
         let case = Case::new(m);
-        let reference_solver = Solver::Dop853 {
-            rtol: 1e-12,
-            atol: 1e-14,
+        // The reference: Dop853 at rtol 1e-12; where ode_solvers' Dop853 gives up (its
+        // stiffness test), the project's own Dopri5 at rtol 1e-12.
+        let mut reference = None;
+        for solver in [
+            Solver::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-14,
+            },
+            Solver::Dopri5 {
+                rtol: 1e-12,
+                atol: 1e-14,
+            },
+        ] {
+            let label = Contender::Project(solver).label();
+            let (t_ref, r) = best_of(1, || closed_loop(&case, Contender::Project(solver)));
+            eprintln!("m = {m}: reference {label} in {}", fmt_time(t_ref));
+            match r {
+                Ok(r) => {
+                    println!(
+                        "| {m} | {label} (reference) | {} (N = 1) | {} | – | – | {} | – | – |",
+                        fmt_time(t_ref),
+                        r.work.rhs,
+                        r.work.steps
+                    );
+                    reference = Some(r);
+                    break;
+                }
+                Err(e) => println!(
+                    "| {m} | {label} (reference) | failed after {}: {e} | | | | | | |",
+                    fmt_time(t_ref)
+                ),
+            }
+        }
+        let Some(reference) = reference else {
+            println!("| {m} | no reference | | | | | | | |");
+            continue;
         };
-        let (t_ref, reference) = best_of(1, || {
-            closed_loop(&case, Contender::Project(reference_solver))
-        });
-        eprintln!(
-            "m = {m}: reference Dop853 rtol 1e-12 in {}",
-            fmt_time(t_ref)
-        );
-        println!(
-            "| {m} | Dop853 rtol 1e-12 (reference) | {} (N = 1) | {} | – | – | {} | – | – |",
-            fmt_time(t_ref),
-            reference.work.rhs,
-            reference.work.steps
-        );
         // Beyond 50 modes only the cheaper settings (the explicit solvers are stability-bound,
         // so their tolerance hardly matters; the stiff ones at 1e-9 would take many minutes).
         let heavy = m > 50;
@@ -506,6 +526,18 @@ fn loop_table(modes: &[usize]) {
         for c in contenders {
             // A first run tells how slow it is; fast ones are repeated.
             let (t1, trace) = best_of(1, || closed_loop(&case, c));
+            let trace = match trace {
+                Ok(t) => t,
+                Err(e) => {
+                    eprintln!("m = {m}: {} failed after {}", c.label(), fmt_time(t1));
+                    println!(
+                        "| {m} | {} | failed after {}: {e} | | | | | | |",
+                        c.label(),
+                        fmt_time(t1)
+                    );
+                    continue;
+                }
+            };
             let n = if t1 < 0.5 {
                 5
             } else if t1 < 5.0 {
@@ -514,7 +546,7 @@ fn loop_table(modes: &[usize]) {
                 1
             };
             let (t, trace) = if n > 1 {
-                let (t, tr) = best_of(n - 1, || closed_loop(&case, c));
+                let (t, tr) = best_of(n - 1, || closed_loop(&case, c).unwrap());
                 (t.min(t1), tr)
             } else {
                 (t1, trace)
@@ -659,7 +691,7 @@ fn criterion_m2(c: &mut Criterion) {
         Contender::Stiff(Method::TrBdf2, 1e-6),
     ] {
         g.bench_function(contender.label().replace(' ', "_"), |b| {
-            b.iter(|| closed_loop(&case, contender).work.rhs)
+            b.iter(|| closed_loop(&case, contender).unwrap().work.rhs)
         });
     }
     g.finish();
