@@ -202,15 +202,7 @@ impl ForwardDifference {
         }
     }
 
-    fn jvp(
-        &self,
-        f: &dyn Fn(f64, &[f64], &mut [f64]),
-        u: f64,
-        t: f64,
-        x: &[f64],
-        v: &[f64],
-        y: &mut [f64],
-    ) {
+    fn jvp(&self, f: &RhsFn<'_>, u: f64, t: f64, x: &[f64], v: &[f64], y: &mut [f64]) {
         let v_norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
         if v_norm == 0.0 {
             y.fill(0.0);
@@ -234,6 +226,9 @@ impl ForwardDifference {
     }
 }
 
+/// The plant's right-hand side with the held input: f(t, x) into dx.
+type RhsFn<'a> = dyn Fn(f64, &[f64], &mut [f64]) + 'a;
+
 /// Work counters of a run.
 #[derive(Debug, Clone, Copy, Default)]
 struct Work {
@@ -247,7 +242,7 @@ struct Work {
 /// unless `restart` is false, then steps it to `t1`.
 fn advance<'a, Eqn, S>(
     solver: &mut S,
-    f: &dyn Fn(f64, &[f64], &mut [f64]),
+    f: &RhsFn<'_>,
     t1: f64,
     restart: bool,
 ) -> Result<(), DiffsolError>
@@ -272,7 +267,7 @@ fn drive<'a, Eqn, S>(
     restart: bool,
     periods: usize,
     u: &Cell<f64>,
-    f: &dyn Fn(f64, &[f64], &mut [f64]),
+    f: &RhsFn<'_>,
     on_sample: &mut dyn FnMut(usize, f64, &[f64]) -> f64,
 ) -> Result<(usize, usize), DiffsolError>
 where
