@@ -703,13 +703,14 @@ fn main() {
                 .expect("STIFF_MODES: comma-separated mode counts")
         })
         .collect();
-    let case50 = Case::new(50);
-    let w = modal_frequencies(&case50.plant);
-    eprintln!(
-        "m = 50 benchmark arm: ω_1 = {:.4e}, ω_50 = {:.4e} rad/s",
-        w[0],
-        w[w.len() - 1]
-    );
+    for &m in &modes {
+        let w = modal_frequencies(&Case::new(m).plant);
+        eprintln!(
+            "m = {m} benchmark arm: ω_1 = {:.4e}, ω_{m} = {:.4e} rad/s (√(k_i/b22_ii))",
+            w[0],
+            w[w.len() - 1]
+        );
+    }
     if parts.contains("loop") {
         loop_table(&modes);
     }
