@@ -33,17 +33,100 @@ pub fn frequency_equation(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> f64
 /// It has the same roots and signs as [`frequency_equation`], stays of order one for every β
 /// (no overflow for any finite β), and is what the root search evaluates.
 pub fn frequency_equation_scaled(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> f64 {
-    let (s, c) = beta.sin_cos();
-    // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
-    let e2 = (-2.0 * beta).exp();
-    let sech = 2.0 * (-beta).exp() / (1.0 + e2);
-    let tanh = (1.0 - e2) / (1.0 + e2);
-    let (m, j) = (mass_ratio, inertia_ratio);
-    let b3 = beta * beta * beta;
-    let b4 = b3 * beta;
-    let num =
-        (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh) + m * j * b4 * (sech - c);
-    num / (1.0 + m * beta + j * b3 + m * j * b4)
+    BetaTerms::new(beta).eval(mass_ratio, inertia_ratio)
+}
+
+/// The parts of [`frequency_equation_scaled`] that depend on β alone (sin, cos, sech, tanh,
+/// β³, β⁴): computed once, they serve every payload (M, J). [`BetaTerms::eval`] finishes the
+/// evaluation with exactly the operations of the one-shot function, so the value is the same
+/// to the last bit.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BetaTerms {
+    beta: f64,
+    s: f64,
+    c: f64,
+    sech: f64,
+    tanh: f64,
+    b3: f64,
+    b4: f64,
+}
+
+impl BetaTerms {
+    fn new(beta: f64) -> Self {
+        let (s, c) = beta.sin_cos();
+        // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
+        let e2 = (-2.0 * beta).exp();
+        let sech = 2.0 * (-beta).exp() / (1.0 + e2);
+        let tanh = (1.0 - e2) / (1.0 + e2);
+        let b3 = beta * beta * beta;
+        let b4 = b3 * beta;
+        Self {
+            beta,
+            s,
+            c,
+            sech,
+            tanh,
+            b3,
+            b4,
+        }
+    }
+
+    fn eval(&self, m: f64, j: f64) -> f64 {
+        let Self {
+            beta,
+            s,
+            c,
+            sech,
+            tanh,
+            b3,
+            b4,
+        } = *self;
+        let num = (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh)
+            + m * j * b4 * (sech - c);
+        num / (1.0 + m * beta + j * b3 + m * j * b4)
+    }
+}
+
+/// The β-only terms at the scan points of [`frequency_roots`] for one start point of the scan,
+/// kept across calls: the scan grid depends on (M, J) only through its start
+/// 0.25·min(1, (M/3 + J)^{−1/4}), which is the same 0.25 for every payload with M/3 + J ≤ 1,
+/// so a search over payloads (the identification) evaluates sin, cos and the exponentials of
+/// the scan once instead of at every payload. The roots are bit-for-bit those of
+/// [`frequency_roots`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ScanCache {
+    start: f64,
+    points: Vec<BetaTerms>,
+}
+
+impl ScanCache {
+    /// The most scan points kept (the first 1024 reach β ≈ 50, about 15 modes).
+    const MAX_POINTS: usize = 1024;
+
+    /// [`frequency_roots`] with the scan's β-only terms taken from (and added to) the cache.
+    pub(crate) fn frequency_roots(
+        &mut self,
+        n: usize,
+        mass_ratio: f64,
+        inertia_ratio: f64,
+    ) -> Result<Vec<f64>, ModesError> {
+        roots_with(n, mass_ratio, inertia_ratio, |k, beta| {
+            if k == 0 && self.start.to_bits() != beta.to_bits() {
+                self.start = beta;
+                self.points.clear();
+            }
+            if let Some(t) = self.points.get(k) {
+                debug_assert_eq!(t.beta.to_bits(), beta.to_bits());
+                *t
+            } else {
+                let t = BetaTerms::new(beta);
+                if k == self.points.len() && k < Self::MAX_POINTS {
+                    self.points.push(t);
+                }
+                t
+            }
+        })
+    }
 }
 
 fn check_ratio(field: &'static str, value: f64) -> Result<(), ModesError> {
@@ -75,6 +158,17 @@ pub fn frequency_roots(
     mass_ratio: f64,
     inertia_ratio: f64,
 ) -> Result<Vec<f64>, ModesError> {
+    roots_with(n, mass_ratio, inertia_ratio, |_, beta| BetaTerms::new(beta))
+}
+
+/// The scan of [`frequency_roots`]; `terms(k, β)` gives the β-only terms at the k-th scan
+/// point β (k = 0 is the start).
+fn roots_with(
+    n: usize,
+    mass_ratio: f64,
+    inertia_ratio: f64,
+    mut terms: impl FnMut(usize, f64) -> BetaTerms,
+) -> Result<Vec<f64>, ModesError> {
     if n > MAX_MODES {
         return Err(ModesError::TooManyModes {
             requested: n,
@@ -89,7 +183,7 @@ pub fn frequency_roots(
     // (3/(M + 3J))^{1/4}/2; start well under it.
     let small = (1.0 / (mass_ratio / 3.0 + inertia_ratio + 1e-300)).powf(0.25);
     let mut a = 0.25 * small.min(1.0);
-    let mut fa = f(a);
+    let mut fa = terms(0, a).eval(mass_ratio, inertia_ratio);
     if fa.is_nan() {
         return Err(non_finite(
             format!("the frequency equation at beta = {a}"),
@@ -100,10 +194,12 @@ pub fn frequency_roots(
     }
     // Asymptotically β_n ≈ (n − 1/2)π; leave generous headroom before giving up.
     let beta_max = (n as f64 + 2.0) * PI + 10.0;
+    let mut k = 0;
     while roots.len() < n && a < beta_max {
         let h = (a / 8.0).min(PI / 64.0);
         let b = a + h;
-        let fb = f(b);
+        k += 1;
+        let fb = terms(k, b).eval(mass_ratio, inertia_ratio);
         if fb.is_nan() {
             return Err(non_finite(
                 format!("the frequency equation at beta = {b}"),
@@ -210,4 +306,68 @@ fn brent(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f
         fb = f(b);
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cached scan returns the roots of `frequency_roots` to the last bit, whether the
+    /// scan's start repeats (M/3 + J ≤ 1), changes from one call to the next, or the cache
+    /// is full, and the same errors.
+    #[test]
+    fn cached_scan_is_bit_identical() {
+        let mut cache = ScanCache::default();
+        let ratios = [
+            0.0, 1e-3, 0.0317, 0.120486, 0.5, 1.0, 2.9, 3.0, 7.5, 100.0, 1e4,
+        ];
+        for n in [1, 2, 3, 7, 20] {
+            for &m in &ratios {
+                for &j in &ratios {
+                    let plain = frequency_roots(n, m, j)
+                        .map(|r| r.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
+                    let cached = cache
+                        .frequency_roots(n, m, j)
+                        .map(|r| r.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
+                    assert_eq!(plain, cached, "n = {n}, M = {m}, J = {j}");
+                }
+            }
+        }
+        assert!(!cache.points.is_empty() && cache.points.len() <= ScanCache::MAX_POINTS);
+        assert_eq!(
+            frequency_roots(2, -1.0, 0.0),
+            cache.frequency_roots(2, -1.0, 0.0)
+        );
+        assert_eq!(
+            frequency_roots(2, 1e300, 1e300).is_err(),
+            cache.frequency_roots(2, 1e300, 1e300).is_err()
+        );
+    }
+
+    /// [`BetaTerms::eval`] is [`frequency_equation_scaled`] to the last bit.
+    #[test]
+    fn split_evaluation_is_bit_identical() {
+        for i in 0..2000 {
+            let beta = 1e-3 + 0.0173 * i as f64;
+            for (m, j) in [
+                (0.0, 0.0),
+                (0.12, 0.0),
+                (3.0, 0.5),
+                (0.0, 40.0),
+                (1e3, 1e-2),
+            ] {
+                let t = BetaTerms::new(beta);
+                let (s, c) = beta.sin_cos();
+                let e2 = (-2.0 * beta).exp();
+                let sech = 2.0 * (-beta).exp() / (1.0 + e2);
+                let tanh = (1.0 - e2) / (1.0 + e2);
+                let b3 = beta * beta * beta;
+                let b4 = b3 * beta;
+                let num = (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh)
+                    + m * j * b4 * (sech - c);
+                let direct = num / (1.0 + m * beta + j * b3 + m * j * b4);
+                assert_eq!(t.eval(m, j).to_bits(), direct.to_bits(), "{beta} {m} {j}");
+            }
+        }
+    }
 }

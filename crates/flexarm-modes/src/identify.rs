@@ -4,7 +4,8 @@
 //! for its two-mode arm, but not the beam parameters behind them. [`identify`] recovers them
 //! from the clamped-mass eigenproblem, without typing any of them in.
 
-use crate::{frequency_roots, Beam, BeamParameters, ModeShape, ModesError};
+use crate::frequency::ScanCache;
+use crate::{Beam, BeamParameters, ModeShape, ModesError};
 use std::f64::consts::PI;
 
 /// Stated modal data of an arm: the first clamped-mass eigenfrequencies and the modal
@@ -125,9 +126,9 @@ struct Fit {
     c_k: f64,
 }
 
-fn evaluate(t: &ModalTargets, m: f64, j: f64) -> Result<Fit, ModesError> {
+fn evaluate(t: &ModalTargets, cache: &mut ScanCache, m: f64, j: f64) -> Result<Fit, ModesError> {
     let n = t.frequencies_hz.len().max(t.stiffnesses.len());
-    let betas = frequency_roots(n, m, j)?;
+    let betas = cache.frequency_roots(n, m, j)?;
     let a: Vec<f64> = t
         .frequencies_hz
         .iter()
@@ -179,13 +180,14 @@ fn cost(r: &[f64]) -> f64 {
 /// remove the ambiguity.
 pub fn identify(targets: &ModalTargets) -> Result<Identification, ModesError> {
     targets.validate()?;
+    let cache = &mut ScanCache::default();
     let mut grid = vec![0.0];
     grid.extend((0..=20).map(|i| 10f64.powf(-3.0 + 0.25 * i as f64)));
     let g = grid.len();
     let mut costs = vec![0.0; g * g];
     for (a, &m) in grid.iter().enumerate() {
         for (b, &j) in grid.iter().enumerate() {
-            costs[a * g + b] = cost(&evaluate(targets, m, j)?.residuals);
+            costs[a * g + b] = cost(&evaluate(targets, cache, m, j)?.residuals);
         }
     }
     // Local minima of the grid (no lower 8-neighbour), best first; at most six starts.
@@ -207,7 +209,7 @@ pub fn identify(targets: &ModalTargets) -> Result<Identification, ModesError> {
     let mut optima: Vec<([f64; 2], Fit, f64, usize)> = Vec::new();
     let mut last_failure = None;
     for &(_, a, b) in &starts {
-        match refine(targets, [grid[a], grid[b]]) {
+        match refine(targets, cache, [grid[a], grid[b]]) {
             Ok(opt) => {
                 let same = |o: &([f64; 2], Fit, f64, usize)| {
                     (o.0[0] - opt.0[0]).abs() <= 1e-6 * (1e-3 + opt.0[0])
@@ -262,9 +264,10 @@ pub fn identify(targets: &ModalTargets) -> Result<Identification, ModesError> {
 /// Projected Levenberg–Marquardt on (M, J) ≥ 0 from `p`.
 fn refine(
     targets: &ModalTargets,
+    cache: &mut ScanCache,
     mut p: [f64; 2],
 ) -> Result<([f64; 2], Fit, f64, usize), ModesError> {
-    let f = |m: f64, j: f64| evaluate(targets, m, j);
+    let mut f = |m: f64, j: f64| evaluate(targets, cache, m, j);
     let mut fit = f(p[0], p[1])?;
     let mut c = cost(&fit.residuals);
     let mut lambda = 1e-3;
