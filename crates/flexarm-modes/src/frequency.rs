@@ -87,15 +87,14 @@ impl BetaTerms {
     }
 }
 
-/// The β-only terms at the scan points of [`frequency_roots`] for one start point of the scan,
-/// kept across calls: the scan grid depends on (M, J) only through its start
-/// 0.25·min(1, (M/3 + J)^{−1/4}), which is the same 0.25 for every payload with M/3 + J ≤ 1,
-/// so a search over payloads (the identification) evaluates sin, cos and the exponentials of
-/// the scan once instead of at every payload. The roots are bit-for-bit those of
+/// The β-only terms at the scan points of [`frequency_roots`] that start at β = 1/4, kept
+/// across calls: the scan grid depends on (M, J) only through its start
+/// 0.25·min(1, (M/3 + J)^{−1/4}), which is the same 1/4 for every payload with M/3 + J ≤ 1, so
+/// a search over payloads (the identification) evaluates sin, cos and the exponentials of that
+/// scan once instead of at every payload. The roots are bit-for-bit those of
 /// [`frequency_roots`].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ScanCache {
-    start: f64,
     points: Vec<BetaTerms>,
 }
 
@@ -110,22 +109,125 @@ impl ScanCache {
         mass_ratio: f64,
         inertia_ratio: f64,
     ) -> Result<Vec<f64>, ModesError> {
+        let mut common = false;
         roots_with(n, mass_ratio, inertia_ratio, |k, beta| {
-            if k == 0 && self.start.to_bits() != beta.to_bits() {
-                self.start = beta;
-                self.points.clear();
+            if k == 0 {
+                common = beta == COMMON_START;
+            }
+            if !common {
+                return None;
             }
             if let Some(t) = self.points.get(k) {
                 debug_assert_eq!(t.beta.to_bits(), beta.to_bits());
-                *t
-            } else {
-                let t = BetaTerms::new(beta);
-                if k == self.points.len() && k < Self::MAX_POINTS {
-                    self.points.push(t);
-                }
-                t
+                return Some(*t);
             }
+            let t = BetaTerms::new(beta);
+            if k == self.points.len() && k < Self::MAX_POINTS {
+                self.points.push(t);
+            }
+            Some(t)
         })
+    }
+}
+
+/// The scan's start for every payload with M/3 + J ≤ 1.
+const COMMON_START: f64 = 0.25;
+
+/// Certain signs of the frequency equation along the scan's constant-step part (step π/64),
+/// without sin, cos or exp at most points.
+///
+/// sin β, cos β and e^{−β} are carried from one scan point to the next by the rotation and
+/// the factor of one step (and recomputed with libm every [`FastSign::RESEED`] steps); the
+/// equation's numerator is then evaluated from them with a rigorous bound on its difference
+/// from the numerator that [`frequency_equation_scaled`] computes at the same β. Where the
+/// value exceeds the bound its sign is the sign of the exact evaluation (which is then finite
+/// and neither zero nor subnormal); elsewhere the scan evaluates exactly. The scan's decisions,
+/// and so its brackets and roots, are therefore those of the exact scan, bit for bit.
+///
+/// Bound (u = 2⁻⁵³, j steps since the last libm values, B ≥ β): libm's sin, cos, exp are
+/// within 1 ulp; each rotation adds at most 10u; the scan points β_{i+1} = fl(β_i + h) drift
+/// from β_r + jh by at most j·u·B. So |Δsin|, |Δcos| ≤ (4 + j(12 + B))u, the relative error of
+/// e^{−β} is η ≤ (4 + j(3 + B))u, and sech, tanh (from e^{−β} and its square) are within
+/// 4η + 9u. With Δ the largest of these, the numerator moves by at most 3.01·Δ·D, and the
+/// rounding of the two evaluations adds at most 40u·D, D = 1 + Mβ + Jβ³ + MJβ⁴. The
+/// threshold is four times that, plus D·10⁻²⁹⁰ against underflow of num/D.
+struct FastSign {
+    m: f64,
+    j: f64,
+    /// cos h, sin h, e^{−h} of the step h = π/64.
+    ch: f64,
+    sh: f64,
+    eh: f64,
+    s: f64,
+    c: f64,
+    e: f64,
+    /// Steps since the last libm values (`usize::MAX`: none yet).
+    steps: usize,
+}
+
+impl FastSign {
+    /// libm values at least every this many steps.
+    const RESEED: usize = 16;
+    /// The scan's constant step.
+    const STEP: f64 = PI / 64.0;
+
+    /// `None` unless every term of the numerator stays far from overflow up to `beta_max`
+    /// (then the exact evaluation cannot be NaN anywhere in the scan).
+    fn new(m: f64, j: f64, beta_max: f64) -> Option<Self> {
+        let bm = beta_max + 1.0;
+        let d_max = 1.0 + m * bm + j * bm * bm * bm + m * j * bm * bm * bm * bm;
+        if d_max.is_nan() || d_max >= 1e300 {
+            return None;
+        }
+        let (sh, ch) = Self::STEP.sin_cos();
+        Some(Self {
+            m,
+            j,
+            ch,
+            sh,
+            eh: (-Self::STEP).exp(),
+            s: 0.0,
+            c: 0.0,
+            e: 0.0,
+            steps: usize::MAX,
+        })
+    }
+
+    /// Advances to the scan point `beta` reached by the step `h` (called at every scan point,
+    /// in order); the sign of the exact scaled equation at `beta` if it is certain.
+    fn sign(&mut self, beta: f64, h: f64) -> Option<f64> {
+        if h != Self::STEP {
+            self.steps = usize::MAX;
+            return None;
+        }
+        if self.steps >= Self::RESEED {
+            (self.s, self.c) = beta.sin_cos();
+            self.e = (-beta).exp();
+            self.steps = 0;
+        } else {
+            let (s, c) = (self.s, self.c);
+            self.s = s * self.ch + c * self.sh;
+            self.c = c * self.ch - s * self.sh;
+            self.e *= self.eh;
+            self.steps += 1;
+        }
+        let (m, j, s, c, e) = (self.m, self.j, self.s, self.c, self.e);
+        let e2 = e * e;
+        let r = 1.0 / (1.0 + e2);
+        let sech = 2.0 * e * r;
+        let tanh = (1.0 - e2) * r;
+        let b3 = beta * beta * beta;
+        let b4 = b3 * beta;
+        let num = (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh)
+            + m * j * b4 * (sech - c);
+        let d = 1.0 + m * beta + j * b3 + m * j * b4;
+        const U: f64 = f64::EPSILON / 2.0;
+        let steps = self.steps as f64;
+        let trig = (4.0 + steps * (12.0 + beta)) * U;
+        let eta = (4.0 + steps * (3.0 + beta)) * U;
+        let delta = trig.max(4.0 * eta + 9.0 * U) + 1e-300;
+        let threshold = 4.0 * ((3.01 * delta + 40.0 * U) * d + 1e-290 * d);
+        (num.abs() > threshold).then(|| num.signum())
     }
 }
 
@@ -158,16 +260,18 @@ pub fn frequency_roots(
     mass_ratio: f64,
     inertia_ratio: f64,
 ) -> Result<Vec<f64>, ModesError> {
-    roots_with(n, mass_ratio, inertia_ratio, |_, beta| BetaTerms::new(beta))
+    roots_with(n, mass_ratio, inertia_ratio, |_, _| None)
 }
 
-/// The scan of [`frequency_roots`]; `terms(k, β)` gives the β-only terms at the k-th scan
-/// point β (k = 0 is the start).
+/// The scan of [`frequency_roots`]. `cached(k, β)` may give the β-only terms at the k-th scan
+/// point β (k = 0 is the start); where it does not, the scan asks [`FastSign`] for a certain
+/// sign and evaluates [`frequency_equation_scaled`] only where the sign is not certain or a
+/// bracket needs the values. Every value the scan uses is the exact one.
 fn roots_with(
     n: usize,
     mass_ratio: f64,
     inertia_ratio: f64,
-    mut terms: impl FnMut(usize, f64) -> BetaTerms,
+    mut cached: impl FnMut(usize, f64) -> Option<BetaTerms>,
 ) -> Result<Vec<f64>, ModesError> {
     if n > MAX_MODES {
         return Err(ModesError::TooManyModes {
@@ -178,43 +282,70 @@ fn roots_with(
     check_ratio("mass_ratio", mass_ratio)?;
     check_ratio("inertia_ratio", inertia_ratio)?;
     let f = |b: f64| frequency_equation_scaled(b, mass_ratio, inertia_ratio);
+    let nan = |b: f64, v: f64| {
+        non_finite(
+            format!("the frequency equation at beta = {b}"),
+            v,
+            mass_ratio,
+            inertia_ratio,
+        )
+    };
     let mut roots = Vec::with_capacity(n);
     // Near 0 the equation is 2 − (2M/3 + 2J) β⁴ + …, so no root lies below
     // (3/(M + 3J))^{1/4}/2; start well under it.
     let small = (1.0 / (mass_ratio / 3.0 + inertia_ratio + 1e-300)).powf(0.25);
     let mut a = 0.25 * small.min(1.0);
-    let mut fa = terms(0, a).eval(mass_ratio, inertia_ratio);
-    if fa.is_nan() {
-        return Err(non_finite(
-            format!("the frequency equation at beta = {a}"),
-            fa,
-            mass_ratio,
-            inertia_ratio,
-        ));
+    let first = cached(0, a);
+    let fa0 = match first {
+        Some(t) => t.eval(mass_ratio, inertia_ratio),
+        None => f(a),
+    };
+    if fa0.is_nan() {
+        return Err(nan(a, fa0));
     }
+    // The exact value at a, or (None) only its certain, nonzero sign `sa`.
+    let mut fa = Some(fa0);
+    let mut sa = fa0.signum();
     // Asymptotically β_n ≈ (n − 1/2)π; leave generous headroom before giving up.
     let beta_max = (n as f64 + 2.0) * PI + 10.0;
+    // A cached scan has every value at hand; the others take certain signs where they can.
+    let mut fast = match first {
+        Some(_) => None,
+        None => FastSign::new(mass_ratio, inertia_ratio, beta_max),
+    };
     let mut k = 0;
     while roots.len() < n && a < beta_max {
         let h = (a / 8.0).min(PI / 64.0);
         let b = a + h;
         k += 1;
-        let fb = terms(k, b).eval(mass_ratio, inertia_ratio);
+        let sign = fast.as_mut().and_then(|s| s.sign(b, h));
+        let fb = match cached(k, b) {
+            Some(t) => t.eval(mass_ratio, inertia_ratio),
+            None => match sign {
+                // f(b) ≠ 0 with the sign of f(a) (or f(a) = 0): no root in (a, b].
+                Some(sb) if fa == Some(0.0) || (fa != Some(0.0) && sa == sb) => {
+                    a = b;
+                    fa = None;
+                    sa = sb;
+                    continue;
+                }
+                _ => f(b),
+            },
+        };
         if fb.is_nan() {
-            return Err(non_finite(
-                format!("the frequency equation at beta = {b}"),
-                fb,
-                mass_ratio,
-                inertia_ratio,
-            ));
+            return Err(nan(b, fb));
         }
         if fb == 0.0 {
             roots.push(b);
-        } else if fa != 0.0 && fa.signum() != fb.signum() {
-            roots.push(brent(&f, a, b, fa, fb));
+        } else {
+            let fa = fa.unwrap_or_else(|| f(a));
+            if fa != 0.0 && fa.signum() != fb.signum() {
+                roots.push(brent(&f, a, b, fa, fb));
+            }
         }
         a = b;
-        fa = fb;
+        fa = Some(fb);
+        sa = fb.signum();
     }
     if roots.len() < n {
         return Err(ModesError::RootSearch {
@@ -312,39 +443,137 @@ fn brent(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f
 mod tests {
     use super::*;
 
-    /// The cached scan returns the roots of `frequency_roots` to the last bit, whether the
-    /// scan's start repeats (M/3 + J ≤ 1), changes from one call to the next, or the cache
-    /// is full, and the same errors.
+    /// The scan as it was before the cache and the certain signs: every scan point evaluated
+    /// by [`frequency_equation_scaled`].
+    fn reference_roots(n: usize, m: f64, j: f64) -> Result<Vec<f64>, ModesError> {
+        if n > MAX_MODES {
+            return Err(ModesError::TooManyModes {
+                requested: n,
+                limit: MAX_MODES,
+            });
+        }
+        check_ratio("mass_ratio", m)?;
+        check_ratio("inertia_ratio", j)?;
+        let f = |b: f64| frequency_equation_scaled(b, m, j);
+        let mut roots = Vec::with_capacity(n);
+        let small = (1.0 / (m / 3.0 + j + 1e-300)).powf(0.25);
+        let mut a = 0.25 * small.min(1.0);
+        let mut fa = f(a);
+        if fa.is_nan() {
+            return Err(non_finite(
+                format!("the frequency equation at beta = {a}"),
+                fa,
+                m,
+                j,
+            ));
+        }
+        let beta_max = (n as f64 + 2.0) * PI + 10.0;
+        while roots.len() < n && a < beta_max {
+            let h = (a / 8.0).min(PI / 64.0);
+            let b = a + h;
+            let fb = f(b);
+            if fb.is_nan() {
+                return Err(non_finite(
+                    format!("the frequency equation at beta = {b}"),
+                    fb,
+                    m,
+                    j,
+                ));
+            }
+            if fb == 0.0 {
+                roots.push(b);
+            } else if fa != 0.0 && fa.signum() != fb.signum() {
+                roots.push(brent(&f, a, b, fa, fb));
+            }
+            a = b;
+            fa = fb;
+        }
+        if roots.len() < n {
+            return Err(ModesError::RootSearch {
+                found: roots.len(),
+                requested: n,
+                beta_max: a,
+            });
+        }
+        Ok(roots)
+    }
+
+    fn bits(r: Result<Vec<f64>, ModesError>) -> Result<Vec<u64>, String> {
+        r.map(|v| v.iter().map(|b| b.to_bits()).collect())
+            .map_err(|e| format!("{e:?}"))
+    }
+
+    /// The plain and the cached scan return the roots (and errors) of the reference scan to
+    /// the last bit: payloads on and off the common start, extreme ratios, up to 300 modes,
+    /// and a full cache.
     #[test]
-    fn cached_scan_is_bit_identical() {
+    fn scans_are_bit_identical_to_the_reference() {
         let mut cache = ScanCache::default();
         let ratios = [
-            0.0, 1e-3, 0.0317, 0.120486, 0.5, 1.0, 2.9, 3.0, 7.5, 100.0, 1e4,
+            0.0, 1e-9, 1e-3, 0.0317, 0.120486, 0.5, 1.0, 2.9, 3.0, 7.5, 100.0, 1e4, 1e8, 1e40,
+            1e150,
         ];
-        for n in [1, 2, 3, 7, 20] {
+        for n in [1, 2, 3, 7, 20, 300] {
             for &m in &ratios {
                 for &j in &ratios {
-                    let plain = frequency_roots(n, m, j)
-                        .map(|r| r.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
-                    let cached = cache
-                        .frequency_roots(n, m, j)
-                        .map(|r| r.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
-                    assert_eq!(plain, cached, "n = {n}, M = {m}, J = {j}");
+                    let want = bits(reference_roots(n, m, j));
+                    assert_eq!(
+                        bits(frequency_roots(n, m, j)),
+                        want,
+                        "n = {n}, M = {m}, J = {j}"
+                    );
+                    let cached = bits(cache.frequency_roots(n, m, j));
+                    assert_eq!(cached, want, "cached, n = {n}, M = {m}, J = {j}");
                 }
             }
         }
-        assert!(!cache.points.is_empty() && cache.points.len() <= ScanCache::MAX_POINTS);
-        assert_eq!(
-            frequency_roots(2, -1.0, 0.0),
-            cache.frequency_roots(2, -1.0, 0.0)
-        );
-        assert_eq!(
-            frequency_roots(2, 1e300, 1e300).is_err(),
-            cache.frequency_roots(2, 1e300, 1e300).is_err()
-        );
+        assert_eq!(cache.points.len(), ScanCache::MAX_POINTS);
+        for (m, j) in [(-1.0, 0.0), (0.0, f64::NAN), (f64::INFINITY, 0.0)] {
+            let want = bits(reference_roots(2, m, j));
+            assert!(want.is_err());
+            assert_eq!(bits(frequency_roots(2, m, j)), want);
+            assert_eq!(bits(cache.frequency_roots(2, m, j)), want);
+        }
     }
 
-    /// [`BetaTerms::eval`] is [`frequency_equation_scaled`] to the last bit.
+    /// The same on pseudo-random payloads over twenty decades (log-uniform, and exact zeros).
+    #[test]
+    fn scans_are_bit_identical_on_random_payloads() {
+        let mut cache = ScanCache::default();
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for i in 0..3000 {
+            let (u1, u2, u3, u4) = (uniform(), uniform(), uniform(), uniform());
+            let ratio = |u: f64, v: f64| {
+                if u < 0.1 {
+                    0.0
+                } else {
+                    10f64.powf(-10.0 + 20.0 * v)
+                }
+            };
+            let (m, j) = (ratio(u1, u2), ratio(u3, u4));
+            let n = [1, 2, 2, 2, 3, 5, 12][i % 7];
+            let want = bits(reference_roots(n, m, j));
+            assert_eq!(
+                bits(frequency_roots(n, m, j)),
+                want,
+                "n = {n}, M = {m}, J = {j}"
+            );
+            assert_eq!(
+                bits(cache.frequency_roots(n, m, j)),
+                want,
+                "n = {n}, M = {m}, J = {j}"
+            );
+        }
+    }
+
+    /// [`BetaTerms::eval`] is [`frequency_equation_scaled`] as it was written before the
+    /// split, to the last bit.
     #[test]
     fn split_evaluation_is_bit_identical() {
         for i in 0..2000 {
