@@ -349,8 +349,18 @@ fn refine(
 impl Identification {
     /// The paper's benchmark beam, identified from the figures of §5
     /// ([`ModalTargets::de_luca_siciliano_1989`]).
+    ///
+    /// [`identify`] runs once per process: the result (the same for every call, since the
+    /// targets are fixed) is kept and cloned on later calls, so a command that needs the
+    /// benchmark arm in several places (its beam, its residuals, each scenario of `paper`)
+    /// pays for one identification.
     pub fn de_luca_siciliano_1989() -> Result<Self, ModesError> {
-        identify(&ModalTargets::de_luca_siciliano_1989())
+        static BENCHMARK: std::sync::OnceLock<Identification> = std::sync::OnceLock::new();
+        if let Some(id) = BENCHMARK.get() {
+            return Ok(id.clone());
+        }
+        let id = identify(&ModalTargets::de_luca_siciliano_1989())?;
+        Ok(BENCHMARK.get_or_init(|| id).clone())
     }
 }
 

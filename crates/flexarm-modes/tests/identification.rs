@@ -244,3 +244,14 @@ fn positions_outside_the_link_are_errors() {
     assert!(flexarm_modes::frequency_roots(3, -1.0, 0.0).is_err());
     assert!(flexarm_modes::ModeShape::new(0.0, 0.0, 0.0).is_err());
 }
+
+/// The benchmark identification is computed once per process; every call returns exactly what
+/// a fresh `identify` of the paper's figures returns.
+#[test]
+fn benchmark_identification_is_kept_and_identical() {
+    let fresh = identify(&ModalTargets::de_luca_siciliano_1989()).unwrap();
+    for _ in 0..3 {
+        assert_eq!(Identification::de_luca_siciliano_1989().unwrap(), fresh);
+        assert_eq!(Beam::de_luca_siciliano_1989().unwrap(), fresh.beam);
+    }
+}
