@@ -92,10 +92,48 @@ pub fn csv_header(r: &Record) -> String {
 /// rad, the further states of wrapped plants as `extra_i`); for another plant
 /// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. Numbers are in Rust's shortest
 /// round-trip form, so the file reproduces the record exactly.
+///
+/// A long record is formatted in two halves on two threads when the machine has two cores
+/// (the text is the same: the halves are joined in order); float formatting is most of the
+/// time of a `run` after the simulation.
 pub fn record_csv(r: &Record) -> String {
     let mut out = csv_header(r);
     out.push('\n');
-    for k in 0..r.len() {
+    let rows = r.len();
+    // About 20 characters per number in shortest round-trip form.
+    let row_chars = 20 * (out.matches(',').count() + 1);
+    out.reserve(rows * row_chars);
+    let parallel = rows >= PARALLEL_CSV_ROWS
+        && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+    if !parallel {
+        push_rows(r, 0..rows, &mut out);
+        return out;
+    }
+    let mid = rows / 2;
+    let tail = std::thread::scope(|s| {
+        let second = std::thread::Builder::new().spawn_scoped(s, || {
+            let mut tail = String::with_capacity((rows - mid) * row_chars);
+            push_rows(r, mid..rows, &mut tail);
+            tail
+        });
+        push_rows(r, 0..mid, &mut out);
+        second.ok().and_then(|h| h.join().ok())
+    });
+    match tail {
+        Some(tail) => out.push_str(&tail),
+        // No second thread (or it failed): the second half on this one.
+        None => push_rows(r, mid..rows, &mut out),
+    }
+    out
+}
+
+/// Records with at least this many rows are formatted on two threads by [`record_csv`]
+/// (below it, starting a thread costs more than it saves).
+const PARALLEL_CSV_ROWS: usize = 1000;
+
+/// The CSV rows `range` of `r` (see [`record_csv`]), each ending in a newline.
+fn push_rows(r: &Record, range: std::ops::Range<usize>, out: &mut String) {
+    for k in range {
         let _ = write!(out, "{}", r.t[k]);
         let mut col = |v: f64| {
             let _ = write!(out, ",{v}");
@@ -136,7 +174,6 @@ pub fn record_csv(r: &Record) -> String {
         }
         out.push('\n');
     }
-    out
 }
 
 /// The CSV text of a run ([`record_csv`] of its record).
