@@ -93,9 +93,10 @@ pub fn csv_header(r: &Record) -> String {
 /// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. Numbers are in Rust's shortest
 /// round-trip form, so the file reproduces the record exactly.
 ///
-/// A long record is formatted in two halves on two threads when the machine has two cores
-/// (the text is the same: the halves are joined in order); float formatting is most of the
-/// time of a `run` after the simulation.
+/// A long record is formatted on two threads when the machine has two cores: both take blocks
+/// of rows in turn, and the blocks are joined in order, so the text is the same (float
+/// formatting is most of the time of a `run` after the simulation). Small blocks keep the wait
+/// for the other thread short when the cores are busy with other work.
 pub fn record_csv(r: &Record) -> String {
     let mut out = csv_header(r);
     out.push('\n');
@@ -109,20 +110,36 @@ pub fn record_csv(r: &Record) -> String {
         push_rows(r, 0..rows, &mut out);
         return out;
     }
-    let mid = rows / 2;
-    let tail = std::thread::scope(|s| {
-        let second = std::thread::Builder::new().spawn_scoped(s, || {
-            let mut tail = String::with_capacity((rows - mid) * row_chars);
-            push_rows(r, mid..rows, &mut tail);
-            tail
-        });
-        push_rows(r, 0..mid, &mut out);
-        second.ok().and_then(|h| h.join().ok())
+    let blocks = rows.div_ceil(CSV_BLOCK_ROWS);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let take = || {
+        let mut done = Vec::new();
+        loop {
+            let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if b >= blocks {
+                return done;
+            }
+            let range = b * CSV_BLOCK_ROWS..((b + 1) * CSV_BLOCK_ROWS).min(rows);
+            let mut text = String::with_capacity(range.len() * row_chars);
+            push_rows(r, range, &mut text);
+            done.push((b, text));
+        }
+    };
+    let mut done = std::thread::scope(|s| {
+        // Without a second thread this one takes every block.
+        let helper = std::thread::Builder::new().spawn_scoped(s, take);
+        let mut done = take();
+        if let Ok(helper) = helper {
+            match helper.join() {
+                Ok(theirs) => done.extend(theirs),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        done
     });
-    match tail {
-        Some(tail) => out.push_str(&tail),
-        // No second thread (or it failed): the second half on this one.
-        None => push_rows(r, mid..rows, &mut out),
+    done.sort_by_key(|d| d.0);
+    for (_, text) in done {
+        out.push_str(&text);
     }
     out
 }
@@ -130,6 +147,9 @@ pub fn record_csv(r: &Record) -> String {
 /// Records with at least this many rows are formatted on two threads by [`record_csv`]
 /// (below it, starting a thread costs more than it saves).
 const PARALLEL_CSV_ROWS: usize = 1000;
+
+/// Rows per block of the two-thread [`record_csv`].
+const CSV_BLOCK_ROWS: usize = 256;
 
 /// The CSV rows `range` of `r` (see [`record_csv`]), each ending in a newline.
 fn push_rows(r: &Record, range: std::ops::Range<usize>, out: &mut String) {
