@@ -8,7 +8,7 @@
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use flexarm::control::{Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference};
 use flexarm::dynamics::{Arm, FlexibleArm, Plant};
-use flexarm::modes::{Beam, ModalQuantities, ModeBasis, ModeShapes};
+use flexarm::modes::{identify, Beam, ModalQuantities, ModalTargets, ModeBasis, ModeShapes};
 use flexarm::sim::{simulate, Settings, Solver};
 
 fn model(m: usize) -> FlexibleArm<f64> {
@@ -120,5 +120,21 @@ fn modes(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, torque, forward_dynamics, paper_run, modes);
+/// The identification of the benchmark arm from the paper's f₁, f₂, k₁, k₂ (what every command
+/// without `--arm` runs once at start-up; `identify` itself, not the per-process copy).
+fn identification(c: &mut Criterion) {
+    let targets = ModalTargets::de_luca_siciliano_1989();
+    c.bench_function("identify_benchmark_arm", |b| {
+        b.iter(|| identify(black_box(&targets)).unwrap())
+    });
+}
+
+criterion_group!(
+    benches,
+    torque,
+    forward_dynamics,
+    paper_run,
+    modes,
+    identification
+);
 criterion_main!(benches);
