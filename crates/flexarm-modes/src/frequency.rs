@@ -150,7 +150,7 @@ const COMMON_START: f64 = 0.25;
 /// e^{−β} is η ≤ (4 + j(3 + B))u, and sech, tanh (from e^{−β} and its square) are within
 /// 4η + 9u. With Δ the largest of these, the numerator moves by at most 3.01·Δ·D, and the
 /// rounding of the two evaluations adds at most 40u·D, D = 1 + Mβ + Jβ³ + MJβ⁴. The
-/// threshold is four times that, plus D·10⁻²⁹⁰ against underflow of num/D.
+/// threshold is four times that plus D·10⁻²⁹⁰ (against underflow of num/D).
 struct FastSign {
     m: f64,
     j: f64,
