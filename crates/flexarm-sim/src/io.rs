@@ -92,68 +92,10 @@ pub fn csv_header(r: &Record) -> String {
 /// rad, the further states of wrapped plants as `extra_i`); for another plant
 /// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. Numbers are in Rust's shortest
 /// round-trip form, so the file reproduces the record exactly.
-///
-/// A long record is formatted on two threads when the machine has two cores: both take blocks
-/// of rows in turn, and the blocks are joined in order, so the text is the same (float
-/// formatting is most of the time of a `run` after the simulation). Small blocks keep the wait
-/// for the other thread short when the cores are busy with other work.
 pub fn record_csv(r: &Record) -> String {
     let mut out = csv_header(r);
     out.push('\n');
-    let rows = r.len();
-    // About 20 characters per number in shortest round-trip form.
-    let row_chars = 20 * (out.matches(',').count() + 1);
-    out.reserve(rows * row_chars);
-    let parallel = rows >= PARALLEL_CSV_ROWS
-        && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    if !parallel {
-        push_rows(r, 0..rows, &mut out);
-        return out;
-    }
-    let blocks = rows.div_ceil(CSV_BLOCK_ROWS);
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let take = || {
-        let mut done = Vec::new();
-        loop {
-            let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            if b >= blocks {
-                return done;
-            }
-            let range = b * CSV_BLOCK_ROWS..((b + 1) * CSV_BLOCK_ROWS).min(rows);
-            let mut text = String::with_capacity(range.len() * row_chars);
-            push_rows(r, range, &mut text);
-            done.push((b, text));
-        }
-    };
-    let mut done = std::thread::scope(|s| {
-        // Without a second thread this one takes every block.
-        let helper = std::thread::Builder::new().spawn_scoped(s, take);
-        let mut done = take();
-        if let Ok(helper) = helper {
-            match helper.join() {
-                Ok(theirs) => done.extend(theirs),
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
-        }
-        done
-    });
-    done.sort_by_key(|d| d.0);
-    for (_, text) in done {
-        out.push_str(&text);
-    }
-    out
-}
-
-/// Records with at least this many rows are formatted on two threads by [`record_csv`]
-/// (below it, starting a thread costs more than it saves).
-const PARALLEL_CSV_ROWS: usize = 1000;
-
-/// Rows per block of the two-thread [`record_csv`].
-const CSV_BLOCK_ROWS: usize = 256;
-
-/// The CSV rows `range` of `r` (see [`record_csv`]), each ending in a newline.
-fn push_rows(r: &Record, range: std::ops::Range<usize>, out: &mut String) {
-    for k in range {
+    for k in 0..r.len() {
         let _ = write!(out, "{}", r.t[k]);
         let mut col = |v: f64| {
             let _ = write!(out, ",{v}");
@@ -194,6 +136,7 @@ fn push_rows(r: &Record, range: std::ops::Range<usize>, out: &mut String) {
         }
         out.push('\n');
     }
+    out
 }
 
 /// The CSV text of a run ([`record_csv`] of its record).

@@ -1,5 +1,5 @@
-//! The trajectory CSV of a long record (formatted in two halves on two threads when the
-//! machine has two cores) is the record row by row, in order, in shortest round-trip form.
+//! The trajectory CSV of a long record is the record row by row, in order, in shortest
+//! round-trip form.
 
 use flexarm_sim::Solver;
 
