@@ -16,7 +16,10 @@ fn empty_scenario_has_the_papers_defaults() {
     let s = Scenario::from_toml("", "empty.toml").unwrap();
     assert_eq!(s.settings.duration, 4.0);
     assert_eq!(s.settings.sample_time, 1e-3);
-    assert!(matches!(s.settings.solver, Solver::Dopri5 { .. }));
+    // "auto", which is Dopri5 at rtol 1e-9 for the paper's two-mode arm.
+    assert_eq!(s.settings.solver, Solver::Auto);
+    let short = Scenario::from_toml("[simulation]\nduration = 0.01\n", "short.toml").unwrap();
+    assert_eq!(short.run().unwrap().solver, Solver::DEFAULT_DOPRI5);
     assert_eq!((s.gains.kp(), s.gains.kv()), (2500.0, 100.0));
     assert_eq!(s.controller_kind, ControllerKind::JointInversion);
     assert_eq!(
@@ -106,6 +109,19 @@ fn bad_scenarios_name_the_key_and_value() {
             &["simulation.solver", "euler"],
         ),
         ("[simulation]\nsubsteps = 4\n", &["simulation.substeps"]),
+        ("[simulation]\nnodes = 3\n", &["simulation.nodes"]),
+        (
+            "[simulation]\nsolver = \"exponential\"\nnodes = 9\n",
+            &["simulation.nodes", "1..=6"],
+        ),
+        (
+            "[simulation]\nsolver = \"exponential\"\nrtol = 1e-6\n",
+            &["simulation.rtol"],
+        ),
+        (
+            "[plant]\nactuator_time_constant = 0.01\n[simulation]\nsolver = \"exponential\"\n",
+            &["simulation.solver", "actuator_time_constant"],
+        ),
         ("[plant]\nmodes = 1\n", &["plant.modes"]),
         (
             "[plant]\npayload_scale = -2.0\n",
@@ -139,4 +155,34 @@ fn unstable_point_runs_when_asked() {
         s.run(),
         Err(flexarm_sim::SimError::Diverged { .. })
     ));
+}
+
+#[test]
+fn exponential_solver_keys() {
+    let s = Scenario::from_toml(
+        "[simulation]\nsolver = \"exponential\"\nnodes = 2\nsubsteps = 3\nduration = 0.05\n",
+        "e.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        s.settings.solver,
+        Solver::Exponential {
+            nodes: 2,
+            substeps: 3
+        }
+    );
+    let sim = s.run().unwrap();
+    assert_eq!(sim.solver, s.settings.solver);
+    // A many-mode plant under "auto" runs the exponential integrator.
+    let s = Scenario::from_toml(
+        "[plant]\nmodes = 30\n[simulation]\nduration = 0.05\n",
+        "auto.toml",
+    )
+    .unwrap();
+    assert_eq!(s.run().unwrap().solver, Solver::DEFAULT_EXPONENTIAL);
+    let json = flexarm_sim::io::summary_json(
+        &s.run().unwrap(),
+        &flexarm_sim::io::Outcome::Completed,
+    );
+    assert_eq!(json["solver"], "exponential");
 }

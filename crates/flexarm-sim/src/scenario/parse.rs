@@ -531,14 +531,10 @@ fn simulation_settings(
     let d = crate::Settings::default();
     let rtol = s.rtol.unwrap_or(1e-9);
     let atol = s.atol.unwrap_or(1e-12);
-    // Without `solver`: "auto", unless a key of one solver says which (rtol/atol: dopri5,
-    // nodes: exponential, substeps: rk4).
+    // Without `solver`: "auto", or "dopri5" when tolerances are given (as before "auto" was
+    // the default). `substeps` and `nodes` need their solver named.
     let implied = if s.rtol.is_some() || s.atol.is_some() {
         "dopri5"
-    } else if s.nodes.is_some() {
-        "exponential"
-    } else if s.substeps.is_some() {
-        "rk4"
     } else {
         "auto"
     };
