@@ -29,7 +29,11 @@ fn rk4_substeps(plant: &FlexibleArm<f64>) -> usize {
 /// One run of the m-mode plant under the two-mode law; the wall time excludes building the
 /// plant and the law but includes everything the solver prepares (the exponential
 /// integrator's modal form).
-fn run(plant: &FlexibleArm<f64>, nominal: &FlexibleArm<f64>, solver: Solver) -> (Simulation, f64) {
+fn run(
+    plant: &FlexibleArm<f64>,
+    nominal: &FlexibleArm<f64>,
+    solver: Solver,
+) -> Result<(Simulation, f64), String> {
     let mut law = JointInversion::closed_loop(
         nominal,
         Gains::de_luca_siciliano_1989(),
@@ -45,8 +49,8 @@ fn run(plant: &FlexibleArm<f64>, nominal: &FlexibleArm<f64>, solver: Solver) -> 
             ..Settings::default()
         })
         .run()
-        .unwrap_or_else(|e| panic!("{solver:?}: {e}"));
-    (sim, start.elapsed().as_secs_f64())
+        .map_err(|e| format!("{solver:?}: {e}"))?;
+    Ok((sim, start.elapsed().as_secs_f64()))
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -77,14 +81,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| --- | --- | --- | --- | --- | --- |");
     for &m in &modes {
         let plant = FlexibleArm::<f64>::new(&base.with_modes(m))?;
-        let (reference, _) = run(
+        // Dop853 at rtol 1e-12; where ode_solvers' Dop853 stops on its stiffness test (m = 200),
+        // our Dopri5 at rtol 1e-12 (without that test's abort: it keeps going).
+        let reference = match run(
             &plant,
             &nominal,
             Solver::Dop853 {
                 rtol: 1e-12,
                 atol: 1e-14,
             },
-        );
+        ) {
+            Ok((sim, _)) => sim,
+            Err(e) => {
+                println!(
+                    "| {m} | reference dop853 1e-12 failed ({e}); dopri5 1e-12 instead | | | | |"
+                );
+                run(
+                    &plant,
+                    &nominal,
+                    Solver::Dopri5 {
+                        rtol: 1e-12,
+                        atol: 1e-14,
+                    },
+                )?
+                .0
+            }
+        };
         let solvers = [
             Solver::Dopri5 {
                 rtol: 1e-9,
@@ -105,11 +127,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             // The slow explicit runs at large m once, the others best of REPEATS.
             let repeats = if m >= 64 && k < 3 { 1 } else { REPEATS };
             for _ in 0..repeats {
-                let (sim, t) = run(&plant, &nominal, solver);
-                best = best.min(t);
-                last = Some(sim);
+                match run(&plant, &nominal, solver) {
+                    Ok((sim, t)) => {
+                        best = best.min(t);
+                        last = Some(sim);
+                    }
+                    Err(e) => {
+                        println!("| {m} | {} | failed: {e} | | | |", names[k]);
+                        break;
+                    }
+                }
             }
-            let sim = last.expect("ran");
+            let Some(sim) = last else { continue };
             let theta = max_diff(&sim.record.theta, &reference.record.theta);
             let tip = max_diff(&sim.record.tip_x, &reference.record.tip_x);
             times[k].push((m as f64, best / DURATION));

@@ -315,11 +315,28 @@ fn many_mode_plant_under_the_two_mode_controller_agrees_with_dop853() {
     // A 24-mode plant (ω_max ≈ 2.5e4 rad/s) under the paper's 2-mode PD for 0.5 s.
     let nominal = common::benchmark();
     let plant = arm(24, 1.0, 0.0);
+    let law = || Box::new(Pd::new(&nominal, Gains::de_luca_siciliano_1989())) as Box<_>;
+    let (sim, (theta, tip)) = against_dop853(&plant, &law, 0.5, Solver::Auto);
+    assert_eq!(sim.solver, Solver::DEFAULT_EXPONENTIAL, "auto picks it");
+    assert!(
+        theta < 1e-11 && tip < 1e-10,
+        "theta {theta:e} rad, tip {tip:e} ft"
+    );
+}
+
+/// The run of `plant` under a law from `law` with `solver`, and its max θ (rad) and tip-x (ft)
+/// differences from the same run with Dop853 at rtol 1e-12, atol 1e-14.
+fn against_dop853(
+    plant: &dyn Plant<f64>,
+    law: &dyn Fn() -> Box<dyn Controller<f64>>,
+    duration: f64,
+    solver: Solver,
+) -> (Simulation, (f64, f64)) {
     let run = |solver| {
-        let mut law = Pd::new(&nominal, Gains::de_luca_siciliano_1989());
-        Simulation::builder(&plant, &mut law, &Cycloidal::de_luca_siciliano_1989())
+        let mut law = law();
+        Simulation::builder(plant, &mut *law, &Cycloidal::de_luca_siciliano_1989())
             .settings(Settings {
-                duration: 0.5,
+                duration,
                 solver,
                 max_rhs_evaluations: Some(1_000_000_000),
                 ..Settings::default()
@@ -331,13 +348,9 @@ fn many_mode_plant_under_the_two_mode_controller_agrees_with_dop853() {
         rtol: 1e-12,
         atol: 1e-14,
     });
-    let sim = run(Solver::Auto);
-    assert_eq!(sim.solver, Solver::DEFAULT_EXPONENTIAL, "auto picks it");
-    let (theta, tip) = record_diff(&sim, &reference);
-    assert!(
-        theta < 1e-11 && tip < 1e-10,
-        "theta {theta:e} rad, tip {tip:e} ft"
-    );
+    let sim = run(solver);
+    let diff = record_diff(&sim, &reference);
+    (sim, diff)
 }
 
 #[test]
@@ -351,29 +364,17 @@ fn wrappers_and_a_payload_change_agree_with_dop853() {
     let switching = PayloadChange::new::<f64>(light.clone(), heavy, 0.8005).unwrap();
     let sat = TorqueSaturation::new(switching, 2.0).unwrap();
     let plant = HubFriction::new::<f64>(sat, 0.05, 0.1, 0.05).unwrap();
-    let run = |solver| {
-        let mut law = JointInversion::closed_loop(
-            &light,
-            Gains::de_luca_siciliano_1989(),
-            InversionOptions::default(),
-        )
-        .unwrap();
-        Simulation::builder(&plant, &mut law, &Cycloidal::de_luca_siciliano_1989())
-            .settings(Settings {
-                duration: 1.5,
-                solver,
-                max_rhs_evaluations: Some(1_000_000_000),
-                ..Settings::default()
-            })
-            .run()
-            .unwrap()
+    let law = || {
+        Box::new(
+            JointInversion::closed_loop(
+                &light,
+                Gains::de_luca_siciliano_1989(),
+                InversionOptions::default(),
+            )
+            .unwrap(),
+        ) as Box<_>
     };
-    let reference = run(Solver::Dop853 {
-        rtol: 1e-12,
-        atol: 1e-14,
-    });
-    let sim = run(Solver::DEFAULT_EXPONENTIAL);
-    let (theta, tip) = record_diff(&sim, &reference);
+    let (_, (theta, tip)) = against_dop853(&plant, &law, 1.5, Solver::DEFAULT_EXPONENTIAL);
     assert!(
         theta < 1e-9 && tip < 1e-8,
         "theta {theta:e} rad, tip {tip:e} ft"

@@ -180,9 +180,7 @@ fn exponential_solver_keys() {
     )
     .unwrap();
     assert_eq!(s.run().unwrap().solver, Solver::DEFAULT_EXPONENTIAL);
-    let json = flexarm_sim::io::summary_json(
-        &s.run().unwrap(),
-        &flexarm_sim::io::Outcome::Completed,
-    );
+    let json =
+        flexarm_sim::io::summary_json(&s.run().unwrap(), &flexarm_sim::io::Outcome::Completed);
     assert_eq!(json["solver"], "exponential");
 }
