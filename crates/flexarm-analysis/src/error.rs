@@ -1,0 +1,47 @@
+//! The error type of `flexarm-analysis`.
+
+use flexarm_modes::ModesError;
+
+/// Everything that can go wrong when building an [`crate::ExactArm`] or asking it for a
+/// transfer function, poles or zeros. Every variant names the offending value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AnalysisError {
+    /// The beam parameters are invalid (see [`flexarm_modes::Beam::new`]).
+    #[error(transparent)]
+    Beam(#[from] ModesError),
+    /// The hub inertia I₀ is negative or non-finite.
+    #[error("hub inertia I_0 = {value} must be finite and >= 0")]
+    HubInertia {
+        /// The rejected value.
+        value: f64,
+    },
+    /// The hub inertia combines with the beam into a non-finite I₀/(ρAL³).
+    #[error("hub inertia ratio I_0 / (rho_A L^3) = {value} is not finite")]
+    HubInertiaRatio {
+        /// The non-finite ratio.
+        value: f64,
+    },
+    /// An output point η outside (0, L] or non-finite.
+    #[error("output point eta = {eta} is outside (0, L = {length}]")]
+    Point {
+        /// The rejected point.
+        eta: f64,
+        /// The link length L.
+        length: f64,
+    },
+    /// A frequency bound that is not finite and > 0.
+    #[error("frequency bound {value} rad/s must be finite and > 0")]
+    FrequencyBound {
+        /// The rejected bound.
+        value: f64,
+    },
+    /// A Laplace variable with a non-finite part.
+    #[error("Laplace variable s = {re} + {im} i is not finite")]
+    NonFiniteS {
+        /// Real part of s.
+        re: f64,
+        /// Imaginary part of s.
+        im: f64,
+    },
+}

@@ -1,0 +1,417 @@
+//! The exact transfer functions of the linearized Euler–Bernoulli link (see the crate docs
+//! for the derivation).
+
+use crate::AnalysisError;
+use flexarm_modes::{find_root_bracketed, frequency_equation_scaled, Beam};
+use nalgebra::{Complex, Matrix4, Vector4};
+
+type C = Complex<f64>;
+
+/// |λ| below which the Krylov–Duncan power series form is used (above it the bounded
+/// exponential form); see [`ExactArm`].
+pub const SERIES_FORM_MAX_LAMBDA: f64 = 2.0;
+
+/// The step (in λ = βL, or in k = |λ| on the real axis) of the sign scans of
+/// [`ExactArm::poles`] and [`ExactArm::zeros`]. Roots of the scanned functions are
+/// asymptotically π (poles, imaginary-axis zeros) or √2·π·L/η (real-axis zeros) apart.
+pub const SCAN_STEP: f64 = std::f64::consts::PI / 128.0;
+
+/// The first scan point (λ, or k): every scanned function is bounded away from zero below it.
+const SCAN_START: f64 = 1e-3;
+
+/// An output of the linearized arm, driven by the hub torque τ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Output {
+    /// The hub angle θ: G_θ(s) = θ/τ.
+    Hub,
+    /// The angle y(η) = θ + w(η)/η of the link point at distance η, 0 < η ≤ L, seen from the
+    /// hub: G_y(s; η).
+    Point(f64),
+    /// The tip displacement L·θ + w(L): G_tip(s) = L·G_y(s; L).
+    Tip,
+}
+
+/// Zeros of a transfer function on the two axes (the zeros are symmetric: each ω gives the
+/// pair ±iω, each σ the pair ±σ).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Zeros {
+    /// ω > 0 (rad/s) with G(±iω) = 0, increasing.
+    pub imaginary_axis: Vec<f64>,
+    /// σ > 0 (1/s) with G(±σ) = 0, increasing.
+    pub real_axis: Vec<f64>,
+}
+
+impl Zeros {
+    /// The zeros in the closed upper-right quadrant as complex numbers: iω for every
+    /// imaginary-axis zero, then σ for every real-axis zero (their mirror images −iω, −σ are
+    /// zeros too).
+    pub fn as_complex(&self) -> Vec<Complex<f64>> {
+        self.imaginary_axis
+            .iter()
+            .map(|&w| Complex::new(0.0, w))
+            .chain(self.real_axis.iter().map(|&s| Complex::new(s, 0.0)))
+            .collect()
+    }
+}
+
+/// The solution φ(ξ; λ) of the hub-driven boundary-value problem (crate docs, eq. (3)).
+#[derive(Debug, Clone, Copy)]
+enum Solution {
+    /// φ = g₁ + a g₂ + b g₃ (Krylov–Duncan series, |λ| < [`SERIES_FORM_MAX_LAMBDA`]).
+    Series { z: C, a: C, b: C },
+    /// φ = Σ c_j v_j(ξ) with the bounded exponentials v_j.
+    Exponential { m1: C, m2: C, lambda: C, c: Vector4<C> },
+}
+
+/// g_r(ξ; z) = Σ_k z^k ξ^{4k+r}/(4k+r)!, r = 0..3 (entire in z, real for real z).
+fn g_series(z: C, xi: f64) -> [C; 4] {
+    let w = z * xi.powi(4);
+    let mut out = [C::new(0.0, 0.0); 4];
+    for (r, o) in out.iter_mut().enumerate() {
+        let mut fact = 1.0;
+        for i in 1..=r {
+            fact *= i as f64;
+        }
+        let mut term = C::new(xi.powi(r as i32) / fact, 0.0);
+        let mut sum = term;
+        for k in 0..40 {
+            let n = (4 * k + r) as f64;
+            term *= w / ((n + 1.0) * (n + 2.0) * (n + 3.0) * (n + 4.0));
+            sum += term;
+            if term.norm() < 1e-18 * sum.norm() {
+                break;
+            }
+        }
+        *o = sum;
+    }
+    out
+}
+
+/// The bounded exponential basis at ξ: values v_j(ξ) and derivative factors d_j (so that
+/// v_j^{(k)} = λ^k d_j^k v_j): v = (e^{−m₁ξ}, e^{−m₁(1−ξ)}, e^{−m₂ξ}, e^{−m₂(1−ξ)}).
+fn exp_basis(m1: C, m2: C, lambda: C, xi: f64) -> ([C; 4], [C; 4]) {
+    let v = [
+        (-m1 * xi).exp(),
+        (-m1 * (1.0 - xi)).exp(),
+        (-m2 * xi).exp(),
+        (-m2 * (1.0 - xi)).exp(),
+    ];
+    let d = [-m1 / lambda, m1 / lambda, -m2 / lambda, m2 / lambda];
+    (v, d)
+}
+
+impl Solution {
+    fn new(lambda: C, mass: f64, inertia: f64) -> Self {
+        let z = lambda * lambda * lambda * lambda;
+        if lambda.norm() < SERIES_FORM_MAX_LAMBDA {
+            let [g0, g1, g2, g3] = g_series(z, 1.0);
+            let (m, j) = (mass, inertia);
+            let q11 = g0 - z * j * g1;
+            let q12 = g1 - z * j * g2;
+            let q21 = z * (g3 + g2 * m);
+            let q22 = g0 + z * m * g3;
+            let r2 = z * (g3 - g0 * j);
+            let r3 = z * (g2 + g1 * m);
+            let det = q11 * q22 - q12 * q21;
+            let a = (-r2 * q22 + r3 * q12) / det;
+            let b = (-q11 * r3 + q21 * r2) / det;
+            return Self::Series { z, a, b };
+        }
+        let flip = |mu: C| if mu.re >= 0.0 { mu } else { -mu };
+        let m1 = flip(lambda);
+        let m2 = flip(C::new(0.0, 1.0) * lambda);
+        let (v0, d0) = exp_basis(m1, m2, lambda, 0.0);
+        let (v1, d1) = exp_basis(m1, m2, lambda, 1.0);
+        let l3 = lambda * lambda * lambda;
+        let mut mat = Matrix4::<C>::zeros();
+        for jj in 0..4 {
+            mat[(0, jj)] = v0[jj];
+            mat[(1, jj)] = d0[jj] * v0[jj];
+            mat[(2, jj)] = (d1[jj] * d1[jj] - l3 * inertia * d1[jj]) * v1[jj];
+            mat[(3, jj)] = (d1[jj] * d1[jj] * d1[jj] + lambda * mass) * v1[jj];
+        }
+        let rhs = Vector4::new(C::new(0.0, 0.0), lambda.inv(), C::new(0.0, 0.0), C::new(0.0, 0.0));
+        let c = mat
+            .lu()
+            .solve(&rhs)
+            .unwrap_or_else(|| Vector4::from_element(C::new(f64::NAN, f64::NAN)));
+        Self::Exponential { m1, m2, lambda, c }
+    }
+
+    /// φ''(0)/λ⁴ (= a/z).
+    fn curvature_over_z(&self) -> C {
+        match *self {
+            Self::Series { z, a, .. } => {
+                if z.norm() == 0.0 {
+                    // The limit z → 0 of a/z (crate docs).
+                    C::new(f64::NAN, 0.0)
+                } else {
+                    a / z
+                }
+            }
+            Self::Exponential { m1, m2, lambda, c } => {
+                let (v, d) = exp_basis(m1, m2, lambda, 0.0);
+                let s: C = (0..4).map(|j| c[j] * d[j] * d[j] * v[j]).sum();
+                s / (lambda * lambda)
+            }
+        }
+    }
+
+    /// φ(ξ).
+    fn value(&self, xi: f64) -> C {
+        match *self {
+            Self::Series { z, a, b } => {
+                let g = g_series(z, xi);
+                g[1] + a * g[2] + b * g[3]
+            }
+            Self::Exponential { m1, m2, lambda, c } => {
+                let (v, _) = exp_basis(m1, m2, lambda, xi);
+                (0..4).map(|j| c[j] * v[j]).sum()
+            }
+        }
+    }
+}
+
+/// The exact (infinite-dimensional) linearized one-link flexible arm: a uniform
+/// Euler–Bernoulli link (EI, ρA, L) clamped to a hub of inertia I₀ and carrying a tip payload
+/// (M_L, J_L), driven by the hub torque τ.
+///
+/// Equations (w is the deflection in the rotating frame, w(0) = w'(0) = 0; ' = ∂/∂x):
+///
+/// * hub: I₀ θ̈ = τ + EI w''(0, t);
+/// * link: ρA (x θ̈ + ẅ) + EI w'''' = 0 on 0 < x < L;
+/// * tip: EI w'''(L) = M_L (L θ̈ + ẅ(L)), −EI w''(L) = J_L (θ̈ + ẇ'(L)).
+///
+/// In the Laplace domain the absolute displacement u = xθ + w solves EI u'''' + ρA s² u = 0
+/// with u(0) = 0, u'(0) = θ, so u(x) = θ·L·φ(x/L; λ) with λ⁴ = −ρA s² L⁴/EI and φ the
+/// solution of φ'''' = λ⁴φ, φ(0) = 0, φ'(0) = 1, φ''(1) = Jλ⁴φ'(1), φ'''(1) = −Mλ⁴φ(1)
+/// (M = M_L/(ρAL), J = J_L/(ρAL³), the ratios of the clamped-mass frequency equation of
+/// `flexarm-modes`). The transfer functions are
+///
+/// G_θ(s) = −(L/EI) / (λ⁴ (ι + φ''(0)/λ⁴)), ι = I₀/(ρAL³),
+/// G_y(s; η) = G_θ(s) · φ(η/L)/(η/L), G_tip(s) = L · φ(1) · G_θ(s).
+///
+/// φ is evaluated in one of two exact, stable forms: for |λ| < [`SERIES_FORM_MAX_LAMBDA`]
+/// φ = g₁ + a g₂ + b g₃ with the Krylov–Duncan series g_r(ξ) = Σ z^k ξ^{4k+r}/(4k+r)!
+/// (z = λ⁴); otherwise φ = Σ c_j v_j with the bounded exponentials e^{−m ξ}, e^{−m(1−ξ)}
+/// (m = ±λ, ±iλ with Re m ≥ 0), whose coefficients solve a 4 × 4 complex system (no cosh of
+/// a large argument ever appears).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactArm {
+    beam: Beam,
+    hub_inertia: f64,
+    iota: f64,
+}
+
+impl ExactArm {
+    /// The arm with link `beam` and hub inertia I₀ = `hub_inertia` ≥ 0 (I₀ = 0 gives the
+    /// pinned-free link).
+    ///
+    /// Errors: [`AnalysisError::HubInertia`] for negative or non-finite I₀,
+    /// [`AnalysisError::HubInertiaRatio`] if I₀/(ρAL³) overflows.
+    pub fn new(beam: Beam, hub_inertia: f64) -> Result<Self, AnalysisError> {
+        if !(hub_inertia.is_finite() && hub_inertia >= 0.0) {
+            return Err(AnalysisError::HubInertia { value: hub_inertia });
+        }
+        let iota = hub_inertia / (3.0 * beam.link_inertia());
+        if !iota.is_finite() {
+            return Err(AnalysisError::HubInertiaRatio { value: iota });
+        }
+        Ok(Self {
+            beam,
+            hub_inertia,
+            iota,
+        })
+    }
+
+    /// [`ExactArm::new`] from raw beam parameters (validated by [`Beam::new`]).
+    pub fn from_parameters(
+        parameters: flexarm_modes::BeamParameters,
+        hub_inertia: f64,
+    ) -> Result<Self, AnalysisError> {
+        Self::new(Beam::new(parameters)?, hub_inertia)
+    }
+
+    /// The paper's benchmark arm: [`Beam::de_luca_siciliano_1989`] with I₀ = 1 slug·ft².
+    pub fn de_luca_siciliano_1989() -> Result<Self, AnalysisError> {
+        Self::new(Beam::de_luca_siciliano_1989()?, 1.0)
+    }
+
+    /// The link.
+    pub fn beam(&self) -> &Beam {
+        &self.beam
+    }
+
+    /// The hub inertia I₀.
+    pub fn hub_inertia(&self) -> f64 {
+        self.hub_inertia
+    }
+
+    /// The total inertia about the hub J_tot = I₀ + ρAL³/3 + M_L L² + J_L, with which
+    /// G_θ(s) ≈ 1/(J_tot s²) as s → 0.
+    pub fn total_inertia(&self) -> f64 {
+        let b = &self.beam;
+        self.hub_inertia + b.link_inertia() + b.payload_mass() * b.length().powi(2)
+            + b.payload_inertia()
+    }
+
+    /// λ with λ⁴ = −ρA s² L⁴/EI: λ = √(−i s/Ω₀), Ω₀ = √(EI/(ρAL⁴)) (so λ = βL = √(ω/Ω₀)
+    /// on s = iω, ω > 0).
+    fn lambda(&self, s: C) -> C {
+        (C::new(0.0, -1.0) * s / self.beam.frequency_scale()).sqrt()
+    }
+
+    fn solve(&self, lambda: C) -> Solution {
+        Solution::new(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio())
+    }
+
+    /// ξ = η/L of an output (None for the hub), checked.
+    fn point(&self, output: Output) -> Result<Option<f64>, AnalysisError> {
+        let l = self.beam.length();
+        match output {
+            Output::Hub => Ok(None),
+            Output::Tip => Ok(Some(1.0)),
+            Output::Point(eta) => {
+                if eta.is_finite() && eta > 0.0 && eta <= l {
+                    Ok(Some(eta / l))
+                } else {
+                    Err(AnalysisError::Point { eta, length: l })
+                }
+            }
+        }
+    }
+
+    /// The transfer function from τ to `output` at the Laplace variable `s` (see
+    /// [`ExactArm`] for the formulas). s = 0 is the double rigid-body pole (the value is not
+    /// finite there).
+    ///
+    /// Errors: [`AnalysisError::Point`] for η outside (0, L], [`AnalysisError::NonFiniteS`].
+    pub fn transfer(&self, output: Output, s: Complex<f64>) -> Result<Complex<f64>, AnalysisError> {
+        if !(s.re.is_finite() && s.im.is_finite()) {
+            return Err(AnalysisError::NonFiniteS { re: s.re, im: s.im });
+        }
+        let xi = self.point(output)?;
+        let b = &self.beam;
+        let lambda = self.lambda(s);
+        let sol = self.solve(lambda);
+        let z = lambda * lambda * lambda * lambda;
+        let hub = -(b.length() / b.flexural_rigidity())
+            / (z * (sol.curvature_over_z() + self.iota));
+        Ok(match (output, xi) {
+            (Output::Tip, _) => hub * sol.value(1.0) * b.length(),
+            (_, Some(xi)) => hub * sol.value(xi) / xi,
+            (_, None) => hub,
+        })
+    }
+
+    /// The real characteristic function of the poles on s = iω, as a function of λ = βL > 0:
+    /// p(λ) = (ι + φ''(0)/λ⁴) · F̂(λ), with F̂ the scaled clamped-mass frequency equation
+    /// [`frequency_equation_scaled`] (F̂ = 2Δ_c/(cosh λ (1 + Mλ + Jλ³ + MJλ⁴)), Δ_c the
+    /// determinant of the tip conditions, so F̂ cancels the poles of φ''(0) and p is a
+    /// positive multiple of the entire denominator of G_θ).
+    pub fn pole_function(&self, lambda: f64) -> f64 {
+        let sol = self.solve(C::new(lambda, 0.0));
+        let f = frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
+        (sol.curvature_over_z().re + self.iota) * f
+    }
+
+    /// The real function whose sign changes are the imaginary-axis zeros s = ±iω of the
+    /// numerator of G_y(·; η = ξL), as a function of λ = √(ω/Ω₀): λ·φ(ξ; λ)/ξ·F̂(λ) (F̂ as in
+    /// [`ExactArm::pole_function`]). For `xi` = None (the hub output) it is F̂ alone: the
+    /// zeros of G_θ are the clamped-mass natural frequencies.
+    pub fn zero_function_imaginary(&self, xi: Option<f64>, lambda: f64) -> f64 {
+        let f = frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
+        match xi {
+            None => f,
+            Some(xi) => lambda * self.solve(C::new(lambda, 0.0)).value(xi).re / xi * f,
+        }
+    }
+
+    /// The real function whose sign changes are the real-axis zeros s = ±σ of G_y(·; η = ξL),
+    /// as a function of k = √(σ/Ω₀) (λ = k e^{−iπ/4}): k·φ(ξ)/ξ·e^{kξ/√2} (φ decays like
+    /// e^{−kξ/√2} from the hub; the positive factor keeps the function of order one). On the
+    /// real axis the clamped-mass determinant has no zero (no real eigenvalue s of a
+    /// conservative system), so no F̂ factor is needed.
+    pub fn zero_function_real(&self, xi: f64, k: f64) -> f64 {
+        let lambda = C::from_polar(k, -std::f64::consts::FRAC_PI_4);
+        let phi = self.solve(lambda).value(xi).re;
+        let grow = (k * xi * std::f64::consts::FRAC_1_SQRT_2).min(700.0).exp();
+        k * phi / xi * grow
+    }
+
+    fn check_bound(max_frequency: f64) -> Result<(), AnalysisError> {
+        if max_frequency.is_finite() && max_frequency > 0.0 {
+            Ok(())
+        } else {
+            Err(AnalysisError::FrequencyBound {
+                value: max_frequency,
+            })
+        }
+    }
+
+    /// The free-hub natural frequencies ω_i (rad/s), 0 < ω_i ≤ `max_frequency`, increasing:
+    /// the undamped poles ±iω_i of G_θ besides the double rigid pole at s = 0.
+    ///
+    /// Method: [`ExactArm::pole_function`] is scanned in λ = √(ω/Ω₀) from 10⁻³ with step
+    /// [`SCAN_STEP`] and every sign change refined by Brent's method (a root of even
+    /// multiplicity would not be found).
+    pub fn poles(&self, max_frequency: f64) -> Result<Vec<f64>, AnalysisError> {
+        Self::check_bound(max_frequency)?;
+        let w0 = self.beam.frequency_scale();
+        let roots = scan_roots(|l| self.pole_function(l), (max_frequency / w0).sqrt(), SCAN_STEP);
+        Ok(roots.into_iter().map(|l| l * l * w0).collect())
+    }
+
+    /// The zeros of the transfer function to `output` with |s| ≤ `max_frequency`: on the
+    /// imaginary axis (ω, scanned in λ = √(ω/Ω₀) with [`ExactArm::zero_function_imaginary`])
+    /// and on the real axis (σ, scanned in k = √(σ/Ω₀) with [`ExactArm::zero_function_real`]),
+    /// with the same step and refinement as [`ExactArm::poles`]. G_θ has no real-axis zero
+    /// (its numerator is the clamped-mass determinant); G_tip has the zeros of G_y(·; L).
+    ///
+    /// Errors: [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`].
+    pub fn zeros(&self, output: Output, max_frequency: f64) -> Result<Zeros, AnalysisError> {
+        Self::check_bound(max_frequency)?;
+        let xi = self.point(output)?;
+        let w0 = self.beam.frequency_scale();
+        let top = (max_frequency / w0).sqrt();
+        let imaginary_axis = scan_roots(|l| self.zero_function_imaginary(xi, l), top, SCAN_STEP)
+            .into_iter()
+            .map(|l| l * l * w0)
+            .collect();
+        let real_axis = match xi {
+            None => Vec::new(),
+            Some(xi) => scan_roots(|k| self.zero_function_real(xi, k), top, SCAN_STEP)
+                .into_iter()
+                .map(|k| k * k * w0)
+                .collect(),
+        };
+        Ok(Zeros {
+            imaginary_axis,
+            real_axis,
+        })
+    }
+}
+
+/// The sign changes of `f` on the grid SCAN_START, SCAN_START + h, … ≤ `top`, each refined by
+/// Brent's method (a grid value exactly 0 is a root).
+pub(crate) fn scan_roots(f: impl Fn(f64) -> f64, top: f64, h: f64) -> Vec<f64> {
+    let mut roots = Vec::new();
+    let mut a = SCAN_START;
+    let mut fa = f(a);
+    let mut k = 1usize;
+    while a < top {
+        let b = (SCAN_START + k as f64 * h).min(top);
+        k += 1;
+        let fb = f(b);
+        if fb == 0.0 {
+            roots.push(b);
+        } else if fa != 0.0 && fa.signum() != fb.signum() && !fa.is_nan() && !fb.is_nan() {
+            if let Some(r) = find_root_bracketed(&f, a, b) {
+                roots.push(r);
+            }
+        }
+        a = b;
+        fa = fb;
+    }
+    roots
+}
