@@ -60,7 +60,12 @@ enum Solution {
     /// φ = g₁ + a g₂ + b g₃ (Krylov–Duncan series, |λ| < [`SERIES_FORM_MAX_LAMBDA`]).
     Series { z: C, a: C, b: C },
     /// φ = Σ c_j v_j(ξ) with the bounded exponentials v_j.
-    Exponential { m1: C, m2: C, lambda: C, c: Vector4<C> },
+    Exponential {
+        m1: C,
+        m2: C,
+        lambda: C,
+        c: Vector4<C>,
+    },
 }
 
 /// g_r(ξ; z) = Σ_k z^k ξ^{4k+r}/(4k+r)!, r = 0..3 (entire in z, real for real z).
@@ -130,7 +135,12 @@ impl Solution {
             mat[(2, jj)] = (d1[jj] * d1[jj] - l3 * inertia * d1[jj]) * v1[jj];
             mat[(3, jj)] = (d1[jj] * d1[jj] * d1[jj] + lambda * mass) * v1[jj];
         }
-        let rhs = Vector4::new(C::new(0.0, 0.0), lambda.inv(), C::new(0.0, 0.0), C::new(0.0, 0.0));
+        let rhs = Vector4::new(
+            C::new(0.0, 0.0),
+            lambda.inv(),
+            C::new(0.0, 0.0),
+            C::new(0.0, 0.0),
+        );
         let c = mat
             .lu()
             .solve(&rhs)
@@ -162,6 +172,18 @@ impl Solution {
         match *self {
             Self::Series { z, a, b } => {
                 let g = g_series(z, xi);
+                g[1] + a * g[2] + b * g[3]
+            }
+            Self::Exponential { m1, m2, lambda, c } if lambda.norm() * xi < 1.0 => {
+                // Near the hub Σ c_j v_j(ξ) = O(ξ) would cancel terms of order 1/|λ|; the
+                // same φ is g₁ + φ''(0) g₂ + φ'''(0) g₃ exactly (the solution with φ(0) = 0,
+                // φ'(0) = 1 is fixed by φ''(0), φ'''(0)), with the series for |λ|ξ < 1.
+                let (v, d) = exp_basis(m1, m2, lambda, 0.0);
+                let l2 = lambda * lambda;
+                let a: C = (0..4).map(|j| c[j] * d[j] * d[j] * v[j]).sum::<C>() * l2;
+                let b: C =
+                    (0..4).map(|j| c[j] * d[j] * d[j] * d[j] * v[j]).sum::<C>() * l2 * lambda;
+                let g = g_series(l2 * l2, xi);
                 g[1] + a * g[2] + b * g[3]
             }
             Self::Exponential { m1, m2, lambda, c } => {
@@ -251,7 +273,9 @@ impl ExactArm {
     /// G_θ(s) ≈ 1/(J_tot s²) as s → 0.
     pub fn total_inertia(&self) -> f64 {
         let b = &self.beam;
-        self.hub_inertia + b.link_inertia() + b.payload_mass() * b.length().powi(2)
+        self.hub_inertia
+            + b.link_inertia()
+            + b.payload_mass() * b.length().powi(2)
             + b.payload_inertia()
     }
 
@@ -295,8 +319,8 @@ impl ExactArm {
         let lambda = self.lambda(s);
         let sol = self.solve(lambda);
         let z = lambda * lambda * lambda * lambda;
-        let hub = -(b.length() / b.flexural_rigidity())
-            / (z * (sol.curvature_over_z() + self.iota));
+        let hub =
+            -(b.length() / b.flexural_rigidity()) / (z * (sol.curvature_over_z() + self.iota));
         Ok(match (output, xi) {
             (Output::Tip, _) => hub * sol.value(1.0) * b.length(),
             (_, Some(xi)) => hub * sol.value(xi) / xi,
@@ -311,7 +335,8 @@ impl ExactArm {
     /// positive multiple of the entire denominator of G_θ).
     pub fn pole_function(&self, lambda: f64) -> f64 {
         let sol = self.solve(C::new(lambda, 0.0));
-        let f = frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
+        let f =
+            frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
         (sol.curvature_over_z().re + self.iota) * f
     }
 
@@ -320,7 +345,8 @@ impl ExactArm {
     /// [`ExactArm::pole_function`]). For `xi` = None (the hub output) it is F̂ alone: the
     /// zeros of G_θ are the clamped-mass natural frequencies.
     pub fn zero_function_imaginary(&self, xi: Option<f64>, lambda: f64) -> f64 {
-        let f = frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
+        let f =
+            frequency_equation_scaled(lambda, self.beam.mass_ratio(), self.beam.inertia_ratio());
         match xi {
             None => f,
             Some(xi) => lambda * self.solve(C::new(lambda, 0.0)).value(xi).re / xi * f,
@@ -358,7 +384,11 @@ impl ExactArm {
     pub fn poles(&self, max_frequency: f64) -> Result<Vec<f64>, AnalysisError> {
         Self::check_bound(max_frequency)?;
         let w0 = self.beam.frequency_scale();
-        let roots = scan_roots(|l| self.pole_function(l), (max_frequency / w0).sqrt(), SCAN_STEP);
+        let roots = scan_roots(
+            |l| self.pole_function(l),
+            (max_frequency / w0).sqrt(),
+            SCAN_STEP,
+        );
         Ok(roots.into_iter().map(|l| l * l * w0).collect())
     }
 

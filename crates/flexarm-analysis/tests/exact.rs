@@ -1,0 +1,324 @@
+//! Checks of the exact transfer functions against independent computations.
+
+use flexarm_analysis::{AnalysisError, ExactArm, Output};
+use flexarm_modes::{
+    find_root_bracketed, frequency_equation, frequency_roots, Beam, BeamParameters,
+};
+use nalgebra::Complex;
+
+fn benchmark_beam() -> Beam {
+    Beam::de_luca_siciliano_1989().unwrap()
+}
+
+fn no_payload(beam: &Beam) -> Beam {
+    Beam::new(BeamParameters {
+        payload_mass: 0.0,
+        payload_inertia: 0.0,
+        ..beam.parameters()
+    })
+    .unwrap()
+}
+
+#[test]
+fn huge_hub_inertia_gives_the_clamped_mass_frequencies() {
+    let beam = benchmark_beam();
+    let arm = ExactArm::new(beam, 1e12).unwrap();
+    let w0 = beam.frequency_scale();
+    let betas = frequency_roots(5, beam.mass_ratio(), beam.inertia_ratio()).unwrap();
+    let poles = arm.poles(1.01 * betas[4] * betas[4] * w0).unwrap();
+    assert_eq!(poles.len(), 5, "{poles:?}");
+    for (p, b) in poles.iter().zip(&betas) {
+        let w = b * b * w0;
+        let rel = (p / w - 1.0).abs();
+        println!("clamped: pole {p:.10} vs beta^2 w0 {w:.10}, rel {rel:.2e}");
+        assert!(rel < 1e-6, "{p} vs {w}");
+    }
+}
+
+#[test]
+fn zero_hub_inertia_no_payload_gives_pinned_free_frequencies() {
+    let beam = no_payload(&benchmark_beam());
+    let arm = ExactArm::new(beam, 0.0).unwrap();
+    let w0 = beam.frequency_scale();
+    let poles = arm.poles(11.0 * 11.0 * w0).unwrap();
+    // Independent: roots of tan x − tanh x, i.e. sin x cosh x − cos x sinh x (scaled).
+    let f = |x: f64| x.sin() - x.cos() * x.tanh();
+    let literature = [3.9266, 7.0686, 10.2102];
+    assert_eq!(poles.len(), 3, "{poles:?}");
+    for (i, p) in poles.iter().enumerate() {
+        let lam = (p / w0).sqrt();
+        let guess = literature[i];
+        let exact = find_root_bracketed(f, guess - 0.01, guess + 0.01).unwrap();
+        println!("pinned-free: lambda {lam:.10}, tan = tanh root {exact:.10}, literature {guess}");
+        assert!((lam - exact).abs() < 1e-9 * exact, "{lam} vs {exact}");
+        assert!((lam - guess).abs() < 1e-4, "{lam} vs {guess}");
+    }
+}
+
+#[test]
+fn low_frequency_limit_is_the_rigid_body() {
+    for arm in [
+        ExactArm::de_luca_siciliano_1989().unwrap(),
+        ExactArm::new(benchmark_beam(), 0.0).unwrap(),
+    ] {
+        let jt = arm.total_inertia();
+        let w0 = arm.beam().frequency_scale();
+        for dir in [
+            Complex::new(0.0, 1.0),
+            Complex::new(1.0, 0.0),
+            Complex::new(0.6, 0.8),
+        ] {
+            let s = dir * (1e-4 * w0);
+            let g = arm.transfer(Output::Hub, s).unwrap();
+            let rel = (g * jt * s * s - 1.0).norm();
+            println!("low frequency: s = {s}, |G J_tot s^2 - 1| = {rel:.2e}");
+            assert!(rel < 1e-6, "{rel}");
+        }
+    }
+}
+
+#[test]
+fn series_and_exponential_forms_agree_at_the_switch() {
+    // |λ| = 2 is where the evaluation switches forms; just below and just above must agree.
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let w0 = arm.beam().frequency_scale();
+    for k in 0..12 {
+        let ang = k as f64 * std::f64::consts::PI / 6.0 + 0.1;
+        for (lo, hi) in [(2.0 - 1e-9, 2.0 + 1e-9)] {
+            // |λ|² = |s|/Ω₀.
+            let s_lo = Complex::from_polar(lo * lo * w0, ang);
+            let s_hi = Complex::from_polar(hi * hi * w0, ang);
+            for out in [Output::Hub, Output::Point(1.3), Output::Tip] {
+                let a = arm.transfer(out, s_lo).unwrap();
+                let b = arm.transfer(out, s_hi).unwrap();
+                let rel = (a - b).norm() / a.norm();
+                assert!(rel < 1e-7, "{out:?} at angle {ang}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn clamped_determinant_is_half_the_frequency_equation() {
+    // The zeros of G_θ on the imaginary axis are the clamped-mass frequencies: |G_θ| is tiny
+    // there compared with nearby.
+    let beam = benchmark_beam();
+    let arm = ExactArm::new(beam, 1.0).unwrap();
+    let w0 = beam.frequency_scale();
+    let betas = frequency_roots(4, beam.mass_ratio(), beam.inertia_ratio()).unwrap();
+    for b in betas {
+        assert!(frequency_equation(b, beam.mass_ratio(), beam.inertia_ratio()).abs() < 1e-6);
+        let g0 = arm
+            .transfer(Output::Hub, Complex::new(0.0, b * b * w0))
+            .unwrap()
+            .norm();
+        let g1 = arm
+            .transfer(Output::Hub, Complex::new(0.0, (b * 1.01).powi(2) * w0))
+            .unwrap()
+            .norm();
+        assert!(g0 < 1e-9 * g1, "beta {b}: {g0} vs {g1}");
+    }
+    let z = arm.zeros(Output::Hub, 100.0 * w0).unwrap();
+    let n = z.imaginary_axis.len();
+    let betas = frequency_roots(n, beam.mass_ratio(), beam.inertia_ratio()).unwrap();
+    for (w, b) in z.imaginary_axis.iter().zip(betas) {
+        assert!((w / (b * b * w0) - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn point_output_tends_to_hub_output() {
+    // φ(ξ)/ξ = 1 + φ''(0)ξ/2 + O(ξ²), and φ''(0) = −L/(EI G_θ) − ιλ⁴ follows from the hub
+    // equation alone: G_y/G_θ − 1 must vanish like that first-order term.
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let beam = *arm.beam();
+    let w0 = beam.frequency_scale();
+    let (l, ei) = (beam.length(), beam.flexural_rigidity());
+    let iota = arm.hub_inertia() / (beam.mass_per_length() * l.powi(3));
+    for s in [
+        Complex::new(0.0, 3.0 * w0),
+        Complex::new(2.0 * w0, 0.0),
+        Complex::new(30.0 * w0, 50.0 * w0),
+    ] {
+        let h = arm.transfer(Output::Hub, s).unwrap();
+        let z = -s * s / (w0 * w0);
+        let a = -l / (ei * h) - iota * z;
+        for eta in [1e-2, 1e-4, 1e-6] {
+            let xi = eta / l;
+            let y = arm.transfer(Output::Point(eta), s).unwrap();
+            let dev = y / h - 1.0;
+            let first = a * xi / 2.0;
+            let rel = (dev - first).norm() / first.norm();
+            println!(
+                "eta {eta:e}, s = {s:.3}: |G_y/G_theta - 1| = {:.2e}, rel. diff. from phi''(0) xi/2: {rel:.2e}",
+                dev.norm()
+            );
+            assert!(rel < 50.0 * xi * (1.0 + z.norm().sqrt()), "{rel}");
+            // The deviation itself is resolved to its second-order term, also at tiny η.
+            assert!(rel < eta, "{rel}");
+        }
+    }
+}
+
+#[test]
+fn tip_is_length_times_point_at_length() {
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let l = arm.beam().length();
+    let s = Complex::new(1.5, 40.0);
+    let t = arm.transfer(Output::Tip, s).unwrap();
+    let y = arm.transfer(Output::Point(l), s).unwrap();
+    assert!((t - y * l).norm() < 1e-14 * t.norm());
+}
+
+/// Number of sign changes of f on a grid of step h over [a, b].
+fn sign_changes(f: impl Fn(f64) -> f64, a: f64, b: f64, h: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let n = ((b - a) / h).ceil() as usize;
+    let mut x0 = a;
+    let mut f0 = f(a);
+    for i in 1..=n {
+        let x1 = (a + i as f64 * h).min(b);
+        let f1 = f(x1);
+        if f0 * f1 < 0.0 || f1 == 0.0 {
+            out.push(0.5 * (x0 + x1));
+        }
+        x0 = x1;
+        f0 = f1;
+    }
+    out
+}
+
+#[test]
+fn zeros_are_roots_and_the_scan_misses_none() {
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let beam = *arm.beam();
+    let w0 = beam.frequency_scale();
+    let l = beam.length();
+    let max = 400.0 * w0; // λ up to 20
+    let top = (max / w0).sqrt();
+    let fine = flexarm_analysis::SCAN_STEP / 10.0;
+    for eta in [0.5, 0.9, 1.885, 3.64, 4.0] {
+        let xi = eta / l;
+        let z = arm.zeros(Output::Point(eta), max).unwrap();
+        // Imaginary axis.
+        let fi = |x: f64| arm.zero_function_imaginary(Some(xi), x);
+        let dense = sign_changes(fi, 1e-3, top, fine);
+        assert_eq!(
+            dense.len(),
+            z.imaginary_axis.len(),
+            "eta {eta}: {dense:?} vs {z:?}"
+        );
+        for &w in &z.imaginary_axis {
+            let lam = (w / w0).sqrt();
+            let scale = [-1.0, -0.5, 0.5, 1.0]
+                .iter()
+                .map(|d| fi(lam + d * flexarm_analysis::SCAN_STEP).abs())
+                .fold(0.0, f64::max);
+            let r = fi(lam).abs() / scale;
+            assert!(r <= 1e-9, "eta {eta}, omega {w}: residual {r:e}");
+            // The transfer function itself is small there.
+            let g = arm
+                .transfer(Output::Point(eta), Complex::new(0.0, w))
+                .unwrap()
+                .norm();
+            let g1 = arm
+                .transfer(Output::Point(eta), Complex::new(0.0, w * 1.02))
+                .unwrap()
+                .norm();
+            assert!(g < 1e-6 * g1, "eta {eta}: |G({w}i)| = {g} vs {g1}");
+        }
+        // Real axis.
+        let fr = |k: f64| arm.zero_function_real(xi, k);
+        let dense = sign_changes(fr, 1e-3, top, fine);
+        assert_eq!(
+            dense.len(),
+            z.real_axis.len(),
+            "eta {eta}: {dense:?} vs {z:?}"
+        );
+        for &s in &z.real_axis {
+            let k = (s / w0).sqrt();
+            let scale = [-1.0, -0.5, 0.5, 1.0]
+                .iter()
+                .map(|d| fr(k + d * flexarm_analysis::SCAN_STEP).abs())
+                .fold(0.0, f64::max);
+            let r = fr(k).abs() / scale;
+            assert!(r <= 1e-9, "eta {eta}, sigma {s}: residual {r:e}");
+            let g = arm
+                .transfer(Output::Point(eta), Complex::new(s, 0.0))
+                .unwrap()
+                .norm();
+            let g1 = arm
+                .transfer(Output::Point(eta), Complex::new(s * 1.02, 0.0))
+                .unwrap()
+                .norm();
+            assert!(g < 1e-6 * g1, "eta {eta}: |G({s})| = {g} vs {g1}");
+        }
+        println!(
+            "eta {eta}: {} imaginary-axis, {} real-axis zeros below {max:.1} rad/s",
+            z.imaginary_axis.len(),
+            z.real_axis.len()
+        );
+    }
+}
+
+#[test]
+fn smallest_real_zero_scales_like_one_over_eta_squared() {
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let beam = *arm.beam();
+    let c = (beam.flexural_rigidity() / beam.mass_per_length()).sqrt();
+    let limit = 2.0 * std::f64::consts::PI.powi(2) * c;
+    let mut last = f64::NAN;
+    for eta in [4.0, 2.0, 1.0, 0.5, 0.25, 0.125, 0.0625] {
+        let bound = 1.5 * limit / (eta * eta);
+        let z = arm.zeros(Output::Point(eta), bound).unwrap();
+        assert!(
+            !z.real_axis.is_empty(),
+            "eta {eta}: no real zero below {bound}"
+        );
+        let s1 = z.real_axis[0];
+        last = s1 * eta * eta;
+        println!(
+            "eta {eta}: smallest real zero {s1:.6} 1/s, sigma eta^2 = {last:.6}, / (2 pi^2 sqrt(EI/rhoA)) = {:.8}",
+            last / limit
+        );
+    }
+    assert!((last / limit - 1.0).abs() < 1e-6, "{last} vs {limit}");
+}
+
+#[test]
+fn errors() {
+    let beam = benchmark_beam();
+    assert!(matches!(
+        ExactArm::new(beam, -1.0),
+        Err(AnalysisError::HubInertia { .. })
+    ));
+    assert!(matches!(
+        ExactArm::new(beam, f64::NAN),
+        Err(AnalysisError::HubInertia { .. })
+    ));
+    let arm = ExactArm::new(beam, 1.0).unwrap();
+    for eta in [0.0, -1.0, 4.0001, f64::NAN] {
+        assert!(matches!(
+            arm.transfer(Output::Point(eta), Complex::new(0.0, 1.0)),
+            Err(AnalysisError::Point { .. })
+        ));
+    }
+    assert!(matches!(
+        arm.poles(f64::INFINITY),
+        Err(AnalysisError::FrequencyBound { .. })
+    ));
+    assert!(matches!(
+        arm.transfer(Output::Hub, Complex::new(f64::NAN, 0.0)),
+        Err(AnalysisError::NonFiniteS { .. })
+    ));
+    assert!(matches!(
+        ExactArm::from_parameters(
+            BeamParameters {
+                length: -1.0,
+                ..beam.parameters()
+            },
+            1.0
+        ),
+        Err(AnalysisError::Beam(_))
+    ));
+}
