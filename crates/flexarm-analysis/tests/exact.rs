@@ -322,3 +322,127 @@ fn errors() {
         Err(AnalysisError::Beam(_))
     ));
 }
+
+/// RK4 shooting for φ'''' = zφ from ξ = 0 with state (φ, φ', φ'', φ'''); independent of both
+/// closed forms of the crate.
+fn shoot(z: Complex<f64>, init: [Complex<f64>; 4], xi_end: f64, n: usize) -> [Complex<f64>; 4] {
+    let f = |y: [Complex<f64>; 4]| [y[1], y[2], y[3], z * y[0]];
+    let h = xi_end / n as f64;
+    let mut y = init;
+    let add = |a: [Complex<f64>; 4], b: [Complex<f64>; 4], c: f64| {
+        [
+            a[0] + b[0] * c,
+            a[1] + b[1] * c,
+            a[2] + b[2] * c,
+            a[3] + b[3] * c,
+        ]
+    };
+    for _ in 0..n {
+        let k1 = f(y);
+        let k2 = f(add(y, k1, h / 2.0));
+        let k3 = f(add(y, k2, h / 2.0));
+        let k4 = f(add(y, k3, h));
+        for i in 0..4 {
+            y[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (h / 6.0);
+        }
+    }
+    y
+}
+
+#[test]
+fn transfer_functions_match_a_shooting_solution() {
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let beam = *arm.beam();
+    let w0 = beam.frequency_scale();
+    let (l, ei) = (beam.length(), beam.flexural_rigidity());
+    let (m, j) = (beam.mass_ratio(), beam.inertia_ratio());
+    let iota = arm.hub_inertia() / (beam.mass_per_length() * l.powi(3));
+    let one = Complex::new(1.0, 0.0);
+    let zero = Complex::new(0.0, 0.0);
+    for s in [
+        Complex::new(0.0, 0.5 * w0),
+        Complex::new(0.0, 7.3 * w0),
+        Complex::new(3.0 * w0, 0.0),
+        Complex::new(-4.0 * w0, 9.0 * w0),
+        Complex::new(10.0 * w0, -20.0 * w0),
+    ] {
+        let z = -s * s / (w0 * w0);
+        // φ = φ_0 + a φ_a + b φ_b; tip residuals R2 = φ'' − Jzφ', R3 = φ''' + Mzφ.
+        let tip = |init, xi| shoot(z, init, xi, 4000);
+        let res = |y: [Complex<f64>; 4]| (y[2] - z * j * y[1], y[3] + z * m * y[0]);
+        let y0 = tip([zero, one, zero, zero], 1.0);
+        let ya = tip([zero, zero, one, zero], 1.0);
+        let yb = tip([zero, zero, zero, one], 1.0);
+        let (r0, ra, rb) = (res(y0), res(ya), res(yb));
+        let det = ra.0 * rb.1 - rb.0 * ra.1;
+        let a = (-r0.0 * rb.1 + rb.0 * r0.1) / det;
+        let b = (-ra.0 * r0.1 + r0.0 * ra.1) / det;
+        let g_hub = -(l / ei) / (iota * z + a);
+        let h = arm.transfer(Output::Hub, s).unwrap();
+        let rel = (h / g_hub - 1.0).norm();
+        println!("shooting, s = {s:.3}: hub rel. diff. {rel:.2e}");
+        assert!(rel < 1e-8, "hub at {s}: {h} vs {g_hub}");
+        for eta in [0.3, 1.885, 4.0] {
+            let xi = eta / l;
+            let y = tip([zero, one, a, b], xi);
+            let g_y = g_hub * y[0] / xi;
+            let t = arm.transfer(Output::Point(eta), s).unwrap();
+            let rel = (t / g_y - 1.0).norm();
+            println!("shooting, s = {s:.3}, eta {eta}: rel. diff. {rel:.2e}");
+            assert!(rel < 1e-8, "eta {eta} at {s}: {t} vs {g_y}");
+        }
+    }
+}
+
+/// The winding number of s ↦ g(s) along |s| = r (argument principle: zeros − poles inside),
+/// with adaptive sampling (phase steps below 0.3 rad).
+fn winding(g: impl Fn(Complex<f64>) -> Complex<f64>, r: f64) -> f64 {
+    let tau = 2.0 * std::f64::consts::PI;
+    let at = |t: f64| g(Complex::from_polar(r, t));
+    let mut total = 0.0;
+    let mut t = 0.0;
+    let mut v = at(0.0);
+    let mut h = tau / 2000.0;
+    while t < tau {
+        let step = h.min(tau - t);
+        let w = at(t + step);
+        let d = (w / v).arg();
+        if d.abs() > 0.3 && step > 1e-12 {
+            h = step / 4.0;
+            continue;
+        }
+        total += d;
+        t += step;
+        v = w;
+        h = (h * 2.0).min(tau / 2000.0);
+    }
+    total / tau
+}
+
+#[test]
+fn no_zeros_off_the_axes() {
+    // Argument principle on |s| = r: winding of G = (zeros − poles) inside. The poles are the
+    // double rigid pole at 0 and ±iω_i; if the zeros on the axes found by the scans account
+    // for the whole winding number, there are no complex zeros off the axes inside the circle.
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    for r in [100.0, 700.0, 1500.0] {
+        let poles = 2 + 2 * arm.poles(r).unwrap().len() as i64;
+        for out in [
+            Output::Hub,
+            Output::Point(0.5),
+            Output::Point(0.9),
+            Output::Point(1.885),
+            Output::Point(3.64),
+            Output::Tip,
+        ] {
+            let z = arm.zeros(out, r).unwrap();
+            let axis = 2 * (z.imaginary_axis.len() + z.real_axis.len()) as i64;
+            let w = winding(|s| arm.transfer(out, s).unwrap(), r);
+            println!("r = {r}: {out:?}: winding {w:.6}, axis zeros {axis}, poles {poles}");
+            assert!(
+                (w - (axis - poles) as f64).abs() < 1e-6,
+                "{out:?} r {r}: {w} vs {axis} - {poles}"
+            );
+        }
+    }
+}
