@@ -5,6 +5,19 @@
 //! from the hub torque τ to the hub angle θ, to the angle y(η) = θ + w(η)/η of a link point,
 //! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]).
 //!
+//! ```
+//! use flexarm_analysis::{ExactArm, Output};
+//! use nalgebra::Complex;
+//! let arm = ExactArm::de_luca_siciliano_1989()?;
+//! let poles = arm.poles(100.0)?; // free-hub natural frequencies below 100 rad/s
+//! assert_eq!(poles.len(), 2);
+//! let zeros = arm.zeros(Output::Tip, 100.0)?; // the tip has a real zero pair ±52.2 1/s
+//! assert_eq!(zeros.real_axis.len(), 1);
+//! let g = arm.transfer(Output::Hub, Complex::new(0.0, 1e-3))?; // ≈ 1/(J_tot s²)
+//! assert!((g * arm.total_inertia() * Complex::new(0.0, 1e-3).powi(2) - 1.0).norm() < 1e-6);
+//! # Ok::<(), flexarm_analysis::AnalysisError>(())
+//! ```
+//!
 //! ## Derivation
 //!
 //! With w(x, t) the deflection in the rotating frame (w(0) = w'(0) = 0), the linearized
@@ -40,6 +53,39 @@
 //!
 //! For large |λ| cosh and sinh never appear: φ is expanded on e^{−mξ}, e^{−m(1−ξ)}
 //! (m = ±λ, ±iλ, Re m ≥ 0), all bounded by 1 on [0, 1].
+//!
+//! ## The benchmark arm
+//!
+//! [`ExactArm::de_luca_siciliano_1989`]: the beam of `Beam::de_luca_siciliano_1989()`
+//! (L = 4 ft, ρA = 0.005157 slug/ft, EI = 28.752353 lbf·ft², M_L = 0.002485 slug, J_L = 0)
+//! and I₀ = 1 slug·ft². Printed by `cargo run -p flexarm-analysis --example exact_table`;
+//! the values below are checked by the test `doc_table_values` (tests/exact.rs).
+//!
+//! Free-hub natural frequencies (poles ±iω of every transfer function):
+//!
+//! | pole | ω (rad/s) | f (Hz) |
+//! |---|---|---|
+//! | 1 | 14.400334 | 2.291884 |
+//! | 2 | 89.062029 | 14.174662 |
+//! | 3 | 256.561765 | 40.833073 |
+//! | 4 | 513.223581 | 81.682070 |
+//! | 5 | 860.879177 | 137.013176 |
+//!
+//! Smallest zeros of G_y(s; η) on each axis (pairs ±σ and ±iω; searched up to
+//! |s| = 3·2π²√(EI/ρA)/η²; "none" means none below that bound):
+//!
+//! | η (ft) | smallest real zero σ (1/s) | σ η² / (2π²√(EI/ρA)) | smallest imaginary zero ω (rad/s) |
+//! |---|---|---|---|
+//! | 0.5 | 5895.725460 | 1.000000 | 15.197581 |
+//! | 0.9 | 1819.668352 | 1.000000 | 16.947854 |
+//! | 1.885 | 414.761825 | 0.999872 | 23.730120 |
+//! | 3.64 | 78.747279 | 0.707882 | 193.113495 |
+//! | 4 (tip) | 52.206828 | 0.566722 | none below 276 rad/s |
+//!
+//! The smallest real zero times η² tends to 2π²√(EI/ρA) = 1473.931365 s⁻¹·ft² as η → 0
+//! (ratio 0.999051 at η = 2 ft, 1.000000 to 8 digits for η ≤ 1 ft; test
+//! `smallest_real_zero_scales_like_one_over_eta_squared`). An argument-principle count on
+//! |s| = 100, 700, 1500 rad/s (test `no_zeros_off_the_axes`) finds no zero off the two axes.
 
 mod error;
 mod exact;

@@ -446,3 +446,40 @@ fn no_zeros_off_the_axes() {
         }
     }
 }
+
+#[test]
+fn doc_table_values() {
+    // The table of the crate docs (src/lib.rs).
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let poles = arm.poles(1000.0).unwrap();
+    let doc = [14.400334, 89.062029, 256.561765, 513.223581, 860.879177];
+    assert_eq!(poles.len(), 5);
+    for (p, d) in poles.iter().zip(doc) {
+        assert!((p - d).abs() < 1e-6 * d + 1e-6, "{p} vs {d}");
+    }
+    let beam = *arm.beam();
+    let asym = 2.0
+        * std::f64::consts::PI.powi(2)
+        * (beam.flexural_rigidity() / beam.mass_per_length()).sqrt();
+    let rows = [
+        (0.5, 5895.725460, Some(15.197581)),
+        (0.9, 1819.668352, Some(16.947854)),
+        (1.885, 414.761825, Some(23.730120)),
+        (3.64, 78.747279, Some(193.113495)),
+        (4.0, 52.206828, None),
+    ];
+    for (eta, re, im) in rows {
+        let z = arm
+            .zeros(Output::Point(eta), 3.0 * asym / (eta * eta))
+            .unwrap();
+        let r = z.real_axis[0];
+        assert!((r - re).abs() < 1e-6 * re + 1e-6, "eta {eta}: {r} vs {re}");
+        match im {
+            Some(im) => {
+                let w = z.imaginary_axis[0];
+                assert!((w - im).abs() < 1e-6 * im + 1e-6, "eta {eta}: {w} vs {im}");
+            }
+            None => assert!(z.imaginary_axis.is_empty(), "{z:?}"),
+        }
+    }
+}
