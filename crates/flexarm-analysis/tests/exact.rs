@@ -483,3 +483,50 @@ fn doc_table_values() {
         }
     }
 }
+
+#[test]
+fn collocated_poles_and_zeros_interlace_up_to_high_modes() {
+    // G_θ is collocated: on the imaginary axis its zeros (clamped-mass frequencies) and poles
+    // alternate, z_1 < p_1 < z_2 < p_2 < … Checked up to λ = βL = 300 (about 95 modes), where
+    // cosh λ would overflow nothing but a naive form would have lost every digit.
+    for i0 in [1.0, 1e-3, 1e3] {
+        let arm = ExactArm::new(benchmark_beam(), i0).unwrap();
+        let w0 = arm.beam().frequency_scale();
+        let max = 300.0f64.powi(2) * w0;
+        let p = arm.poles(max).unwrap();
+        let z = arm.zeros(Output::Hub, max).unwrap().imaginary_axis;
+        assert!(p.len() >= 90, "{}", p.len());
+        assert!(
+            z.len() == p.len() || z.len() == p.len() + 1,
+            "{} {}",
+            z.len(),
+            p.len()
+        );
+        for i in 0..p.len() {
+            assert!(
+                z[i] < p[i],
+                "I0 {i0}, mode {i}: zero {} pole {}",
+                z[i],
+                p[i]
+            );
+            if i + 1 < z.len() {
+                assert!(
+                    p[i] < z[i + 1],
+                    "I0 {i0}, mode {i}: pole {} zero {}",
+                    p[i],
+                    z[i + 1]
+                );
+            }
+        }
+        // And the transfer function is finite and nonzero between them, far out.
+        for w in [0.5 * (z[80] + p[80]), 1e7 * w0] {
+            let g = arm.transfer(Output::Tip, Complex::new(0.0, w)).unwrap();
+            assert!(g.norm().is_finite() && g.norm() > 0.0, "{g}");
+        }
+        println!(
+            "I0 {i0}: {} poles below {max:.0} rad/s, interlaced with {} zeros",
+            p.len(),
+            z.len()
+        );
+    }
+}
