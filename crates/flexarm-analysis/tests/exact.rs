@@ -200,6 +200,7 @@ fn zeros_are_roots_and_the_scan_misses_none() {
     for eta in [0.5, 0.9, 1.885, 3.64, 4.0] {
         let xi = eta / l;
         let z = arm.zeros(Output::Point(eta), max).unwrap();
+        let (mut worst_i, mut worst_r) = (0.0f64, 0.0f64);
         // Imaginary axis.
         let fi = |x: f64| arm.zero_function_imaginary(Some(xi), x);
         let dense = sign_changes(fi, 1e-3, top, fine);
@@ -215,6 +216,7 @@ fn zeros_are_roots_and_the_scan_misses_none() {
                 .map(|d| fi(lam + d * flexarm_analysis::SCAN_STEP).abs())
                 .fold(0.0, f64::max);
             let r = fi(lam).abs() / scale;
+            worst_i = worst_i.max(r);
             assert!(r <= 1e-9, "eta {eta}, omega {w}: residual {r:e}");
             // The transfer function itself is small there.
             let g = arm
@@ -242,6 +244,7 @@ fn zeros_are_roots_and_the_scan_misses_none() {
                 .map(|d| fr(k + d * flexarm_analysis::SCAN_STEP).abs())
                 .fold(0.0, f64::max);
             let r = fr(k).abs() / scale;
+            worst_r = worst_r.max(r);
             assert!(r <= 1e-9, "eta {eta}, sigma {s}: residual {r:e}");
             let g = arm
                 .transfer(Output::Point(eta), Complex::new(s, 0.0))
@@ -254,7 +257,7 @@ fn zeros_are_roots_and_the_scan_misses_none() {
             assert!(g < 1e-6 * g1, "eta {eta}: |G({s})| = {g} vs {g1}");
         }
         println!(
-            "eta {eta}: {} imaginary-axis, {} real-axis zeros below {max:.1} rad/s",
+            "eta {eta}: {} imaginary-axis, {} real-axis zeros below {max:.1} rad/s, worst residuals {worst_i:.1e}, {worst_r:.1e}",
             z.imaginary_axis.len(),
             z.real_axis.len()
         );
