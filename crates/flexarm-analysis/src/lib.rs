@@ -86,6 +86,36 @@
 //! (ratio 0.999051 at η = 2 ft, 1.000000 to 8 digits for η ≤ 1 ft; test
 //! `smallest_real_zero_scales_like_one_over_eta_squared`). An argument-principle count on
 //! |s| = 100, 700, 1500 rad/s (test `no_zeros_off_the_axes`) finds no zero off the two axes.
+//!
+//! ## What this says about η* and minimum phase
+//!
+//! Every link point η > 0 has a real zero pair ±σ(η) in the exact model, so **no point but the
+//! hub is minimum phase**; σ(η) η² → 2π²√(EI/ρA) as η → 0 and σ falls towards the tip (the
+//! tip's is the smallest, 52.2 1/s). The assumed-mode model (zero dynamics of
+//! `flexarm_dynamics::FlexibleArm::zero_dynamics`, M(η)δ̈ = −Kδ) reproduces that zero only once
+//! its highest mode reaches σ; below, it looks minimum phase. At the paper's η = 0.9 ft the 2-
+//! and 4-mode models have no real zero (σ = 1820 1/s lies above their 89 and 513 rad/s), so
+//! their η* exceeds 0.9 ft, while the arm itself is non-minimum phase there: η* is a property of
+//! the truncation. Zeros of y(η) of the m-mode model against the exact ones (test
+//! `truncated_zeros_converge_to_the_exact_ones` in tests/truncation.rs, which prints this):
+//!
+//! | η (ft) | m | real zero, m modes | exact | lowest imaginary zero, m modes | exact |
+//! |---|---|---|---|---|---|
+//! | 0.9 | 2 | none | 1819.6684 | 16.952907 | 16.947854 |
+//! | 0.9 | 4 | none | 1819.6684 | 16.947948 | 16.947854 |
+//! | 0.9 | 8 | 1610.3972 | 1819.6684 | 16.947852 | 16.947854 |
+//! | 0.9 | 16 | 1808.3671 | 1819.6684 | 16.947854 | 16.947854 |
+//! | 0.9 | 32 | 1819.4790 | 1819.6684 | 16.947854 | 16.947854 |
+//! | 2 | 2 | 368.1207 | 368.1330 | 24.922532 | 24.919264 |
+//! | 2 | 8 | 368.3620 | 368.1330 | 24.919265 | 24.919264 |
+//! | 2 | 32 | 368.1332 | 368.1330 | 24.919263 | 24.919264 |
+//! | 3 | 2 | 122.3381 | 166.0991 | 47.118881 | 47.458378 |
+//! | 3 | 8 | 166.1122 | 166.0991 | 47.458402 | 47.458378 |
+//! | 3 | 32 | 166.0991 | 166.0991 | 47.458377 | 47.458378 |
+//!
+//! Two independent computations agree here: the m-mode eigenproblem (faer, in the assumed-mode
+//! basis) and the closed-form boundary-value problem (this crate); the relative differences at
+//! m = 32 are 1e-4 … 5e-8 for the real zero and ≤ 6e-8 for the imaginary one.
 
 mod error;
 mod exact;

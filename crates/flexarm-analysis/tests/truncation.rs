@@ -1,0 +1,86 @@
+//! The m-mode model's zeros of y(η) against the exact ones (issue 13, item 2): the zero
+//! dynamics of the assumed-mode model (the reduced eigenproblem of flexarm-dynamics,
+//! M(η) δ̈ = −Kδ with M(η) = B₂₂ − B₁₂Φᵀ(η)/η) converge to the zeros of the exact transfer
+//! function; the real pair ±σ that makes every η > 0 non-minimum phase appears in the truncated
+//! model only once its modes reach σ.
+
+use flexarm_analysis::{ExactArm, Output};
+use flexarm_dynamics::{Arm, FlexibleArm};
+
+/// The m-mode model's zeros of y(η): (smallest positive real one, smallest positive imaginary
+/// one) of the zero dynamics' eigenvalues.
+fn truncated_zeros(m: usize, eta: f64) -> (Option<f64>, Option<f64>) {
+    let arm = Arm::de_luca_siciliano_1989().unwrap().with_modes(m);
+    let model = FlexibleArm::<f64>::new(&arm).unwrap();
+    let zd = model.zero_dynamics(eta).unwrap();
+    let real = zd
+        .eigenvalues
+        .iter()
+        .filter(|z| z.re > 0.0 && z.im.abs() <= 1e-9 * z.re)
+        .map(|z| z.re)
+        .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.min(v))));
+    let imag = zd
+        .eigenvalues
+        .iter()
+        // Undamped: the zeros are on the axes; the eigensolver leaves round-off real parts of
+        // about 1e-16 × the largest eigenvalue (graded: ~1e-8 relative at the lowest zero for
+        // m = 32).
+        .filter(|z| z.im > 0.0 && z.re.abs() <= 1e-6 * z.im)
+        .map(|z| z.im)
+        .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.min(v))));
+    (real, imag)
+}
+
+#[test]
+fn truncated_zeros_converge_to_the_exact_ones() {
+    // Measured (relative errors of the m = 32 model): real zero 1.0e-4 (η = 0.9 ft), 3.8e-7
+    // (2 ft), 5.0e-8 (3 ft); lowest imaginary zero 1.8e-10, 3.7e-9, 6.4e-8.
+    let exact = ExactArm::de_luca_siciliano_1989().unwrap();
+    for eta in [0.9, 2.0, 3.0] {
+        let z = exact.zeros(Output::Point(eta), 2e4).unwrap();
+        let sigma = z.real_axis[0];
+        let omega = z.imaginary_axis[0];
+        let mut real_errors = Vec::new();
+        let mut imag_errors = Vec::new();
+        for m in [2, 4, 8, 16, 32] {
+            let (real, imag) = truncated_zeros(m, eta);
+            eprintln!(
+                "| {eta} | {m} | {} | {sigma:.4} | {} | {omega:.6} |",
+                real.map_or("none".to_string(), |r| format!("{r:.4}")),
+                imag.map_or("none".to_string(), |r| format!("{r:.6}")),
+            );
+            real_errors.push(real.map(|r| (r - sigma).abs() / sigma));
+            imag_errors.push(imag.map(|w| (w - omega).abs() / omega));
+        }
+        let real32 = real_errors[4].expect("32 modes have the real zero");
+        assert!(real32 < 1e-3, "eta = {eta}: {real_errors:?}");
+        let (r16, r8) = (real_errors[3].unwrap(), real_errors[2].unwrap());
+        assert!(
+            real32 < r16 && r16 < r8,
+            "eta = {eta}: not converging: {real_errors:?}"
+        );
+        for e in &imag_errors[3..] {
+            assert!(e.unwrap() < 1e-6, "eta = {eta}: {imag_errors:?}");
+        }
+    }
+}
+
+#[test]
+fn truncation_hides_the_non_minimum_phase_zero_at_the_papers_eta() {
+    // The exact y(0.9 ft) has a real zero pair ±1819.67 1/s (non-minimum phase), but the 2- and
+    // 4-mode models have none (their highest modes, 89 and 513 rad/s, lie far below it): they
+    // look minimum phase, as the paper's η* = 0.934 ft > 0.9 ft says of a 4-mode model. From
+    // 8 modes (ω_8 ≈ 2500 rad/s) on the model has it.
+    let exact = ExactArm::de_luca_siciliano_1989().unwrap();
+    let z = exact.zeros(Output::Point(0.9), 2e4).unwrap();
+    assert!((z.real_axis[0] - 1819.668352).abs() < 1e-3);
+    assert_eq!(truncated_zeros(2, 0.9).0, None);
+    assert_eq!(truncated_zeros(4, 0.9).0, None);
+    assert!(truncated_zeros(8, 0.9).0.is_some());
+    // And for every η the exact model has one: the smallest shrinks like 1/η², so the tip is
+    // the least non-minimum-phase point and no η > 0 is minimum phase.
+    for eta in [0.05, 0.3, 0.9, 1.885, 3.0, 4.0] {
+        let z = exact.zeros(Output::Point(eta), 5e6).unwrap();
+        assert!(!z.real_axis.is_empty(), "eta = {eta}: no real zero");
+    }
+}
