@@ -119,6 +119,7 @@
 
 mod error;
 mod exact;
+pub mod response;
 
 pub use error::AnalysisError;
 pub use exact::{ExactArm, Output, Zeros, SCAN_STEP, SERIES_FORM_MAX_LAMBDA};

@@ -84,3 +84,65 @@ fn truncation_hides_the_non_minimum_phase_zero_at_the_papers_eta() {
         assert!(!z.real_axis.is_empty(), "eta = {eta}: no real zero");
     }
 }
+
+#[test]
+fn frequency_responses_of_the_m_mode_and_exact_models_agree() {
+    use flexarm_analysis::response::{frequency_response, log_grid, modal_transfer};
+    let exact = ExactArm::de_luca_siciliano_1989().unwrap();
+    let eta = 2.0;
+    let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(16))
+        .unwrap()
+        .linearize(eta)
+        .unwrap();
+    // Between and away from the poles (14.4, 89.1, 256.6 rad/s) and zeros (24.9 rad/s ...).
+    let omegas = log_grid(1.0, 60.0, 50).unwrap();
+    let e = frequency_response(&omegas, |s| exact.transfer(Output::Point(eta), s)).unwrap();
+    let m = frequency_response(&omegas, |s| modal_transfer(&model, s)).unwrap();
+    for (a, b) in e.iter().zip(&m) {
+        if [14.400334, 24.919264]
+            .iter()
+            .any(|w| (a.omega / w - 1.0).abs() < 0.05)
+        {
+            continue;
+        }
+        assert!(
+            (a.magnitude_db - b.magnitude_db).abs() < 1e-4,
+            "{a:?} vs {b:?}"
+        );
+        assert!(
+            ((a.phase_deg - b.phase_deg) / 360.0).fract().abs() < 1e-6,
+            "{a:?} vs {b:?}"
+        );
+    }
+    // The rigid-body limit: −40 dB/decade and −180° at low frequency (0.01 to 0.1 rad/s, far
+    // below the first pole at 14.4 rad/s).
+    let low = frequency_response(&[0.01, 0.1], |s| exact.transfer(Output::Point(eta), s)).unwrap();
+    assert!((low[0].phase_deg.abs() - 180.0).abs() < 1e-6);
+    let slope = low[1].magnitude_db - low[0].magnitude_db;
+    assert!((slope + 40.0).abs() < 1e-3, "{slope}");
+}
+
+#[test]
+fn phase_is_unwrapped_continuously() {
+    use flexarm_analysis::response::{frequency_response, log_grid};
+    use nalgebra::Complex;
+    // A damped triple pole 1/(s² + 0.6 s + 1)³: the phase falls smoothly from 0 to −540°,
+    // through the ±180° wrap of the principal value.
+    let omegas = log_grid(1e-2, 1e2, 400).unwrap();
+    let r = frequency_response(&omegas, |s| {
+        Ok(Complex::new(1.0, 0.0) / (s * s + s * 0.6 + 1.0).powi(3))
+    })
+    .unwrap();
+    assert!((r[0].phase_deg + 1.0314).abs() < 1e-3, "{:?}", r[0]); // −3 atan(0.006/0.9999)
+                                                                   // −540° + 3 atan(60/9999) at ω = 100.
+    assert!(
+        (r.last().unwrap().phase_deg + 538.9686).abs() < 1e-3,
+        "{:?}",
+        r.last()
+    );
+    for w in r.windows(2) {
+        assert!(w[1].phase_deg <= w[0].phase_deg + 1e-9);
+        assert!(w[0].phase_deg - w[1].phase_deg < 30.0);
+    }
+    assert!(log_grid(0.0, 1.0, 10).is_err() && log_grid(2.0, 1.0, 10).is_err());
+}
