@@ -1,5 +1,7 @@
 //! The `flexarm` command: analyses of one-link flexible arms (De Luca & Siciliano 1989).
 
+mod bode;
+
 use clap::{Parser, Subcommand};
 use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
 use flexarm::exit;
@@ -117,6 +119,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
+    /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
+    /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
+    Bode {
+        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+        #[arg(long)]
+        arm: Option<PathBuf>,
+        /// The link point eta (length units, 0 to L; 0 is the joint angle).
+        #[arg(long, allow_negative_numbers = true)]
+        eta: f64,
+        /// Numbers of modes of the m-mode models, comma-separated, each 1 to 200.
+        #[arg(long, value_delimiter = ',', default_value = "2,4,8")]
+        modes: Vec<u64>,
+        /// Add the exact (infinite-dimensional) Euler-Bernoulli model.
+        #[arg(long)]
+        exact: bool,
+        /// Lowest frequency (rad/s).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        min_frequency: f64,
+        /// Highest frequency (rad/s).
+        #[arg(long, default_value_t = 1e4, allow_negative_numbers = true)]
+        max_frequency: f64,
+        /// Number of frequencies, log-spaced, 2 to 100000.
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(2..=100_000))]
+        points: u64,
+        /// Output directory: created if missing; must be empty unless --force.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace DIR if it is not empty.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -199,6 +233,28 @@ fn run(cli: Cli) -> AnyResult<u8> {
     match cli.command {
         Command::Modes { arm, modes, json } => run_modes(arm, modes, json).map(|_| exit::OK),
         Command::Stability { arm, json } => run_stability(arm, json).map(|_| exit::OK),
+        Command::Bode {
+            arm,
+            eta,
+            modes,
+            exact,
+            min_frequency,
+            max_frequency,
+            points,
+            out,
+            force,
+        } => run_bode(
+            &BodeArgs {
+                arm,
+                eta,
+                modes,
+                exact,
+                range: (min_frequency, max_frequency, points as usize),
+            },
+            &out,
+            Policy::from_force(force),
+        )
+        .map(|_| exit::OK),
         Command::Run {
             scenario,
             out,
@@ -567,5 +623,63 @@ fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
             .collect();
         say!("{eta:>10.4} {gamma:>12.6}  {verdict:<24} {}", ev.join(" "));
     }
+    Ok(())
+}
+
+/// The options of `flexarm bode`.
+struct BodeArgs {
+    arm: Option<PathBuf>,
+    eta: f64,
+    modes: Vec<u64>,
+    exact: bool,
+    /// (min, max, points) of the log-spaced frequency grid.
+    range: (f64, f64, usize),
+}
+
+/// `flexarm bode`: DIR/bode.csv and DIR/bode.svg, written atomically.
+fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult<()> {
+    let (arm, _) = load_arm(&args.arm)?;
+    let label = arm_label(&args.arm);
+    let length = arm.beam().length();
+    if !(args.eta.is_finite() && (0.0..=length).contains(&args.eta)) {
+        return Err(format!(
+            "--eta {}: must lie in [0, L = {length}] ({label})",
+            args.eta
+        )
+        .into());
+    }
+    if let Some(m) = args.modes.iter().find(|&&m| !(1..=200).contains(&m)) {
+        return Err(format!("--modes {m}: each number of modes must lie in 1..=200").into());
+    }
+    let (lo, hi, points) = args.range;
+    let grid = flexarm::analysis::response::log_grid(lo, hi, points).map_err(|e| {
+        format!("--min-frequency {lo} / --max-frequency {hi}: need 0 < min < max, finite ({e})")
+    })?;
+    let modes: Vec<usize> = args.modes.iter().map(|&m| m as usize).collect();
+    if modes.is_empty() && !args.exact {
+        return Err("nothing to plot: give --modes or --exact".into());
+    }
+    let models =
+        bode::bode(&arm, args.eta, &modes, args.exact, &grid).map_err(|e| in_file(&label, e))?;
+    let title = format!("y(eta) / torque, eta = {} ({label})", args.eta);
+    let svg = bode::bode_svg(&models, &title)?;
+    let dir = OutputDir::prepare(out, policy)?;
+    let write = |name: &str, text: &str| {
+        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
+            .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
+    };
+    write("bode.csv", &bode::bode_csv(&models))?;
+    write("bode.svg", &svg)?;
+    dir.publish()?;
+    say!(
+        "{}: {} frequencies from {lo} to {hi} rad/s, models {}",
+        out.display(),
+        grid.len(),
+        models
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(())
 }

@@ -1,0 +1,108 @@
+//! `flexarm bode`: the CSV contract (columns, units, unwrapped phase), agreement of the models
+//! where they must agree, the SVG, and errors naming the flag.
+
+use std::process::{Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
+
+fn flexarm(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the flexarm binary runs");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("flexarm-bode-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn bode_writes_the_documented_columns() {
+    let dir = temp_dir("ok");
+    let d = dir.to_str().unwrap();
+    let (code, _, err) = flexarm(&[
+        "bode", "--eta", "0.9", "--modes", "2,16", "--exact", "--points", "200", "--out", d,
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let csv = std::fs::read_to_string(dir.join("bode.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("omega,m2_magnitude_db,m2_phase_deg,m16_magnitude_db,m16_phase_deg,exact_magnitude_db,exact_phase_deg")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 200);
+    assert_eq!((rows[0][0], rows[199][0]), (1.0, 1e4));
+    // At 1 rad/s (below the first pole, 14.4 rad/s) all three agree: the rigid body dominates.
+    for c in [3, 5] {
+        assert!((rows[0][c] - rows[0][1]).abs() < 0.01, "{:?}", rows[0]);
+    }
+    // The 16-mode model and the exact one agree to 1e-3 dB below 200 rad/s away from the
+    // resonances and antiresonances (|G| not near 0 or ∞).
+    for r in rows.iter().filter(|r| r[0] < 200.0 && r[5].abs() < 60.0) {
+        assert!(
+            (r[3] - r[5]).abs() < 1e-3 || (r[3] - r[5]).abs() < 1e-6 * r[5].abs(),
+            "{r:?}"
+        );
+    }
+    // The phase is unwrapped: neighbouring values differ by less than 180°.
+    for w in rows.windows(2) {
+        for c in [2, 4, 6] {
+            assert!(
+                (w[1][c] - w[0][c]).abs() <= 180.0 + 1e-9,
+                "{:?} -> {:?}",
+                w[0],
+                w[1]
+            );
+        }
+    }
+    let svg = std::fs::read_to_string(dir.join("bode.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("exact") && svg.contains("m16"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bode_errors_name_the_flag_and_value() {
+    let dir = temp_dir("bad");
+    let d = dir.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--eta", "-1"], "--eta -1"),
+        (vec!["--eta", "4.5"], "--eta 4.5"),
+        (vec!["--eta", "NaN"], "--eta NaN"),
+        (vec!["--eta", "1", "--modes", "0"], "--modes 0"),
+        (vec!["--eta", "1", "--modes", "201"], "--modes 201"),
+        (
+            vec!["--eta", "1", "--min-frequency", "0"],
+            "--min-frequency 0",
+        ),
+        (
+            vec![
+                "--eta",
+                "1",
+                "--min-frequency",
+                "10",
+                "--max-frequency",
+                "5",
+            ],
+            "--min-frequency 10",
+        ),
+    ] {
+        let mut all = vec!["bode"];
+        all.extend(args.iter().copied());
+        all.extend(["--out", d]);
+        let (code, _, err) = flexarm(&all);
+        assert_eq!(code, Some(1), "{all:?}: {err}");
+        assert!(err.contains(needle), "{all:?}: {err}");
+        assert!(!dir.exists(), "{all:?} left {d}");
+    }
+}
