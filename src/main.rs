@@ -119,6 +119,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Poles and zeros (rad/s, as [re, im], sorted by modulus) of the transfer function from the
+    /// hub torque to y(eta) (theta at eta = 0): of the m-mode linearization at rest, or with
+    /// --exact of the exact Euler-Bernoulli beam.
+    Zeros {
+        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+        #[arg(long)]
+        arm: Option<PathBuf>,
+        /// The link point eta (length units, 0 to L; 0 is the joint angle).
+        #[arg(long, allow_negative_numbers = true)]
+        eta: f64,
+        /// Number of modes of the m-mode model, 1 to 200 (default: the arm's).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=200))]
+        modes: Option<u64>,
+        /// The exact (infinite-dimensional) model instead of the m-mode one.
+        #[arg(long)]
+        exact: bool,
+        /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, all
+        /// for the m-mode model).
+        #[arg(long, allow_negative_numbers = true)]
+        max_frequency: Option<f64>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
     /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
     /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
@@ -233,6 +257,14 @@ fn run(cli: Cli) -> AnyResult<u8> {
     match cli.command {
         Command::Modes { arm, modes, json } => run_modes(arm, modes, json).map(|_| exit::OK),
         Command::Stability { arm, json } => run_stability(arm, json).map(|_| exit::OK),
+        Command::Zeros {
+            arm,
+            eta,
+            modes,
+            exact,
+            max_frequency,
+            json,
+        } => run_zeros(arm, eta, modes, exact, max_frequency, json).map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,
@@ -681,5 +713,114 @@ fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    Ok(())
+}
+
+/// `flexarm zeros`: the poles and zeros of y(η)/τ, m-mode or exact, sorted by modulus.
+fn run_zeros(
+    path: Option<PathBuf>,
+    eta: f64,
+    modes: Option<u64>,
+    exact: bool,
+    max_frequency: Option<f64>,
+    json: bool,
+) -> AnyResult<()> {
+    use flexarm::analysis::{ExactArm, Output};
+    let (arm, _) = load_arm(&path)?;
+    let label = arm_label(&path);
+    let length = arm.beam().length();
+    if !(eta.is_finite() && (0.0..=length).contains(&eta)) {
+        return Err(format!("--eta {eta}: must lie in [0, L = {length}] ({label})").into());
+    }
+    if let Some(w) = max_frequency {
+        if !(w.is_finite() && w > 0.0) {
+            return Err(format!("--max-frequency {w}: must be finite and > 0").into());
+        }
+    }
+    if exact && modes.is_some() {
+        return Err("--modes: not with --exact (the exact model has no truncation)".into());
+    }
+    type Pairs = Vec<[f64; 2]>;
+    let by_modulus = |mut v: Pairs| {
+        v.sort_by(|a, b| {
+            (a[0].hypot(a[1]))
+                .total_cmp(&b[0].hypot(b[1]))
+                .then(a[1].total_cmp(&b[1]))
+        });
+        v
+    };
+    let (model_name, m, poles, zeros): (&str, Option<usize>, Pairs, Pairs) = if exact {
+        let w = max_frequency.unwrap_or(1e4);
+        let e = ExactArm::new(*arm.beam(), arm.hub_inertia()).map_err(|e| in_file(&label, e))?;
+        let output = if eta == 0.0 {
+            Output::Hub
+        } else {
+            Output::Point(eta)
+        };
+        // The rigid body's double pole at 0, then ±iω of every free-hub frequency.
+        let mut poles = vec![[0.0, 0.0], [0.0, 0.0]];
+        for p in e.poles(w).map_err(|e| in_file(&label, e))? {
+            poles.extend([[0.0, p], [0.0, -p]]);
+        }
+        let z = e.zeros(output, w).map_err(|e| in_file(&label, e))?;
+        let mut zeros = Vec::new();
+        for &w in &z.imaginary_axis {
+            zeros.extend([[0.0, w], [0.0, -w]]);
+        }
+        for &s in &z.real_axis {
+            zeros.extend([[s, 0.0], [-s, 0.0]]);
+        }
+        ("exact", None, poles, zeros)
+    } else {
+        let m = modes.map_or(arm.modes(), |m| m as usize);
+        let model = FlexibleArm::<f64>::new(&arm.with_modes(m)).map_err(|e| in_file(&label, e))?;
+        let lin = model.linearize(eta).map_err(|e| in_file(&label, e))?;
+        let keep = |z: &flexarm::dynamics::nalgebra::Complex<f64>| {
+            max_frequency.is_none_or(|w| z.norm() <= w)
+        };
+        let poles = lin
+            .poles()
+            .map_err(|e| in_file(&label, e))?
+            .iter()
+            .filter(|z| keep(z))
+            .map(|z| [z.re, z.im])
+            .collect();
+        // The zeros from the reduced zero-dynamics eigenproblem (robust for many modes).
+        let zd = model
+            .zero_dynamics(eta)
+            .map_err(|e| in_file(&label, format!("--eta {eta}: {e}")))?;
+        let zeros = zd
+            .eigenvalues
+            .iter()
+            .filter(|z| keep(z))
+            .map(|z| [z.re, z.im])
+            .collect();
+        ("modes", Some(m), poles, zeros)
+    };
+    let (poles, zeros) = (by_modulus(poles), by_modulus(zeros));
+    if json {
+        let value = serde_json::json!({
+            "eta": eta,
+            "model": model_name,
+            "modes": m,
+            "poles": poles,
+            "zeros": zeros,
+        });
+        let text = serde_json::to_string_pretty(&value)?;
+        say!("{text}");
+        return Ok(());
+    }
+    let fmt = |v: &Pairs| {
+        v.iter()
+            .map(|[re, im]| format!("{re:.6}{im:+.6}i"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match m {
+        Some(m) => say!("y(eta = {eta}) / torque, {m}-mode model ({label})"),
+        None => say!("y(eta = {eta}) / torque, exact model ({label})"),
+    }
+    say!("poles (rad/s): {}", fmt(&poles));
+    say!("zeros (rad/s): {}", fmt(&zeros));
     Ok(())
 }

@@ -1,5 +1,5 @@
-//! `flexarm bode`: the CSV contract (columns, units, unwrapped phase), agreement of the models
-//! where they must agree, the SVG, and errors naming the flag.
+//! `flexarm bode` and `flexarm zeros`: the CSV and JSON contracts, agreement of the models
+//! where they must agree, and errors naming the flag.
 
 use std::process::{Command, Stdio};
 
@@ -104,5 +104,85 @@ fn bode_errors_name_the_flag_and_value() {
         assert_eq!(code, Some(1), "{all:?}: {err}");
         assert!(err.contains(needle), "{all:?}: {err}");
         assert!(!dir.exists(), "{all:?} left {d}");
+    }
+}
+
+fn zeros_json(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["zeros", "--json"];
+    all.extend(args);
+    let (code, out, err) = flexarm(&all);
+    assert_eq!(code, Some(0), "{all:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+fn pairs(v: &serde_json::Value) -> Vec<(f64, f64)> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect()
+}
+
+#[test]
+fn zeros_json_contract_and_convergence() {
+    let exact = zeros_json(&["--eta", "0.9", "--exact", "--max-frequency", "3000"]);
+    assert_eq!(exact["model"], "exact");
+    assert!(exact["modes"].is_null());
+    assert_eq!(exact["eta"], 0.9);
+    let m16 = zeros_json(&["--eta", "0.9", "--modes", "16"]);
+    assert_eq!(
+        (m16["model"].as_str(), m16["modes"].as_u64()),
+        (Some("modes"), Some(16))
+    );
+    for v in [&exact, &m16] {
+        for key in ["poles", "zeros"] {
+            let p = pairs(&v[key]);
+            assert!(!p.is_empty(), "{key}");
+            // Sorted by modulus.
+            for w in p.windows(2) {
+                assert!(
+                    w[0].0.hypot(w[0].1) <= w[1].0.hypot(w[1].1) + 1e-9,
+                    "{key}: {w:?}"
+                );
+            }
+        }
+    }
+    // The lowest zero pair ±16.9479i and the first pole pair ±14.4003i agree between the
+    // 16-mode and the exact model; the exact model has the real pair ±1819.67 (non-minimum
+    // phase), found by the 16-mode model at 1808.37.
+    let lowest = |v: &serde_json::Value, key: &str| {
+        pairs(&v[key])
+            .into_iter()
+            .filter(|p| p.1 > 1.0)
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!((lowest(&exact, "zeros") - 16.947854).abs() < 1e-5);
+    assert!((lowest(&m16, "zeros") - 16.947854).abs() < 1e-5);
+    assert!((lowest(&exact, "poles") - 14.400334).abs() < 1e-5);
+    assert!((lowest(&m16, "poles") - 14.400334).abs() < 1e-3);
+    let real = |v: &serde_json::Value| {
+        pairs(&v["zeros"])
+            .into_iter()
+            .filter(|p| p.0 > 1.0 && p.1.abs() < 1e-6 * p.0)
+            .map(|p| p.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!((real(&exact) - 1819.668352).abs() < 1e-3);
+    assert!((real(&m16) - 1808.37).abs() < 0.01);
+    // Bad values exit 1 naming the flag.
+    for (args, needle) in [
+        (vec!["--eta", "-0.5"], "--eta -0.5"),
+        (
+            vec!["--eta", "1", "--max-frequency", "-3"],
+            "--max-frequency -3",
+        ),
+        (vec!["--eta", "1", "--exact", "--modes", "4"], "--modes"),
+    ] {
+        let mut all = vec!["zeros"];
+        all.extend(args.iter().copied());
+        let (code, _, err) = flexarm(&all);
+        assert_eq!(code, Some(1), "{all:?}: {err}");
+        assert!(err.contains(needle), "{all:?}: {err}");
     }
 }
