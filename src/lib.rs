@@ -11,6 +11,7 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod beyond;
 pub mod exit;
 pub mod figures;
 pub mod outdir;

@@ -359,7 +359,7 @@ impl Reproduction {
                 ours: format!("{z0:.3} ft (m = 2); {:.3} ft with m = 4", self.eta_star_four_modes.unwrap_or(f64::NAN)),
                 verdict: Verdict::NotReproduced,
                 why: format!(
-                    "Γ(η) = 1 − Φᵀ(η/L)B₂₂⁻¹B₁₂/η computed from the identified two-mode model vanishes first at {z0:.3} ft. The paper's 0.934 ft is not reachable with two modes of this arm (DESIGN §4); with four modes the first zero moves to {:.3} ft, close to the printed value, which suggests the paper's figure came from a richer model than the two-mode one it states. We report what our model computes and do not tune it.",
+                    "Γ(η) = 1 − Φᵀ(η/L)B₂₂⁻¹B₁₂/η computed from the identified two-mode model vanishes first at {z0:.3} ft. The paper's 0.934 ft is not reachable with two modes of this arm (DESIGN §4); with four modes the first zero moves to {:.3} ft, close to the printed value, which suggests the paper's figure came from a richer model than the two-mode one it states. Re-judged with the exact beam (section \"What the paper's analysis misses\"): η* is a property of the truncation, falling like 3.7/m ft with m modes, and the exact arm has no η* at all (every η > 0 has a real zero pair, i.e. is non-minimum phase), so no consistent model reproduces 0.934 ft as a property of the arm; only a four-mode truncation comes close. We report what our model computes and do not tune it.",
                     self.eta_star_four_modes.unwrap_or(f64::NAN)
                 ),
             },
@@ -548,6 +548,11 @@ impl Reproduction {
                 r.sim.stats.rhs_evaluations
             );
         }
+        let p09 = SCENARIOS
+            .iter()
+            .find(|(n, _)| *n == "point_inversion_0p9")
+            .map_or("", |(_, t)| *t);
+        s.push_str(&crate::beyond::section(self.model.arm(), p09));
         let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
         s
     }

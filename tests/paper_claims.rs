@@ -125,3 +125,40 @@ fn identified_arm_reproduces_the_stated_figures_within_two_percent() {
         assert!(r.abs() < 0.02, "{r}");
     }
 }
+
+/// The report's section on what the paper's analysis misses: η* falls like 1/m, the exact beam
+/// makes every η > 0 non-minimum phase, and the η = 0.9 ft run diverges after its horizon.
+#[test]
+fn beyond_the_paper_section() {
+    let arm = flexarm::dynamics::Arm::de_luca_siciliano_1989().unwrap();
+    let text = include_str!("../scenarios/point_inversion_0p9.toml");
+    let s = flexarm::beyond::section(&arm, text);
+    // η* column of the table, m = 2 … 200: decreasing, m·η* within 3.6 … 3.8 ft.
+    let rows: Vec<(f64, f64)> = s
+        .lines()
+        .filter_map(|l| {
+            let c: Vec<&str> = l.split('|').map(str::trim).collect();
+            (c.len() == 5).then(|| Some((c[1].parse().ok()?, c[2].parse().ok()?)))?
+        })
+        .collect();
+    assert_eq!(rows.len(), 7, "{s}");
+    for w in rows.windows(2) {
+        assert!(w[1].1 < w[0].1, "{rows:?}");
+    }
+    for (m, e) in &rows {
+        assert!((3.6..3.8).contains(&(m * e)), "{rows:?}");
+    }
+    // The 2-mode model hides the real zero at η = 0.9 ft that the exact beam has.
+    assert!(
+        s.contains("| 0.9 | 1819.67 | 88.9 | none (looks minimum phase) |"),
+        "{s}"
+    );
+    // The extended run diverges, after the paper's 4 s.
+    let t: f64 = s
+        .split("diverges at t = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .expect("a divergence time");
+    assert!(t > 4.0 && t < 300.0, "{t}");
+}

@@ -1,0 +1,118 @@
+//! The report's section "What the paper's analysis misses" (issue 13, item 6): η* as a function
+//! of the number of modes, the exact beam's answer on minimum phase, and the paper's η = 0.9 ft
+//! run extended beyond its 4 s horizon. Every number is computed by this run.
+
+use crate::analysis::{ExactArm, Output};
+use crate::dynamics::{Arm, FlexibleArm};
+use crate::sim::{Scenario, SimError};
+use std::fmt::Write as _;
+
+/// The numbers of modes of the η* table.
+const MODES: [usize; 7] = [2, 4, 8, 16, 32, 64, 200];
+
+/// How long the extended η = 0.9 ft run may go (s).
+const EXTENDED_HORIZON: f64 = 300.0;
+
+/// The section's markdown, from the benchmark arm and the text of the paper's η = 0.9 ft
+/// scenario. A quantity that cannot be computed is reported as such, not hidden.
+pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "\n## What the paper's analysis misses\n");
+    let _ = writeln!(
+        s,
+        "η* — the first zero of Γ(η), below which point inversion has stable zero dynamics — is a property of the truncation, not of the arm. The m-mode model of the same benchmark arm (clamped-mass modes, the first two those of the runs above):\n"
+    );
+    let _ = writeln!(s, "| modes m | η* [ft] | m·η* [ft] |");
+    let _ = writeln!(s, "| --- | --- | --- |");
+    for m in MODES {
+        let cell = FlexibleArm::<f64>::new(&arm.with_modes(m))
+            .map_err(|e| e.to_string())
+            .and_then(|model| model.eta_star().map_err(|e| e.to_string()));
+        match cell {
+            Ok(Some(e)) => {
+                let _ = writeln!(s, "| {m} | {e:.4} | {:.3} |", m as f64 * e);
+            }
+            Ok(None) => {
+                let _ = writeln!(s, "| {m} | none | — |");
+            }
+            Err(e) => {
+                let _ = writeln!(s, "| {m} | not computed: {e} | — |");
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nThe first zero shrinks roughly like 1/m; the paper's 0.934 ft is close to the four-mode value. The exact (infinite-dimensional) transfer function from the hub torque to y(η) (`flexarm zeros --exact`, crate `flexarm-analysis`) says why: for every η > 0 it has a zero pair ±σ(η) on the real axis, so no link point but the hub is minimum phase; σ η² tends to 2π²√(EI/ρA) as η → 0. A truncated model shows that zero only once its highest mode reaches σ, and looks minimum phase below:\n"
+    );
+    match ExactArm::new(*arm.beam(), arm.hub_inertia()) {
+        Ok(exact) => {
+            let _ = writeln!(s, "| η [ft] | smallest real zero σ of the exact y(η) [1/s] | highest mode of the 2-mode model [rad/s] | real zero of the 2-mode model [1/s] |");
+            let _ = writeln!(s, "| --- | --- | --- | --- |");
+            let two = FlexibleArm::<f64>::new(arm).ok();
+            let top = two.as_ref().map(|m| {
+                let b22 = m.b22();
+                (0..m.modes())
+                    .map(|i| (m.stiffness()[i] / b22[(i, i)]).sqrt())
+                    .fold(0.0, f64::max)
+            });
+            for eta in [0.5, 0.9, 1.887, 3.0, arm.beam().length()] {
+                let sigma = exact
+                    .zeros(Output::Point(eta), 1e5)
+                    .ok()
+                    .and_then(|z| z.real_axis.first().copied());
+                let truncated = two
+                    .as_ref()
+                    .and_then(|m| m.zero_dynamics(eta).ok())
+                    .map(|z| {
+                        z.eigenvalues
+                            .iter()
+                            .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
+                            .map(|l| l.re)
+                            .fold(f64::INFINITY, f64::min)
+                    });
+                let _ = writeln!(
+                    s,
+                    "| {eta} | {} | {} | {} |",
+                    sigma.map_or("not found".into(), |v| format!("{v:.2}")),
+                    top.map_or("—".into(), |v| format!("{v:.1}")),
+                    match truncated {
+                        Some(v) if v.is_finite() => format!("{v:.2}"),
+                        Some(_) => "none (looks minimum phase)".into(),
+                        None => "— (singular zero dynamics)".into(),
+                    }
+                );
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "(exact model not computed: {e})");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nSo \"point inversion is stable for η < η*\" holds for the two-mode model the controller is designed on, not for the arm: the closed loop is stable in the runs above because the plant is that same two-mode model.\n"
+    );
+    // The paper's η = 0.9 ft run beyond its 4 s horizon.
+    let extended = Scenario::from_toml(point_inversion_0p9, "scenarios/point_inversion_0p9.toml")
+        .map_err(|e| e.to_string())
+        .and_then(|mut sc| {
+            sc.settings.duration = EXTENDED_HORIZON;
+            sc.settings.record_every = 1000;
+            match sc.run() {
+                Ok(_) => Ok(None),
+                Err(SimError::Diverged { t, reason, .. }) => Ok(Some((t, reason))),
+                Err(e) => Err(e.to_string()),
+            }
+        });
+    let _ = match extended {
+        Ok(Some((t, reason))) => writeln!(
+            s,
+            "The paper's η = 0.9 ft run, extended beyond its 4 s horizon (same scenario, 1 ms zero-order hold), diverges at t = {t:.3} s ({reason}): the sampled loop of point inversion is unstable although the continuous-time design is stable below η*."
+        ),
+        Ok(None) => writeln!(
+            s,
+            "The paper's η = 0.9 ft run, extended to {EXTENDED_HORIZON} s, does not diverge."
+        ),
+        Err(e) => writeln!(s, "The extended η = 0.9 ft run could not be made: {e}"),
+    };
+    s
+}
