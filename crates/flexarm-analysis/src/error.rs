@@ -1,5 +1,6 @@
 //! The error type of `flexarm-analysis`.
 
+use flexarm_dynamics::DynamicsError;
 use flexarm_modes::ModesError;
 
 /// Everything that can go wrong when building an [`crate::ExactArm`] or asking it for a
@@ -43,5 +44,42 @@ pub enum AnalysisError {
         re: f64,
         /// Imaginary part of s.
         im: f64,
+    },
+    /// A sample time T_s that is not finite and > 0.
+    #[error("sample time T_s = {value} s must be finite and > 0")]
+    SampleTime {
+        /// The rejected value.
+        value: f64,
+    },
+    /// The m-mode model failed (linearization or eigenproblem of the dynamics crate).
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The controller was designed for a state of another size than the plant's 2m + 2.
+    #[error("the controller expects a state of {controller} entries, the plant has {plant}")]
+    StateSize {
+        /// The controller's [`flexarm_control::Controller::state_dim`].
+        controller: usize,
+        /// The plant's 2m + 2.
+        plant: usize,
+    },
+    /// A finite-difference step that is not finite and > 0.
+    #[error("finite-difference step h = {value} must be finite and > 0")]
+    Step {
+        /// The rejected value.
+        value: f64,
+    },
+    /// The controller's torque is not finite near rest (entry `index` of the gain).
+    #[error("the law's torque is not finite near rest (gain entry {index} = {value})")]
+    NonFiniteGain {
+        /// The state entry whose derivative is not finite.
+        index: usize,
+        /// The non-finite value.
+        value: f64,
+    },
+    /// A dense eigenproblem (faer) did not converge.
+    #[error("the eigenvalues of {what} did not converge")]
+    Eigen {
+        /// Which matrix.
+        what: &'static str,
     },
 }

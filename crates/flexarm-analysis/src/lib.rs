@@ -3,7 +3,9 @@
 //! Exact linear analysis of the one-link flexible arm of De Luca & Siciliano (1989): the
 //! closed-form (infinite-dimensional) transfer functions of the linearized Euler–Bernoulli link
 //! from the hub torque τ to the hub angle θ, to the angle y(η) = θ + w(η)/η of a link point,
-//! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]).
+//! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]); and the
+//! sampled-data (zero-order-hold) stability of the linearized m-mode closed loops
+//! ([`SampledLoop`], module [`sampled`]).
 //!
 //! ```
 //! use flexarm_analysis::{ExactArm, Output};
@@ -89,6 +91,8 @@
 
 mod error;
 mod exact;
+pub mod sampled;
 
 pub use error::AnalysisError;
 pub use exact::{ExactArm, Output, Zeros, SCAN_STEP, SERIES_FORM_MAX_LAMBDA};
+pub use sampled::{zero_order_hold, SampledLoop};

@@ -1,0 +1,269 @@
+//! Sampled-data stability of the linearized closed loops (controller every T_s, torque held by a
+//! zero-order hold).
+//!
+//! ## Equations
+//!
+//! The m-mode model linearized at rest (x = (θ, δ, θ̇, δ̇) = 0, u = 0) is ẋ = A x + B u
+//! ([`flexarm_dynamics::LinearModel`], from `FlexibleArm::linearize`; its output row C is not
+//! used here). With the torque u_k held on [t_k, t_k + T_s) the state at the sample instants
+//! obeys exactly
+//!
+//! x_{k+1} = Φ x_k + Γ u_k,  Φ = e^{A T_s},  Γ = ∫₀^{T_s} e^{As} ds B,
+//!
+//! and both come from one matrix exponential (nalgebra's Padé + scaling and squaring):
+//!
+//! exp([A B; 0 0] T_s) = [Φ Γ; 0 1].
+//!
+//! A law u = κ(t, x, r) with the reference at rest (y_d = ẏ_d = ÿ_d = 0) is linearized by
+//! central differences, K_j = (κ(x + h e_j) − κ(x − h e_j))/(2h) at x = 0 (the laws are smooth;
+//! the error is O(h²) plus round-off O(ε/h)). The sampled closed loop is
+//!
+//! x_{k+1} = (Φ + Γ K) x_k,
+//!
+//! with spectral radius ρ = max |λ(Φ + ΓK)|, growth rate σ = ln ρ / T_s (1/s; > 0: unstable,
+//! the dominant mode grows like e^{σt}) and dominant frequency |arg λ_dom| / T_s (rad/s; at
+//! most π/T_s). The continuous-time loop ẋ = (A + BK) x is its T_s → 0 limit: λ(Φ + ΓK) ≈
+//! e^{λ(A+BK) T_s}.
+//!
+//! ```
+//! use flexarm_analysis::SampledLoop;
+//! use flexarm_control::{Gains, InversionOptions, JointInversion};
+//! use flexarm_dynamics::{Arm, FlexibleArm};
+//! let arm = FlexibleArm::new(&Arm::de_luca_siciliano_1989()?)?;
+//! let mut law = JointInversion::closed_loop(&arm, Gains::de_luca_siciliano_1989(), InversionOptions::default())?;
+//! let sampled = SampledLoop::new(&arm, &mut law, 1e-3)?;
+//! assert!(sampled.spectral_radius() <= 1.0 + 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::AnalysisError;
+use flexarm_control::{Controller, Reference};
+use flexarm_dynamics::FlexibleArm;
+use nalgebra::{Complex, DMatrix, DVector, RowDVector};
+
+/// The default central-difference step of [`SampledLoop::new`] (absolute, in the state's units).
+pub const GAIN_STEP: f64 = 1e-6;
+
+/// The exact zero-order-hold discretization (Φ, Γ) of ẋ = A x + B u over one period
+/// `sample_time`, from the single exponential exp([A B; 0 0] T_s) = [Φ Γ; 0 1].
+pub fn zero_order_hold(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    sample_time: f64,
+) -> Result<(DMatrix<f64>, DVector<f64>), AnalysisError> {
+    check_sample_time(sample_time)?;
+    let n = a.nrows();
+    let mut aug = DMatrix::zeros(n + 1, n + 1);
+    aug.view_mut((0, 0), (n, n)).copy_from(a);
+    aug.view_mut((0, n), (n, 1)).copy_from(b);
+    let e = (aug * sample_time).exp();
+    let phi = e.view((0, 0), (n, n)).into_owned();
+    let gamma = e.column(n).rows(0, n).into_owned();
+    Ok((phi, gamma))
+}
+
+fn check_sample_time(sample_time: f64) -> Result<(), AnalysisError> {
+    if sample_time.is_finite() && sample_time > 0.0 {
+        Ok(())
+    } else {
+        Err(AnalysisError::SampleTime { value: sample_time })
+    }
+}
+
+/// The reference at rest: y_d = ẏ_d = ÿ_d = 0.
+pub fn rest_reference() -> Reference<f64> {
+    Reference {
+        y: 0.0,
+        y_dot: 0.0,
+        y_ddot: 0.0,
+    }
+}
+
+/// K = ∂u/∂x of `controller.torque(0, x, rest)` at x = 0 (a state of `n` entries) by central
+/// differences with step `step`: K_j = (u(h e_j) − u(−h e_j))/(2h). The controller is reset
+/// first.
+pub fn feedback_gain(
+    controller: &mut dyn Controller<f64>,
+    n: usize,
+    step: f64,
+) -> Result<RowDVector<f64>, AnalysisError> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(AnalysisError::Step { value: step });
+    }
+    if let Some(dim) = controller.state_dim() {
+        if dim != n {
+            return Err(AnalysisError::StateSize {
+                controller: dim,
+                plant: n,
+            });
+        }
+    }
+    controller.reset();
+    let r = rest_reference();
+    let mut x = vec![0.0; n];
+    let mut k = RowDVector::zeros(n);
+    for j in 0..n {
+        x[j] = step;
+        let up = controller.torque(0.0, &x, &r);
+        x[j] = -step;
+        let down = controller.torque(0.0, &x, &r);
+        x[j] = 0.0;
+        let g = (up - down) / (2.0 * step);
+        if !g.is_finite() {
+            return Err(AnalysisError::NonFiniteGain { index: j, value: g });
+        }
+        k[j] = g;
+    }
+    Ok(k)
+}
+
+fn eigenvalues(a: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>, AnalysisError> {
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    let m = faer::Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    let ev = m.eigenvalues().map_err(|_| AnalysisError::Eigen { what })?;
+    let mut out: Vec<Complex<f64>> = ev.iter().map(|z| Complex::new(z.re, z.im)).collect();
+    out.sort_by(|a, b| a.im.total_cmp(&b.im).then(a.re.total_cmp(&b.re)));
+    Ok(out)
+}
+
+/// The linearized sampled-data closed loop x_{k+1} = (Φ + ΓK) x_k of an m-mode arm under a law
+/// (see the [module docs](self) for the equations), with the continuous-time loop A + BK for
+/// comparison. The controller measures the plant's state, so both have the same m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledLoop {
+    sample_time: f64,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    k: RowDVector<f64>,
+    rest_torque: f64,
+    phi: DMatrix<f64>,
+    gamma: DVector<f64>,
+    discrete: Vec<Complex<f64>>,
+    continuous: Vec<Complex<f64>>,
+}
+
+impl SampledLoop {
+    /// The loop of `plant` under `controller` sampled every `sample_time` (s), with the gain
+    /// by central differences of step [`GAIN_STEP`].
+    pub fn new(
+        plant: &FlexibleArm<f64>,
+        controller: &mut dyn Controller<f64>,
+        sample_time: f64,
+    ) -> Result<Self, AnalysisError> {
+        Self::with_step(plant, controller, sample_time, GAIN_STEP)
+    }
+
+    /// As [`SampledLoop::new`] with the finite-difference step `step`.
+    pub fn with_step(
+        plant: &FlexibleArm<f64>,
+        controller: &mut dyn Controller<f64>,
+        sample_time: f64,
+        step: f64,
+    ) -> Result<Self, AnalysisError> {
+        check_sample_time(sample_time)?;
+        let lin = plant.linearize(0.0)?;
+        let n = lin.a.nrows();
+        let k = feedback_gain(controller, n, step)?;
+        controller.reset();
+        let rest_torque = controller.torque(0.0, &vec![0.0; n], &rest_reference());
+        Self::from_matrices(lin.a, lin.b, k, sample_time).map(|mut s| {
+            s.rest_torque = rest_torque;
+            s
+        })
+    }
+
+    /// The loop of ẋ = A x + B u, u = K x sampled every `sample_time`.
+    pub fn from_matrices(
+        a: DMatrix<f64>,
+        b: DVector<f64>,
+        k: RowDVector<f64>,
+        sample_time: f64,
+    ) -> Result<Self, AnalysisError> {
+        let (phi, gamma) = zero_order_hold(&a, &b, sample_time)?;
+        let discrete = eigenvalues(&(&phi + &gamma * &k), "Phi + Gamma K")?;
+        let continuous = eigenvalues(&(&a + &b * &k), "A + B K")?;
+        Ok(Self {
+            sample_time,
+            a,
+            b,
+            k,
+            rest_torque: 0.0,
+            phi,
+            gamma,
+            discrete,
+            continuous,
+        })
+    }
+
+    /// T_s (s).
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+    /// A of the plant at rest.
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// B of the plant at rest.
+    pub fn b(&self) -> &DVector<f64> {
+        &self.b
+    }
+    /// K = ∂u/∂x at rest (a row of 2m + 2).
+    pub fn gain(&self) -> &RowDVector<f64> {
+        &self.k
+    }
+    /// The law's torque at x = 0 with the reference at rest (0 for the built-in laws; the
+    /// analysis assumes it vanishes).
+    pub fn rest_torque(&self) -> f64 {
+        self.rest_torque
+    }
+    /// Φ = e^{A T_s}.
+    pub fn phi(&self) -> &DMatrix<f64> {
+        &self.phi
+    }
+    /// Γ = ∫₀^{T_s} e^{As} ds B.
+    pub fn gamma(&self) -> &DVector<f64> {
+        &self.gamma
+    }
+    /// Φ + ΓK.
+    pub fn closed_loop_matrix(&self) -> DMatrix<f64> {
+        &self.phi + &self.gamma * &self.k
+    }
+    /// The eigenvalues of Φ + ΓK (sorted by imaginary, then real part).
+    pub fn discrete_eigenvalues(&self) -> &[Complex<f64>] {
+        &self.discrete
+    }
+    /// The eigenvalues of A + BK (sorted by imaginary, then real part).
+    pub fn continuous_eigenvalues(&self) -> &[Complex<f64>] {
+        &self.continuous
+    }
+    /// The dominant eigenvalue λ_dom of Φ + ΓK: the largest |λ| (of a conjugate pair, the
+    /// one with arg λ ≥ 0). None for an empty state.
+    pub fn dominant_eigenvalue(&self) -> Option<Complex<f64>> {
+        self.discrete
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)))
+    }
+    /// ρ = max |λ(Φ + ΓK)| (0 for an empty state). ρ > 1: the sampled loop is unstable.
+    pub fn spectral_radius(&self) -> f64 {
+        self.dominant_eigenvalue().map_or(0.0, |l| l.norm())
+    }
+    /// σ = ln ρ / T_s (1/s): the dominant mode grows (σ > 0) or decays like e^{σt}.
+    pub fn growth_rate(&self) -> f64 {
+        self.spectral_radius().ln() / self.sample_time
+    }
+    /// |arg λ_dom| / T_s (rad/s), the frequency of the dominant mode (at most π/T_s).
+    pub fn dominant_frequency(&self) -> f64 {
+        self.dominant_eigenvalue()
+            .map_or(0.0, |l| l.im.atan2(l.re).abs() / self.sample_time)
+    }
+    /// max Re λ(A + BK) (1/s): the continuous-time loop's verdict (−∞ for an empty state).
+    pub fn continuous_max_real_part(&self) -> f64 {
+        self.continuous
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
