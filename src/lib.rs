@@ -3,8 +3,9 @@
 //! Modelling, analysis and trajectory control of one-link flexible arms, after A. De Luca and
 //! B. Siciliano, *Trajectory control of a non-linear one-link flexible arm*, Int. J. Control
 //! (1989). This facade re-exports the workspace crates: [`modes`] (beam eigenproblem),
-//! [`dynamics`] (the m-mode model), [`control`] (trajectories and laws) and [`sim`]
-//! (simulation and scenario files).
+//! [`dynamics`] (the m-mode model), [`control`] (trajectories and laws), [`sim`]
+//! (simulation and scenario files) and [`analysis`] (exact transfer functions and the
+//! sampled-data stability of the linearized closed loops).
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]
@@ -16,6 +17,7 @@ pub mod outdir;
 pub mod paper;
 pub mod progress;
 
+pub use flexarm_analysis as analysis;
 pub use flexarm_control as control;
 pub use flexarm_dynamics as dynamics;
 pub use flexarm_modes as modes;

@@ -116,6 +116,16 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+        /// Output point η (length units, 0 <= η <= L; repeatable): the zero dynamics are
+        /// reported at these points instead of at η = 0, L/8, ..., L, and the sampled-data
+        /// loops (with --sample-time) use them (0: joint inversion; > 0: point inversion).
+        /// Default for the sampled-data loops: the paper's 0 and 0.9 (those <= L).
+        #[arg(long = "eta", allow_hyphen_values = true)]
+        eta: Vec<f64>,
+        /// Sample time T_s (s, > 0): also report the spectral radius, growth rate and
+        /// dominant frequency of the linearized sampled-data closed loop at each η.
+        #[arg(long = "sample-time", allow_hyphen_values = true)]
+        sample_time: Option<f64>,
     },
 }
 
@@ -198,7 +208,12 @@ fn arm_label(path: &Option<PathBuf>) -> String {
 fn run(cli: Cli) -> AnyResult<u8> {
     match cli.command {
         Command::Modes { arm, modes, json } => run_modes(arm, modes, json).map(|_| exit::OK),
-        Command::Stability { arm, json } => run_stability(arm, json).map(|_| exit::OK),
+        Command::Stability {
+            arm,
+            json,
+            eta,
+            sample_time,
+        } => run_stability(arm, json, &eta, sample_time).map(|_| exit::OK),
         Command::Run {
             scenario,
             out,
@@ -485,7 +500,22 @@ fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult
     Ok(())
 }
 
-fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
+/// The paper's output points for the sampled-data loops when no `--eta` is given (ft).
+const PAPER_ETAS: [f64; 2] = [0.0, 0.9];
+
+/// Minimum phase: no zero-dynamics eigenvalue with Re λ > 1e-9·max|λ| (the undamped arm's
+/// eigenvalues on the imaginary axis count as minimum phase).
+fn minimum_phase(ev: &[flexarm::dynamics::nalgebra::Complex<f64>]) -> bool {
+    let tol = 1e-9 * ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    ev.iter().all(|z| z.re <= tol)
+}
+
+fn run_stability(
+    path: Option<PathBuf>,
+    json: bool,
+    eta_flags: &[f64],
+    sample_time: Option<f64>,
+) -> AnyResult<()> {
     let label = arm_label(&path);
     let (arm, id) = load_arm(&path)?;
     if arm.modes() > MAX_ANALYSIS_MODES {
@@ -497,6 +527,23 @@ fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
             ),
         ));
     }
+    let l = arm.beam().length();
+    for &eta in eta_flags {
+        if !(eta.is_finite() && (0.0..=l).contains(&eta)) {
+            return Err(format!(
+                "invalid value for `--eta` = {eta}: must be finite and in [0, L = {l}] ({label})"
+            )
+            .into());
+        }
+    }
+    if let Some(t) = sample_time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(format!(
+                "invalid value for `--sample-time` = {t}: must be finite and > 0 (s)"
+            )
+            .into());
+        }
+    }
     let model = FlexibleArm::<f64>::new(&arm)
         .map_err(|e| flexarm::sim::scenario::arm_model_error(&label, e))?;
     // Analysis errors of a valid model still name the arm's keys and values.
@@ -505,34 +552,81 @@ fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
         .gamma_zeros()
         .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
     let eta_star = zeros.first().copied();
-    let l = arm.beam().length();
-    let etas: Vec<f64> = (0..=8).map(|k| l * k as f64 / 8.0).collect();
+    let etas: Vec<f64> = if eta_flags.is_empty() {
+        (0..=8).map(|k| l * k as f64 / 8.0).collect()
+    } else {
+        eta_flags.to_vec()
+    };
     let mut rows = Vec::new();
     for &eta in &etas {
         let gamma = model
             .gamma(eta)
             .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
         match model.zero_dynamics(eta) {
-            Ok(zd) => rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues)),
+            Ok(zd) => {
+                let mp = Some(minimum_phase(&zd.eigenvalues));
+                rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues, mp))
+            }
             Err(DynamicsError::SingularZeroDynamics { .. }) => {
-                rows.push((eta, gamma, "undefined (Gamma = 0)", vec![]))
+                rows.push((eta, gamma, "undefined (Gamma = 0)", vec![], None))
             }
             Err(e) => return Err(in_file(&label, format!("η = {eta}: {e} ({keys})"))),
+        }
+    }
+    let sampled_etas: Vec<f64> = if eta_flags.is_empty() {
+        PAPER_ETAS.iter().copied().filter(|&e| e <= l).collect()
+    } else {
+        eta_flags.to_vec()
+    };
+    let mut sampled = Vec::new();
+    if let Some(ts) = sample_time {
+        use flexarm::control::{Gains, InversionOptions, JointInversion, PointInversion};
+        let gains = Gains::de_luca_siciliano_1989();
+        for &eta in &sampled_etas {
+            let context = |e: &dyn Display| {
+                in_file(
+                    &label,
+                    format!("--eta {eta}, --sample-time {ts}: {e} ({keys})"),
+                )
+            };
+            let (law, result) = if eta == 0.0 {
+                let mut law =
+                    JointInversion::closed_loop(&model, gains, InversionOptions::default())
+                        .map_err(|e| context(&e))?;
+                (
+                    "joint inversion",
+                    flexarm::analysis::SampledLoop::new(&model, &mut law, ts),
+                )
+            } else {
+                let options = InversionOptions {
+                    allow_unstable: true,
+                    ..InversionOptions::default()
+                };
+                let mut law =
+                    PointInversion::new(&model, eta, gains, options).map_err(|e| context(&e))?;
+                (
+                    "point inversion",
+                    flexarm::analysis::SampledLoop::new(&model, &mut law, ts),
+                )
+            };
+            let sl = result.map_err(|e| context(&e))?;
+            sampled.push((eta, law, sl));
         }
     }
     if json {
         let zd: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(eta, gamma, verdict, ev)| {
+            .map(|(eta, gamma, verdict, ev, mp)| {
                 serde_json::json!({
                     "eta": eta,
                     "gamma": gamma,
                     "stability": verdict,
+                    "minimum_phase": mp,
                     "eigenvalues": ev.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>(),
                 })
             })
             .collect();
-        let value = serde_json::json!({
+        let mut value = serde_json::json!({
             "length": l,
             "modes": arm.modes(),
             "basis": arm.basis().as_str(),
@@ -540,6 +634,23 @@ fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
             "eta_star": eta_star,
             "zero_dynamics": zd,
         });
+        if let Some(ts) = sample_time {
+            let sd: Vec<serde_json::Value> = sampled
+                .iter()
+                .map(|(eta, law, s)| {
+                    serde_json::json!({
+                        "eta": eta,
+                        "law": law,
+                        "sample_time": ts,
+                        "spectral_radius": s.spectral_radius(),
+                        "growth_rate": s.growth_rate(),
+                        "dominant_frequency": s.dominant_frequency(),
+                        "continuous_max_real_part": s.continuous_max_real_part(),
+                    })
+                })
+                .collect();
+            value["sampled_data"] = serde_json::Value::Array(sd);
+        }
         let text = serde_json::to_string_pretty(&value)?;
         say!("{text}");
         return Ok(());
@@ -555,17 +666,37 @@ fn run_stability(path: Option<PathBuf>, json: bool) -> AnyResult<()> {
         None => say!("eta* = none (Gamma has no zero on the link)"),
     }
     say!(
-        "{:>10} {:>12}  {:<24} eigenvalues of the zero dynamics",
+        "{:>10} {:>12}  {:<24} {:<9} eigenvalues of the zero dynamics",
         "eta",
         "Gamma",
-        "verdict"
+        "verdict",
+        "min-phase"
     );
-    for (eta, gamma, verdict, ev) in rows {
+    for (eta, gamma, verdict, ev, mp) in rows {
         let ev: Vec<String> = ev
             .iter()
             .map(|z| format!("{:.4}{:+.4}i", z.re, z.im))
             .collect();
-        say!("{eta:>10.4} {gamma:>12.6}  {verdict:<24} {}", ev.join(" "));
+        let mp = match mp {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
+        say!(
+            "{eta:>10.4} {gamma:>12.6}  {verdict:<24} {mp:<9} {}",
+            ev.join(" ")
+        );
+    }
+    for (eta, law, s) in sampled {
+        say!(
+            "sampled-data loop, eta = {eta} ({law}), T_s = {} s: spectral radius {:.12}, growth rate {:+.6e} 1/s, dominant frequency {:.4} rad/s ({:.4} Hz), continuous max Re {:+.3e} 1/s",
+            s.sample_time(),
+            s.spectral_radius(),
+            s.growth_rate(),
+            s.dominant_frequency(),
+            s.dominant_frequency() / (2.0 * std::f64::consts::PI),
+            s.continuous_max_real_part()
+        );
     }
     Ok(())
 }

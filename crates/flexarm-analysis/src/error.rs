@@ -51,6 +51,12 @@ pub enum AnalysisError {
         /// The rejected value.
         value: f64,
     },
+    /// e^{A T_s} overflowed (T_s far beyond the arm's time scales).
+    #[error("the zero-order-hold discretization over T_s = {sample_time} s is not finite")]
+    NonFiniteDiscretization {
+        /// The sample time.
+        sample_time: f64,
+    },
     /// The m-mode model failed (linearization or eigenproblem of the dynamics crate).
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),

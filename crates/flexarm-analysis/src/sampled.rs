@@ -45,7 +45,8 @@ use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 pub const GAIN_STEP: f64 = 1e-6;
 
 /// The exact zero-order-hold discretization (Φ, Γ) of ẋ = A x + B u over one period
-/// `sample_time`, from the single exponential exp([A B; 0 0] T_s) = [Φ Γ; 0 1].
+/// `sample_time`, from the single exponential exp([A B; 0 0] T_s) = [Φ Γ; 0 1]. Errors on a
+/// sample time that is not finite and > 0, and when the exponential overflows.
 pub fn zero_order_hold(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
@@ -59,6 +60,9 @@ pub fn zero_order_hold(
     let e = (aug * sample_time).exp();
     let phi = e.view((0, 0), (n, n)).into_owned();
     let gamma = e.column(n).rows(0, n).into_owned();
+    if phi.iter().chain(gamma.iter()).any(|v| !v.is_finite()) {
+        return Err(AnalysisError::NonFiniteDiscretization { sample_time });
+    }
     Ok((phi, gamma))
 }
 
