@@ -25,6 +25,16 @@
 //! most π/T_s). The continuous-time loop ẋ = (A + BK) x is its T_s → 0 limit: λ(Φ + ΓK) ≈
 //! e^{λ(A+BK) T_s}.
 //!
+//! ## Findings on the benchmark arm (paper gains k_p = 2500, k_v = 100; tests/sampled.rs)
+//!
+//! * Point inversion, 0 < η < η*: the continuous loop is marginal (the undamped zero dynamics),
+//!   the sampled one grows — at 1 ms σ = 0.017 1/s (η = 0.05 ft) … 40 1/s (η = 1.8 ft); at
+//!   η = 0.9 ft σ = 1.0915 1/s at ω = 122.44 rad/s (19.49 Hz), confirmed by a 20 s simulation of
+//!   the nonlinear plant (1.0923 1/s). σ grows with T_s (0.104 1/s at 0.1 ms, 6.5 1/s at 5 ms).
+//! * Joint inversion (η = 0) is *not* marginal when sampled: ρ − 1 = 3.8·10⁻⁷ at 1 ms, a slow
+//!   growth σ ≈ 0.38·T_s 1/s² of the 13.457 rad/s zero-dynamics mode.
+//! * PD and PD + feedforward (identical at rest): stable, σ = −0.028 1/s at 13.41 rad/s.
+//!
 //! ```
 //! use flexarm_analysis::SampledLoop;
 //! use flexarm_control::{Gains, InversionOptions, JointInversion};

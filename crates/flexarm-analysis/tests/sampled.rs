@@ -313,3 +313,66 @@ fn growth_rate_matches_simulation() -> R {
     );
     Ok(())
 }
+
+/// The rigid arm (m = 0) under PD: the sampled double integrator J θ̈ = u with
+/// u = −J(k_p θ + k_v θ̇) held over T has the closed-form matrix
+/// [1 − k_pT²/2, T − k_vT²/2; −k_pT, 1 − k_vT], whose characteristic polynomial
+/// z² − (2 − k_pT²/2 − k_vT) z + (1 − k_pT²/2)(1 − k_vT) + k_pT(T − k_vT²/2) gives ρ.
+#[test]
+fn rigid_arm_pd_matches_the_closed_form() -> R {
+    let arm = FlexibleArm::new(&Arm::de_luca_siciliano_1989()?.with_modes(0))?;
+    let (kp, kv) = (2500.0, 100.0);
+    for t in [1e-4, 1e-3, 5e-3] {
+        let s = SampledLoop::new(&arm, &mut Pd::new(&arm, Gains::de_luca_siciliano_1989()), t)?;
+        let tr = 2.0 - kp * t * t / 2.0 - kv * t;
+        let det = (1.0 - kp * t * t / 2.0) * (1.0 - kv * t) + kp * t * (t - kv * t * t / 2.0);
+        let disc = tr * tr - 4.0 * det;
+        let rho = if disc >= 0.0 {
+            (tr.abs() + disc.sqrt()) / 2.0
+        } else {
+            det.sqrt()
+        };
+        eprintln!(
+            "rigid PD, T = {t}: rho = {:.15} (closed form {rho:.15})",
+            s.spectral_radius()
+        );
+        assert!(
+            (s.spectral_radius() - rho).abs() < 1e-9,
+            "{} vs {rho}",
+            s.spectral_radius()
+        );
+        assert!((s.continuous_max_real_part() + 50.0).abs() < 1e-3);
+    }
+    Ok(())
+}
+
+/// The finding over η ∈ (0, η*): the continuous loop of point inversion is marginal
+/// (max Re λ(A + BK) within 1e-9·max|λ| of 0), the sampled one at 1 ms grows (ρ > 1).
+#[test]
+fn point_inversion_sampled_loops_grow_below_eta_star() -> R {
+    let arm = benchmark()?;
+    let eta_star = arm.eta_star()?.ok_or("no eta*")?;
+    for eta in [0.05, 0.1, 0.25, 0.5, 0.9, 1.2, 1.5, 1.8] {
+        assert!(eta < eta_star);
+        let s = SampledLoop::new(&arm, &mut point(&arm, eta)?, 1e-3)?;
+        let scale = s
+            .continuous_eigenvalues()
+            .iter()
+            .map(|l| l.norm())
+            .fold(1.0, f64::max);
+        eprintln!(
+            "eta = {eta}: rho - 1 = {:.4e}, sigma = {:.4e} 1/s, omega = {:.3} rad/s, max Re(A+BK) = {:.2e}",
+            s.spectral_radius() - 1.0,
+            s.growth_rate(),
+            s.dominant_frequency(),
+            s.continuous_max_real_part()
+        );
+        assert!(s.continuous_max_real_part() <= 1e-9 * scale, "{eta}");
+        assert!(
+            s.spectral_radius() > 1.0 + 1e-9,
+            "{eta}: {}",
+            s.spectral_radius()
+        );
+    }
+    Ok(())
+}
