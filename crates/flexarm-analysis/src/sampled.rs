@@ -42,7 +42,10 @@
 //! let arm = FlexibleArm::new(&Arm::de_luca_siciliano_1989()?)?;
 //! let mut law = JointInversion::closed_loop(&arm, Gains::de_luca_siciliano_1989(), InversionOptions::default())?;
 //! let sampled = SampledLoop::new(&arm, &mut law, 1e-3)?;
-//! assert!(sampled.spectral_radius() <= 1.0 + 1e-9);
+//! // Joint inversion sampled at 1 ms: ρ − 1 ≈ 3.8e-7, a growth of 3.8e-4 1/s.
+//! let growth = sampled.growth_rate();
+//! assert!(growth > 0.0 && growth < 1e-3);
+//! assert!((sampled.dominant_frequency() - 13.457).abs() < 1e-2); // rad/s
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
