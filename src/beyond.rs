@@ -1,8 +1,10 @@
 //! The report's section "What the paper's analysis misses" (issue 13, item 6): η* as a function
-//! of the number of modes, the exact beam's answer on minimum phase, and the paper's η = 0.9 ft
-//! run extended beyond its 4 s horizon. Every number is computed by this run.
+//! of the number of modes, the exact beam's answer on minimum phase, the growth rates of the
+//! sampled (1 ms zero-order hold) loops, and the paper's η = 0.9 ft run extended beyond its 4 s
+//! horizon. Every number is computed by this run.
 
-use crate::analysis::{ExactArm, Output};
+use crate::analysis::{ExactArm, Output, SampledLoop};
+use crate::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
 use crate::dynamics::{Arm, FlexibleArm};
 use crate::sim::{Scenario, SimError};
 use std::fmt::Write as _;
@@ -90,6 +92,60 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
     let _ = writeln!(
         s,
         "\nSo \"point inversion is stable for η < η*\" holds for the two-mode model the controller is designed on, not for the arm: the closed loop is stable in the runs above because the plant is that same two-mode model.\n"
+    );
+    // The sampled loops at the paper's 1 ms, linearized at rest.
+    let _ = writeln!(
+        s,
+        "That stability statement is also a continuous-time one. Linearized at rest and discretized exactly with the 1 ms zero-order hold (`flexarm stability --sample-time 0.001`, `flexarm_analysis::SampledLoop`), the paper's loops give:\n"
+    );
+    let _ = writeln!(s, "| law | spectral radius of the sampled loop | growth rate σ [1/s] | dominant mode [Hz] | max Re of the continuous loop [1/s] |");
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    match FlexibleArm::<f64>::new(arm) {
+        Ok(model) => {
+            let gains = Gains::de_luca_siciliano_1989();
+            let unstable = InversionOptions {
+                allow_unstable: true,
+                ..InversionOptions::default()
+            };
+            let laws: Vec<(&str, Result<Box<dyn Controller<f64>>, String>)> = vec![
+                ("PD", Ok(Box::new(Pd::new(&model, gains)))),
+                (
+                    "closed-loop joint inversion",
+                    JointInversion::closed_loop(&model, gains, InversionOptions::default())
+                        .map(|l| Box::new(l) as Box<dyn Controller<f64>>)
+                        .map_err(|e| e.to_string()),
+                ),
+                (
+                    "point inversion, η = 0.9 ft",
+                    PointInversion::new(&model, 0.9, gains, unstable)
+                        .map(|l| Box::new(l) as Box<dyn Controller<f64>>)
+                        .map_err(|e| e.to_string()),
+                ),
+            ];
+            for (name, law) in laws {
+                let row = law.and_then(|mut l| {
+                    SampledLoop::new(&model, &mut *l, 1e-3).map_err(|e| e.to_string())
+                });
+                let _ = match row {
+                    Ok(sl) => writeln!(
+                        s,
+                        "| {name} | {:.9} | {:+.4e} | {:.3} | {:+.1e} |",
+                        sl.spectral_radius(),
+                        sl.growth_rate(),
+                        sl.dominant_frequency() / std::f64::consts::TAU,
+                        sl.continuous_max_real_part()
+                    ),
+                    Err(e) => writeln!(s, "| {name} | not computed: {e} | | | |"),
+                };
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "| (model not built: {e}) | | | | |");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nThe continuous-time loops of both inversions are marginally stable (undamped zero dynamics); sampled, point inversion grows at every η tested in (0, η*) (0.05 to 1.8 ft, `crates/flexarm-analysis/tests/sampled.rs`) and joint inversion very slowly (σ roughly proportional to T_s). PD, designed on the rigid arm, is damped.\n"
     );
     // The paper's η = 0.9 ft run beyond its 4 s horizon.
     let extended = Scenario::from_toml(point_inversion_0p9, "scenarios/point_inversion_0p9.toml")

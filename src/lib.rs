@@ -5,7 +5,8 @@
 //! (1989). This facade re-exports the workspace crates: [`modes`] (beam eigenproblem),
 //! [`dynamics`] (the m-mode model), [`control`] (trajectories and laws), [`sim`]
 //! (simulation and scenario files) and [`analysis`] (the exact beam's transfer functions,
-//! poles, zeros and frequency responses).
+//! poles, zeros and frequency responses, and the sampled-data stability of the linearized
+//! closed loops).
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]
