@@ -9,6 +9,9 @@ use crate::dynamics::{Arm, FlexibleArm};
 use crate::sim::{Scenario, SimError};
 use std::fmt::Write as _;
 
+/// A law of the sampled-data table.
+type Law = Box<dyn Controller<f64>>;
+
 /// The numbers of modes of the η* table.
 const MODES: [usize; 7] = [2, 4, 8, 16, 32, 64, 200];
 
@@ -107,18 +110,18 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
                 allow_unstable: true,
                 ..InversionOptions::default()
             };
-            let laws: Vec<(&str, Result<Box<dyn Controller<f64>>, String>)> = vec![
+            let laws: Vec<(&str, Result<Law, String>)> = vec![
                 ("PD", Ok(Box::new(Pd::new(&model, gains)))),
                 (
                     "closed-loop joint inversion",
                     JointInversion::closed_loop(&model, gains, InversionOptions::default())
-                        .map(|l| Box::new(l) as Box<dyn Controller<f64>>)
+                        .map(|l| Box::new(l) as Law)
                         .map_err(|e| e.to_string()),
                 ),
                 (
                     "point inversion, η = 0.9 ft",
                     PointInversion::new(&model, 0.9, gains, unstable)
-                        .map(|l| Box::new(l) as Box<dyn Controller<f64>>)
+                        .map(|l| Box::new(l) as Law)
                         .map_err(|e| e.to_string()),
                 ),
             ];
