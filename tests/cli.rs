@@ -1,19 +1,9 @@
 //! `flexarm modes`: output against independent values, and input errors naming the key.
 
 use std::io::Write;
-use std::process::Command;
 
-fn flexarm(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::flexarm;
 
 fn arm_file(body: &str) -> tempfile_like::TempFile {
     tempfile_like::TempFile::new(body)

@@ -1,22 +1,8 @@
 //! `flexarm bode` and `flexarm zeros`: the CSV and JSON contracts, agreement of the models
 //! where they must agree, and errors naming the flag.
 
-use std::process::{Command, Stdio};
-
-const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
-
-fn flexarm(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the flexarm binary runs");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::flexarm;
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("flexarm-bode-{name}-{}", std::process::id()));
@@ -31,7 +17,7 @@ fn bode_writes_the_documented_columns() {
     let (code, _, err) = flexarm(&[
         "bode", "--eta", "0.9", "--modes", "2,16", "--exact", "--points", "200", "--out", d,
     ]);
-    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(code, 0, "{err}");
     let csv = std::fs::read_to_string(dir.join("bode.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(
@@ -101,7 +87,7 @@ fn bode_errors_name_the_flag_and_value() {
         all.extend(args.iter().copied());
         all.extend(["--out", d]);
         let (code, _, err) = flexarm(&all);
-        assert_eq!(code, Some(1), "{all:?}: {err}");
+        assert_eq!(code, 1, "{all:?}: {err}");
         assert!(err.contains(needle), "{all:?}: {err}");
         assert!(!dir.exists(), "{all:?} left {d}");
     }
@@ -111,7 +97,7 @@ fn zeros_json(args: &[&str]) -> serde_json::Value {
     let mut all = vec!["zeros", "--json"];
     all.extend(args);
     let (code, out, err) = flexarm(&all);
-    assert_eq!(code, Some(0), "{all:?}: {err}");
+    assert_eq!(code, 0, "{all:?}: {err}");
     serde_json::from_str(&out).unwrap()
 }
 
@@ -182,7 +168,7 @@ fn zeros_json_contract_and_convergence() {
         let mut all = vec!["zeros"];
         all.extend(args.iter().copied());
         let (code, _, err) = flexarm(&all);
-        assert_eq!(code, Some(1), "{all:?}: {err}");
+        assert_eq!(code, 1, "{all:?}: {err}");
         assert!(err.contains(needle), "{all:?}: {err}");
     }
 }

@@ -1,19 +1,8 @@
 //! `flexarm stability --eta E --sample-time T`: the zero dynamics at the given points, the
 //! sampled-data loops, and bad values refused with exit code 1 naming the flag and value.
 
-use std::process::Command;
-
-fn flexarm(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::flexarm;
 
 #[test]
 fn sampled_data_json_of_the_benchmark_arm() {
