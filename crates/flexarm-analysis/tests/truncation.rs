@@ -146,3 +146,57 @@ fn phase_is_unwrapped_continuously() {
     }
     assert!(log_grid(0.0, 1.0, 10).is_err() && log_grid(2.0, 1.0, 10).is_err());
 }
+
+#[test]
+fn pencil_and_zero_dynamics_zeros_against_the_exact_ones() {
+    // Two ways to the m-mode model's zeros of y(η): the Rosenbrock pencil [A B; C 0] (faer's
+    // QZ, `LinearModel::transmission_zeros`) and the reduced zero-dynamics eigenproblem
+    // (`FlexibleArm::zero_dynamics`). The lowest pairs must agree with each other and with the
+    // exact zeros; for many modes the pencil's high zeros lose accuracy first (the issue's
+    // warning), so only the zeros below 500 rad/s are compared.
+    let exact = ExactArm::de_luca_siciliano_1989().unwrap();
+    let eta = 2.0;
+    let z = exact.zeros(Output::Point(eta), 500.0).unwrap();
+    let mut exact_low: Vec<f64> = z.imaginary_axis.clone();
+    exact_low.extend(z.real_axis.iter().copied());
+    exact_low.sort_by(f64::total_cmp);
+    for m in [8, 12, 16] {
+        let arm = Arm::de_luca_siciliano_1989().unwrap().with_modes(m);
+        let model = FlexibleArm::<f64>::new(&arm).unwrap();
+        let pencil = model.linearize(eta).unwrap().transmission_zeros().unwrap();
+        let reduced = model.zero_dynamics(eta).unwrap().eigenvalues;
+        let low = |v: &[nalgebra::Complex<f64>]| {
+            let mut w: Vec<f64> = v
+                .iter()
+                // One of each ± pair: the upper imaginary axis and the positive real axis
+                // (round-off moves the undamped zeros off the axes by ~1e-8 relative).
+                .filter(|z| {
+                    let tol = 1e-6 * z.norm();
+                    z.norm() < 500.0 && (z.im > tol || (z.im.abs() <= tol && z.re > tol))
+                })
+                .map(|z| z.norm())
+                .collect();
+            w.sort_by(f64::total_cmp);
+            w
+        };
+        let (p, r) = (low(&pencil), low(&reduced));
+        assert_eq!(
+            p.len(),
+            exact_low.len(),
+            "m = {m}: pencil {p:?} vs exact {exact_low:?}"
+        );
+        assert_eq!(
+            r.len(),
+            exact_low.len(),
+            "m = {m}: reduced {r:?} vs exact {exact_low:?}"
+        );
+        for ((a, b), e) in p.iter().zip(&r).zip(&exact_low) {
+            assert!(
+                (a - b).abs() < 1e-6 * e,
+                "m = {m}: pencil {a} vs reduced {b}"
+            );
+            // Truncation error of the m-mode model (measured ≤ 7e-4 relative at m = 8).
+            assert!((b - e).abs() < 2e-3 * e, "m = {m}: {b} vs exact {e}");
+        }
+    }
+}
