@@ -148,6 +148,37 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
     }
     let _ = writeln!(
         s,
+        "\nWhat restores stability of the sampled point-inversion loop at η = 0.9 ft (the law designed on the undamped two-mode model; `crates/flexarm-analysis/tests/restore.rs`): a ten times faster rate does not (σ falls roughly with T_s but stays positive), passive damping in the plant does:\n"
+    );
+    let _ = writeln!(s, "| plant modal damping c | sample time | σ [1/s] |");
+    let _ = writeln!(s, "| --- | --- | --- |");
+    for (c, ts) in [(0.0, 1e-3), (0.0, 1e-4), (0.02, 1e-3), (0.2, 1e-3)] {
+        let sigma = arm
+            .with_modal_damping(c)
+            .map_err(|e| e.to_string())
+            .and_then(|damped| FlexibleArm::<f64>::new(&damped).map_err(|e| e.to_string()))
+            .and_then(|plant| {
+                let nominal = FlexibleArm::<f64>::new(arm).map_err(|e| e.to_string())?;
+                let options = InversionOptions {
+                    allow_unstable: true,
+                    ..InversionOptions::default()
+                };
+                let mut law =
+                    PointInversion::new(&nominal, 0.9, Gains::de_luca_siciliano_1989(), options)
+                        .map_err(|e| e.to_string())?;
+                SampledLoop::new(&plant, &mut law, ts)
+                    .map(|l| l.growth_rate())
+                    .map_err(|e| e.to_string())
+            });
+        let _ = writeln!(
+            s,
+            "| {c} | {} ms | {} |",
+            ts * 1e3,
+            sigma.map_or_else(|e| format!("not computed: {e}"), |v| format!("{v:+.4e}"))
+        );
+    }
+    let _ = writeln!(
+        s,
         "\nThe continuous-time loops of both inversions are marginally stable (undamped zero dynamics); sampled, point inversion grows at every η tested in (0, η*) (0.05 to 1.8 ft, `crates/flexarm-analysis/tests/sampled.rs`) and joint inversion very slowly (σ roughly proportional to T_s). PD, designed on the rigid arm, is damped.\n"
     );
     // The paper's η = 0.9 ft run beyond its 4 s horizon.
