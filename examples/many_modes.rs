@@ -19,11 +19,7 @@ const DURATION: f64 = 4.0;
 
 /// RK4 substeps for stability on the fastest mode: h ω_max ≤ 2.
 fn rk4_substeps(plant: &FlexibleArm<f64>) -> usize {
-    let b22 = plant.b22();
-    let w = (0..plant.modes())
-        .map(|i| (plant.stiffness()[i] / b22[(i, i)]).sqrt())
-        .fold(0.0, f64::max);
-    ((1e-3 * w / 2.0).ceil() as usize).max(1)
+    ((1e-3 * plant.fastest_mode_frequency() / 2.0).ceil() as usize).max(1)
 }
 
 /// One run of the m-mode plant under the two-mode law; the wall time excludes building the

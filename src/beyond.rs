@@ -12,6 +12,15 @@ use std::fmt::Write as _;
 /// A law of the sampled-data table.
 type Law = Box<dyn Controller<f64>>;
 
+/// Inversion options that allow point inversion at any η (the sampled-data analysis looks at
+/// η = 0.9 ft whatever η* of the model is).
+fn beyond_eta_star() -> InversionOptions {
+    InversionOptions {
+        allow_unstable: true,
+        ..InversionOptions::default()
+    }
+}
+
 /// The numbers of modes of the η* table.
 const MODES: [usize; 7] = [2, 4, 8, 16, 32, 64, 200];
 
@@ -21,6 +30,8 @@ const EXTENDED_HORIZON: f64 = 300.0;
 /// The section's markdown, from the benchmark arm and the text of the paper's η = 0.9 ft
 /// scenario. A quantity that cannot be computed is reported as such, not hidden.
 pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
+    // The paper's two-mode model, which every law below is designed on.
+    let nominal = FlexibleArm::<f64>::new(arm).map_err(|e| e.to_string());
     let mut s = String::new();
     let _ = writeln!(s, "\n## What the paper's analysis misses\n");
     let _ = writeln!(
@@ -53,28 +64,20 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
         Ok(exact) => {
             let _ = writeln!(s, "| η [ft] | smallest real zero σ of the exact y(η) [1/s] | highest mode of the 2-mode model [rad/s] | real zero of the 2-mode model [1/s] |");
             let _ = writeln!(s, "| --- | --- | --- | --- |");
-            let two = FlexibleArm::<f64>::new(arm).ok();
-            let top = two.as_ref().map(|m| {
-                let b22 = m.b22();
-                (0..m.modes())
-                    .map(|i| (m.stiffness()[i] / b22[(i, i)]).sqrt())
-                    .fold(0.0, f64::max)
-            });
+            let two = nominal.as_ref().ok();
+            let top = two.map(FlexibleArm::fastest_mode_frequency);
             for eta in [0.5, 0.9, 1.887, 3.0, arm.beam().length()] {
                 let sigma = exact
                     .zeros(Output::Point(eta), 1e5)
                     .ok()
                     .and_then(|z| z.real_axis.first().copied());
-                let truncated = two
-                    .as_ref()
-                    .and_then(|m| m.zero_dynamics(eta).ok())
-                    .map(|z| {
-                        z.eigenvalues
-                            .iter()
-                            .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
-                            .map(|l| l.re)
-                            .fold(f64::INFINITY, f64::min)
-                    });
+                let truncated = two.and_then(|m| m.zero_dynamics(eta).ok()).map(|z| {
+                    z.eigenvalues
+                        .iter()
+                        .filter(|l| l.re > 0.0 && l.im.abs() <= 1e-9 * l.re)
+                        .map(|l| l.re)
+                        .fold(f64::INFINITY, f64::min)
+                });
                 let _ = writeln!(
                     s,
                     "| {eta} | {} | {} | {} |",
@@ -103,31 +106,27 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
     );
     let _ = writeln!(s, "| law | spectral radius of the sampled loop | growth rate σ [1/s] | dominant mode [Hz] | max Re of the continuous loop [1/s] |");
     let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
-    match FlexibleArm::<f64>::new(arm) {
+    match &nominal {
         Ok(model) => {
             let gains = Gains::de_luca_siciliano_1989();
-            let unstable = InversionOptions {
-                allow_unstable: true,
-                ..InversionOptions::default()
-            };
             let laws: Vec<(&str, Result<Law, String>)> = vec![
-                ("PD", Ok(Box::new(Pd::new(&model, gains)))),
+                ("PD", Ok(Box::new(Pd::new(model, gains)))),
                 (
                     "closed-loop joint inversion",
-                    JointInversion::closed_loop(&model, gains, InversionOptions::default())
+                    JointInversion::closed_loop(model, gains, InversionOptions::default())
                         .map(|l| Box::new(l) as Law)
                         .map_err(|e| e.to_string()),
                 ),
                 (
                     "point inversion, η = 0.9 ft",
-                    PointInversion::new(&model, 0.9, gains, unstable)
+                    PointInversion::new(model, 0.9, gains, beyond_eta_star())
                         .map(|l| Box::new(l) as Law)
                         .map_err(|e| e.to_string()),
                 ),
             ];
             for (name, law) in laws {
                 let row = law.and_then(|mut l| {
-                    SampledLoop::new(&model, &mut *l, 1e-3).map_err(|e| e.to_string())
+                    SampledLoop::new(model, &mut *l, 1e-3).map_err(|e| e.to_string())
                 });
                 let _ = match row {
                     Ok(sl) => writeln!(
@@ -158,14 +157,14 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
             .map_err(|e| e.to_string())
             .and_then(|damped| FlexibleArm::<f64>::new(&damped).map_err(|e| e.to_string()))
             .and_then(|plant| {
-                let nominal = FlexibleArm::<f64>::new(arm).map_err(|e| e.to_string())?;
-                let options = InversionOptions {
-                    allow_unstable: true,
-                    ..InversionOptions::default()
-                };
-                let mut law =
-                    PointInversion::new(&nominal, 0.9, Gains::de_luca_siciliano_1989(), options)
-                        .map_err(|e| e.to_string())?;
+                let nominal = nominal.as_ref().map_err(Clone::clone)?;
+                let mut law = PointInversion::new(
+                    nominal,
+                    0.9,
+                    Gains::de_luca_siciliano_1989(),
+                    beyond_eta_star(),
+                )
+                .map_err(|e| e.to_string())?;
                 SampledLoop::new(&plant, &mut law, ts)
                     .map(|l| l.growth_rate())
                     .map_err(|e| e.to_string())

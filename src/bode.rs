@@ -35,14 +35,9 @@ pub fn bode(
     }
     if exact {
         let e = ExactArm::new(*arm.beam(), arm.hub_inertia())?;
-        let output = if eta == 0.0 {
-            Output::Hub
-        } else {
-            Output::Point(eta)
-        };
         out.push(BodeModel {
             name: "exact".into(),
-            points: frequency_response(grid, |s| e.transfer(output, s))?,
+            points: frequency_response(grid, |s| e.transfer(Output::link_point(eta), s))?,
         });
     }
     Ok(out)

@@ -617,12 +617,7 @@ fn run_stability(
     }
     let l = arm.beam().length();
     for &eta in eta_flags {
-        if !(eta.is_finite() && (0.0..=l).contains(&eta)) {
-            return Err(format!(
-                "invalid value for `--eta` = {eta}: must be finite and in [0, L = {l}] ({label})"
-            )
-            .into());
-        }
+        check_link_point(eta, &arm, &label)?;
     }
     if let Some(t) = sample_time {
         if !(t.is_finite() && t > 0.0) {
@@ -803,14 +798,7 @@ struct BodeArgs {
 fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult<()> {
     let (arm, _) = load_arm(&args.arm)?;
     let label = arm_label(&args.arm);
-    let length = arm.beam().length();
-    if !(args.eta.is_finite() && (0.0..=length).contains(&args.eta)) {
-        return Err(format!(
-            "--eta {}: must lie in [0, L = {length}] ({label})",
-            args.eta
-        )
-        .into());
-    }
+    check_link_point(args.eta, &arm, &label)?;
     if let Some(m) = args.modes.iter().find(|&&m| !(1..=200).contains(&m)) {
         return Err(format!("--modes {m}: each number of modes must lie in 1..=200").into());
     }
@@ -859,10 +847,7 @@ fn run_zeros(
     use flexarm::analysis::{ExactArm, Output};
     let (arm, _) = load_arm(&path)?;
     let label = arm_label(&path);
-    let length = arm.beam().length();
-    if !(eta.is_finite() && (0.0..=length).contains(&eta)) {
-        return Err(format!("--eta {eta}: must lie in [0, L = {length}] ({label})").into());
-    }
+    check_link_point(eta, &arm, &label)?;
     if let Some(w) = max_frequency {
         if !(w.is_finite() && w > 0.0) {
             return Err(format!("--max-frequency {w}: must be finite and > 0").into());
@@ -883,11 +868,7 @@ fn run_zeros(
     let (model_name, m, poles, zeros): (&str, Option<usize>, Pairs, Pairs) = if exact {
         let w = max_frequency.unwrap_or(1e4);
         let e = ExactArm::new(*arm.beam(), arm.hub_inertia()).map_err(|e| in_file(&label, e))?;
-        let output = if eta == 0.0 {
-            Output::Hub
-        } else {
-            Output::Point(eta)
-        };
+        let output = Output::link_point(eta);
         // The rigid body's double pole at 0, then ±iω of every free-hub frequency.
         let mut poles = vec![[0.0, 0.0], [0.0, 0.0]];
         for p in e.poles(w).map_err(|e| in_file(&label, e))? {
@@ -954,4 +935,17 @@ fn run_zeros(
     say!("poles (rad/s): {}", fmt(&poles));
     say!("zeros (rad/s): {}", fmt(&zeros));
     Ok(())
+}
+
+/// A `--eta E` link point of `arm` (named `label` in messages): finite and in [0, L].
+fn check_link_point(eta: f64, arm: &Arm, label: &str) -> AnyResult<()> {
+    let l = arm.beam().length();
+    if eta.is_finite() && (0.0..=l).contains(&eta) {
+        Ok(())
+    } else {
+        Err(
+            format!("invalid value --eta {eta}: must be finite and in [0, L = {l}] ({label})")
+                .into(),
+        )
+    }
 }

@@ -31,6 +31,18 @@ pub enum Output {
     Tip,
 }
 
+impl Output {
+    /// The output y(η) of the link point η ≥ 0: [`Output::Hub`] at η = 0 (where y = θ),
+    /// [`Output::Point`] otherwise.
+    pub fn link_point(eta: f64) -> Self {
+        if eta == 0.0 {
+            Output::Hub
+        } else {
+            Output::Point(eta)
+        }
+    }
+}
+
 /// Zeros of a transfer function on the two axes (the zeros are symmetric: each ω gives the
 /// pair ±iω, each σ the pair ±σ).
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -436,6 +436,19 @@ impl<T: Scalar> FlexibleArm<T> {
     pub fn b22_inv_b12(&self) -> &DVector<T> {
         &self.g
     }
+
+    /// The fastest assumed mode's frequency with the hub clamped, max_i √(k_i / (B₂₂)_ii)
+    /// (rad/s; 0 without modes): exact for the arm's own clamped-mass modes, where B₂₂ is
+    /// diagonal, and close to the fastest free-hub frequency. O(m). What limits the step of an
+    /// explicit integrator (h ω_max ≲ 3 for Dopri5).
+    pub fn fastest_mode_frequency(&self) -> f64 {
+        self.k
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (crate::to_f64(*k) / crate::to_f64(self.b22[(i, i)])).sqrt())
+            .filter(|w| w.is_finite())
+            .fold(0.0, f64::max)
+    }
 }
 
 /// B₂₂ = D₀ + U C Uᵀ with D₀ diagonal, U = [u₁ u₂] = [Φ_e, Φ'_e/L] and C = diag(c₁, c₂),

@@ -233,10 +233,10 @@ impl<'a, T: Scalar> Engine<'a, T> {
             .plant
             .hub_driven_arm()
             .filter(|a| is_f64 && a.state_dim() == n);
-        b.settings.solver = b
-            .settings
-            .solver
-            .resolve(modal_arm.map(omega_estimate), b.settings.sample_time);
+        b.settings.solver = b.settings.solver.resolve(
+            modal_arm.map(FlexibleArm::fastest_mode_frequency),
+            b.settings.sample_time,
+        );
         match b.settings.solver {
             Solver::Dop853 { .. } | Solver::Exponential { .. } if !is_f64 => {
                 return Err(SimError::UnsupportedSolver {
@@ -587,17 +587,4 @@ impl<'a, T: Scalar> Engine<'a, T> {
         }
         None
     }
-}
-
-/// The fastest clamped-basis modal frequency max_i √(k_i / (B₂₂)_ii) of an arm (rad/s), the
-/// estimate [`Solver::Auto`] compares with the sample time (O(m); the coupled frequencies of
-/// the free-hub arm lie close to it).
-fn omega_estimate<T: Scalar>(arm: &FlexibleArm<T>) -> f64 {
-    let b22 = arm.b22();
-    arm.stiffness()
-        .iter()
-        .enumerate()
-        .map(|(i, k)| (to_f64(*k) / to_f64(b22[(i, i)])).sqrt())
-        .filter(|w| w.is_finite())
-        .fold(0.0, f64::max)
 }

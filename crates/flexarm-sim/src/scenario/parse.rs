@@ -228,8 +228,13 @@ fn explicit_work(
         return Ok(());
     }
     let omega = ((m - 0.5) * std::f64::consts::PI).powi(2) * plant.beam().frequency_scale();
-    let auto_exponential =
-        arm_only && omega * settings.sample_time > crate::settings::AUTO_EXPONENTIAL_OMEGA_TS;
+    // The choice `Solver::Auto` will make for this plant (the engine resolves it the same way,
+    // from the model's own fastest mode).
+    let auto_exponential = arm_only
+        && matches!(
+            Solver::Auto.resolve(Some(omega), settings.sample_time),
+            Solver::Exponential { .. }
+        );
     let (bound, per_step, name) = match settings.solver {
         Solver::Dopri5 { .. } => (3.3, 6.0, "dopri5"),
         Solver::Auto if !auto_exponential => (3.3, 6.0, "auto (here dopri5)"),
