@@ -131,11 +131,11 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
                 let _ = match row {
                     Ok(sl) => writeln!(
                         s,
-                        "| {name} | {:.9} | {:+.4e} | {:.3} | {:+.1e} |",
+                        "| {name} | {:.9} | {:+.4e} | {:.3} | {} |",
                         sl.spectral_radius(),
                         sl.growth_rate(),
                         sl.dominant_frequency() / std::f64::consts::TAU,
-                        sl.continuous_max_real_part()
+                        real_part_text(sl.continuous_max_real_part())
                     ),
                     Err(e) => writeln!(s, "| {name} | not computed: {e} | | | |"),
                 };
@@ -204,4 +204,16 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
         Err(e) => writeln!(s, "The extended η = 0.9 ft run could not be made: {e}"),
     };
     s
+}
+
+/// A largest real part of the continuous loop for the report: the undamped inversion loops have
+/// poles exactly on the imaginary axis (their zero dynamics), which the eigensolver returns with
+/// a real part of round-off size and either sign; those print as 0 rather than as noise that
+/// changes sign with the last bit of the model.
+fn real_part_text(x: f64) -> String {
+    if x.abs() < 1e-9 {
+        "0 (to round-off)".to_string()
+    } else {
+        format!("{x:+.1e}")
+    }
 }

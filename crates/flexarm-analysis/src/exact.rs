@@ -69,8 +69,17 @@ impl Zeros {
 /// The solution φ(ξ; λ) of the hub-driven boundary-value problem (crate docs, eq. (3)).
 #[derive(Debug, Clone, Copy)]
 enum Solution {
-    /// φ = g₁ + a g₂ + b g₃ (Krylov–Duncan series, |λ| < [`SERIES_FORM_MAX_LAMBDA`]).
-    Series { z: C, a: C, b: C },
+    /// φ = g₁ + a g₂ + b g₃ (Krylov–Duncan series, |λ| < [`SERIES_FORM_MAX_LAMBDA`]), with
+    /// a = a_num/det, b = b_num/det kept as fractions so that the transfer functions stay
+    /// finite where the clamped-mass determinant det vanishes (the zeros of G_θ).
+    Series {
+        z: C,
+        a: C,
+        b: C,
+        det: C,
+        a_num: C,
+        b_num: C,
+    },
     /// φ = Σ c_j v_j(ξ) with the bounded exponentials v_j.
     Exponential {
         m1: C,
@@ -130,9 +139,16 @@ impl Solution {
             let r2 = z * (g3 - g0 * j);
             let r3 = z * (g2 + g1 * m);
             let det = q11 * q22 - q12 * q21;
-            let a = (-r2 * q22 + r3 * q12) / det;
-            let b = (-q11 * r3 + q21 * r2) / det;
-            return Self::Series { z, a, b };
+            let a_num = -r2 * q22 + r3 * q12;
+            let b_num = -q11 * r3 + q21 * r2;
+            return Self::Series {
+                z,
+                a: a_num / det,
+                b: b_num / det,
+                det,
+                a_num,
+                b_num,
+            };
         }
         let flip = |mu: C| if mu.re >= 0.0 { mu } else { -mu };
         let m1 = flip(lambda);
@@ -179,10 +195,40 @@ impl Solution {
         }
     }
 
+    /// (N, D) with 1/(λ⁴(ι + φ''(0)/λ⁴)) = N/D and, for a point ξ, φ(ξ)/(λ⁴(ι + φ''(0)/λ⁴))
+    /// = N/D: the factors of the transfer functions without a division by the clamped-mass
+    /// determinant in the series form (at its zeros, the clamped-mass frequencies, G_θ is 0
+    /// and G_y finite; dividing first would give 0/0 there).
+    fn transfer_ratio(&self, iota: f64, xi: Option<f64>) -> (C, C) {
+        match *self {
+            Self::Series {
+                z,
+                det,
+                a_num,
+                b_num,
+                ..
+            } => {
+                let num = match xi {
+                    None => det,
+                    Some(xi) => {
+                        let g = g_series(z, xi);
+                        det * g[1] + a_num * g[2] + b_num * g[3]
+                    }
+                };
+                (num, a_num + z * iota * det)
+            }
+            Self::Exponential { lambda, .. } => {
+                let z = lambda * lambda * lambda * lambda;
+                let den = z * (self.curvature_over_z() + iota);
+                (xi.map_or(C::new(1.0, 0.0), |xi| self.value(xi)), den)
+            }
+        }
+    }
+
     /// φ(ξ).
     fn value(&self, xi: f64) -> C {
         match *self {
-            Self::Series { z, a, b } => {
+            Self::Series { z, a, b, .. } => {
                 let g = g_series(z, xi);
                 g[1] + a * g[2] + b * g[3]
             }
@@ -330,13 +376,12 @@ impl ExactArm {
         let b = &self.beam;
         let lambda = self.lambda(s);
         let sol = self.solve(lambda);
-        let z = lambda * lambda * lambda * lambda;
-        let hub =
-            -(b.length() / b.flexural_rigidity()) / (z * (sol.curvature_over_z() + self.iota));
+        let (num, den) = sol.transfer_ratio(self.iota, xi);
+        let g = -(b.length() / b.flexural_rigidity()) * num / den;
         Ok(match (output, xi) {
-            (Output::Tip, _) => hub * sol.value(1.0) * b.length(),
-            (_, Some(xi)) => hub * sol.value(xi) / xi,
-            (_, None) => hub,
+            (Output::Tip, _) => g * b.length(),
+            (_, Some(xi)) => g / xi,
+            (_, None) => g,
         })
     }
 

@@ -43,48 +43,74 @@ pub fn frequency_equation_scaled(beta: f64, mass_ratio: f64, inertia_ratio: f64)
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct BetaTerms {
     beta: f64,
-    s: f64,
-    c: f64,
-    sech: f64,
-    tanh: f64,
+    /// sech β + cos β, sin β − cos β tanh β, sin β + cos β tanh β, sech β − cos β.
+    t: [f64; 4],
     b3: f64,
     b4: f64,
 }
 
+/// β below which [`BetaTerms`] takes its four terms from the Krylov–Duncan series.
+const SERIES_MAX_BETA: f64 = 1.0;
+
 impl BetaTerms {
     fn new(beta: f64) -> Self {
-        let (s, c) = beta.sin_cos();
-        // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
-        let e2 = (-2.0 * beta).exp();
-        let sech = 2.0 * (-beta).exp() / (1.0 + e2);
-        let tanh = (1.0 - e2) / (1.0 + e2);
+        let t = if beta < SERIES_MAX_BETA {
+            Self::series_terms(beta)
+        } else {
+            let (s, c) = beta.sin_cos();
+            // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
+            let e2 = (-2.0 * beta).exp();
+            let sech = 2.0 * (-beta).exp() / (1.0 + e2);
+            let tanh = (1.0 - e2) / (1.0 + e2);
+            [sech + c, s - c * tanh, s + c * tanh, sech - c]
+        };
         let b3 = beta * beta * beta;
         let b4 = b3 * beta;
-        Self {
-            beta,
-            s,
-            c,
-            sech,
-            tanh,
-            b3,
-            b4,
-        }
+        Self { beta, t, b3, b4 }
+    }
+
+    /// The four terms for small β without cancellation. With the Krylov–Duncan functions
+    /// S, T, U, V (cosh = S + U, cos = S − U, sinh = T + V, sin = T − V):
+    /// sech + cos = (2 + (S − 1)(S + 1) − U²)/cosh, sin − cos tanh = 2(TU − SV)/cosh,
+    /// sin + cos tanh = 2(ST − UV)/cosh, sech − cos = (U² − (S − 1)(S + 1))/cosh. The direct
+    /// forms lose digits like 1/β² (sin β − cos β tanh β = 2β³/3 + … is a difference of two
+    /// numbers ≈ β), so the first root of a heavy payload, β₁ ≈ (3/M)^{1/4}, lost digits like
+    /// √M: relative errors 4·10⁻¹², 3·10⁻⁶ and 10⁻³ at M = 10⁸, 10¹⁶ and 10²⁰, and no root at
+    /// all from about M = 10²⁴ on.
+    fn series_terms(beta: f64) -> [f64; 4] {
+        let (sm1, t, u, v) = krylov_duncan_small(beta);
+        let s = 1.0 + sm1;
+        let cosh = s + u;
+        let ss = sm1 * (s + 1.0); // S² − 1
+        [
+            (2.0 + ss - u * u) / cosh,
+            2.0 * (t * u - s * v) / cosh,
+            2.0 * (s * t - u * v) / cosh,
+            (u * u - ss) / cosh,
+        ]
     }
 
     fn eval(&self, m: f64, j: f64) -> f64 {
-        let Self {
-            beta,
-            s,
-            c,
-            sech,
-            tanh,
-            b3,
-            b4,
-        } = *self;
-        let num = (sech + c) - m * beta * (s - c * tanh) - j * b3 * (s + c * tanh)
-            + m * j * b4 * (sech - c);
+        let Self { beta, t, b3, b4 } = *self;
+        let num = t[0] - m * beta * t[1] - j * b3 * t[2] + m * j * b4 * t[3];
         num / (1.0 + m * beta + j * b3 + m * j * b4)
     }
+}
+
+/// (S − 1, T, U, V)(x) for 0 ≤ x < 1, S = Σ x^{4k}/(4k)!, T = Σ x^{4k+1}/(4k+1)!, … (all terms
+/// positive, each sum to full relative precision: the series stops when every sum has its
+/// leading term and the next term is below 10⁻¹⁸ of the smallest sum, S − 1 ≈ x⁴/24).
+fn krylov_duncan_small(x: f64) -> (f64, f64, f64, f64) {
+    let mut sums = [0.0; 4];
+    let mut term = x;
+    for n in 1..64usize {
+        sums[n % 4] += term;
+        term *= x / (n as f64 + 1.0);
+        if n >= 4 && term <= 1e-18 * sums[0] {
+            break;
+        }
+    }
+    (sums[0], sums[1], sums[2], sums[3])
 }
 
 /// The β-only terms at the scan points of [`frequency_roots`] that start at β = 1/4, kept
@@ -573,11 +599,11 @@ mod tests {
     }
 
     /// [`BetaTerms::eval`] is [`frequency_equation_scaled`] as it was written before the
-    /// split, to the last bit.
+    /// split, to the last bit, from β = 1 on (below, the series form of `series_terms`).
     #[test]
     fn split_evaluation_is_bit_identical() {
         for i in 0..2000 {
-            let beta = 1e-3 + 0.0173 * i as f64;
+            let beta = 1.0 + 0.0173 * i as f64;
             for (m, j) in [
                 (0.0, 0.0),
                 (0.12, 0.0),
@@ -597,6 +623,65 @@ mod tests {
                 let direct = num / (1.0 + m * beta + j * b3 + m * j * b4);
                 assert_eq!(t.eval(m, j).to_bits(), direct.to_bits(), "{beta} {m} {j}");
             }
+        }
+    }
+
+    /// Below β = 1 the series terms agree with the direct trigonometric ones where those are
+    /// accurate (β ≥ 0.1: within a few ulps times the cancellation factor 1/β²), and with the
+    /// leading Taylor terms where they are not (β ≤ 10⁻⁴: sech + cos = 2 − β⁴/6,
+    /// sin − cos tanh = 2β³/3, sin + cos tanh = 2β, sech − cos = β⁴/6, each to O(β⁴) relative).
+    #[test]
+    fn series_terms_are_accurate_for_small_beta() {
+        for i in 0..=90 {
+            let beta = 0.1 + 0.01 * i as f64;
+            let (s, c) = beta.sin_cos();
+            let (sech, tanh) = (1.0 / beta.cosh(), beta.tanh());
+            let direct = [sech + c, s - c * tanh, s + c * tanh, sech - c];
+            let series = BetaTerms::series_terms(beta);
+            for k in 0..4 {
+                let tol = 64.0 * f64::EPSILON / (beta * beta) * direct[k].abs().max(1.0);
+                assert!(
+                    (series[k] - direct[k]).abs() <= tol,
+                    "β = {beta}, term {k}: {} vs {}",
+                    series[k],
+                    direct[k]
+                );
+            }
+        }
+        for beta in [1e-4, 1e-8, 1e-20, 1e-75] {
+            let b4: f64 = beta * beta * beta * beta;
+            let want = [
+                2.0 - b4 / 6.0,
+                2.0 * beta * beta * beta / 3.0,
+                2.0 * beta,
+                b4 / 6.0,
+            ];
+            let series = BetaTerms::series_terms(beta);
+            for k in 0..4 {
+                let rel = (series[k] - want[k]).abs() / want[k];
+                assert!(
+                    rel <= 1e-7 * (beta / 1e-4).powi(2) + 4.0 * f64::EPSILON,
+                    "β = {beta}, term {k}: {} vs {}",
+                    series[k],
+                    want[k]
+                );
+            }
+        }
+    }
+
+    /// A heavy tip mass on a light beam: the first root approaches the spring-mass value of
+    /// Rayleigh's quotient with the static deflection shape, β₁⁴ = 3/(M + 33/140), whose
+    /// relative error is O(M⁻²). The direct trigonometric form of the equation was off by
+    /// 4·10⁻¹² at M = 10⁸ and 10⁻³ at 10²⁰, and lost the root from about 10²⁴ on.
+    #[test]
+    fn heavy_payload_first_root_is_the_spring_mass_one() {
+        for m in [1e8, 1e12, 1e20, 1e40, 1e100, 1e200] {
+            let beta = frequency_roots(1, m, 0.0).unwrap()[0];
+            let want = (3.0 / (m + 33.0 / 140.0)).powf(0.25);
+            assert!(
+                (beta / want - 1.0).abs() < 1e-13,
+                "M = {m}: β₁ = {beta:e}, spring-mass {want:e}"
+            );
         }
     }
 }

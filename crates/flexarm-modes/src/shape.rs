@@ -16,7 +16,6 @@
 //! φ''(1) = Jβ⁴ φ'(1) and φ'''(1) = −Mβ⁴ φ(1), written as the 2 × 2 system Q(β)·c = 0.
 
 use crate::error::non_finite;
-use crate::quadrature;
 use crate::ModesError;
 
 /// β below which the Krylov–Duncan series form is used (see the module docs).
@@ -56,18 +55,61 @@ pub struct ModeShape {
 
 /// Krylov–Duncan functions (S, T, U, V)(x) = ((cosh+cos)/2, (sinh+sin)/2, (cosh−cos)/2,
 /// (sinh−sin)/2) from their Taylor series Σ x^{4k+r}/(4k+r)!, r = 0..3 (all terms positive for
-/// x ≥ 0, so no cancellation; used for 0 ≤ x ≤ 2).
+/// x ≥ 0, so no cancellation; used for 0 ≤ x ≤ 2). Each sum is accurate to full relative
+/// precision: the series stops only once every function has its leading term and the next term
+/// is below 10⁻¹⁸ of the smallest sum, V ≈ x³/6 (stopping relative to S ≈ 1 instead, as this
+/// did before, dropped U and V entirely for x ≲ 10⁻⁹, i.e. payload ratios M ≳ 10³⁶).
 fn krylov_duncan(x: f64) -> [f64; 4] {
     let mut sums = [0.0; 4];
     let mut term = 1.0;
     for n in 0..64usize {
         sums[n % 4] += term;
         term *= x / (n as f64 + 1.0);
-        if term < 1e-18 * sums[0] {
+        if n >= 3 && term <= 1e-18 * sums[3] {
             break;
         }
     }
     sums
+}
+
+/// ∫₀¹ φ(ξ)² dξ for φ = c₁U(βξ) + c₂V(βξ), β < [`EXPONENTIAL_FORM_MIN_BETA`], from the power
+/// series φ = Σ aₙξⁿ with aₙ = c₁βⁿ/n! (n ≡ 2 mod 4) and c₂βⁿ/n! (n ≡ 3 mod 4), integrated term
+/// by term: ∫φ² = Σ_s (Σ_{i+j=s} aᵢaⱼ)/(s + 1).
+///
+/// Exact to round-off (the series is truncated where βⁿ/n! < 10⁻¹⁹ of its leading term, n ≤ 31
+/// for β < 2) and some forty times cheaper than the Gauss–Legendre rule it replaces, which
+/// evaluated the Krylov–Duncan series at 40 nodes: this norm is evaluated for every candidate
+/// payload of the benchmark identification.
+fn krylov_duncan_norm2(beta: f64, c1: f64, c2: f64) -> f64 {
+    // The non-zero coefficients (n, aₙ), n = 2, 3, 6, 7, …
+    let mut a = [(0usize, 0.0f64); 20];
+    let mut count = 0;
+    let mut term = 1.0; // βⁿ/n!
+    for n in 0..4 * a.len() / 2 {
+        match n % 4 {
+            2 => a[count] = (n, c1 * term),
+            3 => a[count] = (n, c2 * term),
+            _ => {}
+        }
+        if n % 4 >= 2 {
+            count += 1;
+            if n % 4 == 3 && term < 1e-19 * beta * beta {
+                break;
+            }
+        }
+        term *= beta / (n as f64 + 1.0);
+    }
+    let a = &a[..count];
+    // Σᵢⱼ aᵢaⱼ/(nᵢ + nⱼ + 1), gathered by power nᵢ + nⱼ so each power is divided once.
+    let mut by_power = [0.0; 80];
+    for (k, &(ni, ai)) in a.iter().enumerate() {
+        by_power[2 * ni] += ai * ai;
+        for &(nj, aj) in &a[..k] {
+            by_power[ni + nj] += 2.0 * ai * aj;
+        }
+    }
+    let top = 2 * a.last().map_or(0, |x| x.0);
+    (4..=top).map(|s| by_power[s] / (s as f64 + 1.0)).sum()
 }
 
 /// (u_k, v_k)(ξ) = (d^k u/dξ^k, d^k v/dξ^k)/β^k, k = 0..3, of the exponential form.
@@ -196,17 +238,9 @@ impl ModeShape {
             (tip(0).powi(2) - 2.0 * tip(1) * tip(3) + tip(2).powi(2)) / 4.0
                 + (3.0 * tip(0) * tip(3) - tip(1) * tip(2)) / (4.0 * beta)
         } else {
-            // Small β: the closed form cancels (terms O(1), result O(β⁴)); a 2-panel
-            // Gauss–Legendre rule is exact to round-off for these slowly varying shapes.
-            quadrature::integrate(
-                |xi| {
-                    let (p, q) = basis(beta, xi);
-                    (c1 * p[0] + c2 * q[0]).powi(2)
-                },
-                0.0,
-                1.0,
-                2,
-            )
+            // Small β: the closed form cancels (terms O(1), result O(β⁴)); the power series
+            // of φ² integrates term by term instead.
+            krylov_duncan_norm2(beta, c1, c2)
         };
         let tip_value = tip(0);
         let tip_slope = tip(1);
@@ -272,5 +306,46 @@ impl ModeShape {
     /// Values at the clamp ξ = 0 (φ and φ' vanish; φ''(0) is the root curvature).
     pub fn root(&self) -> ShapeValues {
         self.eval_unchecked(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quadrature;
+
+    /// The term-by-term series norm against composite Gauss–Legendre quadrature of φ² (four
+    /// 20-point panels, exact to round-off for these shapes), for β over the whole small-β
+    /// range and coefficient pairs of both signs, including the near-cancelling combination
+    /// of a heavy tip inertia (φ ∝ 3ξ² − 2ξ³).
+    #[test]
+    fn series_norm_matches_quadrature() {
+        for &beta in &[1e-3, 0.05, 0.3, 0.9, 1.3, 1.875, 1.99] {
+            let b = beta * beta * beta;
+            let pairs = [
+                (1.0, 0.0),
+                (0.0, 1.0),
+                (1.0, -1.0),
+                (-0.7, 2.3),
+                (3.0 / (beta * beta) * 2.0, -2.0 * 6.0 / b),
+            ];
+            for (c1, c2) in pairs {
+                let series = krylov_duncan_norm2(beta, c1, c2);
+                let quad = quadrature::integrate(
+                    |xi| {
+                        let [_, _, u, v] = krylov_duncan(beta * xi);
+                        (c1 * u + c2 * v).powi(2)
+                    },
+                    0.0,
+                    1.0,
+                    4,
+                );
+                let rel = (series - quad).abs() / quad;
+                assert!(
+                    rel < 2e-14,
+                    "β = {beta}, c = ({c1}, {c2}): {series} vs {quad}"
+                );
+            }
+        }
     }
 }
