@@ -12,6 +12,7 @@
 //! trajectory when they diverge or exhaust their budget, and compute the paper's metrics.
 //! Scenarios are TOML files ([`Scenario`]); [`Simulation::builder`] is the library entry.
 
+mod decimal;
 mod engine;
 mod error;
 mod exponential;

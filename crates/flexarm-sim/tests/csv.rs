@@ -14,8 +14,8 @@ fn long_record_csv_is_every_row_in_order() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(flexarm_sim::io::csv_header(r).as_str()));
     for k in 0..r.len() {
-        let mut want = format!("{}", r.t[k]);
         let mut values = vec![
+            r.t[k],
             r.theta[k],
             r.theta_dot[k],
             r.theta_ref[k],
@@ -28,10 +28,16 @@ fn long_record_csv_is_every_row_in_order() {
         ];
         values.extend_from_slice(r.delta_at(k).unwrap());
         values.extend_from_slice(r.delta_dot_at(k).unwrap());
-        for v in values {
-            want.push_str(&format!(",{v}"));
+        let line = lines.next().unwrap_or_else(|| panic!("row {k} missing"));
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields.len(), values.len(), "row {k}");
+        for (field, v) in fields.iter().zip(values) {
+            // Each field parses back to the recorded number and is as short as std's `{}` (which
+            // it equals except at exact rounding ties, see tests/decimal.rs).
+            let back: f64 = field.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "row {k}: {field}");
+            assert!(field.len() <= format!("{v}").len(), "row {k}: {field}");
         }
-        assert_eq!(lines.next(), Some(want.as_str()), "row {k}");
     }
     assert_eq!(lines.next(), None);
     assert!(csv.ends_with('\n'));
