@@ -3,7 +3,7 @@
 //! sampled (1 ms zero-order hold) loops, and the paper's η = 0.9 ft run extended beyond its 4 s
 //! horizon. Every number is computed by this run.
 
-use crate::analysis::{ExactArm, Output, SampledLoop};
+use crate::analysis::{sampled_zeros, ExactArm, Output, SampledLoop, StabilityMap};
 use crate::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
 use crate::dynamics::{Arm, FlexibleArm};
 use crate::sim::{Scenario, SimError};
@@ -27,9 +27,37 @@ const MODES: [usize; 7] = [2, 4, 8, 16, 32, 64, 200];
 /// How long the extended η = 0.9 ft run may go (s).
 const EXTENDED_HORIZON: f64 = 300.0;
 
+/// The modal damping of the plant of the second stability map (a tenth of the paper's F).
+pub const MAP_DAMPING: f64 = 0.02;
+
+/// The two stability maps of the report (default grid of [`StabilityMap::builder`]: η = 0 …
+/// 2.5 ft, T_s = 0.1 … 10 ms), both for the laws designed on the undamped two-mode `model`:
+/// on that model itself, and on a plant with modal damping [`MAP_DAMPING`].
+pub fn stability_maps(model: &FlexibleArm<f64>) -> Result<(StabilityMap, StabilityMap), String> {
+    let undamped = StabilityMap::builder(model)
+        .compute()
+        .map_err(|e| e.to_string())?;
+    let plant = model
+        .arm()
+        .with_modal_damping(MAP_DAMPING)
+        .map_err(|e| e.to_string())
+        .and_then(|a| FlexibleArm::<f64>::new(&a).map_err(|e| e.to_string()))?;
+    let damped = StabilityMap::builder(model)
+        .plant(&plant)
+        .compute()
+        .map_err(|e| e.to_string())?;
+    Ok((undamped, damped))
+}
+
 /// The section's markdown, from the benchmark arm and the text of the paper's η = 0.9 ft
 /// scenario. A quantity that cannot be computed is reported as such, not hidden.
-pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
+///
+/// `maps` are the two maps of [`stability_maps`] (or why they could not be computed).
+pub fn section(
+    arm: &Arm,
+    point_inversion_0p9: &str,
+    maps: Result<(&StabilityMap, &StabilityMap), &str>,
+) -> String {
     // The paper's two-mode model, which every law below is designed on.
     let nominal = FlexibleArm::<f64>::new(arm).map_err(|e| e.to_string());
     let mut s = String::new();
@@ -180,6 +208,7 @@ pub fn section(arm: &Arm, point_inversion_0p9: &str) -> String {
         s,
         "\nThe continuous-time loops of both inversions are marginally stable (undamped zero dynamics); sampled, point inversion grows at every η tested in (0, η*) (0.05 to 1.8 ft, `crates/flexarm-analysis/tests/sampled.rs`) and joint inversion very slowly (σ roughly proportional to T_s). PD, designed on the rigid arm, is damped.\n"
     );
+    map_paragraphs(&mut s, arm, maps);
     // The paper's η = 0.9 ft run beyond its 4 s horizon.
     let extended = Scenario::from_toml(point_inversion_0p9, "scenarios/point_inversion_0p9.toml")
         .map_err(|e| e.to_string())
@@ -216,4 +245,101 @@ fn real_part_text(x: f64) -> String {
     } else {
         format!("{x:+.1e}")
     }
+}
+
+/// Index of the grid value nearest to `v`.
+fn nearest(grid: &[f64], v: f64) -> Option<usize> {
+    (0..grid.len()).min_by(|&a, &b| (grid[a] - v).abs().total_cmp(&(grid[b] - v).abs()))
+}
+
+/// The paragraphs on the stability maps and on the inversion designed on the sampled model.
+fn map_paragraphs(s: &mut String, arm: &Arm, maps: Result<(&StabilityMap, &StabilityMap), &str>) {
+    let (undamped, damped) = match maps {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = writeln!(s, "The stability maps could not be computed: {e}\n");
+            return;
+        }
+    };
+    let (etas, times) = (undamped.etas(), undamped.sample_times());
+    let (lo, hi) = (0..times.len())
+        .flat_map(|t| (1..etas.len()).map(move |e| (t, e)))
+        .map(|(t, e)| undamped.growth_rate(t, e))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let _ = writeln!(
+        s,
+        "Over the whole (η, T_s) plane (`stability_map.svg`, `stability_map_damped.svg` beside this report; `flexarm_analysis::StabilityMap`, η = {} … {} ft, T_s = {} … {} ms, laws designed on the undamped two-mode model): on that model itself every η > 0 grows at every sample time (σ from {lo:.2e} to {hi:.2e} 1/s), and the continuous-time boundary is the first grid η past η* = {} ft. With modal damping c = {MAP_DAMPING} in the plant, part of the plane is stable:\n",
+        etas[0],
+        etas[etas.len() - 1],
+        times[0] * 1e3,
+        times[times.len() - 1] * 1e3,
+        undamped.eta_star().map_or("none".into(), |e| format!("{e:.3}")),
+    );
+    let _ = writeln!(s, "| sample time [ms] | plant c = {MAP_DAMPING}: stable for η up to [ft] | σ at η = 0.9 ft, c = {MAP_DAMPING} [1/s] | σ at η = 0.9 ft, undamped [1/s] |");
+    let _ = writeln!(s, "| --- | --- | --- | --- |");
+    let e09 = nearest(etas, 0.9);
+    for ts in [1e-4, 1e-3, 1e-2] {
+        if let (Some(t), Some(e)) = (nearest(times, ts), e09) {
+            let _ = writeln!(
+                s,
+                "| {:.3} | {} | {:+.4e} | {:+.4e} |",
+                times[t] * 1e3,
+                damped
+                    .stable_up_to(t)
+                    .map_or("not stable at η = 0".into(), |v| format!("{v:.1}")),
+                damped.growth_rate(t, e),
+                undamped.growth_rate(t, e),
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nDesigning the inversion on the sampled model instead (tracking y(η) exactly at the samples, u_k = (CΓ)⁻¹(y_d,k+1 − CΦx_k)) makes the zeros of the sampled model closed-loop poles (`flexarm_analysis::sampled_zeros`):\n"
+    );
+    let _ = writeln!(s, "| plant at η = 0.9 ft, T_s = 1 ms | largest modulus ρ of the sampled zeros | the zero nearest −1 | growth rate ln ρ / T_s [1/s] |");
+    let _ = writeln!(s, "| --- | --- | --- | --- |");
+    for (name, c) in [("undamped", 0.0), ("modal damping c = 0.02", MAP_DAMPING)] {
+        let row = arm
+            .with_modal_damping(c)
+            .map_err(|e| e.to_string())
+            .and_then(|a| FlexibleArm::<f64>::new(&a).map_err(|e| e.to_string()))
+            .and_then(|p| p.linearize(0.9).map_err(|e| e.to_string()))
+            .and_then(|lin| sampled_zeros(&lin.a, &lin.b, &lin.c, 1e-3).map_err(|e| e.to_string()));
+        let _ = match row {
+            Ok(z) => {
+                let rho = z.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let near = z
+                    .iter()
+                    .copied()
+                    .min_by(|a, b| (a + 1.0).norm().total_cmp(&(b + 1.0).norm()));
+                let on_circle = (rho - 1.0).abs() < 1e-9;
+                writeln!(
+                    s,
+                    "| {name} | {} | {} | {} |",
+                    if on_circle {
+                        "1 (to round-off)".to_string()
+                    } else {
+                        format!("1 {:+.3e}", rho - 1.0)
+                    },
+                    near.map_or("—".into(), |v| if v.im == 0.0 {
+                        format!("{:.6} (real)", v.re)
+                    } else {
+                        format!("{:.6} {:+.1e} i", v.re, v.im)
+                    }),
+                    if on_circle {
+                        "0 (to round-off)".to_string()
+                    } else {
+                        format!("{:+.4e}", rho.ln() / 1e-3)
+                    }
+                )
+            }
+            Err(e) => writeln!(s, "| {name} | not computed: {e} | | |"),
+        };
+    }
+    let _ = writeln!(
+        s,
+        "\nUndamped, every sampled zero lies on the unit circle (the sampled numerator of a lossless plant is palindromic, so its zeros pair as z, 1/z̄, and its odd degree puts one at exactly −1): that design is marginal at best. With damping the sampling zero near −1 (Åström, Hagander & Sternby 1984) moves outside the circle, and the design oscillates at the Nyquist frequency with a growing amplitude. Designing on the discretized model does not restore stability; passive damping under the continuous design does.\n"
+    );
 }

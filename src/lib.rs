@@ -15,6 +15,7 @@ pub struct ReadmeDoctests;
 pub mod beyond;
 pub mod exit;
 pub mod figures;
+pub mod heatmap;
 pub mod outdir;
 pub mod paper;
 pub mod progress;

@@ -1,6 +1,8 @@
 //! The reproduction of §5 of the paper: the nine simulation runs, figures 3–19 and the report.
 
+use crate::analysis::StabilityMap;
 use crate::figures::{Figure, Series};
+use crate::heatmap::StabilityFigure;
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_modes::{Identification, ModalQuantities, ModalTargets, ModeBasis};
 use flexarm_sim::io::{write_atomic, write_run, Outcome};
@@ -147,19 +149,30 @@ pub struct Reproduction {
     pub gamma_zeros: Vec<f64>,
     /// η* with four modes (for the discussion of the paper's 0.934 ft).
     pub eta_star_four_modes: Option<f64>,
+    /// The stability maps of the report (undamped plant, plant with modal damping
+    /// [`crate::beyond::MAP_DAMPING`]), or why they could not be computed.
+    pub stability_maps: Result<(StabilityMap, StabilityMap), String>,
 }
 
 impl Reproduction {
     /// Runs everything; `progress` is called after each run.
     pub fn compute(mut progress: impl FnMut(&Run)) -> AnyResult<Self> {
-        let mut runs = Vec::new();
-        for (name, _) in SCENARIOS {
-            let run = run_scenario(name)?;
-            progress(&run);
-            runs.push(run);
-        }
         let arm = Arm::de_luca_siciliano_1989()?;
         let model = FlexibleArm::<f64>::new(&arm)?;
+        // The stability maps (about 15 ms) on a second thread while the runs go.
+        let (runs, stability_maps) = std::thread::scope(|scope| {
+            let maps = scope.spawn(|| crate::beyond::stability_maps(&model));
+            let mut runs = Vec::new();
+            for (name, _) in SCENARIOS {
+                let run = run_scenario(name)?;
+                progress(&run);
+                runs.push(run);
+            }
+            let maps = maps
+                .join()
+                .unwrap_or_else(|_| Err("the stability-map thread panicked".into()));
+            Ok::<_, Box<dyn Error>>((runs, maps))
+        })?;
         let gamma_zeros = model.gamma_zeros()?;
         let four = FlexibleArm::<f64>::new(&arm.with_modes(4))?;
         Ok(Self {
@@ -168,6 +181,7 @@ impl Reproduction {
             eta_star_four_modes: four.eta_star()?,
             model,
             gamma_zeros,
+            stability_maps,
         })
     }
 
@@ -194,6 +208,31 @@ impl Reproduction {
             .iter()
             .find(|r| r.name == name)
             .unwrap_or(&self.runs[0])
+    }
+
+    /// The stability maps of the report's analysis section (none if they were not computed).
+    pub fn stability_figures(&self) -> Vec<StabilityFigure<'_>> {
+        let Ok((undamped, damped)) = &self.stability_maps else {
+            return Vec::new();
+        };
+        let marks = || vec![(0.9, 1e-3, "paper: eta = 0.9 ft, 1 ms".to_string())];
+        vec![
+            StabilityFigure {
+                file: "stability_map.svg".into(),
+                title: "Sampled inversion loops, undamped two-mode arm: growth rate".into(),
+                map: undamped,
+                marks: marks(),
+            },
+            StabilityFigure {
+                file: "stability_map_damped.svg".into(),
+                title: format!(
+                    "Same laws, plant with modal damping c = {}: growth rate",
+                    crate::beyond::MAP_DAMPING
+                ),
+                map: damped,
+                marks: marks(),
+            },
+        ]
     }
 
     /// The figures 3–19.
@@ -552,8 +591,12 @@ impl Reproduction {
             .iter()
             .find(|(n, _)| *n == "point_inversion_0p9")
             .map_or("", |(_, t)| *t);
-        s.push_str(&crate::beyond::section(self.model.arm(), p09));
-        let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
+        let maps = match &self.stability_maps {
+            Ok((u, d)) => Ok((u, d)),
+            Err(e) => Err(e.as_str()),
+        };
+        s.push_str(&crate::beyond::section(self.model.arm(), p09, maps));
+        let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
         s
     }
 
@@ -561,6 +604,9 @@ impl Reproduction {
     pub fn write(&self, out: &Path) -> AnyResult<()> {
         std::fs::create_dir_all(out)?;
         for f in self.figures() {
+            write_atomic(&out.join(&f.file), f.to_svg()?.as_bytes())?;
+        }
+        for f in self.stability_figures() {
             write_atomic(&out.join(&f.file), f.to_svg()?.as_bytes())?;
         }
         write_atomic(&out.join("REPORT.md"), self.report().as_bytes())?;

@@ -304,6 +304,15 @@ fn paper_writes_all_figures_and_the_report() {
             "fig{n:02} has no curve"
         );
     }
+    for name in ["stability_map.svg", "stability_map_damped.svg"] {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        // One filled cell per grid point (26 η × 21 T_s) and the legend's eight swatches.
+        assert!(
+            svg.starts_with("<svg") && svg.matches("<rect").count() >= 26 * 21 + 8,
+            "{name}"
+        );
+        assert!(svg.contains("continuous-time boundary"), "{name}");
+    }
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     assert!(
         report.contains("| 18 |") && report.contains("0.934"),

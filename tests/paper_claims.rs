@@ -132,7 +132,9 @@ fn identified_arm_reproduces_the_stated_figures_within_two_percent() {
 fn beyond_the_paper_section() {
     let arm = flexarm::dynamics::Arm::de_luca_siciliano_1989().unwrap();
     let text = include_str!("../scenarios/point_inversion_0p9.toml");
-    let s = flexarm::beyond::section(&arm, text);
+    let model = flexarm::dynamics::FlexibleArm::new(&arm).unwrap();
+    let maps = flexarm::beyond::stability_maps(&model).unwrap();
+    let s = flexarm::beyond::section(&arm, text, Ok((&maps.0, &maps.1)));
     // η* column of the table, m = 2 … 200: decreasing, m·η* within 3.6 … 3.8 ft.
     let rows: Vec<(f64, f64)> = s
         .lines()
@@ -161,4 +163,21 @@ fn beyond_the_paper_section() {
         .and_then(|v| v.parse().ok())
         .expect("a divergence time");
     assert!(t > 4.0 && t < 300.0, "{t}");
+    // The inversion designed on the sampled model: marginal undamped (every sampled zero on
+    // the unit circle, one at −1), unstable with damping (the sampling zero leaves the circle);
+    // both checked by simulation in crates/flexarm-analysis/tests/map.rs.
+    assert!(
+        s.contains("| undamped | 1 (to round-off) | -1.000000 (real) | 0 (to round-off) |"),
+        "{s}"
+    );
+    assert!(s.contains("| modal damping c = 0.02 | 1 +3.69"), "{s}");
+    // With c = 0.02 the sampled continuous design is stable at the paper's point.
+    let row = s
+        .lines()
+        .find(|l| l.starts_with("| 1.000 |"))
+        .expect("the 1 ms row of the map table");
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let stable_up_to: f64 = cells[2].parse().unwrap();
+    let sigma: f64 = cells[3].parse().unwrap();
+    assert!(stable_up_to >= 0.9 && sigma < 0.0, "{row}");
 }

@@ -1,5 +1,6 @@
 //! The error type of `flexarm-analysis`.
 
+use flexarm_control::ControlError;
 use flexarm_dynamics::DynamicsError;
 use flexarm_modes::ModesError;
 
@@ -81,6 +82,18 @@ pub enum AnalysisError {
         index: usize,
         /// The non-finite value.
         value: f64,
+    },
+    /// A law could not be designed (for example an output point outside the link).
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// The sampled model has no relative degree 1: CΓ vanishes to round-off, so the inversion
+    /// on the sampled model is not defined.
+    #[error("C Gamma = {c_gamma} vanishes for T_s = {sample_time} s: the sampled output has no relative degree 1")]
+    RelativeDegree {
+        /// The sample time.
+        sample_time: f64,
+        /// CΓ.
+        c_gamma: f64,
     },
     /// A dense eigenproblem (faer) did not converge.
     #[error("the eigenvalues of {what} did not converge")]

@@ -5,7 +5,9 @@
 //! from the hub torque τ to the hub angle θ, to the angle y(η) = θ + w(η)/η of a link point,
 //! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]); and the
 //! sampled-data (zero-order-hold) stability of the linearized m-mode closed loops
-//! ([`SampledLoop`], module [`sampled`]).
+//! ([`SampledLoop`], module [`sampled`]), mapped over the output point and the sample time, with
+//! the zeros of the sampled model that an inversion designed on it would make closed-loop poles
+//! ([`StabilityMap`], [`sampled_zeros`], module [`map`]).
 //!
 //! ```
 //! use flexarm_analysis::{ExactArm, Output};
@@ -121,9 +123,11 @@
 
 mod error;
 mod exact;
+pub mod map;
 pub mod response;
 pub mod sampled;
 
 pub use error::AnalysisError;
 pub use exact::{ExactArm, Output, Zeros, SCAN_STEP, SERIES_FORM_MAX_LAMBDA};
+pub use map::{sampled_zeros, StabilityMap};
 pub use sampled::{zero_order_hold, SampledLoop};

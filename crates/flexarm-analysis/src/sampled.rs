@@ -134,7 +134,10 @@ pub fn feedback_gain(
     Ok(k)
 }
 
-fn eigenvalues(a: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>, AnalysisError> {
+pub(crate) fn eigenvalues(
+    a: &DMatrix<f64>,
+    what: &'static str,
+) -> Result<Vec<Complex<f64>>, AnalysisError> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
