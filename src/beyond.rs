@@ -123,6 +123,7 @@ pub fn section(
             let _ = writeln!(s, "(exact model not computed: {e})");
         }
     }
+    damped_zero_table(&mut s, arm);
     let _ = writeln!(
         s,
         "\nSo \"point inversion is stable for η < η*\" holds for the two-mode model the controller is designed on, not for the arm: the closed loop is stable in the runs above because the plant is that same two-mode model.\n"
@@ -342,4 +343,68 @@ fn map_paragraphs(s: &mut String, arm: &Arm, maps: Result<(&StabilityMap, &Stabi
         s,
         "\nUndamped, every sampled zero lies on the unit circle (the sampled numerator of a lossless plant is palindromic, so its zeros pair as z, 1/z̄, and its odd degree puts one at exactly −1): that design is marginal at best. With damping the sampling zero near −1 (Åström, Hagander & Sternby 1984) moves outside the circle, and the design oscillates at the Nyquist frequency with a growing amplitude. Designing on the discretized model does not restore stability; passive damping under the continuous design does.\n"
     );
+}
+
+/// Kelvin–Voigt coefficient (s) of the report's damped-zero table.
+const KELVIN_VOIGT: f64 = 1e-4;
+
+/// The real zeros of the exact y(η) with Kelvin–Voigt damping: damping does not make a link
+/// point minimum phase.
+fn damped_zero_table(s: &mut String, arm: &Arm) {
+    let exact = ExactArm::new(*arm.beam(), arm.hub_inertia())
+        .and_then(|e| e.with_kelvin_voigt(KELVIN_VOIGT));
+    let exact = match exact {
+        Ok(e) => e,
+        Err(e) => {
+            let _ = writeln!(s, "\n(damped exact model not computed: {e})");
+            return;
+        }
+    };
+    let _ = writeln!(
+        s,
+        "\nStructural damping does not change this. With Kelvin–Voigt damping c = {KELVIN_VOIGT} s in the exact beam (`flexarm zeros --exact --kelvin-voigt`; proportional to the stiffness, so each undamped zero pair ±σ becomes the roots of s² − cσ²s − σ² = 0), the real pair splits but keeps a zero in the right half plane:\n"
+    );
+    let _ = writeln!(s, "| η [ft] | right-half-plane zero [1/s] | left-half-plane zero [1/s] | undamped pair ±σ [1/s] |");
+    let _ = writeln!(s, "| --- | --- | --- | --- |");
+    let undamped = exact.with_kelvin_voigt(0.0);
+    for eta in [0.5, 0.9, arm.beam().length()] {
+        let output = Output::Point(eta);
+        let row = exact.damped_zeros(output, 9000.0).and_then(|z| {
+            let sigma = undamped
+                .as_ref()
+                .map_err(Clone::clone)?
+                .zeros(output, 9000.0)?;
+            Ok((z, sigma.real_axis.first().copied()))
+        });
+        let _ = match row {
+            Ok((z, sigma)) => {
+                let real: Vec<f64> = z.iter().filter(|v| v.im == 0.0).map(|v| v.re).collect();
+                let rhp = real
+                    .iter()
+                    .copied()
+                    .filter(|&v| v > 0.0)
+                    .fold(f64::INFINITY, f64::min);
+                let lhp = real
+                    .iter()
+                    .copied()
+                    .filter(|&v| v < 0.0)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let cell = |v: f64| {
+                    if v.is_finite() {
+                        format!("{v:+.2}")
+                    } else {
+                        "none below 9000".into()
+                    }
+                };
+                writeln!(
+                    s,
+                    "| {eta} | {} | {} | {} |",
+                    cell(rhp),
+                    cell(lhp),
+                    sigma.map_or("none".into(), |v| format!("±{v:.2}"))
+                )
+            }
+            Err(e) => writeln!(s, "| {eta} | not computed: {e} | | |"),
+        };
+    }
 }

@@ -17,24 +17,33 @@ pub struct BodeModel {
 
 /// The responses of y(η) for each number of modes in `modes` (the m-mode linearization at rest
 /// with the arm's damping) and, if `exact`, of the exact Euler–Bernoulli model, on `grid`
-/// (rad/s).
+/// (rad/s). A Kelvin–Voigt coefficient `kelvin_voigt` > 0 (s) damps the exact beam and adds
+/// its assumed-mode equivalent F = cK to each m-mode model: the velocity block of A gains c
+/// times its stiffness block, A₂₂ += c A₂₁.
 pub fn bode(
     arm: &Arm,
     eta: f64,
     modes: &[usize],
     exact: bool,
+    kelvin_voigt: f64,
     grid: &[f64],
 ) -> Result<Vec<BodeModel>, Box<dyn std::error::Error>> {
     let mut out = Vec::new();
     for &m in modes {
-        let model = FlexibleArm::<f64>::new(&arm.with_modes(m))?.linearize(eta)?;
+        let mut model = FlexibleArm::<f64>::new(&arm.with_modes(m))?.linearize(eta)?;
+        let n = model.a.nrows() / 2;
+        for i in n..2 * n {
+            for j in n..2 * n {
+                model.a[(i, j)] += kelvin_voigt * model.a[(i, j - n)];
+            }
+        }
         out.push(BodeModel {
             name: format!("m{m}"),
             points: frequency_response(grid, |s| modal_transfer(&model, s))?,
         });
     }
     if exact {
-        let e = ExactArm::new(*arm.beam(), arm.hub_inertia())?;
+        let e = ExactArm::new(*arm.beam(), arm.hub_inertia())?.with_kelvin_voigt(kelvin_voigt)?;
         out.push(BodeModel {
             name: "exact".into(),
             points: frequency_response(grid, |s| e.transfer(Output::link_point(eta), s))?,

@@ -3,7 +3,7 @@
 mod bode;
 
 use clap::{Parser, Subcommand};
-use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
+use flexarm::dynamics::{Arm, DynamicsError};
 use flexarm::exit;
 use flexarm::modes::{Identification, ModalQuantities};
 use flexarm::outdir::{OutputDir, Policy};
@@ -32,12 +32,14 @@ thread_local! {
 
 macro_rules! say {
     ($($t:tt)*) => {
-        OUT.with(|o| {
+        crate::OUT.with(|o| {
             use std::fmt::Write as _;
             let _ = writeln!(o.borrow_mut(), $($t)*);
         })
     };
 }
+
+mod analysis_cli;
 
 fn flush_stdout() {
     let text = OUT.with(|o| std::mem::take(&mut *o.borrow_mut()));
@@ -145,10 +147,14 @@ enum Command {
         /// The exact (infinite-dimensional) model instead of the m-mode one.
         #[arg(long)]
         exact: bool,
-        /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, all
-        /// for the m-mode model).
+        /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, or
+        /// just below 1/c with --kelvin-voigt; all for the m-mode model).
         #[arg(long, allow_negative_numbers = true)]
         max_frequency: Option<f64>,
+        /// Kelvin-Voigt structural damping of the exact beam (s, >= 0; only with --exact): the
+        /// poles and zeros leave the axes.
+        #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
+        kelvin_voigt: Option<f64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -169,6 +175,10 @@ enum Command {
         /// Add the exact (infinite-dimensional) Euler-Bernoulli model.
         #[arg(long)]
         exact: bool,
+        /// Kelvin-Voigt structural damping (s, >= 0): of the exact beam, and added to each
+        /// m-mode model as its equivalent F = cK.
+        #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
+        kelvin_voigt: Option<f64>,
         /// Lowest frequency (rad/s).
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         min_frequency: f64,
@@ -271,31 +281,43 @@ fn run(cli: Cli) -> AnyResult<u8> {
             json,
             eta,
             sample_time,
-        } => run_stability(arm, json, &eta, sample_time).map(|_| exit::OK),
+        } => analysis_cli::run_stability(arm, json, &eta, sample_time).map(|_| exit::OK),
         Command::Zeros {
             arm,
             eta,
             modes,
             exact,
             max_frequency,
+            kelvin_voigt,
             json,
-        } => run_zeros(arm, eta, modes, exact, max_frequency, json).map(|_| exit::OK),
+        } => analysis_cli::run_zeros(&analysis_cli::ZerosArgs {
+            arm,
+            eta,
+            modes,
+            exact,
+            max_frequency,
+            kelvin_voigt,
+            json,
+        })
+        .map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,
             modes,
             exact,
+            kelvin_voigt,
             min_frequency,
             max_frequency,
             points,
             out,
             force,
-        } => run_bode(
-            &BodeArgs {
+        } => analysis_cli::run_bode(
+            &analysis_cli::BodeArgs {
                 arm,
                 eta,
                 modes,
                 exact,
+                kelvin_voigt,
                 range: (min_frequency, max_frequency, points as usize),
             },
             &out,
@@ -430,7 +452,7 @@ fn run_paper(out: &Path) -> AnyResult<u8> {
         .filter(|c| c.verdict == flexarm::paper::Verdict::Reproduced)
         .count();
     say!(
-        "wrote figures 3-19 and REPORT.md into {} ({reproduced} of {} claims reproduced) in {:.2} s",
+        "wrote figures 3-19, the two stability maps and REPORT.md into {} ({reproduced} of {} claims reproduced) in {:.2} s",
         out.display(),
         claims.len(),
         start.elapsed().as_secs_f64()
@@ -586,366 +608,4 @@ fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult
         );
     }
     Ok(())
-}
-
-/// The paper's output points for the sampled-data loops when no `--eta` is given (ft).
-const PAPER_ETAS: [f64; 2] = [0.0, 0.9];
-
-/// Minimum phase: no zero-dynamics eigenvalue with Re λ > 1e-9·max|λ| (the undamped arm's
-/// eigenvalues on the imaginary axis count as minimum phase).
-fn minimum_phase(ev: &[flexarm::dynamics::nalgebra::Complex<f64>]) -> bool {
-    let tol = 1e-9 * ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    ev.iter().all(|z| z.re <= tol)
-}
-
-fn run_stability(
-    path: Option<PathBuf>,
-    json: bool,
-    eta_flags: &[f64],
-    sample_time: Option<f64>,
-) -> AnyResult<()> {
-    let label = arm_label(&path);
-    let (arm, id) = load_arm(&path)?;
-    if arm.modes() > MAX_ANALYSIS_MODES {
-        return Err(in_file(
-            &label,
-            format!(
-                "invalid value for `arm.modes` = {}: the stability analysis (dense eigenproblems of size 2m) takes at most {MAX_ANALYSIS_MODES} modes",
-                arm.modes()
-            ),
-        ));
-    }
-    let l = arm.beam().length();
-    for &eta in eta_flags {
-        check_link_point(eta, &arm, &label)?;
-    }
-    if let Some(t) = sample_time {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(format!(
-                "invalid value for `--sample-time` = {t}: must be finite and > 0 (s)"
-            )
-            .into());
-        }
-    }
-    let model = FlexibleArm::<f64>::new(&arm)
-        .map_err(|e| flexarm::sim::scenario::arm_model_error(&label, e))?;
-    // Analysis errors of a valid model still name the arm's keys and values.
-    let keys = arm_keys(&arm);
-    let zeros = model
-        .gamma_zeros()
-        .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
-    let eta_star = zeros.first().copied();
-    let etas: Vec<f64> = if eta_flags.is_empty() {
-        (0..=8).map(|k| l * k as f64 / 8.0).collect()
-    } else {
-        eta_flags.to_vec()
-    };
-    let mut rows = Vec::new();
-    for &eta in &etas {
-        let gamma = model
-            .gamma(eta)
-            .map_err(|e| in_file(&label, format!("{e} ({keys})")))?;
-        match model.zero_dynamics(eta) {
-            Ok(zd) => {
-                let mp = Some(minimum_phase(&zd.eigenvalues));
-                rows.push((eta, gamma, zd.stability.as_str(), zd.eigenvalues, mp))
-            }
-            Err(DynamicsError::SingularZeroDynamics { .. }) => {
-                rows.push((eta, gamma, "undefined (Gamma = 0)", vec![], None))
-            }
-            Err(e) => return Err(in_file(&label, format!("η = {eta}: {e} ({keys})"))),
-        }
-    }
-    let sampled_etas: Vec<f64> = if eta_flags.is_empty() {
-        PAPER_ETAS.iter().copied().filter(|&e| e <= l).collect()
-    } else {
-        eta_flags.to_vec()
-    };
-    let mut sampled = Vec::new();
-    if let Some(ts) = sample_time {
-        use flexarm::control::{Gains, InversionOptions, JointInversion, PointInversion};
-        let gains = Gains::de_luca_siciliano_1989();
-        for &eta in &sampled_etas {
-            let context = |e: &dyn Display| {
-                in_file(
-                    &label,
-                    format!("--eta {eta}, --sample-time {ts}: {e} ({keys})"),
-                )
-            };
-            let (law, result) = if eta == 0.0 {
-                let mut law =
-                    JointInversion::closed_loop(&model, gains, InversionOptions::default())
-                        .map_err(|e| context(&e))?;
-                (
-                    "joint inversion",
-                    flexarm::analysis::SampledLoop::new(&model, &mut law, ts),
-                )
-            } else {
-                let options = InversionOptions {
-                    allow_unstable: true,
-                    ..InversionOptions::default()
-                };
-                let mut law =
-                    PointInversion::new(&model, eta, gains, options).map_err(|e| context(&e))?;
-                (
-                    "point inversion",
-                    flexarm::analysis::SampledLoop::new(&model, &mut law, ts),
-                )
-            };
-            let sl = result.map_err(|e| context(&e))?;
-            sampled.push((eta, law, sl));
-        }
-    }
-    if json {
-        let zd: Vec<serde_json::Value> = rows
-            .iter()
-            .map(|(eta, gamma, verdict, ev, mp)| {
-                serde_json::json!({
-                    "eta": eta,
-                    "gamma": gamma,
-                    "stability": verdict,
-                    "minimum_phase": mp,
-                    "eigenvalues": ev.iter().map(|z| [z.re, z.im]).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        let mut value = serde_json::json!({
-            "length": l,
-            "modes": arm.modes(),
-            "basis": arm.basis().as_str(),
-            "gamma_zeros": zeros,
-            "eta_star": eta_star,
-            "zero_dynamics": zd,
-        });
-        if let Some(ts) = sample_time {
-            let sd: Vec<serde_json::Value> = sampled
-                .iter()
-                .map(|(eta, law, s)| {
-                    serde_json::json!({
-                        "eta": eta,
-                        "law": law,
-                        "sample_time": ts,
-                        "spectral_radius": s.spectral_radius(),
-                        "growth_rate": s.growth_rate(),
-                        "dominant_frequency": s.dominant_frequency(),
-                        "continuous_max_real_part": s.continuous_max_real_part(),
-                    })
-                })
-                .collect();
-            value["sampled_data"] = serde_json::Value::Array(sd);
-        }
-        let text = serde_json::to_string_pretty(&value)?;
-        say!("{text}");
-        return Ok(());
-    }
-    describe(&arm, &id, &path);
-    say!("{} basis, {} modes", arm.basis(), arm.modes());
-    let shown: Vec<String> = zeros.iter().map(|z| format!("{z:.6}")).collect();
-    say!("zeros of Gamma(eta) on (0, L]: [{}]", shown.join(", "));
-    match eta_star {
-        Some(e) => {
-            say!("eta* = {e:.6} (inversion for y(eta) has stable zero dynamics for eta < eta*)")
-        }
-        None => say!("eta* = none (Gamma has no zero on the link)"),
-    }
-    say!(
-        "{:>10} {:>12}  {:<24} {:<9} eigenvalues of the zero dynamics",
-        "eta",
-        "Gamma",
-        "verdict",
-        "min-phase"
-    );
-    for (eta, gamma, verdict, ev, mp) in rows {
-        let ev: Vec<String> = ev
-            .iter()
-            .map(|z| format!("{:.4}{:+.4}i", z.re, z.im))
-            .collect();
-        let mp = match mp {
-            Some(true) => "yes",
-            Some(false) => "no",
-            None => "-",
-        };
-        say!(
-            "{eta:>10.4} {gamma:>12.6}  {verdict:<24} {mp:<9} {}",
-            ev.join(" ")
-        );
-    }
-    for (eta, law, s) in sampled {
-        say!(
-            "sampled-data loop, eta = {eta} ({law}), T_s = {} s: spectral radius {:.12}, growth rate {:+.6e} 1/s, dominant frequency {:.4} rad/s ({:.4} Hz), continuous max Re {:+.3e} 1/s",
-            s.sample_time(),
-            s.spectral_radius(),
-            s.growth_rate(),
-            s.dominant_frequency(),
-            s.dominant_frequency() / (2.0 * std::f64::consts::PI),
-            s.continuous_max_real_part()
-        );
-    }
-    Ok(())
-}
-
-/// The options of `flexarm bode`.
-struct BodeArgs {
-    arm: Option<PathBuf>,
-    eta: f64,
-    modes: Vec<u64>,
-    exact: bool,
-    /// (min, max, points) of the log-spaced frequency grid.
-    range: (f64, f64, usize),
-}
-
-/// `flexarm bode`: DIR/bode.csv and DIR/bode.svg, written atomically.
-fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult<()> {
-    let (arm, _) = load_arm(&args.arm)?;
-    let label = arm_label(&args.arm);
-    check_link_point(args.eta, &arm, &label)?;
-    if let Some(m) = args.modes.iter().find(|&&m| !(1..=200).contains(&m)) {
-        return Err(format!("--modes {m}: each number of modes must lie in 1..=200").into());
-    }
-    let (lo, hi, points) = args.range;
-    let grid = flexarm::analysis::response::log_grid(lo, hi, points).map_err(|e| {
-        format!("--min-frequency {lo} / --max-frequency {hi}: need 0 < min < max, finite ({e})")
-    })?;
-    let modes: Vec<usize> = args.modes.iter().map(|&m| m as usize).collect();
-    if modes.is_empty() && !args.exact {
-        return Err("nothing to plot: give --modes or --exact".into());
-    }
-    let models =
-        bode::bode(&arm, args.eta, &modes, args.exact, &grid).map_err(|e| in_file(&label, e))?;
-    let title = format!("y(eta) / torque, eta = {} ({label})", args.eta);
-    let svg = bode::bode_svg(&models, &title)?;
-    let dir = OutputDir::prepare(out, policy)?;
-    let write = |name: &str, text: &str| {
-        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
-    };
-    write("bode.csv", &bode::bode_csv(&models))?;
-    write("bode.svg", &svg)?;
-    dir.publish()?;
-    say!(
-        "{}: {} frequencies from {lo} to {hi} rad/s, models {}",
-        out.display(),
-        grid.len(),
-        models
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    Ok(())
-}
-
-/// `flexarm zeros`: the poles and zeros of y(η)/τ, m-mode or exact, sorted by modulus.
-fn run_zeros(
-    path: Option<PathBuf>,
-    eta: f64,
-    modes: Option<u64>,
-    exact: bool,
-    max_frequency: Option<f64>,
-    json: bool,
-) -> AnyResult<()> {
-    use flexarm::analysis::{ExactArm, Output};
-    let (arm, _) = load_arm(&path)?;
-    let label = arm_label(&path);
-    check_link_point(eta, &arm, &label)?;
-    if let Some(w) = max_frequency {
-        if !(w.is_finite() && w > 0.0) {
-            return Err(format!("--max-frequency {w}: must be finite and > 0").into());
-        }
-    }
-    if exact && modes.is_some() {
-        return Err("--modes: not with --exact (the exact model has no truncation)".into());
-    }
-    type Pairs = Vec<[f64; 2]>;
-    let by_modulus = |mut v: Pairs| {
-        v.sort_by(|a, b| {
-            (a[0].hypot(a[1]))
-                .total_cmp(&b[0].hypot(b[1]))
-                .then(a[1].total_cmp(&b[1]))
-        });
-        v
-    };
-    let (model_name, m, poles, zeros): (&str, Option<usize>, Pairs, Pairs) = if exact {
-        let w = max_frequency.unwrap_or(1e4);
-        let e = ExactArm::new(*arm.beam(), arm.hub_inertia()).map_err(|e| in_file(&label, e))?;
-        let output = Output::link_point(eta);
-        // The rigid body's double pole at 0, then ±iω of every free-hub frequency.
-        let mut poles = vec![[0.0, 0.0], [0.0, 0.0]];
-        for p in e.poles(w).map_err(|e| in_file(&label, e))? {
-            poles.extend([[0.0, p], [0.0, -p]]);
-        }
-        let z = e.zeros(output, w).map_err(|e| in_file(&label, e))?;
-        let mut zeros = Vec::new();
-        for &w in &z.imaginary_axis {
-            zeros.extend([[0.0, w], [0.0, -w]]);
-        }
-        for &s in &z.real_axis {
-            zeros.extend([[s, 0.0], [-s, 0.0]]);
-        }
-        ("exact", None, poles, zeros)
-    } else {
-        let m = modes.map_or(arm.modes(), |m| m as usize);
-        let model = FlexibleArm::<f64>::new(&arm.with_modes(m)).map_err(|e| in_file(&label, e))?;
-        let lin = model.linearize(eta).map_err(|e| in_file(&label, e))?;
-        let keep = |z: &flexarm::dynamics::nalgebra::Complex<f64>| {
-            max_frequency.is_none_or(|w| z.norm() <= w)
-        };
-        let poles = lin
-            .poles()
-            .map_err(|e| in_file(&label, e))?
-            .iter()
-            .filter(|z| keep(z))
-            .map(|z| [z.re, z.im])
-            .collect();
-        // The zeros from the reduced zero-dynamics eigenproblem (robust for many modes).
-        let zd = model
-            .zero_dynamics(eta)
-            .map_err(|e| in_file(&label, format!("--eta {eta}: {e}")))?;
-        let zeros = zd
-            .eigenvalues
-            .iter()
-            .filter(|z| keep(z))
-            .map(|z| [z.re, z.im])
-            .collect();
-        ("modes", Some(m), poles, zeros)
-    };
-    let (poles, zeros) = (by_modulus(poles), by_modulus(zeros));
-    if json {
-        let value = serde_json::json!({
-            "eta": eta,
-            "model": model_name,
-            "modes": m,
-            "poles": poles,
-            "zeros": zeros,
-        });
-        let text = serde_json::to_string_pretty(&value)?;
-        say!("{text}");
-        return Ok(());
-    }
-    let fmt = |v: &Pairs| {
-        v.iter()
-            .map(|[re, im]| format!("{re:.6}{im:+.6}i"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match m {
-        Some(m) => say!("y(eta = {eta}) / torque, {m}-mode model ({label})"),
-        None => say!("y(eta = {eta}) / torque, exact model ({label})"),
-    }
-    say!("poles (rad/s): {}", fmt(&poles));
-    say!("zeros (rad/s): {}", fmt(&zeros));
-    Ok(())
-}
-
-/// A `--eta E` link point of `arm` (named `label` in messages): finite and in [0, L].
-fn check_link_point(eta: f64, arm: &Arm, label: &str) -> AnyResult<()> {
-    let l = arm.beam().length();
-    if eta.is_finite() && (0.0..=l).contains(&eta) {
-        Ok(())
-    } else {
-        Err(
-            format!("invalid value --eta {eta}: must be finite and in [0, L = {l}] ({label})")
-                .into(),
-        )
-    }
 }

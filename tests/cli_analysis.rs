@@ -172,3 +172,89 @@ fn zeros_json_contract_and_convergence() {
         assert!(err.contains(needle), "{all:?}: {err}");
     }
 }
+
+/// `--kelvin-voigt`: the damped exact beam's poles leave the imaginary axis with
+/// Re s = −cω²/2 and |s| = ω (proportional damping), the tip's real zero pair ±52.2 1/s
+/// becomes two unequal real zeros; bad values and combinations exit 1 naming the flag; the
+/// damped Bode plot of the 16-mode model with F = cK follows the damped exact one.
+#[test]
+fn kelvin_voigt_damping_of_the_exact_beam() {
+    let c = 1e-3;
+    let v = zeros_json(&[
+        "--eta",
+        "4",
+        "--exact",
+        "--kelvin-voigt",
+        "1e-3",
+        "--max-frequency",
+        "400",
+    ]);
+    assert_eq!(v["model"], "exact");
+    assert_eq!(v["kelvin_voigt"], c);
+    let poles = pairs(&v["poles"]);
+    assert_eq!(poles.len(), 2 + 6, "{poles:?}");
+    for &(re, im) in &poles[2..] {
+        let w = re.hypot(im);
+        assert!((re + c * w * w / 2.0).abs() < 1e-9 * w, "{re} {im}");
+    }
+    let zeros = pairs(&v["zeros"]);
+    assert!(zeros.iter().all(|z| z.1 == 0.0), "{zeros:?}");
+    assert!(
+        (zeros[0].0 + 50.862).abs() < 1e-3 && (zeros[1].0 - 53.588).abs() < 1e-3,
+        "{zeros:?}"
+    );
+
+    for (args, flag) in [
+        (
+            vec!["zeros", "--eta", "4", "--kelvin-voigt", "1e-3"],
+            "--kelvin-voigt",
+        ),
+        (
+            vec!["zeros", "--eta", "4", "--exact", "--kelvin-voigt", "-1"],
+            "--kelvin-voigt -1",
+        ),
+        (
+            vec![
+                "zeros",
+                "--eta",
+                "4",
+                "--exact",
+                "--kelvin-voigt",
+                "1e-3",
+                "--max-frequency",
+                "2000",
+            ],
+            "1/c",
+        ),
+    ] {
+        let (code, out, err) = flexarm(&args);
+        assert_eq!(code, 1, "{args:?}: {out}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+    }
+
+    let dir = temp_dir("kv");
+    let d = dir.to_str().unwrap();
+    let (code, _, err) = flexarm(&[
+        "bode",
+        "--eta",
+        "2",
+        "--modes",
+        "16",
+        "--exact",
+        "--kelvin-voigt",
+        "1e-3",
+        "--points",
+        "100",
+        "--max-frequency",
+        "300",
+        "--out",
+        d,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.join("bode.csv")).unwrap();
+    for line in csv.lines().skip(1) {
+        let r: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        assert!((r[1] - r[3]).abs() < 2e-3, "{line}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

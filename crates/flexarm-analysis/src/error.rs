@@ -95,6 +95,29 @@ pub enum AnalysisError {
         /// CΓ.
         c_gamma: f64,
     },
+    /// A Kelvin–Voigt coefficient that is not finite and ≥ 0.
+    #[error("Kelvin-Voigt coefficient c = {value} s must be finite and >= 0")]
+    KelvinVoigt {
+        /// The rejected value.
+        value: f64,
+    },
+    /// An axis scan (poles or zeros of the conservative link) asked of a damped link.
+    #[error("the axis scan for {what} assumes the undamped link (Kelvin-Voigt c = {kelvin_voigt} s); use damped_{what}")]
+    Damped {
+        /// `poles` or `zeros`.
+        what: &'static str,
+        /// The link's Kelvin–Voigt coefficient.
+        kelvin_voigt: f64,
+    },
+    /// A bound on |s| at or beyond 1/c, where the roots of a Kelvin–Voigt link accumulate
+    /// (infinitely many inside the disk).
+    #[error("max frequency {max_frequency} rad/s is not below 1/c = {} rad/s, where the poles and zeros of the Kelvin-Voigt link (c = {kelvin_voigt} s) accumulate", 1.0 / kelvin_voigt)]
+    AccumulationPoint {
+        /// The requested bound.
+        max_frequency: f64,
+        /// The link's Kelvin–Voigt coefficient.
+        kelvin_voigt: f64,
+    },
     /// A dense eigenproblem (faer) did not converge.
     #[error("the eigenvalues of {what} did not converge")]
     Eigen {

@@ -276,11 +276,20 @@ impl Solution {
 /// (z = λ⁴); otherwise φ = Σ c_j v_j with the bounded exponentials e^{−m ξ}, e^{−m(1−ξ)}
 /// (m = ±λ, ±iλ with Re m ≥ 0), whose coefficients solve a 4 × 4 complex system (no cosh of
 /// a large argument ever appears).
+///
+/// **Structural damping** ([`ExactArm::with_kelvin_voigt`]): a Kelvin–Voigt link, bending
+/// moment EI(w'' + c ẇ''), replaces EI by EI(1 + c s) in all of the above (λ⁴ = −ρA s² L⁴ /
+/// (EI(1 + cs)), the hub and tip conditions unchanged in form), so the same formulas hold with
+/// a complex rigidity. Its assumed-mode equivalent is the stiffness-proportional damping
+/// F = cK (modal damping ratios ζ_i = cω_i/2), not the f_i = c√k_i of
+/// `flexarm_dynamics::Arm::modal_damping`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExactArm {
     beam: Beam,
     hub_inertia: f64,
     iota: f64,
+    /// Kelvin–Voigt coefficient c (s); 0 for the undamped link.
+    kelvin_voigt: f64,
 }
 
 impl ExactArm {
@@ -301,7 +310,38 @@ impl ExactArm {
             beam,
             hub_inertia,
             iota,
+            kelvin_voigt: 0.0,
         })
+    }
+
+    /// A copy with Kelvin–Voigt structural damping of coefficient `c` (s, ≥ 0; see
+    /// [`ExactArm`]): the bending moment is EI(w'' + c ẇ''). The poles and zeros then leave the
+    /// axes: see [`ExactArm::damped_poles`] and [`ExactArm::damped_zeros`].
+    ///
+    /// ```
+    /// use flexarm_analysis::{ExactArm, Output};
+    /// let arm = ExactArm::de_luca_siciliano_1989()?.with_kelvin_voigt(1e-3)?;
+    /// // The tip's real zero pair ±52.2 1/s becomes +53.59 and −50.86 1/s.
+    /// let zeros = arm.damped_zeros(Output::Tip, 100.0)?;
+    /// assert_eq!(zeros.len(), 2);
+    /// assert!((zeros[0].re + 50.862).abs() < 1e-3 && (zeros[1].re - 53.588).abs() < 1e-3);
+    /// # Ok::<(), flexarm_analysis::AnalysisError>(())
+    /// ```
+    ///
+    /// Errors: [`AnalysisError::KelvinVoigt`] for negative or non-finite `c`.
+    pub fn with_kelvin_voigt(&self, c: f64) -> Result<Self, AnalysisError> {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(AnalysisError::KelvinVoigt { value: c });
+        }
+        Ok(Self {
+            kelvin_voigt: c,
+            ..*self
+        })
+    }
+
+    /// The Kelvin–Voigt coefficient c (s); 0 for the undamped link.
+    pub fn kelvin_voigt(&self) -> f64 {
+        self.kelvin_voigt
     }
 
     /// [`ExactArm::new`] from raw beam parameters (validated by [`Beam::new`]).
@@ -339,8 +379,16 @@ impl ExactArm {
 
     /// λ with λ⁴ = −ρA s² L⁴/EI: λ = √(−i s/Ω₀), Ω₀ = √(EI/(ρAL⁴)) (so λ = βL = √(ω/Ω₀)
     /// on s = iω, ω > 0).
+    /// With Kelvin–Voigt damping λ⁴ = −(s/Ω₀)²/(1 + cs), λ = (λ⁴)^{1/4} (any fourth root:
+    /// φ depends on λ⁴ only).
     fn lambda(&self, s: C) -> C {
-        (C::new(0.0, -1.0) * s / self.beam.frequency_scale()).sqrt()
+        let undamped = (C::new(0.0, -1.0) * s / self.beam.frequency_scale()).sqrt();
+        if self.kelvin_voigt == 0.0 {
+            undamped
+        } else {
+            let z = undamped * undamped * undamped * undamped / (1.0 + self.kelvin_voigt * s);
+            z.sqrt().sqrt()
+        }
     }
 
     fn solve(&self, lambda: C) -> Solution {
@@ -377,7 +425,8 @@ impl ExactArm {
         let lambda = self.lambda(s);
         let sol = self.solve(lambda);
         let (num, den) = sol.transfer_ratio(self.iota, xi);
-        let g = -(b.length() / b.flexural_rigidity()) * num / den;
+        let rigidity = b.flexural_rigidity() * (1.0 + self.kelvin_voigt * s);
+        let g = -b.length() / rigidity * num / den;
         Ok(match (output, xi) {
             (Output::Tip, _) => g * b.length(),
             (_, Some(xi)) => g / xi,
@@ -422,7 +471,19 @@ impl ExactArm {
         k * phi / xi * grow
     }
 
-    fn check_bound(max_frequency: f64) -> Result<(), AnalysisError> {
+    /// The axis scans assume the undamped (conservative) link.
+    fn check_undamped(&self, what: &'static str) -> Result<(), AnalysisError> {
+        if self.kelvin_voigt == 0.0 {
+            Ok(())
+        } else {
+            Err(AnalysisError::Damped {
+                what,
+                kelvin_voigt: self.kelvin_voigt,
+            })
+        }
+    }
+
+    pub(crate) fn check_bound(max_frequency: f64) -> Result<(), AnalysisError> {
         if max_frequency.is_finite() && max_frequency > 0.0 {
             Ok(())
         } else {
@@ -440,6 +501,7 @@ impl ExactArm {
     /// multiplicity would not be found).
     pub fn poles(&self, max_frequency: f64) -> Result<Vec<f64>, AnalysisError> {
         Self::check_bound(max_frequency)?;
+        self.check_undamped("poles")?;
         let w0 = self.beam.frequency_scale();
         let roots = scan_roots(
             |l| self.pole_function(l),
@@ -458,6 +520,7 @@ impl ExactArm {
     /// Errors: [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`].
     pub fn zeros(&self, output: Output, max_frequency: f64) -> Result<Zeros, AnalysisError> {
         Self::check_bound(max_frequency)?;
+        self.check_undamped("zeros")?;
         let xi = self.point(output)?;
         let w0 = self.beam.frequency_scale();
         let top = (max_frequency / w0).sqrt();

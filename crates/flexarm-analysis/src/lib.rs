@@ -3,7 +3,9 @@
 //! Exact linear analysis of the one-link flexible arm of De Luca & Siciliano (1989): the
 //! closed-form (infinite-dimensional) transfer functions of the linearized Euler–Bernoulli link
 //! from the hub torque τ to the hub angle θ, to the angle y(η) = θ + w(η)/η of a link point,
-//! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]); and the
+//! and to the tip displacement Lθ + w(L), with their poles and zeros ([`ExactArm`]; with
+//! Kelvin–Voigt structural damping, [`ExactArm::with_kelvin_voigt`], in the complex plane:
+//! [`ExactArm::damped_poles`], [`ExactArm::damped_zeros`]); and the
 //! sampled-data (zero-order-hold) stability of the linearized m-mode closed loops
 //! ([`SampledLoop`], module [`sampled`]), mapped over the output point and the sample time, with
 //! the zeros of the sampled model that an inversion designed on it would make closed-loop poles
@@ -121,6 +123,7 @@
 //! basis) and the closed-form boundary-value problem (this crate); the relative differences at
 //! m = 32 are 1e-4 … 5e-8 for the real zero and ≤ 6e-8 for the imaginary one.
 
+pub mod damped;
 mod error;
 mod exact;
 pub mod map;
