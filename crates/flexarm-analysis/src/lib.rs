@@ -123,6 +123,7 @@
 //! basis) and the closed-form boundary-value problem (this crate); the relative differences at
 //! m = 32 are 1e-4 … 5e-8 for the real zero and ≤ 6e-8 for the imaginary one.
 
+pub mod along;
 pub mod damped;
 mod error;
 mod exact;
