@@ -27,10 +27,12 @@ mod controller;
 mod error;
 mod generator;
 mod inversion;
+pub mod shaping;
 mod trajectory;
 
 pub use controller::{Controller, Gains, Pd, PdFeedforward};
 pub use error::ControlError;
 pub use generator::DeflectionGenerator;
 pub use inversion::{InversionOptions, JointInversion, PointInversion};
+pub use shaping::{Shaped, Shaper, ShaperKind};
 pub use trajectory::{Cycloidal, Reference, RestToRest, Trajectory};

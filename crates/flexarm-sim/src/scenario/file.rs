@@ -83,6 +83,9 @@ pub(crate) struct TrajectoryTable {
     pub end_deg: Option<f64>,
     pub duration: Option<f64>,
     pub smoothness: Option<i64>,
+    pub shaper: Option<String>,
+    pub shaper_modes: Option<i64>,
+    pub shaper_vtol: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]

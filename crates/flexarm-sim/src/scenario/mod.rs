@@ -13,6 +13,7 @@
 //! torque_limit = 2.5         # saturation (ft·lb)
 //! [trajectory]
 //! kind = "cycloidal"         # or "polynomial"
+//! shaper = "zvd"             # optional input shaper: "zv", "zvd" or "ei"
 //! [controller]
 //! kind = "point-inversion"
 //! eta = 0.9
@@ -22,6 +23,7 @@
 
 mod file;
 mod parse;
+mod shaping;
 
 pub use file::{parse_arm, read, read_arm, shorten, ArmTable, MAX_INPUT_BYTES, MAX_TABLE_MODES};
 pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
@@ -135,6 +137,8 @@ pub enum ScenarioTrajectory {
     Cycloidal(Cycloidal),
     /// `kind = "polynomial"`.
     Polynomial(RestToRest),
+    /// Either, convolved with an input shaper (`shaper = "zv" | "zvd" | "ei"`).
+    Shaped(Box<flexarm_control::Shaped<ScenarioTrajectory>>),
 }
 
 impl Trajectory<f64> for ScenarioTrajectory {
@@ -142,12 +146,14 @@ impl Trajectory<f64> for ScenarioTrajectory {
         match self {
             ScenarioTrajectory::Cycloidal(c) => c.sample(t),
             ScenarioTrajectory::Polynomial(p) => p.sample(t),
+            ScenarioTrajectory::Shaped(s) => s.sample(t),
         }
     }
     fn duration(&self) -> Option<f64> {
         match self {
             ScenarioTrajectory::Cycloidal(c) => Trajectory::<f64>::duration(c),
             ScenarioTrajectory::Polynomial(p) => Trajectory::<f64>::duration(p),
+            ScenarioTrajectory::Shaped(s) => s.duration(),
         }
     }
 }

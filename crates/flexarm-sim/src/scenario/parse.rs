@@ -118,6 +118,8 @@ impl Scenario {
                 ));
             }
         }
+        let shaper = super::shaping::shaper(ctx, &t, &nominal, &controller_kind, gains)?;
+        let trajectory = super::shaping::apply(trajectory, shaper);
         let settings = simulation_settings(ctx, file.simulation.unwrap_or_default())?;
         let mut initial_state = initial_state(ctx, &file.initial, &nominal, &plant_arm, start)?;
         // The actuator's torque state starts at 0.
