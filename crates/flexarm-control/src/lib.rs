@@ -28,6 +28,7 @@ mod error;
 mod generator;
 mod inversion;
 pub mod shaping;
+pub mod stable;
 mod trajectory;
 
 pub use controller::{Controller, Gains, Pd, PdFeedforward};
@@ -35,4 +36,5 @@ pub use error::ControlError;
 pub use generator::DeflectionGenerator;
 pub use inversion::{InversionOptions, JointInversion, PointInversion};
 pub use shaping::{Shaped, Shaper, ShaperKind};
+pub use stable::{StableInversion, StableOptions};
 pub use trajectory::{Cycloidal, Reference, RestToRest, Trajectory};

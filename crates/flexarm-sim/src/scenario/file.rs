@@ -97,6 +97,8 @@ pub(crate) struct ControllerTable {
     pub eta: Option<f64>,
     pub compensate_damping: Option<bool>,
     pub allow_unstable: Option<bool>,
+    pub preactuation: Option<f64>,
+    pub postactuation: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]

@@ -32,7 +32,7 @@ use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, 
 use crate::{Observer, Settings, SimError, Simulation};
 use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PdFeedforward,
-    PointInversion, RestToRest, Trajectory,
+    PointInversion, RestToRest, StableInversion, StableOptions, Trajectory,
 };
 use flexarm_dynamics::modes::ModeShapes;
 use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
@@ -114,6 +114,15 @@ pub enum ControllerKind {
         /// The output point.
         eta: f64,
     },
+    /// `stable-inversion` at η (non-causal: the run starts at −t_pre).
+    StableInversion {
+        /// The output point.
+        eta: f64,
+        /// Pre-actuation (s); None: from the slowest unstable zero.
+        preactuation: Option<f64>,
+        /// Post-actuation (s); None: as long as the pre-actuation.
+        postactuation: Option<f64>,
+    },
 }
 
 impl ControllerKind {
@@ -126,6 +135,7 @@ impl ControllerKind {
             ControllerKind::JointInversion => "joint-inversion",
             ControllerKind::JointInversionOpenLoop => "joint-inversion-open-loop",
             ControllerKind::PointInversion { .. } => "point-inversion",
+            ControllerKind::StableInversion { .. } => "stable-inversion",
         }
     }
 }
@@ -278,7 +288,8 @@ impl Scenario {
     /// η of the controlled output (0 for the joint laws).
     pub fn output_eta(&self) -> f64 {
         match self.controller_kind {
-            ControllerKind::PointInversion { eta } => eta,
+            ControllerKind::PointInversion { eta }
+            | ControllerKind::StableInversion { eta, .. } => eta,
             _ => 0.0,
         }
     }
@@ -290,6 +301,43 @@ impl Scenario {
 
     /// A fresh controller on an already built controller's `model`.
     pub(crate) fn controller_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
+        self.timed_controller_on(model).map(|(c, _)| c)
+    }
+
+    /// [`Scenario::controller_on`] with the start time of the law's clock: −t_pre for stable
+    /// inversion (the returned controller then reads the simulator's clock shifted by it), 0
+    /// otherwise.
+    fn timed_controller_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Result<(Box<dyn Controller<f64> + Send>, f64), SimError> {
+        if let ControllerKind::StableInversion {
+            eta,
+            preactuation,
+            postactuation,
+        } = self.controller_kind
+        {
+            let law = StableInversion::new(
+                model,
+                eta,
+                &self.trajectory,
+                self.gains,
+                StableOptions {
+                    preactuation,
+                    postactuation,
+                    ..StableOptions::default()
+                },
+            )?;
+            let start = law.start_time();
+            return Ok((Box::new(LaterClock { law, offset: start }), start));
+        }
+        self.causal_controller_on(model).map(|c| (c, 0.0))
+    }
+
+    fn causal_controller_on(
         &self,
         model: &FlexibleArm<f64>,
     ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
@@ -319,6 +367,9 @@ impl Scenario {
             )?),
             ControllerKind::PointInversion { eta } => {
                 Box::new(PointInversion::new(model, eta, self.gains, self.options)?)
+            }
+            ControllerKind::StableInversion { .. } => {
+                unreachable!("stable inversion is built by timed_controller_on")
             }
         })
     }
@@ -357,18 +408,80 @@ impl Scenario {
         observers: &mut [&mut dyn Observer<f64>],
     ) -> Result<Simulation, SimError> {
         let (model, arm) = self.models()?;
-        let mut controller = self.controller_on(&model)?;
+        let (mut controller, start) = self.timed_controller_on(&model)?;
         let plant = self.plant_on(arm)?;
         let mut sensor = self.sensor_chain()?;
-        let mut b = Simulation::builder(plant.as_ref(), controller.as_mut(), &self.trajectory)
+        // A non-causal law starts at `start` < 0: the simulator's clock runs from 0, the
+        // reference and the law read it shifted, and the record is shifted back at the end.
+        let shifted = LaterClock {
+            law: &self.trajectory,
+            offset: start,
+        };
+        let mut settings = self.settings;
+        settings.duration -= start;
+        let mut b = Simulation::builder(plant.as_ref(), controller.as_mut(), &shifted)
             .initial_state(&self.initial_state)
-            .settings(self.settings);
+            .settings(settings);
         if !sensor.is_empty() {
             b = b.sensor(&mut sensor);
         }
         for o in observers.iter_mut() {
             b = b.observer(&mut **o);
         }
-        b.run()
+        let back = |mut sim: Simulation| {
+            if start != 0.0 {
+                for t in &mut sim.record.t {
+                    *t += start;
+                }
+                sim.trajectory_end = self.trajectory.duration();
+                sim.stopped_early = sim.stopped_early.map(|t| t + start);
+            }
+            sim
+        };
+        match b.run() {
+            Ok(sim) => Ok(back(sim)),
+            Err(SimError::Diverged { t, reason, partial }) => Err(SimError::Diverged {
+                t: t + start,
+                reason,
+                partial: Box::new(back(*partial)),
+            }),
+            Err(SimError::SolverFailed { t, reason, partial }) => Err(SimError::SolverFailed {
+                t: t + start,
+                reason,
+                partial: Box::new(back(*partial)),
+            }),
+            Err(e) => Err(e),
+        }
+    }
+}
+
+/// A law or a reference that reads the simulator's clock t as t + `offset` (for the
+/// non-causal stable inversion, whose run starts at `offset` = −t_pre).
+struct LaterClock<L> {
+    law: L,
+    offset: f64,
+}
+
+impl<L: Controller<f64>> Controller<f64> for LaterClock<L> {
+    fn torque(&mut self, t: f64, x: &[f64], reference: &flexarm_control::Reference<f64>) -> f64 {
+        self.law.torque(t + self.offset, x, reference)
+    }
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+    fn state_dim(&self) -> Option<usize> {
+        self.law.state_dim()
+    }
+    fn output_eta(&self) -> f64 {
+        self.law.output_eta()
+    }
+}
+
+impl Trajectory<f64> for LaterClock<&ScenarioTrajectory> {
+    fn sample(&self, t: f64) -> flexarm_control::Reference<f64> {
+        self.law.sample(t + self.offset)
+    }
+    fn duration(&self) -> Option<f64> {
+        self.law.duration().map(|d| d - self.offset)
     }
 }

@@ -101,21 +101,59 @@ impl Scenario {
                 })?;
                 ControllerKind::PointInversion { eta }
             }
+            "stable-inversion" => {
+                let eta = c.eta.ok_or_else(|| {
+                    ctx.invalid(
+                        "controller.eta",
+                        "(missing)",
+                        "required for kind = \"stable-inversion\"",
+                    )
+                })?;
+                for (key, v) in [
+                    ("controller.preactuation", c.preactuation),
+                    ("controller.postactuation", c.postactuation),
+                ] {
+                    if let Some(v) = v {
+                        if !(v.is_finite() && (0.0..=1e3).contains(&v)) {
+                            return Err(ctx.invalid(key, v, "must be finite, in [0, 1000] s"));
+                        }
+                    }
+                }
+                ControllerKind::StableInversion {
+                    eta,
+                    preactuation: c.preactuation,
+                    postactuation: c.postactuation,
+                }
+            }
             other => {
                 return Err(ctx.invalid(
                     "controller.kind",
                     format!("{other:?}"),
-                    "expected \"none\", \"pd\", \"pd-feedforward\", \"joint-inversion\", \"joint-inversion-open-loop\" or \"point-inversion\"",
+                    "expected \"none\", \"pd\", \"pd-feedforward\", \"joint-inversion\", \"joint-inversion-open-loop\", \"point-inversion\" or \"stable-inversion\"",
                 ))
             }
         };
         if let Some(eta) = c.eta {
-            if !matches!(controller_kind, ControllerKind::PointInversion { .. }) {
+            if !matches!(
+                controller_kind,
+                ControllerKind::PointInversion { .. } | ControllerKind::StableInversion { .. }
+            ) {
                 return Err(ctx.invalid(
                     "controller.eta",
                     eta,
-                    "only for kind = \"point-inversion\"",
+                    "only for kind = \"point-inversion\" or \"stable-inversion\"",
                 ));
+            }
+        }
+        for (key, set) in [
+            ("controller.preactuation", c.preactuation),
+            ("controller.postactuation", c.postactuation),
+        ] {
+            if let (Some(v), false) = (
+                set,
+                matches!(controller_kind, ControllerKind::StableInversion { .. }),
+            ) {
+                return Err(ctx.invalid(key, v, "only for kind = \"stable-inversion\""));
             }
         }
         let shaper = super::shaping::shaper(ctx, &t, &nominal, &controller_kind, gains)?;

@@ -99,7 +99,9 @@ fn vibration(
     };
     match kind {
         ControllerKind::JointInversion | ControllerKind::JointInversionOpenLoop => zeros(0.0),
-        ControllerKind::PointInversion { eta } => zeros(*eta),
+        ControllerKind::PointInversion { eta } | ControllerKind::StableInversion { eta, .. } => {
+            zeros(*eta)
+        }
         ControllerKind::Pd | ControllerKind::PdFeedforward => {
             let lin = model.linearize(0.0).map_err(|e| e.to_string())?;
             let n = lin.a.nrows();
