@@ -13,6 +13,7 @@
 pub struct ReadmeDoctests;
 
 pub mod beyond;
+pub mod compare;
 pub mod exit;
 pub mod figures;
 pub mod heatmap;

@@ -84,6 +84,21 @@ enum Command {
         #[arg(long, default_value = "paper-output")]
         out: PathBuf,
     },
+    /// Every law (PD, PD + feedforward, joint inversion closed and open loop, point inversion at
+    /// 0.9 ft, stable inversion at the tip, ZVD-shaped PD + feedforward and joint inversion) on
+    /// the paper's move for payload scales 0.7, 1.0, 1.3: writes DIR/compare.md, compare.csv and
+    /// compare.svg.
+    Compare {
+        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+        #[arg(long)]
+        arm: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+    },
     /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 3 if the
     /// run diverged or the solver failed).
     Run {
@@ -330,6 +345,9 @@ fn run(cli: Cli) -> AnyResult<u8> {
             force,
         } => run_scenario(&scenario, &out, Policy::from_force(force)),
         Command::Paper { out } => run_paper(&out),
+        Command::Compare { arm, out, force } => {
+            run_compare(&arm, &out, Policy::from_force(force)).map(|_| exit::OK)
+        }
         Command::Sweep {
             sweep,
             out,
@@ -462,6 +480,35 @@ fn run_paper(out: &Path) -> AnyResult<u8> {
         eprintln!("unexpected: {u}");
     }
     Ok(exit::paper(unexpected.len()))
+}
+
+/// `flexarm compare`: DIR/compare.md, compare.csv and compare.svg, written atomically.
+fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<()> {
+    let start = std::time::Instant::now();
+    let label = arm_label(path);
+    let arm = match path {
+        Some(_) => Some(load_arm(path)?.0),
+        None => None,
+    };
+    let dir = OutputDir::prepare(out, policy)?;
+    let rows = flexarm::compare::compare(arm.as_ref()).map_err(|e| in_file(&label, e))?;
+    let write = |name: &str, text: &str| {
+        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
+            .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
+    };
+    write("compare.md", &flexarm::compare::markdown(&rows, &label))?;
+    write("compare.csv", &flexarm::compare::csv(&rows))?;
+    write("compare.svg", &flexarm::compare::figure(&rows).to_svg()?)?;
+    dir.publish()?;
+    say!(
+        "{}: {} runs ({} laws x {} payload scales) in {:.2} s",
+        out.display(),
+        rows.len(),
+        rows.len() / flexarm::compare::PAYLOAD_SCALES.len(),
+        flexarm::compare::PAYLOAD_SCALES.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 /// `flexarm run`: exit 0 when the run completes, 3 when it diverged or the solver failed

@@ -596,6 +596,7 @@ impl Reproduction {
             Err(e) => Err(e.as_str()),
         };
         s.push_str(&crate::beyond::section(self.model.arm(), p09, maps));
+        let _ = writeln!(s, "\n## Beyond the paper's laws\n\n`flexarm compare --out DIR` runs every law of this report and the two the paper could not have — stable (non-causal) inversion of the tip angle, which tracks y(L) although the tip is non-minimum phase, and ZVD input shaping of the reference — on this move for plant payload scales 0.7, 1.0 and 1.3 (controller on the nominal model), and writes the table `compare.md` (with `compare.csv`, `compare.svg`): max tip error during the move, residual tip vibration, max tip-angle error, peak torque and the length of the move, each measured by its run.");
         let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
         s
     }

@@ -1,0 +1,239 @@
+//! `flexarm compare`: every law on the paper's move, side by side, for payload scales 0.7, 1.0
+//! and 1.3 of the nominal (the controller always on the nominal model), written as
+//! `compare.md`, `compare.csv` and `compare.svg` (issue 14, item 3).
+//!
+//! Each row is one run of a scenario built from TOML text (`[plant] payload_scale`,
+//! `[trajectory] shaper`, `[controller] kind`), 2 s longer than its reference (shaping
+//! included), so every number is produced by the run, none typed in.
+
+use crate::figures::{Figure, Series};
+use flexarm_dynamics::Arm;
+use flexarm_sim::io::Outcome;
+use flexarm_sim::{Scenario, Simulation};
+use std::fmt::Write as _;
+
+/// One law of the table: its name, the `[controller]` table and the shaper.
+struct Law {
+    name: &'static str,
+    controller: &'static str,
+    shaper: Option<&'static str>,
+}
+
+const LAWS: [Law; 8] = [
+    Law {
+        name: "PD",
+        controller: "kind = \"pd\"",
+        shaper: None,
+    },
+    Law {
+        name: "PD + feedforward",
+        controller: "kind = \"pd-feedforward\"",
+        shaper: None,
+    },
+    Law {
+        name: "joint inversion (closed loop)",
+        controller: "kind = \"joint-inversion\"",
+        shaper: None,
+    },
+    Law {
+        name: "joint inversion (open loop)",
+        controller: "kind = \"joint-inversion-open-loop\"",
+        shaper: None,
+    },
+    Law {
+        name: "point inversion, eta = 0.9 ft",
+        controller: "kind = \"point-inversion\"\neta = 0.9",
+        shaper: None,
+    },
+    Law {
+        name: "stable inversion, tip",
+        controller: "kind = \"stable-inversion\"\neta = TIP",
+        shaper: None,
+    },
+    Law {
+        name: "PD + feedforward, ZVD-shaped",
+        controller: "kind = \"pd-feedforward\"",
+        shaper: Some("zvd"),
+    },
+    Law {
+        name: "joint inversion, ZVD-shaped",
+        controller: "kind = \"joint-inversion\"",
+        shaper: Some("zvd"),
+    },
+];
+
+/// The payload scales of the table.
+pub const PAYLOAD_SCALES: [f64; 3] = [0.7, 1.0, 1.3];
+
+/// How long each run goes on after its reference ends (s): the residual-vibration window.
+pub const AFTER: f64 = 2.0;
+
+/// One row of the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The law.
+    pub law: String,
+    /// The plant's payload scale (the controller keeps the nominal payload).
+    pub payload_scale: f64,
+    /// max |tip-x error| while the reference moves, t ≤ T (ft).
+    pub max_tip_error: f64,
+    /// Residual tip vibration: max |tip-x error| over the 2 s after the reference ends (ft).
+    pub residual_tip_vibration: f64,
+    /// max |y(L) − y_d| over the run, y(L) = θ + w(L)/L (deg).
+    pub max_tip_angle_error_deg: f64,
+    /// Peak |u| (ft·lb).
+    pub peak_torque: f64,
+    /// The move: from the first sample (−t_pre for stable inversion) to the end of the shaped
+    /// reference, plus the post-actuation of stable inversion (as long as its pre-actuation) (s).
+    pub move_duration: f64,
+    /// Whether the run diverged (then its numbers are of the partial run).
+    pub diverged: bool,
+}
+
+/// The `[arm]` table of `arm` (for a user's `--arm FILE`), keys as in the README.
+fn arm_table(arm: &Arm) -> String {
+    let b = arm.beam();
+    format!(
+        "[arm]\nlength = {:?}\nmass_per_length = {:?}\nflexural_rigidity = {:?}\npayload_mass = {:?}\npayload_inertia = {:?}\nhub_inertia = {:?}\nmodes = {}\nmode_basis = \"{}\"\nmodal_damping = {:?}\n",
+        b.length(),
+        b.mass_per_length(),
+        b.flexural_rigidity(),
+        b.payload_mass(),
+        b.payload_inertia(),
+        arm.hub_inertia(),
+        arm.modes(),
+        arm.basis(),
+        arm.modal_damping()
+    )
+}
+
+/// Runs every law at every payload scale on `arm` (None: the benchmark arm), in parallel.
+pub fn compare(arm: Option<&Arm>) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
+    let head = arm.map(arm_table).unwrap_or_default();
+    let tip = arm.map_or(4.0, |a| a.beam().length());
+    let mut jobs = Vec::new();
+    for law in &LAWS {
+        for &scale in &PAYLOAD_SCALES {
+            jobs.push((law, scale));
+        }
+    }
+    use rayon::prelude::*;
+    jobs.par_iter()
+        .map(|(law, scale)| run_one(&head, tip, law, *scale).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<Row>, String>>()
+        .map_err(Into::into)
+}
+
+fn run_one(head: &str, tip: f64, law: &Law, scale: f64) -> Result<Row, Box<dyn std::error::Error>> {
+    let shaper = law
+        .shaper
+        .map_or(String::new(), |s| format!("shaper = \"{s}\"\n"));
+    let controller = law.controller.replace("TIP", &format!("{tip:?}"));
+    let base = format!(
+        "{head}[plant]\npayload_scale = {scale:?}\n[trajectory]\n{shaper}[controller]\n{controller}\n"
+    );
+    let probe = Scenario::from_toml(&base, "compare")?;
+    let end = flexarm_control::Trajectory::duration(&probe.trajectory).unwrap_or(2.0);
+    let text = format!("{base}[simulation]\nduration = {:?}\n", end + AFTER);
+    let scenario = Scenario::from_toml(&text, "compare")?;
+    let (sim, outcome) = Outcome::split(scenario.run())?;
+    Ok(row(law.name, scale, &sim, &outcome, end, tip))
+}
+
+fn row(name: &str, scale: f64, sim: &Simulation, outcome: &Outcome, end: f64, tip: f64) -> Row {
+    let r = &sim.record;
+    let tip_error = |k: usize| (r.tip_x[k] - r.tip_x_ref[k]).abs();
+    let max_over = |f: &dyn Fn(usize) -> bool| {
+        (0..r.len())
+            .filter(|&k| f(k))
+            .map(tip_error)
+            .fold(0.0, f64::max)
+    };
+    let start = r.t.first().copied().unwrap_or(0.0);
+    let angle = (0..r.len())
+        .map(|k| {
+            (r.theta[k] + r.tip_deflection[k] / tip - r.output_ref[k])
+                .abs()
+                .to_degrees()
+        })
+        .fold(0.0, f64::max);
+    Row {
+        law: name.into(),
+        payload_scale: scale,
+        max_tip_error: max_over(&|k| r.t[k] <= end + 1e-12),
+        residual_tip_vibration: max_over(&|k| r.t[k] > end + 1e-12),
+        max_tip_angle_error_deg: angle,
+        peak_torque: r.torque.iter().fold(0.0, |m, u| m.max(u.abs())),
+        move_duration: end - start + if start < 0.0 { -start } else { 0.0 },
+        diverged: matches!(outcome, Outcome::Diverged { .. }),
+    }
+}
+
+/// `compare.md`: the table with its definitions.
+pub fn markdown(rows: &[Row], arm_label: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Every law on the paper's move ({arm_label})\n");
+    let _ = writeln!(s, "The paper's 90° cycloidal move in 2 s, 1 ms zero-order hold, Dopri5; the controller on the nominal model, the plant's payload scaled. Each run goes on {AFTER} s after its reference ends (shaping included). Produced by `flexarm compare`; every number is measured by the run.\n");
+    let _ = writeln!(s, "| law | payload scale | max tip-x error during the move [ft] | residual tip vibration [ft] | max abs(y(L) − y_d) [deg] | peak abs(u) [ft·lb] | move duration [s] | diverged |");
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.3} | {:.3} | {} |",
+            r.law,
+            r.payload_scale,
+            r.max_tip_error,
+            r.residual_tip_vibration,
+            r.max_tip_angle_error_deg,
+            r.peak_torque,
+            r.move_duration,
+            if r.diverged { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(s, "\nResidual tip vibration: max abs(tip-x error) over the {AFTER} s after the reference ends. y(L) = θ + w(L)/L is the tip angle, y_d the reference. The move duration runs from the first sample (−t_pre for stable inversion, whose pre-actuation starts before the motion) to the end of the shaped reference, plus stable inversion's post-actuation (as long as its pre-actuation). Where each method breaks: stable inversion needs the whole future of y_d (and a pre-actuation window); shapers lengthen the move by one period of each shaped mode; point inversion beyond η* and every sampled inversion of an undamped arm grow slowly (REPORT.md, \"What the paper's analysis misses\").");
+    s
+}
+
+/// `compare.csv`.
+pub fn csv(rows: &[Row]) -> String {
+    let mut s = String::from("law,payload_scale,max_tip_error,residual_tip_vibration,max_tip_angle_error_deg,peak_torque,move_duration,diverged\n");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "\"{}\",{},{},{},{},{},{},{}",
+            r.law,
+            r.payload_scale,
+            r.max_tip_error,
+            r.residual_tip_vibration,
+            r.max_tip_angle_error_deg,
+            r.peak_torque,
+            r.move_duration,
+            r.diverged
+        );
+    }
+    s
+}
+
+/// `compare.svg`: log₁₀ of the residual tip vibration against the payload scale, one line per
+/// law.
+pub fn figure(rows: &[Row]) -> Figure {
+    let mut series: Vec<Series> = Vec::new();
+    for r in rows {
+        let p = (r.payload_scale, r.residual_tip_vibration.max(1e-12).log10());
+        match series.iter_mut().find(|s| s.name == r.law) {
+            Some(s) => s.points.push(p),
+            None => series.push(Series {
+                name: r.law.clone(),
+                points: vec![p],
+            }),
+        }
+    }
+    Figure {
+        file: "compare.svg".into(),
+        title: "Residual tip vibration of every law (2 s after the move)".into(),
+        x_label: "payload scale of the plant".into(),
+        y_label: "log10 residual tip vibration [ft]".into(),
+        series,
+        x_range: Some((0.65, 1.35)),
+    }
+}
