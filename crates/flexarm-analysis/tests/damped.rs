@@ -7,6 +7,9 @@ use flexarm_analysis::{AnalysisError, ExactArm, Output};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use nalgebra::Complex;
 
+mod common;
+use common::winding;
+
 type C = Complex<f64>;
 
 /// Kelvin–Voigt coefficient of the tests (s): modal damping ratios cω/2 of 1.4 % at the first
@@ -18,27 +21,6 @@ fn damped() -> ExactArm {
         .unwrap()
         .with_kelvin_voigt(KV)
         .unwrap()
-}
-
-/// The winding number of g along |s| = r (zeros − poles inside), adaptive in the phase step.
-fn winding(g: impl Fn(C) -> C, r: f64) -> f64 {
-    let tau = 2.0 * std::f64::consts::PI;
-    let at = |t: f64| g(C::from_polar(r, t));
-    let (mut total, mut t, mut v, mut h) = (0.0, 0.0, at(0.0), tau / 2000.0);
-    while t < tau {
-        let step = h.min(tau - t);
-        let w = at(t + step);
-        let d = (w / v).arg();
-        if d.abs() > 0.3 && step > 1e-12 {
-            h = step / 4.0;
-            continue;
-        }
-        total += d;
-        t += step;
-        v = w;
-        h = (h * 2.0).min(tau / 2000.0);
-    }
-    total / tau
 }
 
 #[test]

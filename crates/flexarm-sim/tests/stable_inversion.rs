@@ -227,3 +227,32 @@ fn scenario_runs_from_minus_the_preactuation() {
         }
     }
 }
+
+/// At the end: the backward (unstable) part is exactly zero after the window, and the forward
+/// part decays. For the tip of the two-mode model both zero pairs are real (±53.0 1/s and a
+/// faster one), so the internal trajectory decays at both ends even without damping; with
+/// modal damping as well.
+#[test]
+fn the_internal_trajectory_decays_after_the_move() {
+    let base = Arm::de_luca_siciliano_1989().unwrap();
+    let motion = Cycloidal::de_luca_siciliano_1989();
+    for c in [0.0, 0.02] {
+        let arm = FlexibleArm::new(&base.with_modal_damping(c).unwrap()).unwrap();
+        let law = StableInversion::new(
+            &arm,
+            4.0,
+            &motion,
+            Gains::de_luca_siciliano_1989(),
+            StableOptions::default(),
+        )
+        .unwrap();
+        let d = |t: f64| law.desired(t).3.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let peak = (0..3000)
+            .map(|k| d(-0.5 + 1e-3 * k as f64))
+            .fold(0.0, f64::max);
+        let late = (0..1000)
+            .map(|k| d(10.0 + 1e-3 * k as f64))
+            .fold(0.0, f64::max);
+        assert!(late < 1e-6 * peak, "c = {c}: {late} vs {peak}");
+    }
+}
