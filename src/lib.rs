@@ -19,6 +19,7 @@ pub mod figures;
 pub mod heatmap;
 pub mod outdir;
 pub mod paper;
+pub mod plot;
 pub mod progress;
 
 pub use flexarm_analysis as analysis;

@@ -99,6 +99,12 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// SVG figures of a run (joint and output error, tip x-error, torque, deflections) from
+    /// RUN_DIR/trajectory.csv, written into RUN_DIR.
+    Plot {
+        /// A directory written by `flexarm run`.
+        run_dir: PathBuf,
+    },
     /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 3 if the
     /// run diverged or the solver failed).
     Run {
@@ -345,6 +351,23 @@ fn run(cli: Cli) -> AnyResult<u8> {
             force,
         } => run_scenario(&scenario, &out, Policy::from_force(force)),
         Command::Paper { out } => run_paper(&out),
+        Command::Plot { run_dir } => {
+            let figures = flexarm::plot::plot(&run_dir)?;
+            for (name, svg) in &figures {
+                flexarm::sim::io::write_atomic(&run_dir.join(name), svg.as_bytes())
+                    .map_err(|e| format!("cannot write into `{}`: {e}", run_dir.display()))?;
+            }
+            say!(
+                "{}: {}",
+                run_dir.display(),
+                figures
+                    .iter()
+                    .map(|f| f.0.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            Ok(exit::OK)
+        }
         Command::Compare { arm, out, force } => {
             run_compare(&arm, &out, Policy::from_force(force)).map(|_| exit::OK)
         }

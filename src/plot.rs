@@ -1,0 +1,169 @@
+//! `flexarm plot RUN_DIR`: SVG figures of any run from its `trajectory.csv`, in the style of the
+//! paper's (issue 16, item 3): joint and output error, tip x-error, torque and deflections.
+
+use crate::figures::{Figure, Series};
+use std::path::Path;
+
+/// The columns of a run's `trajectory.csv`.
+pub struct Columns {
+    names: Vec<String>,
+    data: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    /// Parses the CSV text of `trajectory.csv` (`shown` names it in errors).
+    pub fn parse(text: &str, shown: &str) -> Result<Self, String> {
+        let mut lines = text.lines();
+        let names: Vec<String> = lines
+            .next()
+            .ok_or_else(|| format!("{shown}: empty file"))?
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        if names.first().map(String::as_str) != Some("t") {
+            return Err(format!("{shown}: line 1: the first column must be `t`"));
+        }
+        let mut data = vec![Vec::new(); names.len()];
+        for (i, line) in lines.enumerate() {
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != names.len() {
+                return Err(format!(
+                    "{shown}: line {}: {} fields, the header has {}",
+                    i + 2,
+                    fields.len(),
+                    names.len()
+                ));
+            }
+            for (col, f) in data.iter_mut().zip(&fields) {
+                col.push(
+                    f.parse()
+                        .map_err(|_| format!("{shown}: line {}: `{f}` is not a number", i + 2))?,
+                );
+            }
+        }
+        Ok(Self { names, data })
+    }
+
+    /// The column `name`, if present.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    /// The columns whose names start with `prefix`, with their names.
+    fn starting_with<'a>(&'a self, prefix: &'a str) -> impl Iterator<Item = (&'a str, &'a [f64])> {
+        self.names
+            .iter()
+            .zip(&self.data)
+            .filter(move |(n, _)| n.starts_with(prefix))
+            .map(|(n, d)| (n.as_str(), d.as_slice()))
+    }
+}
+
+/// The figures of a run: those whose columns the CSV has.
+pub fn figures(c: &Columns, title: &str) -> Vec<Figure> {
+    let t = c.get("t").unwrap_or(&[]);
+    let series = |name: &str, v: Vec<f64>| Series {
+        name: name.into(),
+        points: t.iter().copied().zip(v).collect(),
+    };
+    let diff = |a: &str, b: &str, scale: f64| {
+        c.get(a).zip(c.get(b)).map(|(x, y)| {
+            x.iter()
+                .zip(y)
+                .map(|(x, y)| (x - y) * scale)
+                .collect::<Vec<f64>>()
+        })
+    };
+    let fig = |file: &str, what: &str, y: &str, s: Vec<Series>| Figure {
+        file: file.into(),
+        title: format!("{title}: {what}"),
+        x_label: "time [s]".into(),
+        y_label: y.into(),
+        series: s,
+        x_range: None,
+    };
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut out = Vec::new();
+    if let Some(e) = diff("theta", "theta_ref", deg) {
+        out.push(fig(
+            "joint_error.svg",
+            "joint error",
+            "theta - theta_d [deg]",
+            vec![series("joint error", e)],
+        ));
+    }
+    if let Some(e) = diff("output", "output_ref", deg) {
+        out.push(fig(
+            "output_error.svg",
+            "output error",
+            "y - y_d [deg]",
+            vec![series("output error", e)],
+        ));
+    }
+    if let Some(e) = diff("tip_x", "tip_x_ref", 1.0) {
+        out.push(fig(
+            "tip_error.svg",
+            "x-component of the end-point error",
+            "x - x_d [length]",
+            vec![series("tip x-error", e)],
+        ));
+    }
+    if let Some(u) = c.get("torque") {
+        let mut s = vec![series("commanded", u.to_vec())];
+        if let Some(a) = c.get("torque_applied") {
+            s.push(series("applied", a.to_vec()));
+        }
+        out.push(fig(
+            "torque.svg",
+            "input torque",
+            "torque [force x length]",
+            s,
+        ));
+    }
+    let modal: Vec<Series> = c
+        .starting_with("delta_")
+        .filter(|(n, _)| !n.starts_with("delta_dot_"))
+        .map(|(n, d)| series(n, d.to_vec()))
+        .collect();
+    if !modal.is_empty() {
+        out.push(fig(
+            "deflections.svg",
+            "modal deflections",
+            "delta_i",
+            modal,
+        ));
+    }
+    if let Some(w) = c.get("tip_deflection") {
+        out.push(fig(
+            "tip_deflection.svg",
+            "tip deflection w(L)",
+            "w(L) [length]",
+            vec![series("w(L)", w.to_vec())],
+        ));
+    }
+    out
+}
+
+/// Reads `dir/trajectory.csv` and renders its figures (file name, SVG text).
+pub fn plot(dir: &Path) -> Result<Vec<(String, String)>, String> {
+    let path = dir.join("trajectory.csv");
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "cannot read `{shown}` (is `{}` a run directory?): {e}",
+            dir.display()
+        )
+    })?;
+    let columns = Columns::parse(&text, &shown)?;
+    let title = dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    figures(&columns, &title)
+        .into_iter()
+        .map(|f| f.to_svg().map(|svg| (f.file, svg)))
+        .collect()
+}
