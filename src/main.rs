@@ -40,6 +40,7 @@ macro_rules! say {
 }
 
 mod analysis_cli;
+mod sweep_cli;
 
 fn flush_stdout() {
     let text = OUT.with(|o| std::mem::take(&mut *o.borrow_mut()));
@@ -120,18 +121,27 @@ enum Command {
     /// Runs a parameter sweep (a scenario plus a [sweep] table) in parallel; writes
     /// DIR/sweep.csv (one row per run) and DIR/sweep.svg (the chosen metric against the
     /// parameter). Exit code 1 if every run was refused, 3 if no run completed.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Sweep {
+        /// `merge DIR... --out DIR`: join the shards of a sharded sweep.
+        #[command(subcommand)]
+        action: Option<SweepAction>,
         /// The sweep file (TOML).
-        sweep: PathBuf,
+        #[arg(required = true)]
+        sweep: Option<PathBuf>,
         /// Output directory: created if missing; must be empty unless --force.
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required = true)]
+        out: Option<PathBuf>,
         /// Replace DIR if it is not empty (atomically: DIR never holds files of two runs).
         #[arg(long)]
         force: bool,
         /// Worker threads, 1 to 1024 (default: one per core).
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
         threads: Option<u64>,
+        /// Run only shard I of N (1 <= I <= N): the rows whose index is I - 1 modulo N, the same
+        /// on every machine; DIR gets their sweep.csv and a shard.json for `sweep merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
     },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
     Stability {
@@ -210,6 +220,23 @@ enum Command {
         #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(2..=100_000))]
         points: u64,
         /// Output directory: created if missing; must be empty unless --force.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace DIR if it is not empty.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum SweepAction {
+    /// Joins the shard directories of one sweep (written with --shard I/N) into DIR/sweep.csv
+    /// and DIR/sweep.svg, identical to those of the unsharded sweep.
+    Merge {
+        /// The shard directories, in any order.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
         #[arg(long)]
         out: PathBuf,
         /// Replace DIR if it is not empty.
@@ -372,34 +399,56 @@ fn run(cli: Cli) -> AnyResult<u8> {
             run_compare(&arm, &out, Policy::from_force(force)).map(|_| exit::OK)
         }
         Command::Sweep {
+            action: Some(SweepAction::Merge { dirs, out, force }),
+            ..
+        } => sweep_cli::run_merge(&dirs, &out, Policy::from_force(force)),
+        Command::Sweep {
+            action: None,
             sweep,
             out,
             force,
             threads,
-        } => run_sweep(&sweep, &out, Policy::from_force(force), threads),
+            shard,
+        } => {
+            // Both are required by clap when there is no subcommand.
+            let (Some(sweep), Some(out)) = (sweep, out) else {
+                return Err("sweep: give SWEEP.toml and --out DIR".into());
+            };
+            let shard = shard.map(|s| sweep_cli::parse_shard(&s)).transpose()?;
+            run_sweep(&sweep, &out, Policy::from_force(force), threads, shard)
+        }
     }
 }
 
 /// `flexarm sweep`: exit 0 when at least one run completed, 3 when every run that started
 /// diverged or failed, 1 when every run was refused (the files are written in all three cases).
-fn run_sweep(path: &Path, out: &Path, policy: Policy, threads: Option<u64>) -> AnyResult<u8> {
-    use flexarm::figures::{Figure, Series};
+fn run_sweep(
+    path: &Path,
+    out: &Path,
+    policy: Policy,
+    threads: Option<u64>,
+    shard: Option<(usize, usize)>,
+) -> AnyResult<u8> {
     use flexarm::sim::sweep::{metric_value, sweep_csv};
     use std::io::IsTerminal;
     let sweep = flexarm::sim::Sweep::read(path)?;
     let dir = OutputDir::prepare(out, policy)?;
     // Bounded by the value parser; the conversion cannot fail.
     let threads = threads.map(|n| usize::try_from(n).unwrap_or(1));
-    let n = sweep.values.len() as u64;
+    let n = shard.map_or(sweep.values.len(), |(i, n)| {
+        sweep.shard_indices(i - 1, n).len()
+    }) as u64;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(n)
     } else {
         indicatif::ProgressBar::hidden()
     };
     let start = std::time::Instant::now();
-    let rows = sweep
-        .run(threads, &|| bar.inc(1))
-        .map_err(|e| format!("cannot start the sweep's worker threads: {e}"))?;
+    let rows = match shard {
+        Some((i, n)) => sweep.run_shard(i - 1, n, threads, &|| bar.inc(1)),
+        None => sweep.run(threads, &|| bar.inc(1)),
+    }
+    .map_err(|e| format!("cannot start the sweep's worker threads: {e}"))?;
     bar.finish_and_clear();
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
     flexarm::sim::io::write_atomic(
@@ -407,47 +456,52 @@ fn run_sweep(path: &Path, out: &Path, policy: Policy, threads: Option<u64>) -> A
         sweep_csv(sweep.parameter, &rows).as_bytes(),
     )
     .map_err(cannot_write)?;
-    let mut points: Vec<(f64, f64)> = rows
+    let figure_rows: Vec<sweep_cli::FigureRow> = rows
         .iter()
-        .filter(|r| !r.diverged && r.error.is_none())
-        .filter_map(|r| {
-            r.metrics
+        .map(|r| sweep_cli::FigureRow {
+            value: r.value,
+            metric: r
+                .metrics
                 .as_ref()
-                .and_then(|m| metric_value(m, &sweep.metric))
-                .map(|v| (r.value, v))
+                .and_then(|m| metric_value(m, &sweep.metric)),
+            diverged: r.diverged,
+            failed: r.error.is_some(),
         })
         .collect();
-    points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let diverged = rows.iter().filter(|r| r.diverged).count();
     let failed = rows
         .iter()
         .filter(|r| !r.diverged && r.error.is_some())
         .count();
-    let fig = Figure {
-        file: "sweep.svg".into(),
-        title: format!(
-            "{} against {} ({} runs; {diverged} diverged, {failed} refused or failed, not shown)",
-            sweep.metric,
-            sweep.parameter.as_str(),
-            rows.len()
-        ),
-        x_label: sweep.parameter.as_str().into(),
-        y_label: sweep.metric.clone(),
-        series: vec![Series {
-            name: sweep.metric.clone(),
-            points,
-        }],
-        x_range: None,
-    };
-    let svg = fig.to_svg().map_err(|e| in_file("sweep.svg", e))?;
-    flexarm::sim::io::write_atomic(&dir.path().join("sweep.svg"), svg.as_bytes())
-        .map_err(cannot_write)?;
+    match shard {
+        Some((i, n)) => {
+            let meta = sweep_cli::ShardMeta {
+                shard: i,
+                of: n,
+                rows: sweep.values.len(),
+                parameter: sweep.parameter.as_str().to_string(),
+                metric: sweep.metric.clone(),
+            };
+            flexarm::sim::io::write_atomic(
+                &dir.path().join("shard.json"),
+                meta.to_json().as_bytes(),
+            )
+            .map_err(cannot_write)?;
+        }
+        None => {
+            let svg = sweep_cli::sweep_svg(sweep.parameter.as_str(), &sweep.metric, &figure_rows)
+                .map_err(|e| in_file("sweep.svg", e))?;
+            flexarm::sim::io::write_atomic(&dir.path().join("sweep.svg"), svg.as_bytes())
+                .map_err(cannot_write)?;
+        }
+    }
     dir.publish()?;
     say!(
-        "{}: {} runs ({diverged} diverged, {failed} refused or failed) in {:.2} s; wrote sweep.csv and sweep.svg into {}",
+        "{}: {} runs ({diverged} diverged, {failed} refused or failed) in {:.2} s; wrote {} into {}",
         path.display(),
         rows.len(),
         start.elapsed().as_secs_f64(),
+        if shard.is_some() { "sweep.csv and shard.json" } else { "sweep.csv and sweep.svg" },
         out.display()
     );
     let code = exit::sweep(&rows);

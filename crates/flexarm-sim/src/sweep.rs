@@ -320,6 +320,33 @@ impl Sweep {
     ) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError> {
         run_parallel(&self.values, threads, progress, |v| self.run_one(v))
     }
+
+    /// The row indices of shard `shard` of `of` (0 ≤ shard < of): those ≡ shard modulo `of`,
+    /// a deterministic 1/`of` of the sweep whatever the machine.
+    pub fn shard_indices(&self, shard: usize, of: usize) -> Vec<usize> {
+        (0..self.values.len())
+            .filter(|i| of > 0 && i % of == shard)
+            .collect()
+    }
+
+    /// [`Sweep::run`] for the rows of shard `shard` of `of` only ([`Sweep::shard_indices`]);
+    /// each row keeps its index in the whole sweep, so the shards' rows together are exactly
+    /// the rows of [`Sweep::run`].
+    pub fn run_shard(
+        &self,
+        shard: usize,
+        of: usize,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError> {
+        let indices = self.shard_indices(shard, of);
+        let values: Vec<f64> = indices.iter().map(|&i| self.values[i]).collect();
+        let mut rows = run_parallel(&values, threads, progress, |v| self.run_one(v))?;
+        for (row, &i) in rows.iter_mut().zip(&indices) {
+            row.index = i;
+        }
+        Ok(rows)
+    }
 }
 
 impl SweepRow {

@@ -1,0 +1,106 @@
+//! Sharded sweeps: the shards' rows together are the whole sweep, row for row, and
+//! `sweep merge` writes the same sweep.csv and sweep.svg as the unsharded run.
+
+mod common;
+use common::flexarm;
+
+const SWEEP: &str = "[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.1\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.5\nto = 2.5\ncount = 7\nmetric = \"max_output_error_deg\"\n";
+
+#[test]
+fn merged_shards_are_the_whole_sweep() {
+    let root = std::env::temp_dir().join(format!("flexarm-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let file = root.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let f = file.to_str().unwrap();
+    let whole = root.join("whole");
+    let (code, _, err) = flexarm(&["sweep", f, "--out", whole.to_str().unwrap()]);
+    assert!(code == 0 || code == 3, "{err}");
+    let mut shards = Vec::new();
+    for i in 1..=3 {
+        let d = root.join(format!("shard{i}"));
+        let (code, out, err) = flexarm(&[
+            "sweep",
+            f,
+            "--shard",
+            &format!("{i}/3"),
+            "--out",
+            d.to_str().unwrap(),
+            "--threads",
+            "1",
+        ]);
+        assert!(code == 0 || code == 3, "{err}");
+        assert!(out.contains("shard.json"), "{out}");
+        assert!(!d.join("sweep.svg").exists());
+        // Rows i - 1, i + 2, … of the whole sweep.
+        let csv = std::fs::read_to_string(d.join("sweep.csv")).unwrap();
+        let indices: Vec<usize> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(indices, (i - 1..7).step_by(3).collect::<Vec<_>>());
+        shards.push(d);
+    }
+    let merged = root.join("merged");
+    // In any order.
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[2].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for name in ["sweep.csv", "sweep.svg"] {
+        let a = std::fs::read_to_string(whole.join(name)).unwrap();
+        let b = std::fs::read_to_string(merged.join(name)).unwrap();
+        assert!(a == b, "{name} differs");
+    }
+    // A missing shard, a repeated one, and a bad --shard are errors.
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        root.join("m2").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("missing"), "{err}");
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        "--out",
+        root.join("m3").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("twice"), "{err}");
+    for bad in ["0/3", "4/3", "x", "1/0"] {
+        let (code, _, err) = flexarm(&[
+            "sweep",
+            f,
+            "--shard",
+            bad,
+            "--out",
+            root.join("b").to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "{bad}");
+        assert!(err.contains("--shard"), "{err}");
+    }
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        root.to_str().unwrap(),
+        "--out",
+        root.join("m4").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("shard.json"), "{err}");
+    let _ = std::fs::remove_dir_all(&root);
+}
