@@ -12,6 +12,7 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod animate;
 pub mod beyond;
 pub mod compare;
 pub mod exit;

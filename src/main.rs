@@ -117,6 +117,18 @@ enum Command {
         /// Replace DIR if it is not empty (atomically: DIR never holds files of two runs).
         #[arg(long)]
         force: bool,
+        /// Also write DIR/animation.html (see `flexarm animate`).
+        #[arg(long)]
+        animate: bool,
+    },
+    /// A self-contained HTML page animating the flexible link of a run (RUN_DIR from
+    /// `flexarm run`) against the rigid reference: play, pause, scrub, speed, magnification.
+    Animate {
+        /// A directory written by `flexarm run` (with its scenario.toml).
+        run_dir: PathBuf,
+        /// The page to write (default RUN_DIR/animation.html).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Runs a parameter sweep (a scenario plus a [sweep] table) in parallel; writes
     /// DIR/sweep.csv (one row per run) and DIR/sweep.svg (the chosen metric against the
@@ -376,7 +388,16 @@ fn run(cli: Cli) -> AnyResult<u8> {
             scenario,
             out,
             force,
-        } => run_scenario(&scenario, &out, Policy::from_force(force)),
+            animate,
+        } => run_scenario(&scenario, &out, Policy::from_force(force), animate),
+        Command::Animate { run_dir, out } => {
+            let html = flexarm::animate::animation_html(&run_dir, &run_dir.display().to_string())?;
+            let file = out.unwrap_or_else(|| run_dir.join("animation.html"));
+            flexarm::sim::io::write_atomic(&file, html.as_bytes())
+                .map_err(|e| format!("cannot write `{}`: {e}", file.display()))?;
+            say!("wrote {}", file.display());
+            Ok(exit::OK)
+        }
         Command::Paper { out } => run_paper(&out),
         Command::Plot { run_dir } => {
             let figures = flexarm::plot::plot(&run_dir)?;
@@ -590,8 +611,10 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
 
 /// `flexarm run`: exit 0 when the run completes, 3 when it diverged or the solver failed
 /// (both files are still written, with the partial trajectory).
-fn run_scenario(path: &Path, out: &Path, policy: Policy) -> AnyResult<u8> {
+fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyResult<u8> {
     let scenario = Scenario::read(path)?;
+    // The scenario as run, kept beside the CSV (what `flexarm animate` redraws from).
+    let text = flexarm::sim::scenario::read(path)?;
     let dir = OutputDir::prepare(out, policy)?;
     if std::env::var_os(PANIC_FOR_TESTS).is_some() {
         panic!("{PANIC_FOR_TESTS} is set");
@@ -607,8 +630,15 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy) -> AnyResult<u8> {
     let result = scenario.run_observed(&mut [&mut progress]);
     progress.finish();
     let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
-    write_run(dir.path(), &sim, &outcome)
-        .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))?;
+    let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
+    write_run(dir.path(), &sim, &outcome).map_err(cannot_write)?;
+    flexarm::sim::io::write_atomic(&dir.path().join("scenario.toml"), text.as_bytes())
+        .map_err(cannot_write)?;
+    if animate {
+        let html = flexarm::animate::animation_html(dir.path(), &out.display().to_string())?;
+        flexarm::sim::io::write_atomic(&dir.path().join("animation.html"), html.as_bytes())
+            .map_err(cannot_write)?;
+    }
     dir.publish()?;
     let m = sim.metrics();
     say!(

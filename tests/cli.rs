@@ -248,7 +248,7 @@ fn run_writes_trajectory_and_summary() {
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(names.len(), 3, "{names:?}"); // trajectory.csv, summary.json, scenario.toml
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -148,7 +148,7 @@ fn run_exit_codes_0_1_and_3() {
     assert!(o.stderr.contains("diverged"), "{}", o.stderr);
     assert_eq!(
         names(&t.join("diverged")),
-        ["summary.json", "trajectory.csv"]
+        ["scenario.toml", "summary.json", "trajectory.csv"]
     );
 
     let bad = t.file("bad.toml", "[simulation]\nduration = -1\n");
@@ -304,7 +304,10 @@ fn a_second_run_without_force_leaves_the_first_intact() {
         "{}",
         o.stderr
     );
-    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    assert_eq!(
+        names(&out),
+        ["scenario.toml", "summary.json", "trajectory.csv"]
+    );
     assert_eq!(read(&out.join("trajectory.csv")), csv);
     assert_eq!(read(&out.join("summary.json")), summary);
     t.assert_no_leftovers();
@@ -325,8 +328,11 @@ fn force_replaces_the_directory_whole() {
     );
     let o = flexarm(&["run", s(&second), "--out", s(&out), "--force"]);
     assert_eq!(o.code, Some(0), "{}", o.stderr);
-    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
-    for f in ["summary.json", "trajectory.csv"] {
+    assert_eq!(
+        names(&out),
+        ["scenario.toml", "summary.json", "trajectory.csv"]
+    );
+    for f in ["scenario.toml", "summary.json", "trajectory.csv"] {
         assert_eq!(read(&out.join(f)), read(&reference.join(f)), "{f}");
     }
     // --force into a missing or empty directory is an ordinary run.
@@ -336,7 +342,10 @@ fn force_replaces_the_directory_whole() {
         flexarm(&["run", s(&first), "--out", s(&empty), "--force"]).code,
         Some(0)
     );
-    assert_eq!(names(&empty), ["summary.json", "trajectory.csv"]);
+    assert_eq!(
+        names(&empty),
+        ["scenario.toml", "summary.json", "trajectory.csv"]
+    );
     t.assert_no_leftovers();
 }
 
@@ -353,7 +362,10 @@ fn a_directory_in_place_of_summary_json() {
     // With --force the result is one consistent run.
     let o = flexarm(&["run", s(&scenario), "--out", s(&out), "--force"]);
     assert_eq!(o.code, Some(0), "{}", o.stderr);
-    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    assert_eq!(
+        names(&out),
+        ["scenario.toml", "summary.json", "trajectory.csv"]
+    );
     let summary: serde_json::Value =
         serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
     let rows = String::from_utf8(read(&out.join("trajectory.csv")))
@@ -493,7 +505,10 @@ fn an_interrupted_forced_run_leaves_the_previous_output_intact() {
         "TERM",
     );
     assert_eq!(status.code(), Some(130), "{status:?} {err}");
-    assert_eq!(names(&out), ["summary.json", "trajectory.csv"]);
+    assert_eq!(
+        names(&out),
+        ["scenario.toml", "summary.json", "trajectory.csv"]
+    );
     assert_eq!(read(&out.join("trajectory.csv")), csv);
     assert_eq!(read(&out.join("summary.json")), summary);
     t.assert_no_leftovers();
