@@ -640,6 +640,12 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
             .map_err(cannot_write)?;
     }
     dir.publish()?;
+    if let Some(Ok((iterations, residual, pre))) = scenario.stable_inversion_report() {
+        say!(
+            "{}: stable inversion: {iterations} Picard iterations (last relative change {residual:.1e}), pre-actuation {pre} s",
+            path.display()
+        );
+    }
     let m = sim.metrics();
     say!(
         "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}, solver {}",

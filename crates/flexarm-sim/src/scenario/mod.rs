@@ -299,6 +299,35 @@ impl Scenario {
         self.controller_on(&FlexibleArm::<f64>::new(&self.nominal)?)
     }
 
+    /// For a `stable-inversion` scenario, the precomputation's Picard iterations, its last
+    /// relative change of δ and the pre-actuation t_pre (s); None for the other laws.
+    pub fn stable_inversion_report(&self) -> Option<Result<(usize, f64, f64), SimError>> {
+        let ControllerKind::StableInversion {
+            eta,
+            preactuation,
+            postactuation,
+        } = self.controller_kind
+        else {
+            return None;
+        };
+        Some((|| {
+            let model = FlexibleArm::<f64>::new(&self.nominal)?;
+            let law = StableInversion::new(
+                &model,
+                eta,
+                &self.trajectory,
+                self.gains,
+                StableOptions {
+                    preactuation,
+                    postactuation,
+                    ..StableOptions::default()
+                },
+            )?;
+            let (iterations, residual) = law.convergence();
+            Ok((iterations, residual, -law.start_time()))
+        })())
+    }
+
     /// A fresh controller on an already built controller's `model`.
     pub(crate) fn controller_on(
         &self,
