@@ -100,13 +100,21 @@ impl ShardMeta {
                 .map(str::to_string)
                 .ok_or_else(|| format!("{shown}: `{k}` is missing or not a string"))
         };
-        Ok(Self {
+        let meta = Self {
             shard: num("shard")?,
             of: num("of")?,
             rows: num("rows")?,
             parameter: text_of("parameter")?,
             metric: text_of("metric")?,
-        })
+        };
+        if meta.of == 0 || meta.shard == 0 || meta.shard > meta.of {
+            return Err(format!(
+                "{shown}: shard {}/{} is not I/N with 1 <= I <= N",
+                meta.shard, meta.of
+            )
+            .into());
+        }
+        Ok(meta)
     }
 }
 

@@ -102,5 +102,23 @@ fn merged_shards_are_the_whole_sweep() {
     ]);
     assert_eq!(code, 1);
     assert!(err.contains("shard.json"), "{err}");
+    // A damaged shard.json (N = 0) is an error naming it, not a division by zero.
+    let meta = shards[0].join("shard.json");
+    let text = std::fs::read_to_string(&meta)
+        .unwrap()
+        .replace("\"of\": 3", "\"of\": 0");
+    std::fs::write(&meta, text).unwrap();
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        "--out",
+        root.join("m5").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("shard.json") && err.contains("1 <= I <= N"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&root);
 }
