@@ -4,7 +4,7 @@
 //! locally with `apt-get install chromium` and `cargo test --test browser`.
 
 mod common;
-use common::flexarm;
+use common::{run_scenario, scratch};
 use std::path::Path;
 use std::process::Command;
 
@@ -72,24 +72,12 @@ fn animation_page_renders_in_headless_chromium() {
         );
         return;
     };
-    let root = std::env::temp_dir().join(format!("flexarm-browser-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(&root).unwrap();
-    let scenario = root.join("s.toml");
-    std::fs::write(
-        &scenario,
+    let root = scratch("browser");
+    let run = run_scenario(
+        &root,
         "[simulation]\nduration = 2.0\nsolver = \"rk4\"\n",
-    )
-    .unwrap();
-    let run = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-        "--animate",
-    ]);
-    assert_eq!(code, 0, "{err}");
+        &["--animate"],
+    );
     let page = format!("file://{}", run.join("animation.html").display());
     // No JavaScript error: the page sets its title when it is ready, window.onerror otherwise.
     let dom = String::from_utf8(headless(

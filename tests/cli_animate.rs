@@ -2,27 +2,16 @@
 //! self-contained, and a directory without its scenario is refused clearly.
 
 mod common;
-use common::flexarm;
+use common::{flexarm, run_scenario, scratch};
 
 #[test]
 fn embedded_data_round_trips_to_the_csv() {
-    let root = std::env::temp_dir().join(format!("flexarm-animate-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(&root).unwrap();
-    let scenario = root.join("s.toml");
-    std::fs::write(
-        &scenario,
+    let root = scratch("animate");
+    let run = run_scenario(
+        &root,
         "[simulation]\nduration = 0.5\nsolver = \"rk4\"\n",
-    )
-    .unwrap();
-    let run = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+        &[],
+    );
     let page = root.join("page.html");
     let (code, out, err) = flexarm(&[
         "animate",

@@ -1,27 +1,16 @@
 //! `flexarm plot RUN_DIR`: the figures of a run, and clear errors for what is not a run.
 
 mod common;
-use common::flexarm;
+use common::{flexarm, run_scenario, scratch};
 
 #[test]
 fn plot_writes_the_figures_of_a_run() {
-    let root = std::env::temp_dir().join(format!("flexarm-plot-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(&root).unwrap();
-    let scenario = root.join("s.toml");
-    std::fs::write(
-        &scenario,
+    let root = scratch("plot");
+    let run = run_scenario(
+        &root,
         "[simulation]\nduration = 0.2\nsolver = \"rk4\"\n",
-    )
-    .unwrap();
-    let run = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+        &[],
+    );
     let (code, out, err) = flexarm(&["plot", run.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     for name in [

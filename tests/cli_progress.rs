@@ -2,13 +2,11 @@
 //! here) a run long enough to get one on a terminal writes no bar.
 
 mod common;
-use common::flexarm;
+use common::{flexarm, scratch};
 
 #[test]
 fn no_progress_bar_when_not_a_terminal() {
-    let root = std::env::temp_dir().join(format!("flexarm-progress-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(&root).unwrap();
+    let root = scratch("progress");
     let scenario = root.join("long.toml");
     // 40 001 samples × (2 modes + 4) > 2e5: long enough for a bar on a terminal.
     std::fs::write(

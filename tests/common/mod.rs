@@ -15,3 +15,31 @@ pub fn flexarm(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// A fresh, empty scratch directory for one test (`name` and the process id in its name).
+#[allow(dead_code)] // not every test file uses it
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let root = std::env::temp_dir().join(format!("flexarm-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).expect("a scratch directory");
+    root
+}
+
+/// Writes the scenario `toml` into `root/s.toml` and runs `flexarm run` on it into
+/// `root/run` with the `extra` arguments; panics unless it succeeds. Returns the run directory.
+#[allow(dead_code)] // not every test file uses it
+pub fn run_scenario(root: &std::path::Path, toml: &str, extra: &[&str]) -> std::path::PathBuf {
+    let scenario = root.join("s.toml");
+    std::fs::write(&scenario, toml).expect("the scenario is written");
+    let run = root.join("run");
+    let mut args = vec![
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = flexarm(&args);
+    assert_eq!(code, 0, "{err}");
+    run
+}

@@ -302,6 +302,23 @@ impl Scenario {
     /// For a `stable-inversion` scenario, the precomputation's Picard iterations, its last
     /// relative change of δ and the pre-actuation t_pre (s); None for the other laws.
     pub fn stable_inversion_report(&self) -> Option<Result<(usize, f64, f64), SimError>> {
+        let model = match FlexibleArm::<f64>::new(&self.nominal) {
+            Ok(m) => m,
+            Err(e) => return Some(Err(e.into())),
+        };
+        self.stable_inversion_on(&model).map(|law| {
+            law.map(|law| {
+                let (iterations, residual) = law.convergence();
+                (iterations, residual, -law.start_time())
+            })
+        })
+    }
+
+    /// The stable-inversion law of this scenario on `model` (None for the other laws).
+    fn stable_inversion_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Option<Result<StableInversion, SimError>> {
         let ControllerKind::StableInversion {
             eta,
             preactuation,
@@ -310,22 +327,15 @@ impl Scenario {
         else {
             return None;
         };
-        Some((|| {
-            let model = FlexibleArm::<f64>::new(&self.nominal)?;
-            let law = StableInversion::new(
-                &model,
-                eta,
-                &self.trajectory,
-                self.gains,
-                StableOptions {
-                    preactuation,
-                    postactuation,
-                    ..StableOptions::default()
-                },
-            )?;
-            let (iterations, residual) = law.convergence();
-            Ok((iterations, residual, -law.start_time()))
-        })())
+        let options = StableOptions {
+            preactuation,
+            postactuation,
+            ..StableOptions::default()
+        };
+        Some(
+            StableInversion::new(model, eta, &self.trajectory, self.gains, options)
+                .map_err(SimError::from),
+        )
     }
 
     /// A fresh controller on an already built controller's `model`.
@@ -343,23 +353,8 @@ impl Scenario {
         &self,
         model: &FlexibleArm<f64>,
     ) -> Result<(Box<dyn Controller<f64> + Send>, f64), SimError> {
-        if let ControllerKind::StableInversion {
-            eta,
-            preactuation,
-            postactuation,
-        } = self.controller_kind
-        {
-            let law = StableInversion::new(
-                model,
-                eta,
-                &self.trajectory,
-                self.gains,
-                StableOptions {
-                    preactuation,
-                    postactuation,
-                    ..StableOptions::default()
-                },
-            )?;
+        if let Some(law) = self.stable_inversion_on(model) {
+            let law = law?;
             let start = law.start_time();
             return Ok((Box::new(LaterClock { law, offset: start }), start));
         }
