@@ -95,6 +95,13 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
 }
 
 /// The page for the run in `dir`, titled `title`.
+///
+/// ```no_run
+/// // After `flexarm run scenario.toml --out run`:
+/// let html = flexarm::animate::animation_html(std::path::Path::new("run"), "my run")?;
+/// std::fs::write("run/animation.html", html).map_err(|e| e.to_string())?;
+/// # Ok::<(), String>(())
+/// ```
 pub fn animation_html(dir: &Path, title: &str) -> Result<String, String> {
     let data = animation_data(dir, title)?;
     let json = serde_json::to_string(&data).map_err(|e| e.to_string())?;

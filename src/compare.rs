@@ -108,6 +108,14 @@ fn arm_table(arm: &Arm) -> String {
 }
 
 /// Runs every law at every payload scale on `arm` (None: the benchmark arm), in parallel.
+///
+/// ```no_run
+/// let rows = flexarm::compare::compare(None).map_err(|e| e.to_string())?;
+/// let stable = rows.iter().find(|r| r.law == "stable inversion, tip" && r.payload_scale == 1.0);
+/// assert!(stable.is_some_and(|r| r.max_tip_error < 1.5e-3));
+/// print!("{}", flexarm::compare::markdown(&rows, "benchmark arm"));
+/// # Ok::<(), String>(())
+/// ```
 pub fn compare(arm: Option<&Arm>) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     let head = arm.map(arm_table).unwrap_or_default();
     let tip = arm.map_or(4.0, |a| a.beam().length());

@@ -63,6 +63,15 @@ impl Columns {
 }
 
 /// The figures of a run: those whose columns the CSV has.
+///
+/// ```
+/// use flexarm::plot::{figures, Columns};
+/// let csv = "t,output,output_ref,torque\n0,0,0,0\n0.001,0.1,0.1,2\n";
+/// let f = figures(&Columns::parse(csv, "run.csv")?, "my run");
+/// // A plant without the arm's columns: output error and torque only.
+/// assert_eq!(f.iter().map(|f| f.file.as_str()).collect::<Vec<_>>(), ["output_error.svg", "torque.svg"]);
+/// # Ok::<(), String>(())
+/// ```
 pub fn figures(c: &Columns, title: &str) -> Vec<Figure> {
     let t = c.get("t").unwrap_or(&[]);
     let series = |name: &str, v: Vec<f64>| Series {

@@ -230,6 +230,19 @@ impl StabilityMap {
 /// Computed as the eigenvalues of Nᵀ(I − Γ(CΓ)⁻¹C)ΦN, N an orthonormal basis of ker C from a
 /// Householder reflector (a dozen lines, so no dependency for it). Errors when CΓ vanishes to
 /// round-off (no relative degree 1) and as [`zero_order_hold`].
+///
+/// ```
+/// use flexarm_analysis::sampled_zeros;
+/// use nalgebra::{DMatrix, DVector, RowDVector};
+/// // The double integrator 1/s²: its zero-order-hold model T²(z + 1)/(2(z − 1)²) has its
+/// // sampling zero at −1 for every T.
+/// let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+/// let b = DVector::from_vec(vec![0.0, 1.0]);
+/// let c = RowDVector::from_vec(vec![1.0, 0.0]);
+/// let z = sampled_zeros(&a, &b, &c, 1e-3)?;
+/// assert!((z[0].re + 1.0).abs() < 1e-12 && z[0].im.abs() < 1e-12);
+/// # Ok::<(), flexarm_analysis::AnalysisError>(())
+/// ```
 pub fn sampled_zeros(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
