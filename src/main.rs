@@ -631,9 +631,17 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     progress.finish();
     let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
-    write_run(dir.path(), &sim, &outcome).map_err(cannot_write)?;
-    flexarm::sim::io::write_atomic(&dir.path().join("scenario.toml"), text.as_bytes())
-        .map_err(cannot_write)?;
+    // scenario.toml on a second thread, so that its fsync overlaps those of write_run.
+    let scenario_file = dir.path().join("scenario.toml");
+    std::thread::scope(|scope| {
+        let copy = scope.spawn(|| flexarm::sim::io::write_atomic(&scenario_file, text.as_bytes()));
+        let run = write_run(dir.path(), &sim, &outcome);
+        let copy = copy
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the scenario writer panicked")));
+        run.and(copy)
+    })
+    .map_err(cannot_write)?;
     if animate {
         let html = flexarm::animate::animation_html(dir.path(), &out.display().to_string())?;
         flexarm::sim::io::write_atomic(&dir.path().join("animation.html"), html.as_bytes())
