@@ -106,8 +106,9 @@ enum Command {
         /// A directory written by `flexarm run`.
         run_dir: PathBuf,
     },
-    /// Runs a scenario file; writes DIR/trajectory.csv and DIR/summary.json (exit code 3 if the
-    /// run diverged or the solver failed).
+    /// Runs a scenario file; writes DIR/trajectory.csv, DIR/summary.json and DIR/scenario.toml
+    /// (the scenario as run), with --animate also DIR/animation.html (exit code 3 if the run
+    /// diverged or the solver failed).
     Run {
         /// The scenario (TOML).
         scenario: PathBuf,
