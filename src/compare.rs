@@ -140,10 +140,9 @@ fn run_one(head: &str, tip: f64, law: &Law, scale: f64) -> Result<Row, Box<dyn s
     let base = format!(
         "{head}[plant]\npayload_scale = {scale:?}\n[trajectory]\n{shaper}[controller]\n{controller}\n"
     );
-    let probe = Scenario::from_toml(&base, "compare")?;
-    let end = flexarm_control::Trajectory::duration(&probe.trajectory).unwrap_or(2.0);
-    let text = format!("{base}[simulation]\nduration = {:?}\n", end + AFTER);
-    let scenario = Scenario::from_toml(&text, "compare")?;
+    let mut scenario = Scenario::from_toml(&base, "compare")?;
+    let end = flexarm_control::Trajectory::duration(&scenario.trajectory).unwrap_or(2.0);
+    scenario.settings.duration = end + AFTER;
     let (sim, outcome) = Outcome::split(scenario.run())?;
     Ok(row(law.name, scale, &sim, &outcome, end, tip))
 }

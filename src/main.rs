@@ -628,7 +628,19 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
         samples,
         long && std::io::IsTerminal::is_terminal(&std::io::stderr()),
     );
-    let result = scenario.run_observed(&mut [&mut progress]);
+    let result = match scenario.stable_inversion() {
+        Some(law) => {
+            let law = law.map_err(|e| in_file(&label, e))?;
+            let (iterations, residual) = law.convergence();
+            say!(
+                "{}: stable inversion: {iterations} Picard iterations (last relative change {residual:.1e}), pre-actuation {} s",
+                path.display(),
+                -law.start_time()
+            );
+            scenario.run_stable_inversion(law, &mut [&mut progress])
+        }
+        None => scenario.run_observed(&mut [&mut progress]),
+    };
     progress.finish();
     let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
@@ -649,12 +661,6 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
             .map_err(cannot_write)?;
     }
     dir.publish()?;
-    if let Some(Ok((iterations, residual, pre))) = scenario.stable_inversion_report() {
-        say!(
-            "{}: stable inversion: {iterations} Picard iterations (last relative change {residual:.1e}), pre-actuation {pre} s",
-            path.display()
-        );
-    }
     let m = sim.metrics();
     say!(
         "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}, solver {}",

@@ -117,31 +117,9 @@ impl StableInversion {
         gains: Gains,
         options: StableOptions,
     ) -> Result<Self, ControlError> {
-        let length = model.arm().beam().length();
-        if !(eta > 0.0 && eta <= length) {
-            return Err(ControlError::InvalidEta { eta, length });
-        }
-        let duration = trajectory
-            .duration()
-            .ok_or(ControlError::InvalidParameter {
-                name: "trajectory duration",
-                value: f64::INFINITY,
-                reason: "stable inversion needs a rest-to-rest motion of finite duration",
-            })?;
-        let bad = |name, value| ControlError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and > 0",
-        };
-        if !(options.step.is_finite() && options.step > 0.0) {
-            return Err(bad("step", options.step));
-        }
+        let (duration, minv) = Self::checked(model, eta, trajectory, &options)?;
         let m = model.modes();
         let c = model.link_point(eta)?.phi_over_eta().clone();
-        let minv = model
-            .zero_dynamics_inertia(eta)?
-            .try_inverse()
-            .ok_or(ControlError::InvalidEta { eta, length })?;
         let (k, f) = (model.stiffness().clone(), model.damping().clone());
         let n = 2 * m;
         let a = DMatrix::from_fn(n, n, |i, j| match (i < m, j < m) {
@@ -159,17 +137,12 @@ impl StableInversion {
             .map(|l| l.re)
             .fold(f64::INFINITY, f64::min);
         let pre = match options.preactuation {
-            Some(p) if p.is_finite() && p >= 0.0 => p,
-            Some(p) => return Err(bad("preactuation", p)),
+            Some(p) => p,
             // Rounded up to whole milliseconds, so that runs sampled at 1 ms keep round times.
             None if slowest.is_finite() => ((1e8f64).ln() / slowest * 1e3).ceil() / 1e3,
             None => 0.0,
         };
-        let post = match options.postactuation {
-            Some(p) if p.is_finite() && p >= 0.0 => p,
-            Some(p) => return Err(bad("postactuation", p)),
-            None => pre,
-        };
+        let post = options.postactuation.unwrap_or(pre);
         let h = options.step;
         let points = ((pre + duration + post) / h).ceil() as usize + 1;
         let start = -pre;
@@ -268,6 +241,64 @@ impl StableInversion {
             + model.n1(theta_dot, d.as_slice(), dd.as_slice())?;
         Ok((r.y - self.c.dot(d), theta_dot, u))
     }
+    /// The checks of [`StableInversion::new`] that need none of its work (η in (0, L], a
+    /// trajectory of finite duration, valid options, an invertible zero-dynamics inertia M(η)),
+    /// for validating a set-up before computing the law. Errors as [`StableInversion::new`].
+    pub fn check(
+        model: &FlexibleArm<f64>,
+        eta: f64,
+        trajectory: &dyn Trajectory<f64>,
+        options: &StableOptions,
+    ) -> Result<(), ControlError> {
+        Self::checked(model, eta, trajectory, options).map(|_| ())
+    }
+
+    /// [`StableInversion::check`], returning the motion's duration and M(η)⁻¹.
+    fn checked(
+        model: &FlexibleArm<f64>,
+        eta: f64,
+        trajectory: &dyn Trajectory<f64>,
+        options: &StableOptions,
+    ) -> Result<(f64, DMatrix<f64>), ControlError> {
+        let length = model.arm().beam().length();
+        if !(eta > 0.0 && eta <= length) {
+            return Err(ControlError::InvalidEta { eta, length });
+        }
+        let duration = trajectory
+            .duration()
+            .ok_or(ControlError::InvalidParameter {
+                name: "trajectory duration",
+                value: f64::INFINITY,
+                reason: "stable inversion needs a rest-to-rest motion of finite duration",
+            })?;
+        if !(options.step.is_finite() && options.step > 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "step",
+                value: options.step,
+                reason: "must be finite and > 0",
+            });
+        }
+        for (name, value) in [
+            ("preactuation", options.preactuation),
+            ("postactuation", options.postactuation),
+        ] {
+            if let Some(p) = value {
+                if !(p.is_finite() && p >= 0.0) {
+                    return Err(ControlError::InvalidParameter {
+                        name,
+                        value: p,
+                        reason: "must be finite and >= 0",
+                    });
+                }
+            }
+        }
+        let minv = model
+            .zero_dynamics_inertia(eta)?
+            .try_inverse()
+            .ok_or(ControlError::InvalidEta { eta, length })?;
+        Ok((duration, minv))
+    }
+
     /// −t_pre (s): the time a run must start at.
     pub fn start_time(&self) -> f64 {
         self.start

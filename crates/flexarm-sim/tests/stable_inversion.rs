@@ -197,8 +197,13 @@ fn scenario_runs_from_minus_the_preactuation() {
     assert!(m.max_tip_x_error.unwrap() < 1.5e-3);
     assert!(m.max_tip_x_error_after.unwrap() < 2e-4);
     // The precomputation's convergence, as `flexarm run` prints it.
-    let (iterations, residual, pre) = sc.stable_inversion_report().unwrap().unwrap();
-    assert!(iterations < 10 && residual <= 1e-12 && (pre - 0.348).abs() < 1e-12);
+    let law = sc.stable_inversion().unwrap().unwrap();
+    let (iterations, residual) = law.convergence();
+    assert!(iterations < 10 && residual <= 1e-12 && (law.start_time() + 0.348).abs() < 1e-12);
+    // Running that law is the scenario's run.
+    let again = sc.run_stable_inversion(law, &mut []).unwrap();
+    assert_eq!(again.record.t, rec.t);
+    assert_eq!(again.record.torque, rec.torque);
     // A user pre-actuation of 0.5 s.
     let sc = Scenario::from_toml(
         "[controller]\nkind = \"stable-inversion\"\neta = 4.0\npreactuation = 0.5\n[simulation]\nduration = 2.5\n",

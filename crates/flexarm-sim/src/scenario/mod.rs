@@ -299,19 +299,34 @@ impl Scenario {
         self.controller_on(&FlexibleArm::<f64>::new(&self.nominal)?)
     }
 
-    /// For a `stable-inversion` scenario, the precomputation's Picard iterations, its last
-    /// relative change of δ and the pre-actuation t_pre (s); None for the other laws.
-    pub fn stable_inversion_report(&self) -> Option<Result<(usize, f64, f64), SimError>> {
-        let model = match FlexibleArm::<f64>::new(&self.nominal) {
-            Ok(m) => m,
-            Err(e) => return Some(Err(e.into())),
-        };
-        self.stable_inversion_on(&model).map(|law| {
-            law.map(|law| {
-                let (iterations, residual) = law.convergence();
-                (iterations, residual, -law.start_time())
-            })
-        })
+    /// For a `stable-inversion` scenario, its law on the controller's model (computed once:
+    /// run it with [`Scenario::run_stable_inversion`], read its convergence with
+    /// [`StableInversion::convergence`]); None for the other laws.
+    pub fn stable_inversion(&self) -> Option<Result<StableInversion, SimError>> {
+        match FlexibleArm::<f64>::new(&self.nominal) {
+            Ok(model) => self.stable_inversion_on(&model),
+            Err(e) => Some(Err(e.into())),
+        }
+    }
+
+    /// Checks that the scenario's law can be built on `model`, as [`Scenario::controller_on`]
+    /// would, without the precomputation of stable inversion ([`StableInversion::check`]).
+    pub(crate) fn check_controller(&self, model: &FlexibleArm<f64>) -> Result<(), SimError> {
+        if let ControllerKind::StableInversion {
+            eta,
+            preactuation,
+            postactuation,
+        } = self.controller_kind
+        {
+            let options = StableOptions {
+                preactuation,
+                postactuation,
+                ..StableOptions::default()
+            };
+            return StableInversion::check(model, eta, &self.trajectory, &options)
+                .map_err(SimError::from);
+        }
+        self.controller_on(model).map(|_| ())
     }
 
     /// The stable-inversion law of this scenario on `model` (None for the other laws).
@@ -432,7 +447,36 @@ impl Scenario {
         observers: &mut [&mut dyn Observer<f64>],
     ) -> Result<Simulation, SimError> {
         let (model, arm) = self.models()?;
-        let (mut controller, start) = self.timed_controller_on(&model)?;
+        let (controller, start) = self.timed_controller_on(&model)?;
+        self.run_with(arm, controller, start, observers)
+    }
+
+    /// Runs the scenario under its stable-inversion `law`, as built by
+    /// [`Scenario::stable_inversion`] (so that it is computed once when its convergence is
+    /// also wanted).
+    pub fn run_stable_inversion(
+        &self,
+        law: StableInversion,
+        observers: &mut [&mut dyn Observer<f64>],
+    ) -> Result<Simulation, SimError> {
+        let (_, arm) = self.models()?;
+        let start = law.start_time();
+        self.run_with(
+            arm,
+            Box::new(LaterClock { law, offset: start }),
+            start,
+            observers,
+        )
+    }
+
+    /// Runs the plant model `arm` under `controller`, whose clock starts at `start` (s).
+    fn run_with(
+        &self,
+        arm: FlexibleArm<f64>,
+        mut controller: Box<dyn Controller<f64> + Send>,
+        start: f64,
+        observers: &mut [&mut dyn Observer<f64>],
+    ) -> Result<Simulation, SimError> {
         let plant = self.plant_on(arm)?;
         let mut sensor = self.sensor_chain()?;
         // A non-causal law starts at `start` < 0: the simulator's clock runs from 0, the

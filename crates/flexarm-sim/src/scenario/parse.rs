@@ -215,7 +215,7 @@ impl Scenario {
             .map_err(|e| ctx.invalid("plant", "(its wrappers)", e))?;
         self.sensor_chain()
             .map_err(|e| ctx.invalid("sensor", "(its keys)", e))?;
-        if let Err(e) = self.controller_on(&model) {
+        if let Err(e) = self.check_controller(&model) {
             return Err(match e {
                 SimError::Control(ControlError::InvalidEta { eta, length }) => ctx.invalid(
                     "controller.eta",
