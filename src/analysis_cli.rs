@@ -258,14 +258,31 @@ pub(crate) fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult
 }
 
 /// The options of `flexarm zeros`.
+#[derive(clap::Args, Debug)]
 pub(crate) struct ZerosArgs {
-    pub(crate) arm: Option<PathBuf>,
-    pub(crate) eta: f64,
-    pub(crate) modes: Option<u64>,
-    pub(crate) exact: bool,
-    pub(crate) max_frequency: Option<f64>,
-    pub(crate) kelvin_voigt: Option<f64>,
-    pub(crate) json: bool,
+    /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+    #[arg(long)]
+    arm: Option<PathBuf>,
+    /// The link point eta (length units, 0 to L; 0 is the joint angle).
+    #[arg(long, allow_negative_numbers = true)]
+    eta: f64,
+    /// Number of modes of the m-mode model, 1 to 200 (default: the arm's).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=200))]
+    modes: Option<u64>,
+    /// The exact (infinite-dimensional) model instead of the m-mode one.
+    #[arg(long)]
+    exact: bool,
+    /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, or
+    /// just below 1/c with --kelvin-voigt; all for the m-mode model).
+    #[arg(long, allow_negative_numbers = true)]
+    max_frequency: Option<f64>,
+    /// Kelvin-Voigt structural damping of the exact beam (s, >= 0; only with --exact): the
+    /// poles and zeros leave the axes.
+    #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
+    kelvin_voigt: Option<f64>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
 /// A `--kelvin-voigt C` value: finite and ≥ 0.

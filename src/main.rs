@@ -178,31 +178,7 @@ enum Command {
     /// Poles and zeros (rad/s, as [re, im], sorted by modulus) of the transfer function from the
     /// hub torque to y(eta) (theta at eta = 0): of the m-mode linearization at rest, or with
     /// --exact of the exact Euler-Bernoulli beam.
-    Zeros {
-        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
-        #[arg(long)]
-        arm: Option<PathBuf>,
-        /// The link point eta (length units, 0 to L; 0 is the joint angle).
-        #[arg(long, allow_negative_numbers = true)]
-        eta: f64,
-        /// Number of modes of the m-mode model, 1 to 200 (default: the arm's).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=200))]
-        modes: Option<u64>,
-        /// The exact (infinite-dimensional) model instead of the m-mode one.
-        #[arg(long)]
-        exact: bool,
-        /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, or
-        /// just below 1/c with --kelvin-voigt; all for the m-mode model).
-        #[arg(long, allow_negative_numbers = true)]
-        max_frequency: Option<f64>,
-        /// Kelvin-Voigt structural damping of the exact beam (s, >= 0; only with --exact): the
-        /// poles and zeros leave the axes.
-        #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
-        kelvin_voigt: Option<f64>,
-        /// Print one JSON object instead of a table.
-        #[arg(long)]
-        json: bool,
-    },
+    Zeros(analysis_cli::ZerosArgs),
     /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
     /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
     /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
@@ -343,24 +319,7 @@ fn run(cli: Cli) -> AnyResult<u8> {
             eta,
             sample_time,
         } => analysis_cli::run_stability(arm, json, &eta, sample_time).map(|_| exit::OK),
-        Command::Zeros {
-            arm,
-            eta,
-            modes,
-            exact,
-            max_frequency,
-            kelvin_voigt,
-            json,
-        } => analysis_cli::run_zeros(&analysis_cli::ZerosArgs {
-            arm,
-            eta,
-            modes,
-            exact,
-            max_frequency,
-            kelvin_voigt,
-            json,
-        })
-        .map(|_| exit::OK),
+        Command::Zeros(args) => analysis_cli::run_zeros(&args).map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,
