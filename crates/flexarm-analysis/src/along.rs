@@ -30,7 +30,7 @@
 //! The law is evaluated as a function of (t, x, r) only: laws with internal state (the
 //! open-loop δ generator) are linearized with that state frozen.
 
-use crate::sampled::{eigenvalues, zero_order_hold};
+use crate::sampled::{dominant, eigenvalues, gain_at, zero_order_hold};
 use crate::AnalysisError;
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::Plant;
@@ -154,31 +154,13 @@ impl<'a> AlongTrajectory<'a> {
                 });
             }
             let r = self.trajectory.sample(*t);
-            let mut xs = x.clone();
-            let mut torque = |xs: &[f64]| self.controller.torque(*t, xs, &r);
-            let u = torque(&xs);
-            let mut k = DVector::zeros(n);
-            for j in 0..n {
-                xs[j] = x[j] + h;
-                let up = torque(&xs);
-                xs[j] = x[j] - h;
-                let down = torque(&xs);
-                xs[j] = x[j];
-                k[j] = (up - down) / (2.0 * h);
-            }
+            let u = self.controller.torque(*t, x, &r);
+            let k = gain_at(&mut *self.controller, *t, x, &r, h)?;
             let (a, b) = self.jacobians(*t, x, u, h);
-            if let Some(index) = (0..n).find(|&j| !k[j].is_finite()) {
-                return Err(AnalysisError::NonFiniteGain {
-                    index,
-                    value: k[index],
-                });
-            }
             let (phi, gamma) = zero_order_hold(&a, &b, ts)?;
-            let m = phi + gamma * k.transpose();
-            let dominant = eigenvalues(&m, "Phi_k + Gamma_k K_k")?
-                .into_iter()
-                .max_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)));
-            let (rho, arg) = dominant.map_or((0.0, 0.0), |l| (l.norm(), l.im.atan2(l.re).abs()));
+            let m = phi + gamma * k;
+            let (rho, arg) = dominant(&eigenvalues(&m, "Phi_k + Gamma_k K_k")?)
+                .map_or((0.0, 0.0), |l| (l.norm(), l.im.atan2(l.re).abs()));
             spectral_radii.push(rho);
             growth_rates.push(rho.ln() / ts);
             dominant_frequencies.push(arg / ts);

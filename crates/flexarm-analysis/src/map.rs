@@ -48,7 +48,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::sampled::{eigenvalues, feedback_gain, zero_order_hold, GAIN_STEP};
+use crate::sampled::{dominant, eigenvalues, feedback_gain, zero_order_hold, GAIN_STEP};
 use crate::AnalysisError;
 use flexarm_control::{Controller, Gains, InversionOptions, JointInversion, PointInversion};
 use flexarm_dynamics::FlexibleArm;
@@ -123,10 +123,8 @@ impl<'a> StabilityMapBuilder<'a> {
                 // σ of SampledLoop::from_matrices without its continuous-time eigenproblem,
                 // which does not depend on T_s (computed once above).
                 let (phi, gamma) = zero_order_hold(&lin.a, &lin.b, ts)?;
-                let rho = eigenvalues(&(phi + gamma * &k), "Phi + Gamma K")?
-                    .iter()
-                    .map(|l| l.norm())
-                    .fold(0.0, f64::max);
+                let rho = dominant(&eigenvalues(&(phi + gamma * &k), "Phi + Gamma K")?)
+                    .map_or(0.0, |l| l.norm());
                 growth[t * self.etas.len() + e] = rho.ln() / ts;
             }
         }

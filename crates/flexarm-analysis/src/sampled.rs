@@ -116,15 +116,28 @@ pub fn feedback_gain(
         }
     }
     controller.reset();
-    let r = rest_reference();
-    let mut x = vec![0.0; n];
+    gain_at(controller, 0.0, &vec![0.0; n], &rest_reference(), step)
+}
+
+/// ∂u/∂x of `controller.torque(t, x, r)` at `x` by central differences of step `step`
+/// (the loop of [`feedback_gain`], at any state and time). Errors with
+/// [`AnalysisError::NonFiniteGain`] naming the first entry that is not finite.
+pub(crate) fn gain_at(
+    controller: &mut dyn Controller<f64>,
+    t: f64,
+    x: &[f64],
+    r: &Reference<f64>,
+    step: f64,
+) -> Result<RowDVector<f64>, AnalysisError> {
+    let n = x.len();
+    let mut xs = x.to_vec();
     let mut k = RowDVector::zeros(n);
     for j in 0..n {
-        x[j] = step;
-        let up = controller.torque(0.0, &x, &r);
-        x[j] = -step;
-        let down = controller.torque(0.0, &x, &r);
-        x[j] = 0.0;
+        xs[j] = x[j] + step;
+        let up = controller.torque(t, &xs, r);
+        xs[j] = x[j] - step;
+        let down = controller.torque(t, &xs, r);
+        xs[j] = x[j];
         let g = (up - down) / (2.0 * step);
         if !g.is_finite() {
             return Err(AnalysisError::NonFiniteGain { index: j, value: g });
@@ -132,6 +145,15 @@ pub fn feedback_gain(
         k[j] = g;
     }
     Ok(k)
+}
+
+/// The dominant eigenvalue of a discrete loop: the largest |λ|, of a conjugate pair the one
+/// with arg λ ≥ 0 (None for none).
+pub(crate) fn dominant(eigenvalues: &[Complex<f64>]) -> Option<Complex<f64>> {
+    eigenvalues
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)))
 }
 
 pub(crate) fn eigenvalues(
@@ -261,10 +283,7 @@ impl SampledLoop {
     /// The dominant eigenvalue λ_dom of Φ + ΓK: the largest |λ| (of a conjugate pair, the
     /// one with arg λ ≥ 0). None for an empty state.
     pub fn dominant_eigenvalue(&self) -> Option<Complex<f64>> {
-        self.discrete
-            .iter()
-            .copied()
-            .max_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)))
+        dominant(&self.discrete)
     }
     /// ρ = max |λ(Φ + ΓK)| (0 for an empty state). ρ > 1: the sampled loop is unstable.
     pub fn spectral_radius(&self) -> f64 {
