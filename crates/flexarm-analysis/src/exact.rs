@@ -71,15 +71,9 @@ impl Zeros {
 enum Solution {
     /// φ = g₁ + a g₂ + b g₃ (Krylov–Duncan series, |λ| < [`SERIES_FORM_MAX_LAMBDA`]), with
     /// a = a_num/det, b = b_num/det kept as fractions so that the transfer functions stay
-    /// finite where the clamped-mass determinant det vanishes (the zeros of G_θ).
-    Series {
-        z: C,
-        a: C,
-        b: C,
-        det: C,
-        a_num: C,
-        b_num: C,
-    },
+    /// finite where the clamped-mass determinant det vanishes (the zeros of G_θ); the
+    /// quotients are taken only where φ itself is wanted.
+    Series { z: C, det: C, a_num: C, b_num: C },
     /// φ = Σ c_j v_j(ξ) with the bounded exponentials v_j.
     Exponential {
         m1: C,
@@ -143,8 +137,6 @@ impl Solution {
             let b_num = -q11 * r3 + q21 * r2;
             return Self::Series {
                 z,
-                a: a_num / det,
-                b: b_num / det,
                 det,
                 a_num,
                 b_num,
@@ -179,12 +171,12 @@ impl Solution {
     /// φ''(0)/λ⁴ (= a/z).
     fn curvature_over_z(&self) -> C {
         match *self {
-            Self::Series { z, a, .. } => {
+            Self::Series { z, det, a_num, .. } => {
                 if z.norm() == 0.0 {
                     // The limit z → 0 of a/z (crate docs).
                     C::new(f64::NAN, 0.0)
                 } else {
-                    a / z
+                    a_num / det / z
                 }
             }
             Self::Exponential { m1, m2, lambda, c } => {
@@ -228,9 +220,14 @@ impl Solution {
     /// φ(ξ).
     fn value(&self, xi: f64) -> C {
         match *self {
-            Self::Series { z, a, b, .. } => {
+            Self::Series {
+                z,
+                det,
+                a_num,
+                b_num,
+            } => {
                 let g = g_series(z, xi);
-                g[1] + a * g[2] + b * g[3]
+                g[1] + a_num / det * g[2] + b_num / det * g[3]
             }
             Self::Exponential { m1, m2, lambda, c } if lambda.norm() * xi < 1.0 => {
                 // Near the hub Σ c_j v_j(ξ) = O(ξ) would cancel terms of order 1/|λ|; the
