@@ -1,6 +1,6 @@
 //! Zero dynamics (paper §3.2, §4), linearization about rest and transmission zeros (f64).
 
-use crate::{DynamicsError, FlexibleArm};
+use crate::{cast, to_f64, DynamicsError, FlexibleArm, Scalar};
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
 /// Stability verdict for a set of eigenvalues.
@@ -61,14 +61,17 @@ pub struct ZeroDynamics {
 /// ẋ = A x + B u, y = C x, x = (θ, δ, θ̇, δ̇),
 /// A = [0 I; −B(0)⁻¹K̄ −B(0)⁻¹F̄], B = [0; B(0)⁻¹e₁], C = [1 Φᵀ(η/L)/η 0 0],
 /// K̄ = diag(0, K), F̄ = diag(0, F) (n₁, n₂ are quadratic and vanish to first order).
+///
+/// In the model's scalar type (f64 by default): the linearization of a dual model built by
+/// [`FlexibleArm::from_parameters`] carries ∂A/∂p, ∂B/∂p and ∂C/∂p.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LinearModel {
+pub struct LinearModel<T = f64> {
     /// A (2m+2 square).
-    pub a: DMatrix<f64>,
+    pub a: DMatrix<T>,
     /// B (2m+2).
-    pub b: DVector<f64>,
+    pub b: DVector<T>,
     /// C (row of 2m+2).
-    pub c: RowDVector<f64>,
+    pub c: RowDVector<T>,
 }
 
 fn faer_mat(a: &DMatrix<f64>) -> faer::Mat<f64> {
@@ -92,7 +95,7 @@ fn sort_eigenvalues(v: &mut [Complex<f64>]) {
     v.sort_by(|a, b| a.im.total_cmp(&b.im).then(a.re.total_cmp(&b.re)));
 }
 
-impl LinearModel {
+impl LinearModel<f64> {
     /// Eigenvalues of A.
     pub fn poles(&self) -> Result<Vec<Complex<f64>>, DynamicsError> {
         eigenvalues(&self.a, "poles")
@@ -146,8 +149,7 @@ impl FlexibleArm<f64> {
     /// (η = 0 is the joint output of §3.2). Errors where Γ(η) vanishes (singular M(η)).
     pub fn zero_dynamics(&self, eta: f64) -> Result<ZeroDynamics, DynamicsError> {
         let gamma = self.gamma(eta)?;
-        let m = self.m;
-        if m == 0 {
+        if self.m == 0 {
             return Ok(ZeroDynamics {
                 eta,
                 gamma,
@@ -155,19 +157,7 @@ impl FlexibleArm<f64> {
                 stability: Stability::AsymptoticallyStable,
             });
         }
-        let minv = self
-            .zero_dynamics_inertia(eta)?
-            .try_inverse()
-            .filter(|_| gamma.abs() > 1e-12)
-            .ok_or(DynamicsError::SingularZeroDynamics { eta, gamma })?;
-        let mut a = DMatrix::zeros(2 * m, 2 * m);
-        for i in 0..m {
-            a[(i, m + i)] = 1.0;
-            for j in 0..m {
-                a[(m + i, j)] = -minv[(i, j)] * self.k[j];
-                a[(m + i, m + j)] = -minv[(i, j)] * self.f[j];
-            }
-        }
+        let a = self.zero_dynamics_matrix(eta, gamma)?;
         let eigenvalues = eigenvalues(&a, "zero dynamics")?;
         let stability = Stability::of(&eigenvalues);
         Ok(ZeroDynamics {
@@ -177,30 +167,161 @@ impl FlexibleArm<f64> {
             stability,
         })
     }
+}
+
+impl<T: Scalar> FlexibleArm<T> {
+    /// The zero-dynamics matrix for output y(η), balanced: with M(η) = B₂₂ − B₁₂Φᵀ(η/L)/η and
+    /// the state scaled as (δ, δ̇/s), s = √max_i |(M⁻¹K)_ii| (about the fastest zero-dynamics
+    /// frequency), [0 sI; −M⁻¹K/s −M⁻¹F] — similar to [0 I; −M⁻¹K −M⁻¹F], so the eigenvalues
+    /// are the same, but its entries are O(s) instead of O(s²): the eigenvalue solver's error
+    /// ε‖A‖κ then falls from about 10⁻⁹ to 10⁻¹³ relative at the fastest modes (which a
+    /// finite-difference test of the eigenvalue derivatives needs). Errors where Γ(η)
+    /// (`gamma`, its real part) vanishes.
+    fn zero_dynamics_matrix(&self, eta: f64, gamma: f64) -> Result<DMatrix<T>, DynamicsError> {
+        let m = self.m;
+        let p = self.link_point(eta)?;
+        let inertia = self.b22() - self.b12() * p.phi_over_eta().transpose();
+        let minv = inertia
+            .try_inverse()
+            .filter(|_| gamma.abs() > 1e-12)
+            .ok_or(DynamicsError::SingularZeroDynamics { eta, gamma })?;
+        let stiff = (0..m)
+            .map(|i| (to_f64(minv[(i, i)]) * to_f64(self.k[i])).abs())
+            .fold(0.0, f64::max);
+        let s = if stiff.is_finite() && stiff > 0.0 {
+            stiff.sqrt()
+        } else {
+            1.0
+        };
+        let st: T = cast(s);
+        let mut a = DMatrix::<T>::zeros(2 * m, 2 * m);
+        for i in 0..m {
+            a[(i, m + i)] = st;
+            for j in 0..m {
+                a[(m + i, j)] = -minv[(i, j)] * self.k[j] / st;
+                a[(m + i, m + j)] = -minv[(i, j)] * self.f[j];
+            }
+        }
+        Ok(a)
+    }
 
     /// The linearization about rest with output y(η) (see [`LinearModel`]).
-    pub fn linearize(&self, eta: f64) -> Result<LinearModel, DynamicsError> {
+    pub fn linearize(&self, eta: f64) -> Result<LinearModel<T>, DynamicsError> {
         let p = self.link_point(eta)?;
         let m = self.m;
         let n = m + 1;
         let d = self
-            .inertia(&vec![0.0; m])?
+            .inertia(&vec![T::zero(); m])?
             .try_inverse()
             .ok_or(DynamicsError::NotPositiveDefinite)?;
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {
-            a[(i, n + i)] = 1.0;
+            a[(i, n + i)] = T::one();
             for j in 1..n {
                 a[(n + i, j)] = -d[(i, j)] * self.k[j - 1];
                 a[(n + i, n + j)] = -d[(i, j)] * self.f[j - 1];
             }
         }
-        let b = DVector::from_fn(2 * n, |i, _| if i >= n { d[(i - n, 0)] } else { 0.0 });
+        let b = DVector::from_fn(2 * n, |i, _| if i >= n { d[(i - n, 0)] } else { T::zero() });
         let c = RowDVector::from_fn(2 * n, |_, j| match j {
-            0 => 1.0,
+            0 => T::one(),
             j if j < n => p.phi_over_eta()[j - 1],
-            _ => 0.0,
+            _ => T::zero(),
         });
         Ok(LinearModel { a, b, c })
     }
+
+    /// The eigenvalues of the zero dynamics for output y(η) in the model's scalar type: those
+    /// of the real parts ([`FlexibleArm::zero_dynamics`], same order), each lifted by first-order
+    /// perturbation of a simple eigenvalue, λ_T = λ + wᵀ(A_T − A)v / (wᵀv), with v and w the
+    /// right and left eigenvectors of the real zero-dynamics matrix A (faer) and A_T the matrix
+    /// in `T`, whose real parts are A: for a dual model the dual parts are dλ = wᵀ dA v/(wᵀv).
+    /// A repeated eigenvalue (|λ_i − λ_j| < 1e-9 |λ_i|) has no derivative and is refused with
+    /// [`DynamicsError::Eigen`].
+    pub fn zero_dynamics_eigenvalues(&self, eta: f64) -> Result<Vec<Complex<T>>, DynamicsError> {
+        let real = self.real_parts();
+        let gamma = to_f64(self.gamma(eta)?);
+        let m = self.m;
+        if m == 0 {
+            return Ok(Vec::new());
+        }
+        let a = self.zero_dynamics_matrix(eta, gamma)?;
+        let a_re = a.map(to_f64);
+        let lift = lift_eigenvalues(&a, &a_re)?;
+        // Same order as the f64 zero dynamics of the real parts.
+        let reference = real.zero_dynamics(eta)?.eigenvalues;
+        let mut out = Vec::with_capacity(reference.len());
+        for z in reference {
+            let (_, lam) = lift
+                .iter()
+                .map(|(l, lt)| ((l - z).norm(), lt))
+                .min_by(|x, y| x.0.total_cmp(&y.0))
+                .ok_or(DynamicsError::Eigen {
+                    what: "zero dynamics",
+                })?;
+            out.push(*lam);
+        }
+        Ok(out)
+    }
+}
+
+/// An eigenvalue of the real matrix and its lift to the scalar type.
+type LiftedEigenvalue<T> = (Complex<f64>, Complex<T>);
+
+/// Eigenvalues λ of `a_re` (the real parts of `a`) paired with their first-order lifts to
+/// `T`: λ + wᵀ(a − a_re)v/(wᵀv) (right eigenvector v of `a_re`, left w = right eigenvector of
+/// `a_reᵀ` for the same eigenvalue). Refuses repeated eigenvalues.
+fn lift_eigenvalues<T: Scalar>(
+    a: &DMatrix<T>,
+    a_re: &DMatrix<f64>,
+) -> Result<Vec<LiftedEigenvalue<T>>, DynamicsError> {
+    let what = "zero-dynamics eigenvalue derivatives";
+    let n = a_re.nrows();
+    let right = faer_mat(a_re)
+        .eigen()
+        .map_err(|_| DynamicsError::Eigen { what })?;
+    let left = faer_mat(&a_re.transpose())
+        .eigen()
+        .map_err(|_| DynamicsError::Eigen { what })?;
+    let cx = |z: faer::c64| Complex::new(z.re, z.im);
+    let lr: Vec<Complex<f64>> = (0..n).map(|k| cx(right.S()[k])).collect();
+    let ll: Vec<Complex<f64>> = (0..n).map(|k| cx(left.S()[k])).collect();
+    let scale = lr.iter().map(|l| l.norm()).fold(1.0, f64::max);
+    let mut out = Vec::with_capacity(n);
+    for (k, &lam) in lr.iter().enumerate() {
+        if lr
+            .iter()
+            .enumerate()
+            .any(|(j, &o)| j != k && (o - lam).norm() < 1e-9 * scale)
+        {
+            return Err(DynamicsError::Eigen { what });
+        }
+        let kl = (0..n)
+            .min_by(|&i, &j| (ll[i] - lam).norm().total_cmp(&(ll[j] - lam).norm()))
+            .ok_or(DynamicsError::Eigen { what })?;
+        let v: Vec<Complex<f64>> = (0..n).map(|i| cx(right.U()[(i, k)])).collect();
+        let w: Vec<Complex<f64>> = (0..n).map(|i| cx(left.U()[(i, kl)])).collect();
+        let q: Complex<f64> = (0..n).map(|i| w[i] * v[i]).sum();
+        if q.norm().is_nan() || q.norm() <= 0.0 {
+            return Err(DynamicsError::Eigen { what });
+        }
+        // s = Σ_ij w_i (a − a_re)_ij v_j, in T (the bracket has zero real part).
+        let (mut s_re, mut s_im) = (T::zero(), T::zero());
+        for i in 0..n {
+            for j in 0..n {
+                let d = a[(i, j)] - cast::<T>(a_re[(i, j)]);
+                let wv = w[i] * v[j];
+                s_re += d * cast::<T>(wv.re);
+                s_im += d * cast::<T>(wv.im);
+            }
+        }
+        // s / q = s·conj(q)/|q|².
+        let q2 = q.norm_sqr();
+        let re =
+            cast::<T>(lam.re) + (s_re * cast::<T>(q.re) + s_im * cast::<T>(q.im)) / cast::<T>(q2);
+        let im =
+            cast::<T>(lam.im) + (s_im * cast::<T>(q.re) - s_re * cast::<T>(q.im)) / cast::<T>(q2);
+        out.push((lam, Complex::new(re, im)));
+    }
+    Ok(out)
 }

@@ -35,6 +35,14 @@ pub enum DynamicsError {
         /// What the parameter must satisfy.
         reason: &'static str,
     },
+    /// A name that is not an `[arm]` parameter key.
+    #[error("unknown arm parameter `{name}` (expected one of {expected})")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The accepted keys, comma-separated.
+        expected: String,
+    },
     /// A vector or basis has the wrong number of entries.
     #[error("`{what}` has {got} entries, expected {expected}")]
     DimensionMismatch {

@@ -32,7 +32,7 @@ mod plant;
 pub mod wrappers;
 
 pub use analysis::{LinearModel, Stability, ZeroDynamics};
-pub use arm::Arm;
+pub use arm::{Arm, ArmParameters, Parameter};
 pub use error::DynamicsError;
 pub use flexarm_modes as modes;
 pub use inverse::{Accelerations, InverseInertia};
@@ -43,20 +43,4 @@ pub use output::LinkPoint;
 pub use plant::Plant;
 pub use plant::{ArmKinematics, ArmState};
 
-/// The one scalar bound of the dynamics: any real field that is `Copy` (f32, f64, num-dual's
-/// dual numbers, …). Blanket-implemented.
-pub trait Scalar: nalgebra::RealField + Copy {}
-
-impl<T: nalgebra::RealField + Copy> Scalar for T {}
-
-/// Converts an f64 constant into any [`Scalar`] (f32 rounds; a dual number gets a zero
-/// derivative). The one conversion helper of the workspace (nalgebra's `convert`, through
-/// `SupersetOf<f64>`, which every `RealField` implements).
-pub fn cast<T: Scalar>(x: f64) -> T {
-    nalgebra::convert(x)
-}
-
-/// The f64 value of a [`Scalar`] (the real part of a dual number).
-pub fn to_f64<T: Scalar>(x: T) -> f64 {
-    x.to_subset_unchecked()
-}
+pub use flexarm_modes::{cast, to_f64, Scalar};

@@ -1,8 +1,8 @@
 //! The non-linear m-mode model of §2 of the paper:
 //! B(δ) [θ̈; δ̈] + [n₁; n₂] + [0; Kδ + Fδ̇] = [u; 0].
 
-use crate::{Arm, DynamicsError, Scalar};
-use flexarm_modes::ModeShapes;
+use crate::{to_f64, Arm, ArmParameters, DynamicsError, Scalar};
+use flexarm_modes::{ModeBasis, ModeShapes};
 use nalgebra::{DMatrix, DVector};
 
 /// The largest number of modes m a [`FlexibleArm`] accepts ([`DynamicsError::TooManyModes`]
@@ -35,17 +35,22 @@ fn arm_parameters(arm: &Arm) -> Vec<(&'static str, f64)> {
     ]
 }
 
-/// [`DynamicsError::NonFinite`] for the first entry of `values` that is not finite (in f64,
-/// or after conversion to `T`); `quantity` is suffixed with the index when there are several.
-fn check_finite<T: Scalar>(
+/// True if `v` is finite in every part (real and dual).
+fn finite<S: Scalar>(v: S) -> bool {
+    to_f64(v).is_finite() && nalgebra::ComplexField::is_finite(&v)
+}
+
+/// [`DynamicsError::NonFinite`] for the first entry of `values` that is not finite (in the
+/// computing type `S`, or after conversion to the model's type by `conv`); `quantity` is
+/// suffixed with the index when there are several.
+fn check_finite<S: Scalar, T: Scalar>(
     arm: &Arm,
     quantity: &str,
-    values: &[f64],
+    values: &[S],
     keys: &[&'static str],
+    conv: impl Fn(S) -> T,
 ) -> Result<(), DynamicsError> {
-    let bad = values
-        .iter()
-        .position(|&v| !v.is_finite() || !nalgebra::ComplexField::is_finite(&c::<T>(v)));
+    let bad = values.iter().position(|&v| !finite(v) || !finite(conv(v)));
     match bad {
         None => Ok(()),
         Some(i) => Err(DynamicsError::NonFinite {
@@ -54,7 +59,7 @@ fn check_finite<T: Scalar>(
             } else {
                 quantity.to_string()
             },
-            value: values[i],
+            value: to_f64(values[i]),
             requirement: "finite",
             keys: keys.to_vec(),
             parameters: arm_parameters(arm),
@@ -69,7 +74,11 @@ pub(crate) use crate::cast as c;
 /// dual numbers, …).
 ///
 /// Generalized coordinates q = (θ, δ₁ … δ_m); the state is x = (θ, δ, θ̇, δ̇), 2m + 2 entries
-/// in that order. Modes and modal integrals are computed once in f64 and converted.
+/// in that order. Built by [`FlexibleArm::new`] or [`FlexibleArm::with_shapes`], the modes and
+/// modal constants are computed in f64 and converted (a dual model then has zero derivative
+/// parts in its constants); built by [`FlexibleArm::from_parameters`], every constant is computed
+/// in the scalar type from the parameters, so a dual model carries its derivatives with respect
+/// to them.
 ///
 /// Inertia matrix (paper §2, with φ' = dφ/dξ so the tip slope is φ'_e/L — DESIGN §3):
 /// * b₁₁(δ) = J₀ + J_L + M_L L² + I₀ + M_L (Φ_eᵀδ)², J₀ = ρAL³/3,
@@ -82,7 +91,12 @@ pub(crate) use crate::cast as c;
 #[derive(Debug, Clone)]
 pub struct FlexibleArm<T: Scalar> {
     arm: Arm,
+    parameters: ArmParameters<T>,
+    /// The f64 shapes (the real parts of `shapes_t` when that is present).
     shapes: ModeShapes,
+    /// The shapes in `T`, when they depend on the parameters ([`FlexibleArm::from_parameters`]
+    /// in the arm's own clamped-mass basis).
+    shapes_t: Option<ModeShapes<T>>,
     pub(crate) m: usize,
     pub(crate) length: T,
     /// J₀ + J_L + M_L L² + I₀.
@@ -131,6 +145,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// meaning of δ (the paper's "mismatch between the actual and the assumed boundary
     /// conditions"). `shapes.len()` must equal `arm.modes()`.
     ///
+    /// The constants are computed in f64 and then converted, so that low-precision scalars get
+    /// the correctly rounded constants and the positive-definiteness test is exact.
+    ///
     /// Errors: [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`],
     /// [`DynamicsError::DimensionMismatch`] for a basis of another size,
     /// [`DynamicsError::NonFinite`] naming the constant (Φ_e, Φ'_e/L, B₁₂, D₀, UᵀD₀⁻¹U, W, k,
@@ -138,6 +155,68 @@ impl<T: Scalar> FlexibleArm<T> {
     /// finite in f64 or in `T`, and [`DynamicsError::NotPositiveDefinite`] for a non-physical
     /// inertia matrix.
     pub fn with_shapes(arm: &Arm, shapes: ModeShapes) -> Result<Self, DynamicsError> {
+        let shapes_s = shapes.clone();
+        Self::build(&ArmParameters::of(arm), arm, shapes, shapes_s, None, c::<T>)
+    }
+
+    /// The model of the arm with parameters `p` (in the scalar type) and `modes` modes in
+    /// `basis`, every modal constant computed in `T`: in the arm's own clamped-mass basis the
+    /// roots β_i are found for the real parts and lifted ([`flexarm_modes::lift_root`]), and
+    /// the shapes, their integrals, B₁₂, B₂₂, K, F, g = B₂₂⁻¹B₁₂ and everything derived from
+    /// them (Γ(η), η*, the zero dynamics, the linearization) carry the derivatives of a dual
+    /// `T`. In the clamped-free basis the shapes do not depend on the parameters. For f64 this
+    /// is [`FlexibleArm::new`] of [`ArmParameters::arm`], bit for bit.
+    ///
+    /// Errors: those of [`ArmParameters::arm`] (validation of the real parts, naming the
+    /// `[arm]` key), and those of [`FlexibleArm::with_shapes`] (non-finite constants in any
+    /// part of `T`).
+    pub fn from_parameters(
+        p: &ArmParameters<T>,
+        modes: usize,
+        basis: ModeBasis,
+    ) -> Result<Self, DynamicsError> {
+        check_size(modes)?;
+        let arm = p.arm(modes, basis)?;
+        match basis {
+            ModeBasis::ClampedMass => {
+                let shapes_t = ModeShapes::lifted(modes, p.mass_ratio(), p.inertia_ratio())?;
+                let shapes = shapes_t.map(to_f64);
+                Self::build(p, &arm, shapes, shapes_t.clone(), Some(shapes_t), |x| x)
+            }
+            ModeBasis::ClampedFree => {
+                Self::with_parameters_in_shapes(p, ModeShapes::new(modes, 0.0, 0.0)?)
+            }
+        }
+    }
+
+    /// The arm with parameters `p` (in the scalar type) expressed in fixed f64 `shapes` (a
+    /// nominal arm's basis, as in [`FlexibleArm::with_shapes`]), every constant computed in
+    /// `T`, so that a dual `T` gives the derivatives of the model with respect to the
+    /// parameters with the basis held fixed. `shapes.len()` is the number of modes.
+    ///
+    /// Errors: as [`FlexibleArm::from_parameters`].
+    pub fn with_parameters_in_shapes(
+        p: &ArmParameters<T>,
+        shapes: ModeShapes,
+    ) -> Result<Self, DynamicsError> {
+        let m = shapes.len();
+        check_size(m)?;
+        let arm = p.arm(m, ModeBasis::ClampedFree)?;
+        let shapes_t = shapes.map(c::<T>);
+        Self::build(p, &arm, shapes, shapes_t.clone(), Some(shapes_t), |x| x)
+    }
+
+    /// The constants of the model computed in `S` from the parameters `p` and the shapes
+    /// `shapes_s` (`shapes` in `S`), and stored in `T` through `conv`; `shapes_t` is kept for
+    /// evaluations of the shapes in `T` (see [`FlexibleArm::shapes_in_scalar`]).
+    fn build<S: Scalar>(
+        p: &ArmParameters<S>,
+        arm: &Arm,
+        shapes: ModeShapes,
+        shapes_s: ModeShapes<S>,
+        shapes_t: Option<ModeShapes<T>>,
+        conv: impl Fn(S) -> T + Copy,
+    ) -> Result<Self, DynamicsError> {
         let m = arm.modes();
         check_size(m)?;
         if shapes.len() != m {
@@ -147,23 +226,23 @@ impl<T: Scalar> FlexibleArm<T> {
                 got: shapes.len(),
             });
         }
-        let beam = arm.beam();
-        let (l, rho_a) = (beam.length(), beam.mass_per_length());
-        let (ml, jl) = (beam.payload_mass(), beam.payload_inertia());
-        let mb = beam.link_mass();
-        let phi = shapes.tip_values();
-        let dphi = shapes.tip_slopes();
-        let slope: Vec<f64> = dphi.iter().map(|d| d / l).collect();
-        let sigma: Vec<f64> = shapes
+        let (l, rho_a) = (p.length, p.mass_per_length);
+        let (ml, jl) = (p.payload_mass, p.payload_inertia);
+        let mb = p.link_mass();
+        let (one, three): (S, S) = (c(1.0), c(3.0));
+        let phi = shapes_s.tip_values();
+        let dphi = shapes_s.tip_slopes();
+        let slope: Vec<S> = dphi.iter().map(|&d| d / l).collect();
+        let sigma: Vec<S> = shapes_s
             .first_moments()
             .iter()
-            .map(|x| rho_a * l * l * x)
+            .map(|&x| rho_a * l * l * x)
             .collect();
-        let b12: Vec<f64> = (0..m)
+        let b12: Vec<S> = (0..m)
             .map(|i| ml * l * phi[i] + jl * slope[i] + sigma[i])
             .collect();
-        let fin = |quantity: &str, values: &[f64], keys: &[&'static str]| {
-            check_finite::<T>(arm, quantity, values, keys)
+        let fin = |quantity: &str, values: &[S], keys: &[&'static str]| {
+            check_finite(arm, quantity, values, keys, conv)
         };
         fin("Phi_e", &phi, &PAYLOAD_KEYS)?;
         fin("Phi'_e / L", &slope, &PAYLOAD_KEYS)?;
@@ -171,16 +250,16 @@ impl<T: Scalar> FlexibleArm<T> {
         fin("B12", &b12, &PAYLOAD_KEYS)?;
         // B₂₂ = ρAL G + M_L ΦΦᵀ + J_L Φ'Φ'ᵀ/L², with the Gram matrix of the shapes written as
         // G = diag(1 + M₀φ_i² + J₀φ'_i²) − M₀ΦΦᵀ − J₀Φ'Φ'ᵀ (their orthogonality relation).
-        let (m0, j0) = (shapes.mass_ratio(), shapes.inertia_ratio());
-        let d0: Vec<f64> = (0..m)
-            .map(|i| mb * (1.0 + m0 * phi[i] * phi[i] + j0 * dphi[i] * dphi[i]))
+        let (m0, j0) = (shapes_s.mass_ratio(), shapes_s.inertia_ratio());
+        let d0: Vec<S> = (0..m)
+            .map(|i| mb * (one + m0 * phi[i] * phi[i] + j0 * dphi[i] * dphi[i]))
             .collect();
         let cm = ml - mb * m0;
         let cj = jl - mb * l * l * j0;
         fin("D0", &d0, &PAYLOAD_KEYS)?;
         fin("C", &[cm, cj], &PAYLOAD_KEYS)?;
         // X = UᵀD₀⁻¹U, W = C (I + X C)⁻¹.
-        let mut x = [[0.0; 2]; 2];
+        let mut x = [[S::zero(); 2]; 2];
         for i in 0..m {
             let u = [phi[i], slope[i]];
             for a in 0..2 {
@@ -192,8 +271,8 @@ impl<T: Scalar> FlexibleArm<T> {
         fin("U^T D0^-1 U", &[x[0][0], x[0][1], x[1][1]], &PAYLOAD_KEYS)?;
         let cc = [cm, cj];
         let s = [
-            [1.0 + x[0][0] * cc[0], x[0][1] * cc[1]],
-            [x[1][0] * cc[0], 1.0 + x[1][1] * cc[1]],
+            [one + x[0][0] * cc[0], x[0][1] * cc[1]],
+            [x[1][0] * cc[0], one + x[1][1] * cc[1]],
         ];
         fin(
             "I + U^T D0^-1 U C",
@@ -202,7 +281,7 @@ impl<T: Scalar> FlexibleArm<T> {
         )?;
         let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
         fin("det(I + U^T D0^-1 U C)", &[det], &PAYLOAD_KEYS)?;
-        if det.is_nan() || det <= 0.0 {
+        if to_f64(det).is_nan() || to_f64(det) <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         let sinv = [
@@ -214,14 +293,14 @@ impl<T: Scalar> FlexibleArm<T> {
             [cc[1] * sinv[1][0], cc[1] * sinv[1][1]],
         ];
         fin("W", &[w[0][0], w[0][1], w[1][0], w[1][1]], &PAYLOAD_KEYS)?;
-        let stiffness: Vec<f64> = shapes
+        let stiffness: Vec<S> = shapes_s
             .curvature_integrals()
             .iter()
-            .map(|ci| beam.flexural_rigidity() / l.powi(3) * ci)
+            .map(|&ci| p.flexural_rigidity / l.powi(3) * ci)
             .collect();
-        let damping: Vec<f64> = stiffness
+        let damping: Vec<S> = stiffness
             .iter()
-            .map(|k| arm.modal_damping() * k.sqrt())
+            .map(|&k| p.modal_damping * k.sqrt())
             .collect();
         fin("k", &stiffness, &["flexural_rigidity", "length"])?;
         fin(
@@ -231,10 +310,10 @@ impl<T: Scalar> FlexibleArm<T> {
         )?;
         // Dense B₂₂ in full from the shapes' own integrals (independent of the low-rank form).
         let b22 = DMatrix::from_fn(m, m, |i, j| {
-            mb * shapes.mass_integral(i, j) + ml * phi[i] * phi[j] + jl * slope[i] * slope[j]
+            mb * shapes_s.mass_integral(i, j) + ml * phi[i] * phi[j] + jl * slope[i] * slope[j]
         });
         fin("B22", b22.as_slice(), &PAYLOAD_KEYS)?;
-        let b11_rigid = beam.link_inertia() + jl + ml * l * l + arm.hub_inertia();
+        let b11_rigid = mb * l * l / three + jl + ml * l * l + p.hub_inertia;
         fin(
             "b11(0)",
             &[b11_rigid],
@@ -246,13 +325,14 @@ impl<T: Scalar> FlexibleArm<T> {
                 "hub_inertia",
             ],
         )?;
-        // g = B₂₂⁻¹B₁₂ and B₁₂ᵀg in f64 (then converted), so that low-precision scalars get the
-        // correctly rounded constants and the positive-definiteness test is exact.
-        let inv_d0: Vec<f64> = d0.iter().map(|d| 1.0 / d).collect();
+        // g = B₂₂⁻¹B₁₂ and B₁₂ᵀg in the computing type (then converted), so that low-precision
+        // scalars get the correctly rounded constants and the positive-definiteness test is
+        // exact.
+        let inv_d0: Vec<S> = d0.iter().map(|&d| one / d).collect();
         // Woodbury cancels when the rank-two update dominates D₀ (large payload in a basis that
         // does not contain it): refine once then (see `B22Parts::solve`).
-        let amplification = (x[0][0] * cm).abs().max((x[1][1] * cj).abs());
-        let parts64 = B22Parts {
+        let amplification = to_f64(x[0][0] * cm).abs().max(to_f64(x[1][1] * cj).abs());
+        let parts_s = B22Parts {
             d0: d0.clone(),
             inv_d0: inv_d0.clone(),
             u1: phi.clone(),
@@ -261,22 +341,26 @@ impl<T: Scalar> FlexibleArm<T> {
             w,
             refine: true,
         };
-        let mut g = vec![0.0; m];
-        parts64.solve(|i| b12[i], &mut g);
-        let b12_g: f64 = b12.iter().zip(&g).map(|(a, b)| a * b).sum();
+        let mut g = vec![S::zero(); m];
+        parts_s.solve(|i| b12[i], &mut g);
+        let b12_g: S = b12
+            .iter()
+            .zip(&g)
+            .fold(S::zero(), |sum, (&a, &b)| sum + a * b);
         fin("g = B22^-1 B12", &g, &PAYLOAD_KEYS)?;
         fin("B12^T B22^-1 B12", &[b12_g], &PAYLOAD_KEYS)?;
-        if (b11_rigid - b12_g).is_nan() || b11_rigid - b12_g <= 0.0 {
+        let schur = to_f64(b11_rigid - b12_g);
+        if schur.is_nan() || schur <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         // In a low-precision scalar type the Schur complement b₁₁(0) − B₁₂ᵀg can cancel (a
         // payload of ~10⁹ link masses in f32): refuse a model whose d₁₁ would be ∞ or negative.
-        let schur_t = c::<T>(b11_rigid) - c::<T>(b12_g);
-        if !(nalgebra::ComplexField::is_finite(&schur_t) && schur_t > T::zero()) {
+        let schur_t = conv(b11_rigid) - conv(b12_g);
+        if !(finite(schur_t) && to_f64(schur_t) > 0.0) {
             return Err(DynamicsError::NonFinite {
                 quantity: "b11(0) - B12^T B22^-1 B12 (1/d11 at rest) in the model's scalar type"
                     .to_string(),
-                value: schur_t.to_subset_unchecked(),
+                value: to_f64(schur_t),
                 requirement: "finite and > 0 in the model's scalar type",
                 keys: vec![
                     "payload_mass",
@@ -287,40 +371,96 @@ impl<T: Scalar> FlexibleArm<T> {
                 parameters: arm_parameters(arm),
             });
         }
-        let conv = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|&x| c::<T>(x)));
+        let conv_v = |v: &[S]| DVector::from_iterator(v.len(), v.iter().map(|&x| conv(x)));
+        let conv_l = |v: &[S]| v.iter().map(|&x| conv(x)).collect::<Vec<T>>();
         Ok(Self {
             arm: *arm,
+            parameters: p.map(conv),
             m,
-            length: c(l),
-            b11_rigid: c(b11_rigid),
-            payload_mass: c(ml),
-            phi_e: conv(&phi),
-            b12: conv(&b12),
+            length: conv(l),
+            b11_rigid: conv(b11_rigid),
+            payload_mass: conv(ml),
+            phi_e: conv_v(&phi),
+            b12: conv_v(&b12),
             b22_parts: B22Parts {
-                d0: d0.iter().map(|&v| c(v)).collect(),
-                inv_d0: inv_d0.iter().map(|&v| c(v)).collect(),
-                u1: phi.iter().map(|&v| c(v)).collect(),
-                u2: slope.iter().map(|&v| c(v)).collect(),
-                c: [c(cc[0]), c(cc[1])],
-                w: [[c(w[0][0]), c(w[0][1])], [c(w[1][0]), c(w[1][1])]],
+                d0: conv_l(&d0),
+                inv_d0: conv_l(&inv_d0),
+                u1: conv_l(&phi),
+                u2: conv_l(&slope),
+                c: [conv(cc[0]), conv(cc[1])],
+                w: [
+                    [conv(w[0][0]), conv(w[0][1])],
+                    [conv(w[1][0]), conv(w[1][1])],
+                ],
                 refine: amplification > 100.0,
             },
-            g: conv(&g),
-            b12_g: c(b12_g),
-            k: conv(&stiffness),
-            f: conv(&damping),
-            b22: b22.map(|x| c::<T>(x)),
+            g: conv_v(&g),
+            b12_g: conv(b12_g),
+            k: conv_v(&stiffness),
+            f: conv_v(&damping),
+            b22: b22.map(conv),
             shapes,
+            shapes_t,
         })
+    }
+    /// The model with every constant converted by `f` (its real parts with
+    /// [`crate::to_f64`], or an f64 model in a dual type with `Dual64::from`, whose constants
+    /// then have zero derivative parts).
+    pub fn map<S: Scalar>(&self, f: impl Fn(T) -> S + Copy) -> FlexibleArm<S> {
+        let v = |x: &DVector<T>| x.map(f);
+        let l = |x: &[T]| x.iter().map(|&y| f(y)).collect::<Vec<S>>();
+        let p = &self.b22_parts;
+        FlexibleArm {
+            arm: self.arm,
+            parameters: self.parameters.map(f),
+            shapes: self.shapes.clone(),
+            shapes_t: self.shapes_t.as_ref().map(|s| s.map(f)),
+            m: self.m,
+            length: f(self.length),
+            b11_rigid: f(self.b11_rigid),
+            payload_mass: f(self.payload_mass),
+            phi_e: v(&self.phi_e),
+            b12: v(&self.b12),
+            b22_parts: B22Parts {
+                d0: l(&p.d0),
+                inv_d0: l(&p.inv_d0),
+                u1: l(&p.u1),
+                u2: l(&p.u2),
+                c: p.c.map(f),
+                w: p.w.map(|r| r.map(f)),
+                refine: p.refine,
+            },
+            g: v(&self.g),
+            b12_g: f(self.b12_g),
+            k: v(&self.k),
+            f: v(&self.f),
+            b22: self.b22.map(f),
+        }
+    }
+
+    /// The model of the real parts (for a dual model; a copy for f64).
+    pub fn real_parts(&self) -> FlexibleArm<f64> {
+        self.map(to_f64)
     }
 
     /// The arm this model describes.
     pub fn arm(&self) -> &Arm {
         &self.arm
     }
-    /// The assumed-mode shapes (f64).
+    /// The assumed-mode shapes (f64; the real parts of [`FlexibleArm::shapes_in_scalar`]).
     pub fn shapes(&self) -> &ModeShapes {
         &self.shapes
+    }
+    /// The shapes in the model's scalar type, when the model was built from parameters in it
+    /// ([`FlexibleArm::from_parameters`], [`FlexibleArm::with_parameters_in_shapes`]); `None`
+    /// for a model whose constants were computed in f64 and converted. Evaluations along the
+    /// link (Γ(η), the link-point outputs) use these when present.
+    pub fn shapes_in_scalar(&self) -> Option<&ModeShapes<T>> {
+        self.shapes_t.as_ref()
+    }
+    /// The physical parameters the model was built from, in its scalar type.
+    pub fn parameters(&self) -> &ArmParameters<T> {
+        &self.parameters
     }
     /// Number of modes m.
     pub fn modes(&self) -> usize {

@@ -1,7 +1,7 @@
 //! The link-point output y(η) of §4 of the paper, Γ(η), its zeros and η*.
 
 use crate::model::c;
-use crate::{DynamicsError, FlexibleArm, Scalar};
+use crate::{to_f64, DynamicsError, FlexibleArm, Scalar};
 use flexarm_modes::find_root_bracketed;
 use nalgebra::DVector;
 
@@ -24,31 +24,33 @@ impl<T: Scalar> LinkPoint<T> {
     }
 }
 
-/// φ(ξ)/η for one mode, accurate down to η → 0 (limit 0).
+/// φ(ξ)/η for one mode, accurate down to η → 0 (limit 0), in the shape's scalar type.
 ///
 /// For βξ < 0.05 the direct quotient would lose digits (φ ≈ φ''(0)ξ²/2 is computed from O(1)
 /// terms), so the Taylor series about the clamp is used instead. With φ(0) = φ'(0) = 0 and
 /// φ'''' = β⁴φ, the only non-zero derivatives up to the 7th are φ'', φ''', φ⁽⁶⁾ = β⁴φ''(0) and
-/// φ⁽⁷⁾ = β⁴φ'''(0); the first neglected term is (βξ)⁸/8! ≈ 1e-15 relative at βξ = 0.05.
-fn phi_over_eta(shape: &flexarm_modes::ModeShape, xi: f64, length: f64) -> f64 {
-    if xi == 0.0 {
-        return 0.0;
-    }
+/// φ⁽⁷⁾ = β⁴φ'''(0); the first neglected term is (βξ)⁸/8! ≈ 1e-15 relative at βξ = 0.05. The
+/// branch is chosen on the real parts; the series also serves ξ = 0 when ξ carries a
+/// derivative (its η-derivative there is φ''(0)/(2L²)).
+fn phi_over_eta<T: Scalar>(shape: &flexarm_modes::ModeShape<T>, xi: T, length: T) -> T {
     let b = shape.beta();
-    if b * xi < 0.05 {
+    if to_f64(b) * to_f64(xi) < 0.05 {
         let r = shape.root();
         let b4 = b.powi(4);
-        (r.curvature * xi / 2.0
-            + r.shear * xi * xi / 6.0
-            + b4 * (r.curvature * xi.powi(5) / 720.0 + r.shear * xi.powi(6) / 5040.0))
+        let k = |x: f64| c::<T>(x);
+        (r.curvature * xi / k(2.0)
+            + r.shear * xi * xi / k(6.0)
+            + b4 * (r.curvature * xi.powi(5) / k(720.0) + r.shear * xi.powi(6) / k(5040.0)))
             / length
     } else {
-        shape.value(xi).unwrap_or(f64::NAN) / (xi * length)
+        shape.eval_at(xi).value / (xi * length)
     }
 }
 
 impl<T: Scalar> FlexibleArm<T> {
-    /// The link point at η ∈ [0, L] (length units).
+    /// The link point at η ∈ [0, L] (length units). The row Φᵀ(η/L)/η is evaluated in `T`
+    /// from [`FlexibleArm::shapes_in_scalar`] when the model has them (so a dual model carries
+    /// its parameter derivatives), else in f64 and converted.
     pub fn link_point(&self, eta: f64) -> Result<LinkPoint<T>, DynamicsError> {
         let l = self.arm().beam().length();
         if !(0.0..=l).contains(&eta) {
@@ -59,15 +61,117 @@ impl<T: Scalar> FlexibleArm<T> {
             });
         }
         let xi = (eta / l).min(1.0);
-        let row = self
-            .shapes()
-            .shapes()
-            .iter()
-            .map(|s| c::<T>(phi_over_eta(s, xi, l)));
+        let row = if xi == 0.0 {
+            DVector::zeros(self.m)
+        } else if self.shapes_in_scalar().is_some() {
+            // ξ = η/L in T, so that a dual length carries dξ/dL at fixed η.
+            let xi_t = if xi >= 1.0 {
+                T::one()
+            } else {
+                c::<T>(eta) / self.length
+            };
+            self.row_in_scalar(xi_t)
+        } else {
+            let row = self
+                .shapes()
+                .shapes()
+                .iter()
+                .map(|s| c::<T>(phi_over_eta(s, xi, l)));
+            DVector::from_iterator(self.m, row)
+        };
         Ok(LinkPoint {
             eta,
-            phi_over_eta: DVector::from_iterator(self.m, row),
+            phi_over_eta: row,
         })
+    }
+
+    /// Φᵀ(ξ)/η evaluated in `T` (the shapes in `T`, or the f64 shapes converted).
+    fn row_in_scalar(&self, xi: T) -> DVector<T> {
+        let length = self.length;
+        match self.shapes_in_scalar() {
+            Some(shapes) => DVector::from_iterator(
+                self.m,
+                shapes.shapes().iter().map(|s| phi_over_eta(s, xi, length)),
+            ),
+            None => DVector::from_iterator(
+                self.m,
+                self.shapes()
+                    .shapes()
+                    .iter()
+                    .map(|s| phi_over_eta(&s.map(c::<T>), xi, length)),
+            ),
+        }
+    }
+
+    /// Γ(η) = 1 − Φᵀ(η/L) B₂₂⁻¹B₁₂ / η (paper §4) at a position η given in the scalar type, so
+    /// that a dual η carries dΓ/dη (and a multi-dual both dΓ/dη and the parameter derivatives).
+    /// The shapes are evaluated in `T` (those of [`FlexibleArm::shapes_in_scalar`], or the f64
+    /// shapes converted). Errors unless the real part of η lies in [0, L].
+    pub fn gamma_at(&self, eta: T) -> Result<T, DynamicsError> {
+        let l = self.arm().beam().length();
+        let e = to_f64(eta);
+        if !(0.0..=l).contains(&e) {
+            return Err(DynamicsError::PositionOutOfRange {
+                eta: e,
+                length: l,
+                range: "[0, L]",
+            });
+        }
+        let xi = if e / l >= 1.0 {
+            T::one()
+        } else {
+            eta / self.length
+        };
+        Ok(T::one() - self.row_in_scalar(xi).dot(&self.g))
+    }
+
+    /// A simple zero `eta0` of the real model's Γ lifted to `T` by one Newton step in `T`:
+    /// η₀ − [Γ_T(η₀) − Γ(η₀)]/Γ'(η₀), Γ' from a dual evaluation of the real model. The dual
+    /// parts are dη₀ = −(∂Γ/∂p dp)/(∂Γ/∂η), the implicit-function theorem.
+    fn lift_gamma_zero(&self, real: &FlexibleArm<f64>, eta0: f64) -> Result<T, DynamicsError> {
+        let g = self.gamma(eta0)?;
+        let tangent = g - c::<T>(to_f64(g));
+        let slope = real
+            .map(num_dual::Dual64::from)
+            .gamma_at(num_dual::Dual64::new(eta0, 1.0))?
+            .eps;
+        Ok(if slope.is_finite() && slope != 0.0 {
+            c::<T>(eta0) - tangent / c::<T>(slope)
+        } else {
+            c::<T>(eta0)
+        })
+    }
+
+    /// Every zero of Γ on (0, L] ([`FlexibleArm::gamma_zeros`] of the real parts), lifted to
+    /// the scalar type: with a dual model built by [`FlexibleArm::from_parameters`] the dual
+    /// parts are the zeros' derivatives with respect to the parameters.
+    pub fn gamma_zeros_lifted(&self) -> Result<Vec<T>, DynamicsError> {
+        let real = self.real_parts();
+        real.gamma_zeros()?
+            .into_iter()
+            .map(|z| self.lift_gamma_zero(&real, z))
+            .collect()
+    }
+
+    /// η* ([`FlexibleArm::eta_star`] of the real parts), lifted to the scalar type like
+    /// [`FlexibleArm::gamma_zeros_lifted`]: dη*/dp = −(∂Γ/∂p)/(∂Γ/∂η) at η*.
+    ///
+    /// ```
+    /// use flexarm_dynamics::{Arm, ArmParameters, FlexibleArm, Parameter};
+    /// use num_dual::Dual64;
+    /// let arm = Arm::de_luca_siciliano_1989()?;
+    /// let p = ArmParameters::of(&arm).map(Dual64::from).seeded(Parameter::PayloadMass);
+    /// let model = FlexibleArm::from_parameters(&p, 2, arm.basis())?;
+    /// let eta_star = model.eta_star_lifted()?.expect("a zero on the link");
+    /// println!("eta* = {} ft, d eta*/d M_L = {} ft/slug", eta_star.re, eta_star.eps);
+    /// # Ok::<(), flexarm_dynamics::DynamicsError>(())
+    /// ```
+    pub fn eta_star_lifted(&self) -> Result<Option<T>, DynamicsError> {
+        let real = self.real_parts();
+        match real.eta_star()? {
+            None => Ok(None),
+            Some(z) => self.lift_gamma_zero(&real, z).map(Some),
+        }
     }
 
     /// y(η) = θ + Φᵀ(η/L)δ/η (rad) at state x (paper §4).

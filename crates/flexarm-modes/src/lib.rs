@@ -30,6 +30,7 @@ mod beam;
 mod error;
 mod frequency;
 mod identify;
+mod lift;
 mod modal;
 pub mod quadrature;
 mod shape;
@@ -41,5 +42,29 @@ pub use frequency::{
     find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots, MAX_MODES,
 };
 pub use identify::{identify, Candidate, Identification, ModalTargets};
+pub use lift::{frequency_equation_beta_derivative, lift_root};
 pub use modal::ModalQuantities;
 pub use shape::{ModeShape, ShapeValues, EXPONENTIAL_FORM_MIN_BETA};
+
+/// The one scalar bound of the workspace: any real field that is `Copy` (f32, f64, num-dual's
+/// dual numbers, …). Blanket-implemented; re-exported by `flexarm-dynamics`.
+///
+/// The eigenproblem is solved in f64 (root scans and brackets need an ordered, exact type);
+/// a [`ModeShapes`] in another scalar type carries the f64 roots lifted to that type by the
+/// implicit-function theorem ([`lift_root`]), so that dual numbers give the derivatives of every
+/// modal quantity with respect to the payload ratios.
+pub trait Scalar: nalgebra::RealField + Copy {}
+
+impl<T: nalgebra::RealField + Copy> Scalar for T {}
+
+/// Converts an f64 constant into any [`Scalar`] (f32 rounds; a dual number gets a zero
+/// derivative). The one conversion helper of the workspace (nalgebra's `convert`, through
+/// `SupersetOf<f64>`, which every `RealField` implements).
+pub fn cast<T: Scalar>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// The f64 value of a [`Scalar`] (the real part of a dual number).
+pub fn to_f64<T: Scalar>(x: T) -> f64 {
+    x.to_subset_unchecked()
+}
