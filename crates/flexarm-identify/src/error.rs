@@ -236,3 +236,18 @@ fn header_list(found: &[String]) -> String {
         format!("the header has {}", names.join(", "))
     }
 }
+
+pub(crate) fn check_finite_nonnegative(
+    name: &'static str,
+    value: f64,
+) -> Result<f64, IdentifyError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(IdentifyError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
