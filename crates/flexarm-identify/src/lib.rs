@@ -11,18 +11,53 @@
 //!   their Jacobian; [`FiniteDifferences`] supplies the Jacobian of a plain residual function.
 //! * [`LevenbergMarquardt`]: a box-bounded Levenberg–Marquardt solver with Marquardt scaling,
 //!   QR-based steps, cost, step and gradient tolerances, and multi-start fits.
+//! * [`UncertaintyOptions::analyze`]: covariance s² (JᵀJ)⁻¹, standard deviations, correlations
+//!   and identifiability from the SVD of the column-scaled Jacobian; [`Summary`] is its JSON.
+//!
+//! The arm-specific part — residuals that simulate the arm for candidate parameters — lives
+//! with the model and implements [`LeastSquares`].
 //!
 //! ```
-//! use flexarm_identify::{estimate_noise_std, Record};
+//! use flexarm_identify::{
+//!     Evaluation, IdentifyError, LeastSquares, LevenbergMarquardt, Record, Summary,
+//!     UncertaintyOptions, Variance,
+//! };
+//! use nalgebra::{DMatrix, DVector};
+//!
+//! // A recorded free decay θ(t) = a e^(−b t) with a = 0.5 rad, b = 2 /s, plus noise.
 //! let mut csv = String::from("t,torque,theta\n");
-//! for k in 0..2000 {
-//!     let t = k as f64 * 1e-3;
-//!     csv += &format!("{t},0,{}\n", t.sin());
+//! for k in 0..200 {
+//!     let t = k as f64 * 0.01;
+//!     csv += &format!("{t},0,{}\n", 0.5 * (-2.0 * t).exp());
 //! }
-//! let noisy = Record::parse_csv(&csv, "sine.csv")?.with_noise(0.01, 1);
-//! let rms = flexarm_identify::rms(&Record::parse_csv(&csv, "sine.csv")?.theta);
-//! assert!((estimate_noise_std(&noisy.theta) / (0.01 * rms) - 1.0).abs() < 0.1);
-//! # Ok::<(), flexarm_identify::IdentifyError>(())
+//! let record = Record::parse_csv(&csv, "decay.csv")?.with_noise(0.01, 1);
+//!
+//! // The residuals (model − measurement) / σ and their Jacobian.
+//! struct Decay { t: Vec<f64>, theta: Vec<f64>, sigma: f64 }
+//! impl LeastSquares for Decay {
+//!     fn parameters(&self) -> usize { 2 }
+//!     fn evaluate(&mut self, p: &[f64], jacobian: bool) -> Result<Evaluation, IdentifyError> {
+//!         let n = self.t.len();
+//!         let e: Vec<f64> = self.t.iter().map(|t| (-p[1] * t).exp()).collect();
+//!         let r = DVector::from_fn(n, |k, _| (p[0] * e[k] - self.theta[k]) / self.sigma);
+//!         let j = jacobian.then(|| DMatrix::from_fn(n, 2, |k, i| {
+//!             if i == 0 { e[k] / self.sigma } else { -p[0] * self.t[k] * e[k] / self.sigma }
+//!         }));
+//!         Ok(Evaluation::new(r, j))
+//!     }
+//! }
+//! let sigma = flexarm_identify::estimate_noise_std(&record.theta);
+//! let mut problem = Decay { t: record.t.clone(), theta: record.theta.clone(), sigma };
+//! let fit = LevenbergMarquardt::new()
+//!     .lower_bounds(vec![0.0, 0.0])
+//!     .minimize(&mut problem, &[1.0, 1.0])?;
+//! assert!(fit.converged);
+//! let u = UncertaintyOptions::new().variance(Variance::ReducedChiSquare).analyze(&fit)?;
+//! let (b, std_b) = (fit.parameters[1], u.std[1].unwrap());
+//! assert!((b - 2.0).abs() < 4.0 * std_b);
+//! let summary = Summary::new(&["a", "b"], &fit, &u)?;
+//! assert!(summary.parameters.iter().all(|(_, p)| p.identifiable));
+//! # Ok::<(), IdentifyError>(())
 //! ```
 
 mod error;
@@ -31,6 +66,8 @@ mod multistart;
 mod noise;
 mod problem;
 mod record;
+mod stats;
+mod summary;
 
 pub use error::IdentifyError;
 pub use lm::{Fit, LevenbergMarquardt, Termination, Tolerances};
@@ -38,3 +75,8 @@ pub use multistart::{MultiStart, SAME_COST, SAME_PARAMETER};
 pub use noise::{estimate_noise_std, rms};
 pub use problem::{Evaluation, FiniteDifferences, LeastSquares};
 pub use record::{Record, MIN_ROWS, TIME_UNIFORMITY};
+pub use stats::{
+    NotIdentifiable, Uncertainty, UncertaintyOptions, Variance, DEFAULT_MAX_RELATIVE_STD,
+    DEFAULT_RANK_TOLERANCE, LOADING_TOLERANCE,
+};
+pub use summary::{ParameterSummary, Summary};
