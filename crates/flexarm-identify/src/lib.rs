@@ -60,6 +60,7 @@
 //! # Ok::<(), IdentifyError>(())
 //! ```
 
+mod arm;
 mod error;
 mod lm;
 mod multistart;
@@ -69,6 +70,7 @@ mod record;
 mod stats;
 mod summary;
 
+pub use arm::ArmResiduals;
 pub use error::IdentifyError;
 pub use lm::{Fit, LevenbergMarquardt, Termination, Tolerances};
 pub use multistart::{MultiStart, SAME_COST, SAME_PARAMETER};
