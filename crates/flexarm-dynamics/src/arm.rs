@@ -325,7 +325,7 @@ impl ArmParameters<num_dual::Dual64> {
 
 impl<const N: usize> ArmParameters<num_dual::DualSVec64<N>> {
     /// The real parameters `p` with `directions[k]` seeded in derivative slot k: the slots of
-    /// a model built from it are ∂/∂directions[k], all N in one pass (forward mode).
+    /// a model built from it are ∂/∂`directions[k]`, all N in one pass (forward mode).
     pub fn seeded_directions(p: &ArmParameters<f64>, directions: [Parameter; N]) -> Self {
         let mut out = p.map(num_dual::DualSVec64::<N>::from_re);
         for (k, d) in directions.into_iter().enumerate() {
