@@ -40,6 +40,7 @@ macro_rules! say {
 }
 
 mod analysis_cli;
+mod identify_cli;
 mod sweep_cli;
 
 fn flush_stdout() {
@@ -179,6 +180,14 @@ enum Command {
     /// hub torque to y(eta) (theta at eta = 0): of the m-mode linearization at rest, or with
     /// --exact of the exact Euler-Bernoulli beam.
     Zeros(analysis_cli::ZerosArgs),
+    /// Identifies arm parameters from a recorded response (torque, hub angle, optionally the
+    /// tip deflection): weighted least squares on the replayed record with the exact
+    /// dual-number Jacobian; values, standard deviations, correlations, and which parameters
+    /// the record cannot identify.
+    Identify(identify_cli::IdentifyArgs),
+    /// Writes a record for `flexarm identify` from a run's trajectory.csv (columns t, torque,
+    /// theta, tip_deflection), optionally with Gaussian noise or without the tip channel.
+    Record(identify_cli::RecordArgs),
     /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
     /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
     /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
@@ -320,6 +329,8 @@ fn run(cli: Cli) -> AnyResult<u8> {
             sample_time,
         } => analysis_cli::run_stability(arm, json, &eta, sample_time).map(|_| exit::OK),
         Command::Zeros(args) => analysis_cli::run_zeros(&args).map(|_| exit::OK),
+        Command::Identify(args) => identify_cli::run_identify(&args).map(|_| exit::OK),
+        Command::Record(args) => identify_cli::run_record(&args).map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,
