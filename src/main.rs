@@ -41,6 +41,7 @@ macro_rules! say {
 
 mod analysis_cli;
 mod identify_cli;
+mod sensitivity_cli;
 mod sweep_cli;
 
 fn flush_stdout() {
@@ -188,6 +189,10 @@ enum Command {
     /// Writes a record for `flexarm identify` from a run's trajectory.csv (columns t, torque,
     /// theta, tip_deflection), optionally with Gaussian noise or without the tip channel.
     Record(identify_cli::RecordArgs),
+    /// Derivatives of a scenario's metrics (max joint error, max tip x-error, residual
+    /// vibration, peak torque) with respect to the plant's physical parameters, by dual numbers
+    /// through the whole run (the controller fixed at the nominal arm).
+    Sensitivity(sensitivity_cli::SensitivityArgs),
     /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
     /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
     /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
@@ -331,6 +336,7 @@ fn run(cli: Cli) -> AnyResult<u8> {
         Command::Zeros(args) => analysis_cli::run_zeros(&args).map(|_| exit::OK),
         Command::Identify(args) => identify_cli::run_identify(&args).map(|_| exit::OK),
         Command::Record(args) => identify_cli::run_record(&args).map(|_| exit::OK),
+        Command::Sensitivity(args) => sensitivity_cli::run_sensitivity(&args).map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,

@@ -23,7 +23,9 @@ fn run_true_arm(root: &Path) -> String {
 
 fn record(root: &Path, trajectory: &str, extra: &[&str], name: &str) -> String {
     let out = root.join(name).display().to_string();
-    let mut args = vec!["record", trajectory, "--noise", "0.01", "--seed", "1", "--out", &out];
+    let mut args = vec![
+        "record", trajectory, "--noise", "0.01", "--seed", "1", "--out", &out,
+    ];
     args.extend_from_slice(extra);
     let (code, _, err) = flexarm(&args);
     assert_eq!(code, 0, "{err}");
@@ -81,7 +83,10 @@ fn recovers_ei_payload_and_damping_from_a_noisy_record() {
         .iter()
         .map(|s| s.as_str().unwrap())
         .collect();
-    assert_eq!(order, ["flexural_rigidity", "payload_mass", "modal_damping"]);
+    assert_eq!(
+        order,
+        ["flexural_rigidity", "payload_mass", "modal_damping"]
+    );
     let c = &v["correlation"];
     assert_eq!(c[0][0], 1.0);
     assert_eq!(c[0][1], c[1][0]);
@@ -145,7 +150,10 @@ fn bad_records_and_keys_are_refused_with_the_file_line_and_column() {
     std::fs::write(&bad, "t,torque,theta\n0,0,0\n0.001,1,0.1\n0.002,0,0.3\n").unwrap();
     let (code, _, err) = flexarm(&["identify", bad.to_str().unwrap(), "--fit", "payload_mas"]);
     assert_eq!(code, 1);
-    assert!(err.contains("payload_mas") && err.contains("payload_mass"), "{err}");
+    assert!(
+        err.contains("payload_mas") && err.contains("payload_mass"),
+        "{err}"
+    );
     let (code, _, err) = flexarm(&["identify", "/nonexistent/r.csv", "--fit", "payload_mass"]);
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent/r.csv"), "{err}");

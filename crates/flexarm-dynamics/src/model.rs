@@ -184,7 +184,7 @@ impl<T: Scalar> FlexibleArm<T> {
                 Self::build(p, &arm, shapes, shapes_t.clone(), Some(shapes_t), |x| x)
             }
             ModeBasis::ClampedFree => {
-                Self::with_parameters_in_shapes(p, ModeShapes::new(modes, 0.0, 0.0)?)
+                Self::with_parameters_in_shapes(p, basis, ModeShapes::new(modes, 0.0, 0.0)?)
             }
         }
     }
@@ -192,16 +192,18 @@ impl<T: Scalar> FlexibleArm<T> {
     /// The arm with parameters `p` (in the scalar type) expressed in fixed f64 `shapes` (a
     /// nominal arm's basis, as in [`FlexibleArm::with_shapes`]), every constant computed in
     /// `T`, so that a dual `T` gives the derivatives of the model with respect to the
-    /// parameters with the basis held fixed. `shapes.len()` is the number of modes.
+    /// parameters with the basis held fixed. `shapes.len()` is the number of modes; `basis`
+    /// only labels the arm ([`FlexibleArm::arm`]).
     ///
     /// Errors: as [`FlexibleArm::from_parameters`].
     pub fn with_parameters_in_shapes(
         p: &ArmParameters<T>,
+        basis: ModeBasis,
         shapes: ModeShapes,
     ) -> Result<Self, DynamicsError> {
         let m = shapes.len();
         check_size(m)?;
-        let arm = p.arm(m, ModeBasis::ClampedFree)?;
+        let arm = p.arm(m, basis)?;
         let shapes_t = shapes.map(c::<T>);
         Self::build(p, &arm, shapes, shapes_t.clone(), Some(shapes_t), |x| x)
     }

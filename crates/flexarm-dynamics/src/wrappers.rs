@@ -19,7 +19,7 @@
 //! ```
 
 use crate::arm::non_negative;
-use crate::{cast, ArmKinematics, DynamicsError, FlexibleArm, Plant, Scalar};
+use crate::{cast, to_f64, ArmKinematics, DynamicsError, FlexibleArm, Plant, Scalar};
 use std::cell::Cell;
 
 fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
@@ -147,8 +147,15 @@ impl<P> HubFriction<P> {
     }
     /// τ_f(θ̇) = b θ̇ + τ_c tanh(θ̇/v_s).
     pub fn friction_torque<T: Scalar>(&self, theta_dot: T) -> T {
-        cast::<T>(self.viscous) * theta_dot
-            + cast::<T>(self.coulomb) * (theta_dot / cast::<T>(self.velocity)).tanh()
+        let z = theta_dot / cast::<T>(self.velocity);
+        // tanh z is ±1 in f64 beyond |z| ≈ 19.1 (so this is bit-identical for f64), and a
+        // dual number's tanh may be evaluated as sinh/cosh, which overflow to ∞/∞ there.
+        let tanh = if to_f64(z).abs() > 20.0 {
+            cast::<T>(to_f64(z).signum())
+        } else {
+            z.tanh()
+        };
+        cast::<T>(self.viscous) * theta_dot + cast::<T>(self.coulomb) * tanh
     }
     /// The wrapped plant.
     pub fn inner(&self) -> &P {

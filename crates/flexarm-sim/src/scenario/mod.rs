@@ -31,8 +31,8 @@ pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
 use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
 use crate::{Observer, Settings, SimError, Simulation};
 use flexarm_control::{
-    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PdFeedforward,
-    PointInversion, RestToRest, StableInversion, StableOptions, Trajectory,
+    Controller, Cycloidal, Gains, InversionOptions, JointInversion, RestToRest, StableInversion,
+    StableOptions, Trajectory,
 };
 use flexarm_dynamics::modes::ModeShapes;
 use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
@@ -386,16 +386,8 @@ impl Scenario {
         let x0 = &self.initial_state;
         let delta0: Vec<f64> = x0[1..m + 1].to_vec();
         let delta_dot0: Vec<f64> = x0[mm + 2..mm + 2 + m].to_vec();
-        Ok(match self.controller_kind {
-            ControllerKind::None => Box::new(()),
-            ControllerKind::Pd => Box::new(Pd::new(model, self.gains)),
-            ControllerKind::PdFeedforward => Box::new(PdFeedforward::new(model, self.gains)),
-            ControllerKind::JointInversion => Box::new(JointInversion::closed_loop(
-                model,
-                self.gains,
-                self.options,
-            )?),
-            ControllerKind::JointInversionOpenLoop => Box::new(JointInversion::open_loop(
+        match self.controller_kind {
+            ControllerKind::JointInversionOpenLoop => Ok(Box::new(JointInversion::open_loop(
                 model,
                 self.gains,
                 &self.trajectory,
@@ -403,14 +395,12 @@ impl Scenario {
                 &delta_dot0,
                 self.settings.duration,
                 self.options,
-            )?),
-            ControllerKind::PointInversion { eta } => {
-                Box::new(PointInversion::new(model, eta, self.gains, self.options)?)
-            }
+            )?)),
             ControllerKind::StableInversion { .. } => {
                 unreachable!("stable inversion is built by timed_controller_on")
             }
-        })
+            _ => self.generic_law_on(model),
+        }
     }
 
     /// The sensor chain of `[sensor]`: the arm state in the controller's modes, then the

@@ -1,0 +1,251 @@
+//! Sensitivities of a scenario's metrics to the plant's physical parameters, by forward-mode
+//! dual numbers through the whole sampled-data run.
+
+use crate::scenario::{ControllerKind, Scenario};
+use crate::{SimError, Simulation, Solver};
+use flexarm_control::{
+    Controller, JointInversion, Pd, PdFeedforward, PointInversion, Reference, Trajectory,
+};
+use flexarm_dynamics::modes::ModeShapes;
+use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
+use flexarm_dynamics::{cast, to_f64, ArmParameters, FlexibleArm, Parameter, Plant, Scalar};
+use num_dual::Dual64;
+
+/// The metrics whose sensitivities [`Scenario::sensitivity`] computes, in its output order.
+pub const SENSITIVITY_METRICS: [&str; 4] = [
+    "max_joint_error_deg",
+    "max_tip_x_error",
+    "residual_vibration",
+    "max_abs_torque",
+];
+
+/// One metric of a run with its derivatives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricSensitivity {
+    /// The metric's name (one of [`SENSITIVITY_METRICS`]).
+    pub name: &'static str,
+    /// Its value (of the RK4 run the derivatives belong to).
+    pub value: f64,
+    /// ∂value/∂p for each parameter of [`Sensitivity::parameters`], in the same order.
+    pub derivatives: Vec<f64>,
+    /// The time (s) of the maximising sample: the metric is a maximum over the samples, and
+    /// its derivative is that of this sample (the maximum is differentiable where the
+    /// maximiser is unique, which almost every run has).
+    pub at_time: f64,
+}
+
+/// The sensitivities of a scenario's metrics (see [`Scenario::sensitivity`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensitivity {
+    /// The plant parameters differentiated with respect to.
+    pub parameters: Vec<Parameter>,
+    /// One entry per metric of [`SENSITIVITY_METRICS`].
+    pub metrics: Vec<MetricSensitivity>,
+    /// The solver of the differentiated runs.
+    pub solver: Solver,
+}
+
+/// A reference that does not depend on the parameters, in any scalar type.
+struct Lifted<'a>(&'a dyn Trajectory<f64>);
+
+impl<T: Scalar> Trajectory<T> for Lifted<'_> {
+    fn sample(&self, t: T) -> Reference<T> {
+        let r = self.0.sample(to_f64(t));
+        Reference {
+            y: cast(r.y),
+            y_dot: cast(r.y_dot),
+            y_ddot: cast(r.y_ddot),
+        }
+    }
+}
+
+/// (max |e|, the sample's e with its sign, its index) over the samples of `e`.
+fn max_abs<T: Scalar>(e: impl Iterator<Item = T>) -> Option<(T, usize)> {
+    let mut best: Option<(T, usize)> = None;
+    for (k, v) in e.enumerate() {
+        let a = to_f64(v).abs();
+        if best.is_none_or(|(b, _)| a > to_f64(b).abs()) {
+            best = Some((v, k));
+        }
+    }
+    best.map(|(v, k)| (if to_f64(v) < 0.0 { -v } else { v }, k))
+}
+
+impl Scenario {
+    /// The RK4 solver of the differentiated runs: the scenario's own when it is RK4, else RK4
+    /// with the fewest substeps that keep h·ω_max ≤ 0.05 for the plant's fastest mode (the
+    /// adaptive solvers are f64-only; at that step RK4's relative error per step is about
+    /// (hω)⁵/120 ≈ 3e-9).
+    pub fn sensitivity_solver(&self) -> Result<Solver, SimError> {
+        if let Solver::Rk4 { .. } = self.settings.solver {
+            return Ok(self.settings.solver);
+        }
+        let (_, plant) = self.models()?;
+        let w = plant.fastest_mode_frequency();
+        let substeps = ((w * self.settings.sample_time / 0.05).ceil() as usize).max(1);
+        Ok(Solver::Rk4 { substeps })
+    }
+
+    /// The metrics of the scenario's run with the plant's parameters `p` (f64), by the solver
+    /// of [`Scenario::sensitivity_solver`]: the values whose derivatives
+    /// [`Scenario::sensitivity`] computes (a finite-difference check runs this at perturbed
+    /// parameters).
+    pub fn sensitivity_metrics(&self, p: &ArmParameters<f64>) -> Result<Vec<(f64, f64)>, SimError> {
+        self.metrics_in(p, self.sensitivity_solver()?)
+    }
+
+    /// ∂metric/∂p of the metrics of [`SENSITIVITY_METRICS`] for the plant parameters `wrt`:
+    /// the run is repeated with the plant built from dual parameters (one forward-mode pass per
+    /// parameter), the controller and its model held at the nominal arm (the sensitivity of a
+    /// fixed design to the true arm), the plant in the controller's mode shapes as in
+    /// [`Scenario::run`] (the basis does not move with the parameters).
+    ///
+    /// Supported: the laws `none`, `pd`, `pd-feedforward`, `joint-inversion` and
+    /// `point-inversion`, the plant wrappers, no `[sensor]` table; others are refused with
+    /// [`SimError::Refused`]. A run that diverges is an error (with its partial record). With
+    /// a torque limit the metrics are only piecewise smooth (the derivative is that of the
+    /// current saturation pattern).
+    ///
+    /// ```
+    /// use flexarm_dynamics::Parameter;
+    /// use flexarm_sim::Scenario;
+    /// let s = Scenario::from_toml("[controller]\nkind = \"pd\"\n[simulation]\nduration = 1.0\n", "pd")?;
+    /// let d = s.sensitivity(&[Parameter::PayloadMass])?;
+    /// let joint = &d.metrics[0];
+    /// println!("{} = {} deg, d/dM_L = {} deg/slug", joint.name, joint.value, joint.derivatives[0]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn sensitivity(&self, wrt: &[Parameter]) -> Result<Sensitivity, SimError> {
+        let solver = self.sensitivity_solver()?;
+        let base = ArmParameters::of(&self.plant_arm);
+        let values = self.metrics_in(&base, solver)?;
+        let mut metrics: Vec<MetricSensitivity> = SENSITIVITY_METRICS
+            .iter()
+            .zip(&values)
+            .map(|(&name, &(value, at_time))| MetricSensitivity {
+                name,
+                value,
+                derivatives: Vec::with_capacity(wrt.len()),
+                at_time,
+            })
+            .collect();
+        for &p in wrt {
+            let dual = self.metrics_in(&base.map(Dual64::from).seeded(p), solver)?;
+            for (m, (v, _)) in metrics.iter_mut().zip(dual) {
+                m.derivatives.push(v.eps);
+            }
+        }
+        Ok(Sensitivity {
+            parameters: wrt.to_vec(),
+            metrics,
+            solver,
+        })
+    }
+
+    /// The law of the scenario on `model`, for the laws that exist in every scalar type.
+    pub(crate) fn generic_law_on<T: Scalar + Send>(
+        &self,
+        model: &FlexibleArm<T>,
+    ) -> Result<Box<dyn Controller<T> + Send>, SimError> {
+        Ok(match self.controller_kind {
+            ControllerKind::None => Box::new(()),
+            ControllerKind::Pd => Box::new(Pd::new(model, self.gains)),
+            ControllerKind::PdFeedforward => Box::new(PdFeedforward::new(model, self.gains)),
+            ControllerKind::JointInversion => Box::new(JointInversion::closed_loop(
+                model,
+                self.gains,
+                self.options,
+            )?),
+            ControllerKind::PointInversion { eta } => {
+                Box::new(PointInversion::new(model, eta, self.gains, self.options)?)
+            }
+            other => {
+                return Err(SimError::Refused {
+                    reason: format!(
+                        "{}: `controller.kind` = \"{}\" has no dual-number form (it is built \
+                         in f64 only); sensitivities support none, pd, pd-feedforward, \
+                         joint-inversion and point-inversion",
+                        self.path,
+                        other.as_str()
+                    ),
+                })
+            }
+        })
+    }
+
+    /// The metrics (value, time of the maximising sample) of the run with plant parameters
+    /// `p` in `T`.
+    fn metrics_in<T: Scalar + Send>(
+        &self,
+        p: &ArmParameters<T>,
+        solver: Solver,
+    ) -> Result<Vec<(T, f64)>, SimError> {
+        if self.sensor.encoder_counts_per_rev.is_some()
+            || self.sensor.noise.is_some()
+            || self.sensor.delay_samples > 0
+        {
+            return Err(SimError::Refused {
+                reason: format!(
+                    "{}: sensitivities are computed without a `[sensor]` table (quantization \
+                     and noise are not differentiable); remove it",
+                    self.path
+                ),
+            });
+        }
+        let nominal = FlexibleArm::<f64>::new(&self.nominal)?;
+        let design = nominal.map(cast::<T>);
+        let mut law = self.generic_law_on(&design)?;
+        let shapes = if self.plant_arm.modes() == nominal.modes() {
+            nominal.shapes().clone()
+        } else {
+            ModeShapes::for_beam(
+                self.nominal.beam(),
+                self.nominal.basis(),
+                self.plant_arm.modes(),
+            )
+            .map_err(flexarm_dynamics::DynamicsError::from)?
+        };
+        let arm = FlexibleArm::with_parameters_in_shapes(p, self.plant_arm.basis(), shapes)?;
+        let o = self.plant_options;
+        let mut plant: Box<dyn Plant<T>> = Box::new(arm);
+        if let Some((b, tc, vs)) = o.friction {
+            plant = Box::new(HubFriction::new(plant, b, tc, vs)?);
+        }
+        if let Some(ta) = o.actuator_time_constant {
+            plant = Box::new(FirstOrderActuator::new(plant, ta)?);
+        }
+        if let Some(limit) = o.torque_limit {
+            plant = Box::new(TorqueSaturation::new(plant, limit)?);
+        }
+        let mut settings = self.settings;
+        settings.solver = solver;
+        let x0: Vec<T> = self.initial_state.iter().map(|&x| cast(x)).collect();
+        let reference = Lifted(&self.trajectory);
+        let sim: Simulation<T> = Simulation::builder(plant.as_ref(), law.as_mut(), &reference)
+            .initial_state(&x0)
+            .settings(settings)
+            .run()?;
+        let r = &sim.record;
+        let deg: T = cast(180.0 / std::f64::consts::PI);
+        let at = |k: usize| r.t[k];
+        let joint = max_abs(
+            r.theta
+                .iter()
+                .zip(&r.theta_ref)
+                .map(|(&a, &b)| (a - b) * deg),
+        );
+        let tip = max_abs(r.tip_x.iter().zip(&r.tip_x_ref).map(|(&a, &b)| a - b));
+        let end = Trajectory::<f64>::duration(&self.trajectory).unwrap_or(0.0);
+        let first = r.t.iter().position(|&t| t >= end).unwrap_or(r.t.len());
+        let residual =
+            max_abs(r.tip_deflection[first..].iter().copied()).map(|(v, k)| (v, k + first));
+        let torque = max_abs(r.torque.iter().copied());
+        Ok([joint, tip, residual, torque]
+            .into_iter()
+            .map(|m| match m {
+                Some((v, k)) => (v, at(k)),
+                None => (T::zero(), f64::NAN),
+            })
+            .collect())
+    }
+}
