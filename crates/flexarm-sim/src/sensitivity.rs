@@ -6,9 +6,7 @@ use crate::{SimError, Simulation, Solver};
 use flexarm_control::{
     Controller, JointInversion, Pd, PdFeedforward, PointInversion, Reference, Trajectory,
 };
-use flexarm_dynamics::modes::ModeShapes;
-use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
-use flexarm_dynamics::{cast, to_f64, ArmParameters, FlexibleArm, Parameter, Plant, Scalar};
+use flexarm_dynamics::{cast, to_f64, ArmParameters, FlexibleArm, Parameter, Scalar};
 use num_dual::Dual64;
 
 /// The metrics whose sensitivities [`Scenario::sensitivity`] computes, in its output order.
@@ -195,28 +193,9 @@ impl Scenario {
         let nominal = FlexibleArm::<f64>::new(&self.nominal)?;
         let design = nominal.map(cast::<T>);
         let mut law = self.generic_law_on(&design)?;
-        let shapes = if self.plant_arm.modes() == nominal.modes() {
-            nominal.shapes().clone()
-        } else {
-            ModeShapes::for_beam(
-                self.nominal.beam(),
-                self.nominal.basis(),
-                self.plant_arm.modes(),
-            )
-            .map_err(flexarm_dynamics::DynamicsError::from)?
-        };
+        let shapes = self.plant_shapes(&nominal)?;
         let arm = FlexibleArm::with_parameters_in_shapes(p, self.plant_arm.basis(), shapes)?;
-        let o = self.plant_options;
-        let mut plant: Box<dyn Plant<T>> = Box::new(arm);
-        if let Some((b, tc, vs)) = o.friction {
-            plant = Box::new(HubFriction::new(plant, b, tc, vs)?);
-        }
-        if let Some(ta) = o.actuator_time_constant {
-            plant = Box::new(FirstOrderActuator::new(plant, ta)?);
-        }
-        if let Some(limit) = o.torque_limit {
-            plant = Box::new(TorqueSaturation::new(plant, limit)?);
-        }
+        let plant = self.plant_on(arm)?;
         let mut settings = self.settings;
         settings.solver = solver;
         let x0: Vec<T> = self.initial_state.iter().map(|&x| cast(x)).collect();

@@ -36,7 +36,7 @@ use flexarm_control::{
 };
 use flexarm_dynamics::modes::ModeShapes;
 use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
-use flexarm_dynamics::{Arm, FlexibleArm, Plant};
+use flexarm_dynamics::{Arm, FlexibleArm, Plant, Scalar};
 use std::path::Path;
 
 /// The error of building a model of the `[arm]` of file `path`, naming the `arm.*` keys to blame
@@ -255,7 +255,16 @@ impl Scenario {
     }
 
     fn plant_model(&self, model: &FlexibleArm<f64>) -> Result<FlexibleArm<f64>, SimError> {
-        let shapes = if self.plant_arm.modes() == model.modes() {
+        Ok(FlexibleArm::<f64>::with_shapes(
+            &self.plant_arm,
+            self.plant_shapes(model)?,
+        )?)
+    }
+
+    /// The plant's assumed modes: the controller's shapes, extended to the plant's number of
+    /// modes.
+    pub(crate) fn plant_shapes(&self, model: &FlexibleArm<f64>) -> Result<ModeShapes, SimError> {
+        Ok(if self.plant_arm.modes() == model.modes() {
             model.shapes().clone()
         } else {
             ModeShapes::for_beam(
@@ -264,15 +273,14 @@ impl Scenario {
                 self.plant_arm.modes(),
             )
             .map_err(flexarm_dynamics::DynamicsError::from)?
-        };
-        Ok(FlexibleArm::<f64>::with_shapes(&self.plant_arm, shapes)?)
+        })
     }
 
     /// The plant: the arm model wrapped in hub friction, the actuator and the saturation as
-    /// configured (innermost first).
-    pub fn plant_on(&self, arm: FlexibleArm<f64>) -> Result<Box<dyn Plant<f64>>, SimError> {
+    /// configured (innermost first), in any scalar type.
+    pub fn plant_on<T: Scalar>(&self, arm: FlexibleArm<T>) -> Result<Box<dyn Plant<T>>, SimError> {
         let o = self.plant_options;
-        let mut plant: Box<dyn Plant<f64>> = Box::new(arm);
+        let mut plant: Box<dyn Plant<T>> = Box::new(arm);
         if let Some((b, tc, vs)) = o.friction {
             plant = Box::new(HubFriction::new(plant, b, tc, vs)?);
         }
