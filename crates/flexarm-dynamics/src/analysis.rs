@@ -157,7 +157,8 @@ impl FlexibleArm<f64> {
                 stability: Stability::AsymptoticallyStable,
             });
         }
-        let a = self.zero_dynamics_matrix(eta, gamma)?;
+        let row = self.link_point(eta)?.phi_over_eta().clone();
+        let a = self.zero_dynamics_matrix(&row, eta, gamma)?;
         let eigenvalues = eigenvalues(&a, "zero dynamics")?;
         let stability = Stability::of(&eigenvalues);
         Ok(ZeroDynamics {
@@ -177,10 +178,14 @@ impl<T: Scalar> FlexibleArm<T> {
     /// ε‖A‖κ then falls from about 10⁻⁹ to 10⁻¹³ relative at the fastest modes (which a
     /// finite-difference test of the eigenvalue derivatives needs). Errors where Γ(η)
     /// (`gamma`, its real part) vanishes.
-    fn zero_dynamics_matrix(&self, eta: f64, gamma: f64) -> Result<DMatrix<T>, DynamicsError> {
+    fn zero_dynamics_matrix(
+        &self,
+        row: &DVector<T>,
+        eta: f64,
+        gamma: f64,
+    ) -> Result<DMatrix<T>, DynamicsError> {
         let m = self.m;
-        let p = self.link_point(eta)?;
-        let inertia = self.b22() - self.b12() * p.phi_over_eta().transpose();
+        let inertia = self.b22() - self.b12() * row.transpose();
         let minv = inertia
             .try_inverse()
             .filter(|_| gamma.abs() > 1e-12)
@@ -239,13 +244,31 @@ impl<T: Scalar> FlexibleArm<T> {
     /// A repeated eigenvalue (|λ_i − λ_j| < 1e-9 |λ_i|) has no derivative and is refused with
     /// [`DynamicsError::Eigen`].
     pub fn zero_dynamics_eigenvalues(&self, eta: f64) -> Result<Vec<Complex<T>>, DynamicsError> {
-        let real = self.real_parts();
+        let row = self.link_point(eta)?.phi_over_eta().clone();
         let gamma = to_f64(self.gamma(eta)?);
-        let m = self.m;
-        if m == 0 {
+        self.lifted_zero_dynamics(&row, eta, gamma)
+    }
+
+    /// [`FlexibleArm::zero_dynamics_eigenvalues`] at a position η in the scalar type, so that
+    /// a dual η carries dλ/dη (the zero dynamics of y(η) as the output point moves; they grow
+    /// without bound as η approaches η*, where Γ vanishes).
+    pub fn zero_dynamics_eigenvalues_at(&self, eta: T) -> Result<Vec<Complex<T>>, DynamicsError> {
+        let row = self.row_at(eta)?;
+        let gamma = to_f64(self.gamma_at(eta)?);
+        self.lifted_zero_dynamics(&row, to_f64(eta), gamma)
+    }
+
+    fn lifted_zero_dynamics(
+        &self,
+        row: &DVector<T>,
+        eta: f64,
+        gamma: f64,
+    ) -> Result<Vec<Complex<T>>, DynamicsError> {
+        if self.m == 0 {
             return Ok(Vec::new());
         }
-        let a = self.zero_dynamics_matrix(eta, gamma)?;
+        let real = self.real_parts();
+        let a = self.zero_dynamics_matrix(row, eta, gamma)?;
         let a_re = a.map(to_f64);
         let lift = lift_eigenvalues(&a, &a_re)?;
         // Same order as the f64 zero dynamics of the real parts.

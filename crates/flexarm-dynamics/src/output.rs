@@ -108,6 +108,11 @@ impl<T: Scalar> FlexibleArm<T> {
     /// The shapes are evaluated in `T` (those of [`FlexibleArm::shapes_in_scalar`], or the f64
     /// shapes converted). Errors unless the real part of η lies in [0, L].
     pub fn gamma_at(&self, eta: T) -> Result<T, DynamicsError> {
+        Ok(T::one() - self.row_at(eta)?.dot(&self.g))
+    }
+
+    /// The row Φᵀ(η/L)/η at a position η in the scalar type (see [`FlexibleArm::gamma_at`]).
+    pub(crate) fn row_at(&self, eta: T) -> Result<DVector<T>, DynamicsError> {
         let l = self.arm().beam().length();
         let e = to_f64(eta);
         if !(0.0..=l).contains(&e) {
@@ -122,7 +127,7 @@ impl<T: Scalar> FlexibleArm<T> {
         } else {
             eta / self.length
         };
-        Ok(T::one() - self.row_in_scalar(xi).dot(&self.g))
+        Ok(self.row_in_scalar(xi))
     }
 
     /// A simple zero `eta0` of the real model's Γ lifted to `T` by one Newton step in `T`:

@@ -297,3 +297,52 @@ proptest! {
         check(&p, modes, ModeBasis::ClampedMass, &[0.3, 0.8]);
     }
 }
+
+/// dλ/dη of the zero-dynamics eigenvalues at a dual η against Richardson differences of the
+/// f64 zero dynamics, on both sides of η* (the balanced eigenproblem keeps the differences
+/// accurate to about 1e-9).
+#[test]
+fn zero_dynamics_eigenvalues_at_a_dual_position() {
+    let arm = Arm::de_luca_siciliano_1989()
+        .unwrap()
+        .with_modal_damping(0.1)
+        .unwrap();
+    let real = FlexibleArm::<f64>::new(&arm).unwrap();
+    let model = real.map(Dual64::from);
+    let eta_star = real.eta_star().unwrap().unwrap();
+    for eta in [0.3, 0.9, 0.8 * eta_star, 1.3 * eta_star, 3.5] {
+        let d = model
+            .zero_dynamics_eigenvalues_at(Dual64::new(eta, 1.0))
+            .unwrap();
+        let ev = |e: f64| real.zero_dynamics(e).unwrap().eigenvalues;
+        let c = |h: f64| -> Vec<(f64, f64)> {
+            ev(eta + h)
+                .iter()
+                .zip(ev(eta - h))
+                .map(|(a, b)| ((a.re - b.re) / (2.0 * h), (a.im - b.im) / (2.0 * h)))
+                .collect()
+        };
+        let h = 1e-4;
+        let (c1, c2) = (c(h), c(h / 2.0));
+        let scale = d
+            .iter()
+            .map(|z| z.im.eps.abs().max(z.re.eps.abs()))
+            .fold(1.0, f64::max);
+        for (k, (z, (a, b))) in d.iter().zip(c1.iter().zip(&c2)).enumerate() {
+            let r = ev(eta)[k];
+            assert!(
+                (z.re.re - r.re).abs() <= 1e-12 * r.norm(),
+                "real part at {eta}: {} vs {}",
+                z.re.re,
+                r.re
+            );
+            let fd = ((4.0 * b.0 - a.0) / 3.0, (4.0 * b.1 - a.1) / 3.0);
+            for (what, ad, fd) in [("re", z.re.eps, fd.0), ("im", z.im.eps, fd.1)] {
+                assert!(
+                    (ad - fd).abs() <= 1e-6 * fd.abs() + 1e-8 * scale,
+                    "d {what} lambda_{k} / d eta at {eta}: {ad} vs {fd}"
+                );
+            }
+        }
+    }
+}

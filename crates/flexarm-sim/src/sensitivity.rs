@@ -7,7 +7,8 @@ use flexarm_control::{
     Controller, JointInversion, Pd, PdFeedforward, PointInversion, Reference, Trajectory,
 };
 use flexarm_dynamics::{cast, to_f64, ArmParameters, FlexibleArm, Parameter, Scalar};
-use num_dual::Dual64;
+use nalgebra::{Const, U1};
+use num_dual::DualSVec64;
 
 /// The metrics whose sensitivities [`Scenario::sensitivity`] computes, in its output order.
 pub const SENSITIVITY_METRICS: [&str; 4] = [
@@ -93,8 +94,8 @@ impl Scenario {
     }
 
     /// ∂metric/∂p of the metrics of [`SENSITIVITY_METRICS`] for the plant parameters `wrt`:
-    /// the run is repeated with the plant built from dual parameters (one forward-mode pass per
-    /// parameter), the controller and its model held at the nominal arm (the sensitivity of a
+    /// the run is repeated once with the plant built from vector-dual parameters (one
+    /// derivative slot per parameter, all directions in one forward-mode pass), the controller and its model held at the nominal arm (the sensitivity of a
     /// fixed design to the true arm), the plant in the controller's mode shapes as in
     /// [`Scenario::run`] (the basis does not move with the parameters).
     ///
@@ -127,11 +128,36 @@ impl Scenario {
                 at_time,
             })
             .collect();
-        for &p in wrt {
-            let dual = self.metrics_in(&base.map(Dual64::from).seeded(p), solver)?;
-            for (m, (v, _)) in metrics.iter_mut().zip(dual) {
-                m.derivatives.push(v.eps);
+        for (i, p) in wrt.iter().enumerate() {
+            if wrt[..i].contains(p) {
+                return Err(SimError::Refused {
+                    reason: format!("`{p}` is named twice among the parameters to differentiate"),
+                });
             }
+        }
+        // All directions in one pass: a vector dual with one slot per parameter.
+        macro_rules! pass {
+            ($($n:literal)*) => {
+                match wrt.len() {
+                    0 => Vec::new(),
+                    $($n => {
+                        let dirs: [Parameter; $n] = wrt.try_into().expect("length checked");
+                        let p = ArmParameters::<DualSVec64<$n>>::seeded_directions(&base, dirs);
+                        self.metrics_in(&p, solver)?
+                            .into_iter()
+                            .map(|(v, _)| {
+                                let e = v.eps.unwrap_generic(Const::<$n>, U1);
+                                e.iter().copied().collect::<Vec<f64>>()
+                            })
+                            .collect()
+                    })*
+                    _ => unreachable!("at most seven distinct parameters"),
+                }
+            };
+        }
+        let derivatives: Vec<Vec<f64>> = pass!(1 2 3 4 5 6 7);
+        for (m, d) in metrics.iter_mut().zip(derivatives) {
+            m.derivatives = d;
         }
         Ok(Sensitivity {
             parameters: wrt.to_vec(),
