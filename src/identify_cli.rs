@@ -118,6 +118,14 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
         .substeps(a.substeps as usize);
     let (est_theta, est_tip) = problem.noise_levels();
     problem = problem.noise(noise_theta.unwrap_or(est_theta), noise_tip.or(est_tip));
+    if let Err(e) = problem.check_noise() {
+        let flag = if e.to_string().contains("`theta`") {
+            "--noise-theta"
+        } else {
+            "--noise-tip"
+        };
+        return Err(format!("{shown}: {e} with {flag}").into());
+    }
     let start = problem.start();
     let lower: Vec<f64> = keys
         .iter()

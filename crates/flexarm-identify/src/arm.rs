@@ -55,8 +55,9 @@ pub struct ArmResiduals<'a> {
 
 impl<'a> ArmResiduals<'a> {
     /// The residuals of `record` for the parameters `keys` of `guess` (the others stay at the
-    /// guess). Errors if `keys` is empty or repeats a key, or if a channel's noise level
-    /// cannot be estimated (give it with [`ArmResiduals::noise`]).
+    /// guess). Errors if the record is invalid or `keys` is empty or repeats a key. A channel
+    /// whose noise level cannot be estimated (a noise-free or very short record) must get it
+    /// from [`ArmResiduals::noise`]; until then evaluating is an error naming the channel.
     pub fn new(record: &'a Record, guess: &Arm, keys: &[Parameter]) -> Result<Self, IdentifyError> {
         record.validate()?;
         if keys.is_empty() {
@@ -75,24 +76,10 @@ impl<'a> ArmResiduals<'a> {
                 });
             }
         }
-        let noise = |s: &[f64], name: &'static str| {
-            let n = estimate_noise_std(s);
-            if n.is_finite() && n > 0.0 {
-                Ok(n)
-            } else {
-                Err(IdentifyError::InvalidParameter {
-                    name,
-                    value: n,
-                    reason:
-                        "noise level cannot be estimated from the record (noise-free?): give it",
-                })
-            }
-        };
-        let noise_theta = noise(&record.theta, "theta")?;
-        let noise_tip = match &record.tip_deflection {
-            Some(w) => Some(noise(w, "tip_deflection")?),
-            None => None,
-        };
+        // NaN where a channel's noise cannot be estimated: [`ArmResiduals::noise`] must then
+        // give it, and evaluating refuses until it does.
+        let noise_theta = estimate_noise_std(&record.theta);
+        let noise_tip = record.tip_deflection.as_deref().map(estimate_noise_std);
         Ok(Self {
             record,
             guess: ArmParameters::of(guess),
@@ -119,6 +106,27 @@ impl<'a> ArmResiduals<'a> {
     pub fn substeps(mut self, n: usize) -> Self {
         self.substeps = n.max(1);
         self
+    }
+
+    /// [`IdentifyError::InvalidParameter`] naming the channel whose noise level is not a
+    /// finite positive number.
+    pub fn check_noise(&self) -> Result<(), IdentifyError> {
+        for (name, v) in [
+            ("theta", Some(self.noise_theta)),
+            ("tip_deflection", self.noise_tip),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(IdentifyError::InvalidParameter {
+                        name,
+                        value: v,
+                        reason: "the noise level of this channel cannot be estimated from the \
+                                 record (noise-free or too short): give it",
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The noise levels (σ_θ, σ_w) used as weights.
@@ -230,6 +238,7 @@ impl LeastSquares for ArmResiduals<'_> {
     }
 
     fn evaluate(&mut self, p: &[f64], jacobian: bool) -> Result<Evaluation, IdentifyError> {
+        self.check_noise()?;
         let q = self.parameters_at(p);
         let (theta, tip) = self.simulate(&q)?;
         let r = self.weigh(&theta, &tip, |x| x, true);
