@@ -41,6 +41,26 @@ impl<T: Scalar> Controller<T> for Replay<'_> {
 ///
 /// A parameter value that leaves the model's domain, or a run that diverges, is an
 /// [`IdentifyError::Evaluation`] (a rejected step for the solver).
+///
+/// ```
+/// use flexarm_dynamics::{Arm, ArmParameters, Parameter};
+/// use flexarm_identify::{ArmResiduals, LevenbergMarquardt, Record};
+/// let guess = Arm::de_luca_siciliano_1989()?;
+/// // A record of a torque pulse on an arm whose payload is 30 % heavier than the guess.
+/// let t: Vec<f64> = (0..1501).map(|k| k as f64 * 1e-3).collect();
+/// let torque: Vec<f64> = t.iter().map(|&t| if t < 0.3 { 0.5 } else { 0.0 }).collect();
+/// let blank = Record { t, torque, theta: vec![0.0; 1501], tip_deflection: Some(vec![0.0; 1501]) };
+/// let mut truth = ArmParameters::of(&guess);
+/// truth.payload_mass *= 1.3;
+/// let replay = ArmResiduals::new(&blank, &guess, &[Parameter::PayloadMass])?.noise(1e-4, Some(1e-5));
+/// let (theta, tip) = replay.simulate(&truth)?;
+/// let record = Record { theta, tip_deflection: Some(tip), ..blank.clone() }.with_noise(0.01, 3);
+/// let mut problem = ArmResiduals::new(&record, &guess, &[Parameter::PayloadMass])?;
+/// let start = problem.start();
+/// let fit = LevenbergMarquardt::new().lower_bounds(vec![0.0]).minimize(&mut problem, &start)?;
+/// assert!((fit.parameters[0] / truth.payload_mass - 1.0).abs() < 0.02);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct ArmResiduals<'a> {
     record: &'a Record,
