@@ -51,6 +51,15 @@ fn quantities<T: flexarm_dynamics::Scalar>(
     if let Some(z) = model.eta_star_lifted().unwrap() {
         q.push(("eta*", vec![part(z)]));
     }
+    q.push((
+        "Gamma zeros",
+        model
+            .gamma_zeros_lifted()
+            .unwrap()
+            .into_iter()
+            .map(&part)
+            .collect(),
+    ));
     for &e in etas {
         let lin = model.linearize(e).unwrap();
         q.push(("A", v(lin.a.as_slice())));
