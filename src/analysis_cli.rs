@@ -238,7 +238,7 @@ pub(crate) fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult
     let svg = bode::bode_svg(&models, &title)?;
     let dir = OutputDir::prepare(out, policy)?;
     let write = |name: &str, text: &str| {
-        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
+        dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
     };
     write("bode.csv", &bode::bode_csv(&models))?;

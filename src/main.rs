@@ -7,7 +7,7 @@ use flexarm::dynamics::{Arm, DynamicsError};
 use flexarm::exit;
 use flexarm::modes::{Identification, ModalQuantities};
 use flexarm::outdir::{OutputDir, Policy};
-use flexarm::sim::io::{write_run, Outcome};
+use flexarm::sim::io::{write_run_fresh, Outcome};
 use flexarm::sim::scenario::read_arm;
 use flexarm::sim::Scenario;
 use std::cell::RefCell;
@@ -432,11 +432,8 @@ fn run_sweep(
     .map_err(|e| format!("cannot start the sweep's worker threads: {e}"))?;
     bar.finish_and_clear();
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
-    flexarm::sim::io::write_atomic(
-        &dir.path().join("sweep.csv"),
-        sweep_csv(sweep.parameter, &rows).as_bytes(),
-    )
-    .map_err(cannot_write)?;
+    dir.write("sweep.csv", sweep_csv(sweep.parameter, &rows))
+        .map_err(cannot_write)?;
     let figure_rows: Vec<sweep_cli::FigureRow> = rows
         .iter()
         .map(|r| sweep_cli::FigureRow {
@@ -463,17 +460,13 @@ fn run_sweep(
                 parameter: sweep.parameter.as_str().to_string(),
                 metric: sweep.metric.clone(),
             };
-            flexarm::sim::io::write_atomic(
-                &dir.path().join("shard.json"),
-                meta.to_json().as_bytes(),
-            )
-            .map_err(cannot_write)?;
+            dir.write("shard.json", meta.to_json())
+                .map_err(cannot_write)?;
         }
         None => {
             let svg = sweep_cli::sweep_svg(sweep.parameter.as_str(), &sweep.metric, &figure_rows)
                 .map_err(|e| in_file("sweep.svg", e))?;
-            flexarm::sim::io::write_atomic(&dir.path().join("sweep.svg"), svg.as_bytes())
-                .map_err(cannot_write)?;
+            dir.write("sweep.svg", svg).map_err(cannot_write)?;
         }
     }
     dir.publish()?;
@@ -551,7 +544,7 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
     let dir = OutputDir::prepare(out, policy)?;
     let rows = flexarm::compare::compare(arm.as_ref()).map_err(|e| in_file(&label, e))?;
     let write = |name: &str, text: &str| {
-        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
+        dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
     };
     write("compare.md", &flexarm::compare::markdown(&rows, &label))?;
@@ -603,21 +596,13 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     progress.finish();
     let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
-    // scenario.toml on a second thread, so that its fsync overlaps those of write_run.
-    let scenario_file = dir.path().join("scenario.toml");
-    std::thread::scope(|scope| {
-        let copy = scope.spawn(|| flexarm::sim::io::write_atomic(&scenario_file, text.as_bytes()));
-        let run = write_run(dir.path(), &sim, &outcome);
-        let copy = copy
-            .join()
-            .unwrap_or_else(|_| Err(std::io::Error::other("the scenario writer panicked")));
-        run.and(copy)
-    })
-    .map_err(cannot_write)?;
+    // Written directly into the fresh temporary directory, without fsync: publishing it by
+    // rename is what keeps the output directory from ever mixing two runs (see OutputDir::write).
+    write_run_fresh(dir.path(), &sim, &outcome).map_err(cannot_write)?;
+    dir.write("scenario.toml", &text).map_err(cannot_write)?;
     if animate {
         let html = flexarm::animate::animation_html(dir.path(), &out.display().to_string())?;
-        flexarm::sim::io::write_atomic(&dir.path().join("animation.html"), html.as_bytes())
-            .map_err(cannot_write)?;
+        dir.write("animation.html", &html).map_err(cannot_write)?;
     }
     dir.publish()?;
     let m = sim.metrics();

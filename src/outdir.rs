@@ -11,6 +11,15 @@
 //!   of two runs (between the two renames it is briefly absent). If the second rename fails, the
 //!   old directory is put back.
 //!
+//! The guarantee is about what a reader sees while the process runs and after it ends, however
+//! it ends (error, panic, signal): never a directory mixing two runs. It is not durability
+//! across a power loss or kernel crash: nothing is `fsync`ed (that cost 1–2 ms per large file
+//! on this project's machine, and `numpy.save`, MATLAB's `save` or cargo do not sync by default
+//! either), so after a crash shortly after a run the new files may be empty or shorter.
+//! Files are written directly into the temporary directory ([`OutputDir::write`]): a temporary
+//! name and rename per file would add nothing there, since nothing reads that directory before
+//! it is published whole.
+//!
 //! An [`OutputDir`] that is dropped without being published removes its temporary directory.
 //! Every temporary directory in progress is also kept in a process-wide registry, so that
 //! [`remove_all_in_progress`] (called by the signal handler of [`install_signal_handler`] and by
@@ -284,6 +293,16 @@ impl OutputDir {
     /// The temporary directory to write every output file into.
     pub fn path(&self) -> &Path {
         &self.tmp
+    }
+
+    /// Writes `contents` to the file `name` of the temporary directory, directly: nothing reads
+    /// that directory before [`OutputDir::publish`] renames it into place whole, so a file
+    /// written there needs neither a temporary name and rename of its own
+    /// ([`flexarm_sim::io::write_atomic`]) nor an `fsync` (see the module docs: the rename
+    /// keeps the output from ever mixing two runs; durability across a power loss is not
+    /// promised).
+    pub fn write(&self, name: impl AsRef<Path>, contents: impl AsRef<[u8]>) -> std::io::Result<()> {
+        std::fs::write(self.tmp.join(name), contents)
     }
 
     /// The requested output directory, as given.

@@ -240,7 +240,7 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
     let svg = sweep_svg(&meta.parameter, &meta.metric, &figure_rows)?;
     let dir = OutputDir::prepare(out, policy)?;
     let write = |name: &str, text: &str| {
-        flexarm::sim::io::write_atomic(&dir.path().join(name), text.as_bytes())
+        dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
     };
     write("sweep.csv", &csv)?;

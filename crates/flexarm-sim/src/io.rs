@@ -1,10 +1,19 @@
-//! Writing a run to disk: `trajectory.csv` and `summary.json`, each atomically (written to a
-//! temporary file in the same directory, then renamed), so an error never leaves half a file.
+//! Writing a run to disk: `trajectory.csv` and `summary.json`.
+//!
+//! [`write_run`] replaces each file atomically (written to a temporary file in the same
+//! directory, then renamed), so a reader of a live directory never sees half a file;
+//! [`write_run_fresh`] writes them directly, for a fresh directory that nothing reads until it is
+//! complete and published whole by a rename (what `flexarm run` does).
+//!
+//! Nothing here calls `fsync`. The guarantee is about what a reader can see (never half a file,
+//! and with a directory published by rename never a directory mixing two runs), not about what
+//! survives a power loss or a kernel crash: that would need an `fsync` of every file and of the
+//! directories, which costs 1–2 ms for a 1 MB file on some file systems and which comparable
+//! tools (`numpy.save`, MATLAB's `save`, cargo) do not do by default either.
 
 pub use crate::decimal::push_shortest;
 use crate::{Record, Simulation};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// How a run ended, for the summary.
@@ -210,8 +219,14 @@ pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
     })
 }
 
-/// Writes `contents` to `path` atomically: a temporary sibling file, flushed and synced, then
-/// renamed over `path`.
+/// Writes `contents` to `path` atomically: a temporary sibling file `.<name>.tmp-<pid>` is
+/// written, then renamed over `path`, so that a reader sees either the previous file or the
+/// whole new one, never part of it, and an error leaves the previous file as it was (the
+/// temporary file is removed).
+///
+/// The file is not synced (no `fsync`): after a power loss or a kernel crash shortly after the
+/// call, `path` may hold the previous contents or, depending on the file system, be empty. Call
+/// [`std::fs::File::sync_all`] yourself if you need the file to be durable.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let dir = path
         .parent()
@@ -222,34 +237,41 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
+    let result = std::fs::write(&tmp, contents).and_then(|()| std::fs::rename(&tmp, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
 }
 
-/// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR).
-///
-/// Each file is written with [`write_atomic`]; the summary is written on a second thread while
-/// the trajectory is, so that the two `fsync`s overlap (on ext4 they then share one journal
-/// commit: about 0.4 ms of the whole-process time of `flexarm run`).
+/// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR), each with
+/// [`write_atomic`], so a directory that is being read meanwhile never holds half a file.
 pub fn write_run(dir: &Path, sim: &Simulation, outcome: &Outcome) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let summary =
-        serde_json::to_string_pretty(&summary_json(sim, outcome)).map_err(std::io::Error::other)?;
-    let summary_path = dir.join("summary.json");
-    std::thread::scope(|scope| {
-        let summary = scope.spawn(|| write_atomic(&summary_path, (summary + "\n").as_bytes()));
-        let trajectory = write_atomic(&dir.join("trajectory.csv"), trajectory_csv(sim).as_bytes());
-        let summary = summary
-            .join()
-            .unwrap_or_else(|_| Err(std::io::Error::other("the summary writer panicked")));
-        trajectory.and(summary)
+    write_run_with(dir, sim, outcome, write_atomic)
+}
+
+/// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR) directly, without
+/// the temporary file and rename of [`write_run`]: for a fresh directory that nothing reads
+/// before it is complete, such as the temporary directory that `flexarm run` publishes whole by
+/// renaming it into place (there the per-file rename would add nothing: the directory's rename
+/// already makes the run appear at once). After an error the files may be partial; remove the
+/// directory.
+pub fn write_run_fresh(dir: &Path, sim: &Simulation, outcome: &Outcome) -> std::io::Result<()> {
+    write_run_with(dir, sim, outcome, |path, contents| {
+        std::fs::write(path, contents)
     })
+}
+
+fn write_run_with(
+    dir: &Path,
+    sim: &Simulation,
+    outcome: &Outcome,
+    write: fn(&Path, &[u8]) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut summary =
+        serde_json::to_string_pretty(&summary_json(sim, outcome)).map_err(std::io::Error::other)?;
+    summary.push('\n');
+    write(&dir.join("summary.json"), summary.as_bytes())?;
+    write(&dir.join("trajectory.csv"), trajectory_csv(sim).as_bytes())
 }
