@@ -287,12 +287,13 @@ fn write_outputs(
             x_range: None,
         });
     }
-    let io = |p: &Path, e: std::io::Error| format!("cannot write {}: {e}", p.display());
-    let path = dir.path().join("identify.json");
-    std::fs::write(&path, json).map_err(|e| io(&path, e))?;
+    let io =
+        |name: &str, e: std::io::Error| format!("cannot write {}: {e}", out.join(name).display());
+    dir.write("identify.json", json)
+        .map_err(|e| io("identify.json", e))?;
     for f in figures {
-        let path = dir.path().join(&f.file);
-        std::fs::write(&path, f.to_svg()?).map_err(|e| io(&path, e))?;
+        dir.write(&f.file, f.to_svg()?)
+            .map_err(|e| io(&f.file, e))?;
     }
     dir.publish()?;
     Ok(())
