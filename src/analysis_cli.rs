@@ -178,7 +178,12 @@ pub(crate) fn run_stability(
     for (eta, gamma, verdict, ev, mp) in rows {
         let ev: Vec<String> = ev
             .iter()
-            .map(|z| format!("{:.4}{:+.4}i", z.re, z.im))
+            .map(|z| {
+                // A real part that rounds to zero prints as 0.0000, whatever its sign (the
+                // undamped arm's zero dynamics are on the axis to round-off).
+                let re = if z.re.abs() < 5e-5 { 0.0 } else { z.re };
+                format!("{re:.4}{:+.4}i", z.im)
+            })
             .collect();
         let mp = match mp {
             Some(true) => "yes",

@@ -45,8 +45,8 @@ pub(crate) struct IdentifyArgs {
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=1000))]
     substeps: u64,
     /// Starts of the least-squares fit: the guess, then the fitted parameters scaled by
-    /// 0.7 and 1.4 (a damping of 0 starts at 0.02 and 0.1 instead), up to this many; the best
-    /// fit is reported, with how many starts agreed on it.
+    /// 0.7 and 1.4 (a parameter whose guess is 0, e.g. the damping, starts at 0.02 and 0.1
+    /// instead), up to this many; the best fit is reported, with how many starts agreed on it.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=3))]
     starts: u64,
 }

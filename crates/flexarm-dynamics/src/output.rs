@@ -64,13 +64,9 @@ impl<T: Scalar> FlexibleArm<T> {
         let row = if xi == 0.0 {
             DVector::zeros(self.m)
         } else if self.shapes_in_scalar().is_some() {
-            // ξ = η/L in T, so that a dual length carries dξ/dL at fixed η.
-            let xi_t = if xi >= 1.0 {
-                T::one()
-            } else {
-                c::<T>(eta) / self.length
-            };
-            self.row_in_scalar(xi_t)
+            // ξ = η/L in T, so that a dual length carries dξ/dL at fixed η (also at η = L,
+            // whose real part η/L is exactly 1: the shape forms are smooth there).
+            self.row_in_scalar(c::<T>(eta) / self.length)
         } else {
             let row = self
                 .shapes()
@@ -122,12 +118,9 @@ impl<T: Scalar> FlexibleArm<T> {
                 range: "[0, L]",
             });
         }
-        let xi = if e / l >= 1.0 {
-            T::one()
-        } else {
-            eta / self.length
-        };
-        Ok(self.row_in_scalar(xi))
+        // e ≤ L, so the real part of η/L is at most 1 (correctly rounded division), and η's
+        // dual part is kept at the tip too.
+        Ok(self.row_in_scalar(eta / self.length))
     }
 
     /// A simple zero `eta0` of the real model's Γ lifted to `T` by one Newton step in `T`:

@@ -105,6 +105,13 @@ pub trait ArmKinematics<T: Scalar> {
     /// Link length L (length units).
     fn length(&self) -> f64;
 
+    /// L in the scalar type (default: [`ArmKinematics::length`] converted). A model built from
+    /// dual parameters returns its dual length, so that the tip position L cos θ − w sin θ
+    /// carries ∂/∂L.
+    fn length_in_scalar(&self) -> T {
+        crate::cast(self.length())
+    }
+
     /// The row r(η) with w(η) = r(η)·δ (m entries) for η ∈ [0, L].
     fn deflection_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError>;
 
@@ -128,6 +135,9 @@ pub trait ArmKinematics<T: Scalar> {
 impl<T: Scalar> ArmKinematics<T> for FlexibleArm<T> {
     fn length(&self) -> f64 {
         self.arm().beam().length()
+    }
+    fn length_in_scalar(&self) -> T {
+        self.length
     }
     /// Φᵀ(η/L) (the mode shapes at ξ = η/L); Φ_e itself at the tip.
     fn deflection_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError> {

@@ -224,7 +224,7 @@ fn gamma_at_a_dual_position_gives_the_slope_of_gamma() {
     let arm = Arm::de_luca_siciliano_1989().unwrap();
     let model = FlexibleArm::<f64>::new(&arm).unwrap().map(Dual64::from);
     let real = FlexibleArm::<f64>::new(&arm).unwrap();
-    for eta in [0.0, 1e-3, 0.05, 0.9, 2.0, 3.999] {
+    for eta in [0.0, 1e-3, 0.05, 0.9, 2.0, 3.999, 4.0] {
         let d = model.gamma_at(Dual64::new(eta, 1.0)).unwrap();
         let g = real.gamma(eta).unwrap();
         assert!(
@@ -233,7 +233,12 @@ fn gamma_at_a_dual_position_gives_the_slope_of_gamma() {
             d.re
         );
         let h = 1e-6;
-        let fd = if eta == 0.0 {
+        let fd = if eta == 4.0 {
+            // At the tip (η = L) only the backward side exists.
+            (3.0 * real.gamma(4.0).unwrap() - 4.0 * real.gamma(4.0 - h).unwrap()
+                + real.gamma(4.0 - 2.0 * h).unwrap())
+                / (2.0 * h)
+        } else if eta == 0.0 {
             (real.gamma(h).unwrap() - real.gamma(0.0).unwrap()) / h
         } else {
             (real.gamma(eta + h).unwrap() - real.gamma(eta - h).unwrap()) / (2.0 * h)

@@ -45,7 +45,8 @@ pub fn frequency_equation_beta_derivative(beta: f64, mass_ratio: f64, inertia_ra
 /// exactly (the bracket's real part is zero); for a dual type the dual parts are
 /// dβ = −(F_M dM + F_J dJ)/F_β, the implicit-function theorem, since F(β, ·) is evaluated at
 /// fixed β and its dual parts are exactly F_M dM + F_J dJ. For f64 the root is returned
-/// unchanged.
+/// unchanged. At a root where F_β vanishes or is not finite (a double root, which the
+/// frequency equation's simple roots never are) the root is returned without derivative.
 pub fn lift_root<T: Scalar>(beta: f64, mass_ratio: T, inertia_ratio: T) -> T {
     let (t, _) = terms(beta);
     let b: T = cast(beta);

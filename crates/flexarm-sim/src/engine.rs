@@ -199,6 +199,8 @@ pub fn simulate(
 struct ArmRows<T: Scalar> {
     m: usize,
     length: f64,
+    /// L in T (a dual model's length carries ∂/∂L into the tip position).
+    length_t: T,
     tip: RowDVector<T>,
     output: RowDVector<T>,
 }
@@ -278,6 +280,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 Some(ArmRows {
                     m,
                     length,
+                    length_t: k.length_in_scalar(),
                     tip: k.deflection_row(length)?.transpose(),
                     output: k.output_row(eta)?.transpose(),
                 })
@@ -353,8 +356,8 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 (
                     out,
                     Some(ArmSample {
-                        tip_x: cast::<T>(a.length) * c - w * s,
-                        tip_x_ref: tip_x_ref(a.length, r.y),
+                        tip_x: a.length_t * c - w * s,
+                        tip_x_ref: tip_x_ref(a.length_t, r.y),
                         tip_deflection: w,
                     }),
                 )

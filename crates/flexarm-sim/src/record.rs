@@ -3,7 +3,7 @@
 
 use crate::observer::{Flow, Observer};
 use flexarm_control::Reference;
-use flexarm_dynamics::{cast, to_f64, Scalar};
+use flexarm_dynamics::{to_f64, Scalar};
 
 /// The arm-specific quantities of one sample (plants with [`flexarm_dynamics::ArmKinematics`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,6 +310,6 @@ impl Metrics {
 }
 
 /// The end-point x reference L cos y_d in the scalar type.
-pub(crate) fn tip_x_ref<T: Scalar>(length: f64, y_ref: T) -> T {
-    cast::<T>(length) * y_ref.cos()
+pub(crate) fn tip_x_ref<T: Scalar>(length: T, y_ref: T) -> T {
+    length * y_ref.cos()
 }

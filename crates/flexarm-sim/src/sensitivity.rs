@@ -108,7 +108,7 @@ impl Scenario {
     /// ```
     /// use flexarm_dynamics::Parameter;
     /// use flexarm_sim::Scenario;
-    /// let s = Scenario::from_toml("[controller]\nkind = \"pd\"\n[simulation]\nduration = 1.0\n", "pd")?;
+    /// let s = Scenario::from_toml("[controller]\nkind = \"pd\"\n[simulation]\nduration = 2.5\n", "pd")?;
     /// let d = s.sensitivity(&[Parameter::PayloadMass])?;
     /// let joint = &d.metrics[0];
     /// println!("{} = {} deg, d/dM_L = {} deg/slug", joint.name, joint.value, joint.derivatives[0]);
@@ -245,12 +245,19 @@ impl Scenario {
         let residual =
             max_abs(r.tip_deflection[first..].iter().copied()).map(|(v, k)| (v, k + first));
         let torque = max_abs(r.torque.iter().copied());
+        if residual.is_none() {
+            return Err(SimError::Refused {
+                reason: format!(
+                    "{}: the run ends before the trajectory does (at {end} s), so the residual \
+                     vibration is undefined: lengthen `simulation.duration`",
+                    self.path
+                ),
+            });
+        }
         Ok([joint, tip, residual, torque]
             .into_iter()
-            .map(|m| match m {
-                Some((v, k)) => (v, at(k)),
-                None => (T::zero(), f64::NAN),
-            })
+            .flatten()
+            .map(|(v, k)| (v, at(k)))
             .collect())
     }
 }

@@ -57,13 +57,7 @@ fn check(toml: &str, wrt: &[Parameter]) {
     }
 }
 
-const ALL: [Parameter; 5] = [
-    Parameter::PayloadMass,
-    Parameter::FlexuralRigidity,
-    Parameter::MassPerLength,
-    Parameter::HubInertia,
-    Parameter::ModalDamping,
-];
+const ALL: [Parameter; 7] = Parameter::ALL;
 
 #[test]
 fn pd_feedforward_metrics_derivatives_match_differences() {
@@ -88,7 +82,7 @@ fn joint_inversion_with_a_damped_heavier_plant_and_hub_friction() {
 fn point_inversion_and_unsupported_laws() {
     check(
         "[controller]\nkind = \"point-inversion\"\neta = 0.9\n[simulation]\nduration = 2.0\n",
-        &[Parameter::PayloadMass],
+        &[Parameter::PayloadMass, Parameter::Length],
     );
     let s = Scenario::from_toml(
         "[controller]\nkind = \"joint-inversion-open-loop\"\n",
