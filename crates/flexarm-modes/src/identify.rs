@@ -368,7 +368,44 @@ impl Beam {
     /// The paper's benchmark beam (§5), identified from L = 4 ft, f = (2.12, 14.3) Hz and
     /// k = (5.54, 198.56) lbf/ft by [`identify`]; see [`Identification::de_luca_siciliano_1989`]
     /// for the residuals.
+    ///
+    /// The identification's result is stored here (the shortest decimal forms of its f64
+    /// values), so that a process that only needs the beam — every `flexarm run` of a scenario
+    /// on the benchmark arm — does not pay the 1.6 ms of the identification; the test
+    /// `the_stored_benchmark_beam_is_the_identified_one` checks that it is
+    /// [`identify`]'s result bit for bit.
     pub fn de_luca_siciliano_1989() -> Result<Self, ModesError> {
-        Identification::de_luca_siciliano_1989().map(|i| i.beam)
+        Self::new(BeamParameters {
+            length: 4.0,
+            mass_per_length: 0.005156777078222824,
+            flexural_rigidity: 28.75235334602283,
+            payload_mass: 0.00248528043101714,
+            payload_inertia: 0.0,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stored_benchmark_beam_is_the_identified_one() {
+        let identified = identify(&ModalTargets::de_luca_siciliano_1989())
+            .unwrap()
+            .beam;
+        let stored = Beam::de_luca_siciliano_1989().unwrap();
+        let bits = |b: &Beam| {
+            let p = b.parameters();
+            [
+                p.length,
+                p.mass_per_length,
+                p.flexural_rigidity,
+                p.payload_mass,
+                p.payload_inertia,
+            ]
+            .map(f64::to_bits)
+        };
+        assert_eq!(bits(&stored), bits(&identified));
     }
 }
