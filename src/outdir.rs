@@ -406,9 +406,15 @@ mod tests {
             Err(OutputDirError::NotEmpty { .. })
         ));
         let d = OutputDir::prepare(&out, Policy::Replace).unwrap();
-        std::fs::write(d.path().join("b"), "2").unwrap();
+        d.write("b", "2").unwrap();
+        assert_eq!(
+            names(d.path()),
+            ["b"],
+            "written directly, no temporary file"
+        );
         d.publish().unwrap();
         assert_eq!(names(&out), ["b"]);
+        assert_eq!(std::fs::read_to_string(out.join("b")).unwrap(), "2");
         assert_eq!(names(&root), ["out"], "no temporary or old sibling left");
         let _ = std::fs::remove_dir_all(&root);
     }
