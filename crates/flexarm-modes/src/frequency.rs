@@ -53,7 +53,7 @@ pub(crate) struct BetaTerms {
 const SERIES_MAX_BETA: f64 = 1.0;
 
 impl BetaTerms {
-    fn new(beta: f64) -> Self {
+    pub(crate) fn new(beta: f64) -> Self {
         let t = if beta < SERIES_MAX_BETA {
             Self::series_terms(beta)
         } else {
@@ -88,6 +88,11 @@ impl BetaTerms {
             2.0 * (s * t - u * v) / cosh,
             (u * u - ss) / cosh,
         ]
+    }
+
+    /// (sech β + cos β, sin β − cos β tanh β, sin β + cos β tanh β, sech β − cos β).
+    pub(crate) fn terms(&self) -> [f64; 4] {
+        self.t
     }
 
     fn eval(&self, m: f64, j: f64) -> f64 {

@@ -1,21 +1,17 @@
 //! Roots of the frequency equation lifted to another scalar type by the implicit-function
 //! theorem, so that dual numbers carry dβ/d(M, J).
 
+use crate::frequency::BetaTerms;
 use crate::{cast, to_f64, Scalar};
 
-/// The four terms (sech β + cos β, sin β − cos β tanh β, sin β + cos β tanh β, sech β − cos β)
-/// of the frequency equation divided by cosh β, and their β-derivatives (likewise divided by
-/// cosh β: −sin β + cos β tanh β, 2 sin β tanh β, 2 cos β, sin β − cos β tanh β).
+/// The four terms t = (sech β + cos β, sin β − cos β tanh β, sin β + cos β tanh β,
+/// sech β − cos β) of the frequency equation divided by cosh β — those of the root search
+/// ([`BetaTerms`], from the Krylov–Duncan series for small β, where the direct forms cancel) —
+/// and their β-derivatives, likewise divided by cosh β: (−t₁, 2 sin β tanh β, 2 cos β, t₁).
 fn terms(beta: f64) -> ([f64; 4], [f64; 4]) {
+    let t = BetaTerms::new(beta).terms();
     let (s, c) = beta.sin_cos();
-    // sech and tanh from e^{-2β}, which underflows gracefully to 0 for large β.
-    let e2 = (-2.0 * beta).exp();
-    let sech = 2.0 * (-beta).exp() / (1.0 + e2);
-    let tanh = (1.0 - e2) / (1.0 + e2);
-    (
-        [sech + c, s - c * tanh, s + c * tanh, sech - c],
-        [-s + c * tanh, 2.0 * s * tanh, 2.0 * c, s - c * tanh],
-    )
+    (t, [-t[1], 2.0 * s * beta.tanh(), 2.0 * c, t[1]])
 }
 
 /// ∂F/∂β of the frequency equation F of [`crate::frequency_equation`], divided by cosh β
