@@ -12,7 +12,7 @@
 
 use flexarm_dynamics::modes::ModeBasis;
 use flexarm_dynamics::nalgebra;
-use flexarm_dynamics::{Arm, ArmParameters, FlexibleArm, Parameter};
+use flexarm_dynamics::{to_f64, Arm, ArmParameters, FlexibleArm, Parameter};
 use num_dual::Dual64;
 use proptest::prelude::*;
 
@@ -51,12 +51,16 @@ fn quantities<T: flexarm_dynamics::Scalar>(
     if let Some(z) = model.eta_star_lifted().unwrap() {
         q.push(("eta*", vec![part(z)]));
     }
+    // The zeros below 0.99 L: one closer to the tip may leave (0, L] when L or the payload
+    // moves by a difference step, and the count of zeros would change between the models.
+    let l = to_f64(model.length());
     q.push((
         "Gamma zeros",
         model
             .gamma_zeros_lifted()
             .unwrap()
             .into_iter()
+            .filter(|&z| to_f64(z) < 0.99 * l)
             .map(&part)
             .collect(),
     ));
