@@ -51,12 +51,14 @@ pub(crate) struct IdentifyArgs {
     starts: u64,
 }
 
-fn parse_keys(fit: &[String]) -> AnyResult<Vec<Parameter>> {
-    fit.iter()
+/// The `[arm]` parameters named in a comma-separated `flag` (`--fit`, `--wrt`); an unknown
+/// name is an error naming the flag and the accepted keys.
+pub(crate) fn parse_parameters(flag: &str, keys: &[String]) -> AnyResult<Vec<Parameter>> {
+    keys.iter()
         .map(|k| {
             k.trim()
                 .parse::<Parameter>()
-                .map_err(|e| format!("invalid value for `--fit`: {e}").into())
+                .map_err(|e| format!("invalid value for `{flag}`: {e}").into())
         })
         .collect()
 }
@@ -71,12 +73,11 @@ fn positive_or_none(flag: &str, v: Option<f64>) -> AnyResult<Option<f64>> {
 }
 
 /// The start points: the guess, then scaled copies (see `--starts`).
-fn starts(guess: &[f64], keys: &[Parameter], n: usize) -> Vec<Vec<f64>> {
+fn starts(guess: &[f64], n: usize) -> Vec<Vec<f64>> {
     let scaled = |factor: f64, zero: f64| -> Vec<f64> {
         guess
             .iter()
-            .zip(keys)
-            .map(|(&g, _)| if g == 0.0 { zero } else { g * factor })
+            .map(|&g| if g == 0.0 { zero } else { g * factor })
             .collect()
     };
     [guess.to_vec(), scaled(0.7, 0.02), scaled(1.4, 0.1)]
@@ -104,7 +105,7 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
     let record = Record::read_csv(&a.record)?;
     let label = arm_label(&a.arm);
     let (guess, _) = load_arm(&a.arm)?;
-    let keys = parse_keys(&a.fit)?;
+    let keys = parse_parameters("--fit", &a.fit)?;
     let noise_theta = positive_or_none("--noise-theta", a.noise_theta)?;
     let noise_tip = positive_or_none("--noise-tip", a.noise_tip)?;
     if noise_tip.is_some() && record.tip_deflection.is_none() {
@@ -136,7 +137,7 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
         .lower_bounds(lower)
         .max_iterations(100);
     let multi = lm
-        .minimize_multistart(&mut problem, &starts(&start, &keys, a.starts as usize))
+        .minimize_multistart(&mut problem, &starts(&start, a.starts as usize))
         .map_err(|e| in_file(&label, format!("identification from {shown}: {e}")))?;
     let fit = &multi.best;
     let uncertainty = UncertaintyOptions::new().analyze(fit)?;

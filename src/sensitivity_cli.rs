@@ -2,7 +2,6 @@
 //! physical parameters (forward-mode dual numbers through the run).
 
 use super::{in_file, AnyResult};
-use flexarm::dynamics::Parameter;
 use flexarm::sim::{Scenario, Solver};
 use std::path::PathBuf;
 
@@ -22,15 +21,7 @@ pub(crate) struct SensitivityArgs {
 
 pub(crate) fn run_sensitivity(a: &SensitivityArgs) -> AnyResult<()> {
     let scenario = Scenario::read(&a.scenario)?;
-    let wrt: Vec<Parameter> = a
-        .wrt
-        .iter()
-        .map(|k| {
-            k.trim()
-                .parse::<Parameter>()
-                .map_err(|e| format!("invalid value for `--wrt`: {e}"))
-        })
-        .collect::<Result<_, _>>()?;
+    let wrt = crate::identify_cli::parse_parameters("--wrt", &a.wrt)?;
     let s = scenario
         .sensitivity(&wrt)
         .map_err(|e| in_file(&a.scenario.display().to_string(), e))?;
