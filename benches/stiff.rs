@@ -10,19 +10,21 @@
 //! `STIFF_MODES` (default `2,50,200`) chooses the plants of the closed-loop table and
 //! `STIFF_PARTS` (default `loop,oscillator,criterion`) the parts that run.
 //!
-//! The project's solvers run through `Simulation::builder`. diffsol's run in the same loop,
-//! driven here: at every sample t_k the controller's torque is computed from the state (the
-//! plant's first m modes, as the simulator's default sensor gives them), held in the right-hand
-//! side, and the solver, kept across periods, is restarted at t_k (the state's derivative is set
-//! from the new torque through `state_mut`, which makes BDF restart at order 1) and stepped to
-//! the stop time t_k + T_s. The Jacobian is the dense one diffsol assembles column by column from
-//! a Jacobian-vector product, here a forward difference of the plant's `rhs` (one extra
-//! evaluation per column, f(x) itself cached).
+//! Every solver runs through the project's simulator, `Simulation::builder`: the project's own
+//! with `run`, diffsol's with `run_with` and an adapter of the simulator's `Integrator` trait
+//! ([`Stiff`]), so that the sampled-data loop (sensor, controller, zero-order hold, record) is
+//! the simulator's for all of them. The diffsol solver is kept across the hold intervals; at
+//! every sample instant (`Integrator::restart`) the held torque is set and the state's
+//! derivative recomputed from it through `state_mut`, which makes BDF restart at order 1; then
+//! (`Integrator::advance`) it is stepped to the stop time t_k + T_s. The Jacobian is the dense
+//! one diffsol assembles column by column from a Jacobian-vector product, here a forward
+//! difference of the plant's `rhs` (one extra evaluation per column, f(x) itself cached).
 
 // criterion's macros are not used, but the bench has no docs of its own for its items.
 #![allow(missing_docs)]
 
 use std::cell::{Cell, RefCell};
+use std::marker::PhantomData;
 use std::time::Instant;
 
 use criterion::Criterion;
@@ -30,13 +32,10 @@ use diffsol::{
     DiffsolError, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod,
     OdeSolverStopReason, Op, Vector, VectorCommon,
 };
-use flexarm::control::{
-    Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference, Trajectory,
-};
+use flexarm::control::{Cycloidal, Gains, InversionOptions, JointInversion, Reference};
 use flexarm::dynamics::{Arm, FlexibleArm, Plant};
 use flexarm::modes::ModeShapes;
-use flexarm::sim::sensor::ModalTruncation;
-use flexarm::sim::{Sensor, Settings, Simulation, Solver};
+use flexarm::sim::{Held, Integrator, Segment, Settings, SimError, Simulation, Solver, Stats};
 
 /// Sample period (s) and run length (s): the paper's.
 const TS: f64 = 1e-3;
@@ -81,20 +80,6 @@ impl Case {
             InversionOptions::default(),
         )
         .unwrap()
-    }
-
-    /// Tip x = L cos θ − w(L) sin θ, w(L) = Φ_eᵀ δ.
-    fn tip_x(&self, x: &[f64]) -> f64 {
-        let mm = self.plant.modes();
-        let w: f64 = self
-            .plant
-            .tip_values()
-            .iter()
-            .zip(&x[1..mm + 1])
-            .map(|(p, d)| p * d)
-            .sum();
-        let l = self.plant.length();
-        l * x[0].cos() - w * x[0].sin()
     }
 }
 
@@ -166,6 +151,7 @@ impl Contender {
             Contender::Project(Solver::Dopri5 { rtol, .. }) => format!("Dopri5 rtol {rtol:e}"),
             Contender::Project(Solver::Dop853 { rtol, .. }) => format!("Dop853 rtol {rtol:e}"),
             Contender::Project(Solver::Rk4 { substeps }) => format!("RK4 {substeps} substep"),
+            Contender::Project(s) => s.name().to_string(),
             Contender::Stiff(m, rtol) => format!("{} rtol {rtol:e}", m.name()),
         }
     }
@@ -238,65 +224,120 @@ struct Work {
     steps: usize,
 }
 
-/// Restarts `solver` at its current time with the held input already set (dy = f(y, u_new)),
-/// unless `restart` is false, then steps it to `t1`.
-fn advance<'a, Eqn, S>(
-    solver: &mut S,
-    f: &RhsFn<'_>,
-    t1: f64,
+/// diffsol's `solver` as the simulator's [`Integrator`]: its right-hand side `f` reads the held
+/// torque from `u` and counts its plant evaluations in `calls` (the closures diffsol keeps live
+/// as long as the solver, longer than one interval's [`Held`], so they hold the plant
+/// themselves and the evaluations are reported to [`Held::count_evaluations`]).
+struct Stiff<'a, 'f, Eqn, S> {
+    solver: S,
+    /// Whether to restart at every sample instant (false: [`Method::BdfNoRestart`]).
     restart: bool,
-) -> Result<(), DiffsolError>
-where
-    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
-    S: OdeSolverMethod<'a, Eqn>,
-{
-    if restart {
-        let s = solver.state_mut();
-        let t = *s.t;
-        f(t, s.y.inner().as_slice(), s.dy.inner_mut().as_mut_slice());
-    }
-    solver.set_stop_time(t1)?;
-    while !matches!(solver.step()?, OdeSolverStopReason::TstopReached) {}
-    Ok(())
+    u: &'f Cell<f64>,
+    calls: &'f Cell<u64>,
+    f: &'f RhsFn<'f>,
+    /// diffsol's step count already reported.
+    steps: usize,
+    _eqn: PhantomData<&'a Eqn>,
 }
 
-/// Drives a sampled-data loop of `periods` periods of T_s with diffsol: at each sample,
-/// `on_sample(k, t, x)` returns the torque to hold over the next period.
-fn drive<'a, Eqn, S>(
-    mut solver: S,
-    restart: bool,
-    periods: usize,
-    u: &Cell<f64>,
-    f: &RhsFn<'_>,
-    on_sample: &mut dyn FnMut(usize, f64, &[f64]) -> f64,
-) -> Result<(usize, usize), DiffsolError>
+impl<'a, 'f, Eqn, S> Stiff<'a, 'f, Eqn, S>
 where
     Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
 {
-    for k in 0..=periods {
-        let t = k as f64 * TS;
-        let uk = on_sample(k, t, solver.state().y.inner().as_slice());
-        if k == periods {
-            break;
+    fn new(
+        solver: S,
+        restart: bool,
+        u: &'f Cell<f64>,
+        calls: &'f Cell<u64>,
+        f: &'f RhsFn<'f>,
+    ) -> Self {
+        Self {
+            solver,
+            restart,
+            u,
+            calls,
+            f,
+            steps: 0,
+            _eqn: PhantomData,
         }
-        u.set(uk);
-        advance(&mut solver, f, (k + 1) as f64 * TS, restart)?;
     }
-    let s = solver.get_statistics();
-    Ok((s.number_of_steps, s.number_of_linear_solver_setups))
 }
 
-/// Runs `plant` from `x0` for `periods` periods with diffsol's `method` at `rtol`, the torque
-/// coming from `on_sample`.
+impl<'a, Eqn, S> Integrator<f64> for Stiff<'a, '_, Eqn, S>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    fn advance(
+        &mut self,
+        held: &Held<'_, f64>,
+        x: &mut [f64],
+        segment: Segment,
+        stats: &mut Stats,
+    ) -> Result<(), String> {
+        let before = self.calls.get();
+        let result = (|| -> Result<(), DiffsolError> {
+            self.solver.set_stop_time(segment.end)?;
+            while !matches!(self.solver.step()?, OdeSolverStopReason::TstopReached) {}
+            Ok(())
+        })();
+        held.count_evaluations(self.calls.get() - before);
+        let steps = self.solver.get_statistics().number_of_steps;
+        stats.solver_steps += (steps - self.steps) as u64;
+        self.steps = steps;
+        result.map_err(|e| e.to_string())?;
+        x.copy_from_slice(self.solver.state().y.inner().as_slice());
+        Ok(())
+    }
+
+    /// The new held torque; with `restart`, the state's derivative recomputed from it.
+    fn restart(&mut self, held: &Held<'_, f64>, t: f64, _x: &[f64]) -> Result<(), String> {
+        self.u.set(held.input());
+        if self.restart {
+            let before = self.calls.get();
+            let s = self.solver.state_mut();
+            (self.f)(t, s.y.inner().as_slice(), s.dy.inner_mut().as_mut_slice());
+            held.count_evaluations(self.calls.get() - before);
+        }
+        Ok(())
+    }
+}
+
+/// A run of the simulator with a given integrator.
+type RunWith<'r> = dyn FnMut(&mut dyn Integrator<f64>) -> Result<Simulation, SimError> + 'r;
+
+/// Runs `simulate` with diffsol's `solver` plugged in; the simulation and the solver's number
+/// of linear-solver set-ups (LU factorizations).
+fn drive<'a, Eqn, S>(
+    solver: S,
+    restart: bool,
+    u: &Cell<f64>,
+    calls: &Cell<u64>,
+    f: &RhsFn<'_>,
+    simulate: &mut RunWith<'_>,
+) -> Result<(Simulation, usize), String>
+where
+    Eqn: OdeEquations<T = f64, V = NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    let mut stiff = Stiff::new(solver, restart, u, calls, f);
+    let sim = simulate(&mut stiff).map_err(|e| e.to_string())?;
+    Ok((
+        sim,
+        stiff.solver.get_statistics().number_of_linear_solver_setups,
+    ))
+}
+
+/// Runs `simulate` (the simulator on `plant` from `x0`) with diffsol's `method` at `rtol`; the
+/// simulation (which must complete) and diffsol's work.
 fn run_stiff(
     plant: &dyn Plant<f64>,
     x0: &[f64],
-    periods: usize,
     method: Method,
     rtol: f64,
-    on_sample: &mut dyn FnMut(usize, f64, &[f64]) -> f64,
-) -> Result<Work, DiffsolError> {
+    simulate: &mut RunWith<'_>,
+) -> Result<(Simulation, Work), String> {
     let n = plant.state_dim();
     let u = Cell::new(0.0);
     let calls = Cell::new(0u64);
@@ -305,6 +346,7 @@ fn run_stiff(
         plant.rhs(t, x, u.get(), dx);
     };
     let fd = ForwardDifference::new(n);
+    let diffsol = |e: DiffsolError| e.to_string();
     let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .rtol(rtol)
         .atol([atol_for(rtol)])
@@ -318,41 +360,54 @@ fn run_stiff(
             |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(x0),
             n,
         )
-        .build()?;
+        .build()
+        .map_err(diffsol)?;
     problem.ode_options.max_number_timesteps = usize::MAX;
-    let (steps, factorizations) = match method {
+    let (sim, factorizations) = match method {
         Method::Bdf | Method::BdfNoRestart => drive(
-            problem.bdf::<NalgebraLU<f64>>()?,
+            problem.bdf::<NalgebraLU<f64>>().map_err(diffsol)?,
             method == Method::Bdf,
-            periods,
             &u,
+            &calls,
             &f,
-            on_sample,
+            simulate,
         )?,
         Method::Esdirk34 => drive(
-            problem.esdirk34::<NalgebraLU<f64>>()?,
+            problem.esdirk34::<NalgebraLU<f64>>().map_err(diffsol)?,
             true,
-            periods,
             &u,
+            &calls,
             &f,
-            on_sample,
+            simulate,
         )?,
         Method::TrBdf2 => drive(
-            problem.tr_bdf2::<NalgebraLU<f64>>()?,
+            problem.tr_bdf2::<NalgebraLU<f64>>().map_err(diffsol)?,
             true,
-            periods,
             &u,
+            &calls,
             &f,
-            on_sample,
+            simulate,
         )?,
     };
+    completed(&sim)?;
     let jacobians = problem.eqn.rhs().statistics().number_of_matrix_evals;
-    Ok(Work {
+    // All of diffsol's plant evaluations, those of its set-up included.
+    let work = Work {
         rhs: calls.get(),
         jacobians,
         factorizations,
-        steps,
-    })
+        steps: sim.stats.solver_steps as usize,
+    };
+    Ok((sim, work))
+}
+
+/// A run that ended otherwise than completed is a failure of its solver here.
+fn completed(sim: &Simulation) -> Result<(), String> {
+    if sim.termination.is_completed() {
+        Ok(())
+    } else {
+        Err(sim.termination.to_string())
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -365,55 +420,46 @@ struct Trace {
     work: Work,
 }
 
-fn periods() -> usize {
-    (DURATION / TS).round() as usize
-}
-
 fn closed_loop(case: &Case, contender: Contender) -> Result<Trace, String> {
-    let n = case.plant.state_dim();
-    let x0 = vec![0.0; n];
-    match contender {
+    let x0 = vec![0.0; case.plant.state_dim()];
+    let settings = |solver| Settings {
+        duration: DURATION,
+        sample_time: TS,
+        solver,
+        max_rhs_evaluations: Some(BUDGET),
+        ..Settings::default()
+    };
+    let builder = |law: &mut JointInversion<f64>, solver| {
+        Simulation::builder(&case.plant, law, &case.trajectory)
+            .initial_state(&x0)
+            .output_eta(0.0)
+            .settings(settings(solver))
+    };
+    let (sim, work) = match contender {
         Contender::Project(solver) => {
             let mut law = case.law();
-            let sim: Simulation = Simulation::builder(&case.plant, &mut law, &case.trajectory)
-                .initial_state(&x0)
-                .output_eta(0.0)
-                .settings(Settings {
-                    duration: DURATION,
-                    sample_time: TS,
-                    solver,
-                    max_rhs_evaluations: Some(BUDGET),
-                    ..Settings::default()
-                })
-                .run()
-                .map_err(|e| e.to_string())?;
-            Ok(Trace {
-                theta: sim.record.theta.clone(),
-                tip_x: sim.record.tip_x.clone(),
-                work: Work {
-                    rhs: sim.stats.rhs_evaluations,
-                    steps: sim.stats.solver_steps as usize,
-                    ..Work::default()
-                },
-            })
+            let sim = builder(&mut law, solver).run().map_err(|e| e.to_string())?;
+            completed(&sim)?;
+            let work = Work {
+                rhs: sim.stats.rhs_evaluations,
+                steps: sim.stats.solver_steps as usize,
+                ..Work::default()
+            };
+            (sim, work)
         }
         Contender::Stiff(method, rtol) => {
-            let mut law = case.law();
-            let mut sensor = ModalTruncation::new(case.plant.modes(), case.model.modes()).unwrap();
-            let mut y = Vec::with_capacity(n);
-            let mut theta = Vec::with_capacity(periods() + 1);
-            let mut tip_x = Vec::with_capacity(periods() + 1);
-            let mut on_sample = |_k: usize, t: f64, x: &[f64]| {
-                theta.push(x[0]);
-                tip_x.push(case.tip_x(x));
-                sensor.measure(t, x, &mut y);
-                law.torque(t, &y, &case.trajectory.sample(t))
+            let mut simulate = |integrator: &mut dyn Integrator<f64>| {
+                let mut law = case.law();
+                builder(&mut law, Solver::Auto).run_with(integrator)
             };
-            let work = run_stiff(&case.plant, &x0, periods(), method, rtol, &mut on_sample)
-                .map_err(|e| e.to_string())?;
-            Ok(Trace { theta, tip_x, work })
+            run_stiff(&case.plant, &x0, method, rtol, &mut simulate)?
         }
-    }
+    };
+    Ok(Trace {
+        theta: sim.record.theta,
+        tip_x: sim.record.tip_x,
+        work,
+    })
 }
 
 /// Max |a − b| over the samples.
@@ -575,47 +621,47 @@ fn oscillator_run(omega: f64, contender: Contender) -> Result<(f64, Work), Strin
     let osc = Oscillator { omega };
     let x0 = [1.0, 0.0];
     let e0 = osc.energy(&x0);
-    match contender {
+    let zero = |_t: f64| Reference {
+        y: 0.0,
+        y_dot: 0.0,
+        y_ddot: 0.0,
+    };
+    let settings = |solver| Settings {
+        duration: DURATION,
+        sample_time: TS,
+        solver,
+        max_state_norm: 1e300,
+        max_rhs_evaluations: Some(BUDGET),
+        ..Settings::default()
+    };
+    let (sim, work) = match contender {
         Contender::Project(solver) => {
-            let zero = |_t: f64| Reference {
-                y: 0.0,
-                y_dot: 0.0,
-                y_ddot: 0.0,
-            };
             let mut law = ();
             let sim: Simulation = Simulation::builder(&osc, &mut law, &zero)
                 .initial_state(&x0)
-                .settings(Settings {
-                    duration: DURATION,
-                    sample_time: TS,
-                    solver,
-                    max_state_norm: 1e300,
-                    max_rhs_evaluations: Some(BUDGET),
-                    ..Settings::default()
-                })
+                .settings(settings(solver))
                 .run()
                 .map_err(|e| e.to_string())?;
-            let x = sim.record.state_at(sim.record.len() - 1).unwrap();
-            Ok((
-                osc.energy(x) / e0,
-                Work {
-                    rhs: sim.stats.rhs_evaluations,
-                    steps: sim.stats.solver_steps as usize,
-                    ..Work::default()
-                },
-            ))
+            completed(&sim)?;
+            let work = Work {
+                rhs: sim.stats.rhs_evaluations,
+                steps: sim.stats.solver_steps as usize,
+                ..Work::default()
+            };
+            (sim, work)
         }
         Contender::Stiff(method, rtol) => {
-            let mut last = [0.0; 2];
-            let mut on_sample = |_k: usize, _t: f64, x: &[f64]| {
-                last.copy_from_slice(x);
-                0.0
+            let mut simulate = |integrator: &mut dyn Integrator<f64>| {
+                Simulation::builder(&osc, &mut (), &zero)
+                    .initial_state(&x0)
+                    .settings(settings(Solver::Auto))
+                    .run_with(integrator)
             };
-            let work = run_stiff(&osc, &x0, periods(), method, rtol, &mut on_sample)
-                .map_err(|e| e.to_string())?;
-            Ok((osc.energy(&last) / e0, work))
+            run_stiff(&osc, &x0, method, rtol, &mut simulate)?
         }
-    }
+    };
+    let x = sim.record.state_at(sim.record.len() - 1).unwrap();
+    Ok((osc.energy(x) / e0, work))
 }
 
 fn oscillator_table() {

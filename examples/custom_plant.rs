@@ -18,13 +18,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         InversionOptions::default(),
     )?;
     let reference = Cycloidal::de_luca_siciliano_1989();
-    let (sim, outcome) =
-        io::Outcome::split(Simulation::builder(&plant, &mut law, &reference).run())?;
+    let sim = Simulation::builder(&plant, &mut law, &reference).run()?;
     let out = std::env::temp_dir().join("flexarm-custom-plant.csv");
     std::fs::write(&out, io::trajectory_csv(&sim))?;
     let m = sim.metrics();
     println!(
-        "{outcome:?}: max joint error {:.5} deg, max tip-x error {:.4} ft, max |u| {:.3} ft·lb; CSV in {}",
+        "{}: max joint error {:.5} deg, max tip-x error {:.4} ft, max |u| {:.3} ft·lb; CSV in {}",
+        sim.termination,
         m.max_joint_error_deg,
         m.max_tip_x_error.unwrap_or(f64::NAN),
         m.max_abs_torque,

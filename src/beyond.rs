@@ -6,7 +6,7 @@
 use crate::analysis::{sampled_zeros, ExactArm, Output, SampledLoop, StabilityMap};
 use crate::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
 use crate::dynamics::{Arm, FlexibleArm};
-use crate::sim::{Scenario, SimError};
+use crate::sim::{Scenario, Termination};
 use std::fmt::Write as _;
 
 /// A law of the sampled-data table.
@@ -216,9 +216,9 @@ pub fn section(
         .and_then(|mut sc| {
             sc.settings.duration = EXTENDED_HORIZON;
             sc.settings.record_every = 1000;
-            match sc.run() {
+            match sc.run().map(|sim| sim.termination) {
+                Ok(Termination::Diverged { time, reason }) => Ok(Some((time, reason))),
                 Ok(_) => Ok(None),
-                Err(SimError::Diverged { t, reason, .. }) => Ok(Some((t, reason))),
                 Err(e) => Err(e.to_string()),
             }
         });

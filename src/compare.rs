@@ -8,8 +8,7 @@
 
 use crate::figures::{Figure, Series};
 use flexarm_dynamics::Arm;
-use flexarm_sim::io::Outcome;
-use flexarm_sim::{Scenario, Simulation};
+use flexarm_sim::{Scenario, Simulation, Termination};
 use std::fmt::Write as _;
 
 /// One law of the table: its name, the `[controller]` table and the shaper.
@@ -143,11 +142,11 @@ fn run_one(head: &str, tip: f64, law: &Law, scale: f64) -> Result<Row, Box<dyn s
     let mut scenario = Scenario::from_toml(&base, "compare")?;
     let end = flexarm_control::Trajectory::duration(&scenario.trajectory).unwrap_or(2.0);
     scenario.settings.duration = end + AFTER;
-    let (sim, outcome) = Outcome::split(scenario.run())?;
-    Ok(row(law.name, scale, &sim, &outcome, end, tip))
+    let sim = scenario.run()?;
+    Ok(row(law.name, scale, &sim, end, tip))
 }
 
-fn row(name: &str, scale: f64, sim: &Simulation, outcome: &Outcome, end: f64, tip: f64) -> Row {
+fn row(name: &str, scale: f64, sim: &Simulation, end: f64, tip: f64) -> Row {
     let r = &sim.record;
     let tip_error = |k: usize| (r.tip_x[k] - r.tip_x_ref[k]).abs();
     let max_over = |f: &dyn Fn(usize) -> bool| {
@@ -172,7 +171,7 @@ fn row(name: &str, scale: f64, sim: &Simulation, outcome: &Outcome, end: f64, ti
         max_tip_angle_error_deg: angle,
         peak_torque: r.torque.iter().fold(0.0, |m, u| m.max(u.abs())),
         move_duration: end - start + if start < 0.0 { -start } else { 0.0 },
-        diverged: matches!(outcome, Outcome::Diverged { .. }),
+        diverged: matches!(sim.termination, Termination::Diverged { .. }),
     }
 }
 

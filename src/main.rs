@@ -7,9 +7,9 @@ use flexarm::dynamics::{Arm, DynamicsError};
 use flexarm::exit;
 use flexarm::modes::{Identification, ModalQuantities};
 use flexarm::outdir::{OutputDir, Policy};
-use flexarm::sim::io::{write_run_fresh, Outcome};
+use flexarm::sim::io::write_run_fresh;
 use flexarm::sim::scenario::read_arm;
-use flexarm::sim::Scenario;
+use flexarm::sim::{Scenario, Termination};
 use std::cell::RefCell;
 use std::fmt::Display;
 use std::io::Write as _;
@@ -611,11 +611,11 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
         None => scenario.run_observed(&mut [&mut progress]),
     };
     progress.finish();
-    let (sim, outcome) = Outcome::split(result).map_err(|e| in_file(&label, e))?;
+    let sim = result.map_err(|e| in_file(&label, e))?;
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
     // Written directly into the fresh temporary directory, without fsync: publishing it by
     // rename is what keeps the output directory from ever mixing two runs (see OutputDir::write).
-    write_run_fresh(dir.path(), &sim, &outcome).map_err(cannot_write)?;
+    write_run_fresh(dir.path(), &sim).map_err(cannot_write)?;
     dir.write("scenario.toml", &text).map_err(cannot_write)?;
     if animate {
         let html = flexarm::animate::animation_html(dir.path(), &out.display().to_string())?;
@@ -631,18 +631,26 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
         m.max_output_error_deg,
         m.max_tip_x_error.unwrap_or(f64::NAN),
         m.max_abs_torque,
-        sim.solver.name()
+        sim.solver.map_or("custom", |s| s.name())
     );
-    match outcome {
-        Outcome::Completed => Ok(exit::OK),
-        Outcome::Diverged { t, reason } => {
-            eprintln!("{}: diverged at t = {t} s: {reason}", path.display());
+    match &sim.termination {
+        Termination::Diverged { time, reason } => {
+            eprintln!("{}: diverged at t = {time} s: {reason}", path.display());
             Ok(exit::DIVERGED)
         }
-        Outcome::SolverFailed { t, reason } => {
-            eprintln!("{}: solver failed at t = {t} s: {reason}", path.display());
+        Termination::SolverFailed { time, reason } => {
+            eprintln!(
+                "{}: solver failed at t = {time} s: {reason}",
+                path.display()
+            );
             Ok(exit::DIVERGED)
         }
+        // Reported as a solver failure, with the budget's whole message.
+        t @ Termination::BudgetExceeded { time, .. } => {
+            eprintln!("{}: solver failed at t = {time} s: {t}", path.display());
+            Ok(exit::DIVERGED)
+        }
+        _ => Ok(exit::OK),
     }
 }
 

@@ -5,8 +5,8 @@ use crate::figures::{Figure, Series};
 use crate::heatmap::StabilityFigure;
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_modes::{Identification, ModalQuantities, ModalTargets, ModeBasis};
-use flexarm_sim::io::{write_atomic, write_run, Outcome};
-use flexarm_sim::{Metrics, Scenario, Simulation};
+use flexarm_sim::io::{write_atomic, write_run};
+use flexarm_sim::{Metrics, Scenario, Simulation, Termination};
 use std::error::Error;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -59,10 +59,8 @@ pub const EXPECTED_TO_DIVERGE: &str = "point_inversion_2p0";
 pub struct Run {
     /// Scenario name (file stem).
     pub name: String,
-    /// What was recorded.
+    /// What was recorded, and how it ended ([`Simulation::termination`]).
     pub sim: Simulation,
-    /// How it ended.
-    pub outcome: Outcome,
     /// Wall-clock time of the run.
     pub elapsed: Duration,
 }
@@ -74,15 +72,15 @@ impl Run {
     }
     /// Time of divergence, if it diverged.
     pub fn divergence_time(&self) -> Option<f64> {
-        match self.outcome {
-            Outcome::Diverged { t, .. } => Some(t),
+        match self.sim.termination {
+            Termination::Diverged { time, .. } => Some(time),
             _ => None,
         }
     }
 }
 
 /// Runs one of [`SCENARIOS`] by name. A diverged or failed run is returned with its partial
-/// trajectory and outcome; other errors are errors.
+/// trajectory and its termination; other errors are errors.
 pub fn run_scenario(name: &str) -> AnyResult<Run> {
     let text = SCENARIOS
         .iter()
@@ -91,11 +89,10 @@ pub fn run_scenario(name: &str) -> AnyResult<Run> {
         .ok_or_else(|| format!("no scenario named `{name}`"))?;
     let scenario = Scenario::from_toml(text, &format!("scenarios/{name}.toml"))?;
     let start = Instant::now();
-    let (sim, outcome) = Outcome::split(scenario.run())?;
+    let sim = scenario.run()?;
     Ok(Run {
         name: name.into(),
         sim,
-        outcome,
         elapsed: start.elapsed(),
     })
 }
@@ -191,9 +188,9 @@ impl Reproduction {
             .iter()
             .filter_map(|r| {
                 let expected_divergence = r.name == EXPECTED_TO_DIVERGE;
-                match (&r.outcome, expected_divergence) {
-                    (Outcome::Completed, false) | (Outcome::Diverged { .. }, true) => None,
-                    (Outcome::Completed, true) => {
+                match (&r.sim.termination, expected_divergence) {
+                    (Termination::Completed, false) | (Termination::Diverged { .. }, true) => None,
+                    (Termination::Completed, true) => {
                         Some(format!("{}: expected to diverge but completed", r.name))
                     }
                     (o, _) => Some(format!("{}: {o:?}", r.name)),
@@ -567,10 +564,13 @@ impl Reproduction {
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         for r in &self.runs {
             let m = r.metrics();
-            let outcome = match &r.outcome {
-                Outcome::Completed => "completed".to_string(),
-                Outcome::Diverged { t, .. } => format!("diverged at {t:.3} s"),
-                Outcome::SolverFailed { t, .. } => format!("solver failed at {t:.3} s"),
+            let outcome = match &r.sim.termination {
+                Termination::Diverged { time, .. } => format!("diverged at {time:.3} s"),
+                Termination::SolverFailed { time, .. }
+                | Termination::BudgetExceeded { time, .. } => {
+                    format!("solver failed at {time:.3} s")
+                }
+                _ => "completed".to_string(),
             };
             let _ = writeln!(
                 s,
@@ -612,7 +612,7 @@ impl Reproduction {
         }
         write_atomic(&out.join("REPORT.md"), self.report().as_bytes())?;
         for r in &self.runs {
-            write_run(&out.join("runs").join(&r.name), &r.sim, &r.outcome)?;
+            write_run(&out.join("runs").join(&r.name), &r.sim)?;
         }
         Ok(())
     }

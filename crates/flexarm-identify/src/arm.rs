@@ -200,6 +200,9 @@ impl<'a> ArmResiduals<'a> {
             .settings(settings)
             .run()
             .map_err(|e| err(&e))?;
+        if !sim.termination.is_completed() {
+            return Err(err(&sim.termination));
+        }
         if sim.record.theta.len() < n {
             return Err(IdentifyError::Evaluation {
                 message: format!(

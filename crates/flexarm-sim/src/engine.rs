@@ -1,102 +1,19 @@
 //! The sampled-data simulation loop of §5: the controller is evaluated every T_s and its
 //! torque held until the next sample, while the plant is integrated in between.
 
-use crate::exponential::ExponentialStepper;
+use crate::integrator::{Held, Integrator, Segment};
 use crate::observer::{Flow, Observer};
-use crate::record::{tip_x_ref, ArmSample, Layout, Sample};
+use crate::record::{tip_x_ref, Layout};
+use crate::sample::{ArmSample, Sample};
 use crate::sensor::{ModalTruncation, Sensor};
-use crate::stepper::{advance, Dopri5Stepper, Held, Rk4Work, Stepper};
-use crate::{Metrics, Record, Settings, SimError, Solver};
+use crate::{
+    Dop853, Dopri5, Exponential, Record, Rk4, Settings, SimError, Simulation, Solver, Stats,
+    Termination,
+};
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::{cast, to_f64, FlexibleArm, Plant, Scalar};
 use nalgebra::RowDVector;
 use std::cell::{Cell, RefCell};
-
-/// Counters of work done.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Stats {
-    /// Sample instants processed (controller evaluations), including a diverged run's
-    /// offending sample.
-    pub samples: usize,
-    /// Plant right-hand-side evaluations.
-    pub rhs_evaluations: u64,
-    /// Accepted integration steps (substeps for RK4).
-    pub solver_steps: u64,
-    /// Rejected steps (adaptive solvers).
-    pub rejected_steps: u64,
-}
-
-/// A completed (or partial) run, in the scalar type of the simulation (f64 by default).
-#[derive(Clone, PartialEq)]
-pub struct Simulation<T: Scalar = f64> {
-    /// Everything recorded at the sample instants.
-    pub record: Record<T>,
-    /// Work counters.
-    pub stats: Stats,
-    /// η of the recorded output y(η) (0 = joint angle).
-    pub output_eta: f64,
-    /// End of the reference trajectory (s), for the "after T" metrics.
-    pub trajectory_end: Option<f64>,
-    /// (t, u) at every right-hand-side evaluation, if [`Settings::log_rhs`].
-    pub rhs_log: Vec<(f64, f64)>,
-    /// Time of the sample after which an [`Observer`] stopped the run (a normal end).
-    pub stopped_early: Option<f64>,
-    /// The integrator the run used ([`Solver::Auto`] resolved for the plant).
-    pub solver: Solver,
-}
-
-impl<T: Scalar> std::fmt::Debug for Simulation<T> {
-    /// A summary (samples, time span, counters), not the whole record.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Simulation")
-            .field("samples", &self.record.len())
-            .field("t_last", &self.record.t.last())
-            .field("stats", &self.stats)
-            .field("stopped_early", &self.stopped_early)
-            .finish_non_exhaustive()
-    }
-}
-
-impl Simulation<f64> {
-    /// The metrics of the run (over the recorded samples).
-    pub fn metrics(&self) -> Metrics {
-        Metrics::of(&self.record, self.trajectory_end)
-    }
-}
-
-impl<T: Scalar> Simulation<T> {
-    /// Starts building a simulation of `plant` under `controller` tracking `trajectory`;
-    /// see [`SimulationBuilder`].
-    pub fn builder<'a>(
-        plant: &'a dyn Plant<T>,
-        controller: &'a mut dyn Controller<T>,
-        trajectory: &'a dyn Trajectory<T>,
-    ) -> SimulationBuilder<'a, T> {
-        SimulationBuilder {
-            plant,
-            controller,
-            trajectory,
-            initial_state: None,
-            output_eta: None,
-            settings: Settings::default(),
-            sensor: None,
-            observers: Vec::new(),
-        }
-    }
-
-    /// The same run with every value converted to f64 (real parts of dual numbers).
-    pub fn to_f64(&self) -> Simulation<f64> {
-        Simulation {
-            record: self.record.to_f64(),
-            stats: self.stats,
-            output_eta: self.output_eta,
-            trajectory_end: self.trajectory_end,
-            rhs_log: self.rhs_log.clone(),
-            stopped_early: self.stopped_early,
-            solver: self.solver,
-        }
-    }
-}
 
 /// A simulation being set up: the plant, the controller and the reference are given to
 /// [`Simulation::builder`]; everything else has a default.
@@ -127,6 +44,24 @@ pub struct SimulationBuilder<'a, T: Scalar> {
 }
 
 impl<'a, T: Scalar> SimulationBuilder<'a, T> {
+    /// The builder of [`Simulation::builder`].
+    pub(crate) fn new(
+        plant: &'a dyn Plant<T>,
+        controller: &'a mut dyn Controller<T>,
+        trajectory: &'a dyn Trajectory<T>,
+    ) -> Self {
+        Self {
+            plant,
+            controller,
+            trajectory,
+            initial_state: None,
+            output_eta: None,
+            settings: Settings::default(),
+            sensor: None,
+            observers: Vec::new(),
+        }
+    }
+
     /// The state at t = 0 (default: at rest, with x₀ = y_d(0), i.e. θ(0) on the reference).
     pub fn initial_state(mut self, x0: &[T]) -> Self {
         self.initial_state = Some(x0.to_vec());
@@ -160,21 +95,68 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
         self
     }
 
-    /// Runs the simulation.
+    /// Runs the simulation with the integrator of [`Settings::solver`].
     ///
     /// At each t_k = k·T_s, k = 0 … N (N = duration/T_s): the sensor measures x(t_k); the
     /// controller computes u_k from the measurement and the reference at t_k; the sample is
     /// recorded and shown to the observers; the plant is integrated over [t_k, t_{k+1}] with
-    /// u ≡ u_k by the chosen [`Solver`] (split at the plant's breakpoints). A non-finite
-    /// torque or state, a state norm above [`Settings::max_state_norm`] or a tip deflection
-    /// beyond [`Settings::max_tip_deflection_ratio`]·L stops the run with
-    /// [`SimError::Diverged`], which keeps the samples recorded so far — including the
-    /// offending state itself when it is still finite, as the last sample; a solver failure
-    /// gives [`SimError::SolverFailed`] and an exhausted work budget
-    /// [`SimError::BudgetExceeded`], both with the partial record. An observer returning
-    /// [`Flow::Stop`] ends the run normally ([`Simulation::stopped_early`]).
+    /// u ≡ u_k by the chosen [`Solver`] (split at the plant's breakpoints). Every run that
+    /// starts returns `Ok`, with [`Simulation::termination`] telling how it ended:
+    /// [`Termination::Completed`]; [`Termination::StoppedByObserver`] when an observer returns
+    /// [`Flow::Stop`]; [`Termination::Diverged`] for a non-finite torque or state, a state norm
+    /// above [`Settings::max_state_norm`] or a tip deflection beyond
+    /// [`Settings::max_tip_deflection_ratio`]·L (the record ends with the offending state
+    /// itself when it is still finite); [`Termination::SolverFailed`] and
+    /// [`Termination::BudgetExceeded`]. The record holds every sample up to the end.
+    ///
+    /// # Errors
+    /// Only for a run that cannot start: [`SimError::InvalidSetting`] and
+    /// [`SimError::Budget`] for the settings, [`SimError::DimensionMismatch`] and
+    /// [`SimError::InvalidInitialState`] for the state sizes and x₀,
+    /// [`SimError::UnsupportedSolver`] and [`SimError::SolverNotApplicable`] for a solver that
+    /// cannot run this plant in this scalar, and the model's errors.
     pub fn run(self) -> Result<Simulation<T>, SimError> {
-        Engine::new(self)?.run()
+        let engine = Engine::new(self, true)?;
+        Ok(match engine.b.settings.solver {
+            Solver::Rk4 { substeps } => engine.run_with(&mut Rk4::new(substeps)?),
+            Solver::Dop853 { rtol, atol } => engine.run_with(&mut Dop853::new(rtol, atol)?),
+            Solver::Exponential { nodes, substeps } => {
+                engine.run_with(&mut Exponential::new(nodes, substeps)?)
+            }
+            Solver::Dopri5 { rtol, atol } => engine.run_with(&mut Dopri5::new(rtol, atol)?),
+            // Resolved in `Engine::new`.
+            Solver::Auto => engine.run_with(&mut Dopri5::new(1e-9, 1e-12)?),
+        })
+    }
+
+    /// Runs the simulation as [`SimulationBuilder::run`] does, with `integrator` between the
+    /// samples instead of [`Settings::solver`] (which is then ignored, as are the checks that
+    /// belong to the built-in solvers). The integrator is [`Integrator::reset`] first; a
+    /// failure of its `advance` or `restart` ends the run with [`Termination::SolverFailed`].
+    ///
+    /// ```
+    /// use flexarm_control::{Cycloidal, Gains, Pd};
+    /// use flexarm_dynamics::{Arm, FlexibleArm};
+    /// use flexarm_sim::{Rk4, Settings, Simulation, Solver};
+    /// let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+    /// let mut law = Pd::new(&arm, Gains::de_luca_siciliano_1989());
+    /// let reference = Cycloidal::de_luca_siciliano_1989();
+    /// let settings = Settings { duration: 0.2, ..Settings::default() };
+    /// let sim = Simulation::builder(&arm, &mut law, &reference)
+    ///     .settings(settings)
+    ///     .run_with(&mut Rk4::new(2)?)?;
+    /// assert!(sim.termination.is_completed());
+    /// assert_eq!(sim.solver, Some(Solver::Rk4 { substeps: 2 }));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`SimulationBuilder::run`], for a run that cannot start.
+    pub fn run_with<I: Integrator<T> + ?Sized>(
+        self,
+        integrator: &mut I,
+    ) -> Result<Simulation<T>, SimError> {
+        Ok(Engine::new(self, false)?.run_with(integrator))
     }
 }
 
@@ -225,9 +207,19 @@ struct Engine<'a, T: Scalar> {
 }
 
 impl<'a, T: Scalar> Engine<'a, T> {
-    fn new(mut b: SimulationBuilder<'a, T>) -> Result<Self, SimError> {
+    /// The checks of a run; with `builtin`, the resolution of [`Solver::Auto`] and the checks of
+    /// the built-in solver.
+    fn new(mut b: SimulationBuilder<'a, T>, builtin: bool) -> Result<Self, SimError> {
         let n = b.plant.state_dim();
         b.settings.validate_for(n)?;
+        if builtin {
+            Self::check_solver(&mut b, n)?;
+        }
+        Self::finish_new(b, n)
+    }
+
+    /// Resolves [`Solver::Auto`] for the plant and checks that the solver can run it.
+    fn check_solver(b: &mut SimulationBuilder<'a, T>, n: usize) -> Result<(), SimError> {
         let is_f64 = std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>();
         // The arm the exponential integrator would propagate: an f64 hub-driven arm whose
         // state is exactly the arm's.
@@ -266,6 +258,11 @@ impl<'a, T: Scalar> Engine<'a, T> {
             }
             _ => {}
         }
+        Ok(())
+    }
+
+    /// The rest of [`Engine::new`]: the recorded arm quantities and the measurement's size.
+    fn finish_new(b: SimulationBuilder<'a, T>, n: usize) -> Result<Self, SimError> {
         let eta = b.output_eta.unwrap_or_else(|| b.controller.output_eta());
         let arm = match b.plant.kinematics() {
             Some(k) => {
@@ -377,7 +374,9 @@ impl<'a, T: Scalar> Engine<'a, T> {
         }
     }
 
-    fn run(mut self) -> Result<Simulation<T>, SimError> {
+    /// The sampled-data loop of [`SimulationBuilder::run`] with `integrator` between the
+    /// samples (generic, so that the built-in integrators are called without dynamic dispatch).
+    fn run_with<I: Integrator<T> + ?Sized>(mut self, integrator: &mut I) -> Simulation<T> {
         let settings = self.b.settings;
         let n = self.n;
         let periods = settings.periods();
@@ -395,8 +394,8 @@ impl<'a, T: Scalar> Engine<'a, T> {
             output_eta: self.eta,
             trajectory_end: self.b.trajectory.duration(),
             rhs_log: Vec::new(),
-            stopped_early: None,
-            solver: settings.solver,
+            termination: Termination::Completed,
+            solver: integrator.solver(),
         };
         let mut x = match self.b.initial_state.take() {
             Some(x0) => x0,
@@ -419,34 +418,12 @@ impl<'a, T: Scalar> Engine<'a, T> {
             },
         };
         sensor.reset();
+        integrator.reset();
         let mut observers = std::mem::take(&mut self.b.observers);
         let evals = Cell::new(0u64);
         let log = RefCell::new(Vec::new());
-        let mut stepper = match settings.solver {
-            Solver::Rk4 { substeps } => Stepper::Rk4 {
-                substeps,
-                work: Rk4Work {
-                    k: std::array::from_fn(|_| vec![T::zero(); n]),
-                    tmp: vec![T::zero(); n],
-                    carry: vec![T::zero(); n],
-                },
-            },
-            Solver::Dopri5 { rtol, atol } => Stepper::Dopri5(Dopri5Stepper::new(n, rtol, atol)),
-            Solver::Dop853 { rtol, atol } => Stepper::Dop853 { rtol, atol },
-            Solver::Exponential { nodes, substeps } => {
-                Stepper::Exponential(Box::new(ExponentialStepper::new(nodes, substeps)))
-            }
-            // Resolved in `Engine::new`.
-            Solver::Auto => Stepper::Dopri5(Dopri5Stepper::new(n, 1e-9, 1e-12)),
-        };
         let mut y = Vec::with_capacity(n);
-        let buffers = RefCell::new((vec![T::zero(); n], vec![T::zero(); n]));
         let breakpoints: Vec<f64> = self.b.plant.breakpoints().to_vec();
-        let finish = |mut sim: Simulation<T>, evals: &Cell<u64>, log: &RefCell<Vec<(f64, f64)>>| {
-            sim.stats.rhs_evaluations = evals.get();
-            sim.rhs_log = log.take();
-            sim
-        };
         for k in 0..=periods {
             let t = k as f64 * ts;
             let r = self.b.trajectory.sample(cast(t));
@@ -463,28 +440,22 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 sim.record.push(&sample);
             }
             if !u.is_finite() {
-                return Err(SimError::Diverged {
-                    t,
+                sim.termination = Termination::Diverged {
+                    time: t,
                     reason: format!("non-finite torque u = {}", to_f64(u)),
-                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
-                });
+                };
+                break;
             }
             if stop {
-                sim.stopped_early = Some(t);
+                sim.termination = Termination::StoppedByObserver { time: t };
                 break;
             }
             if k == periods {
                 break;
             }
             let t1 = (k + 1) as f64 * ts;
-            let held = Held {
-                plant: self.b.plant,
-                u,
-                evals: &evals,
-                log: settings.log_rhs.then_some(&log),
-                buffers: &buffers,
-                period: ts,
-            };
+            let held =
+                Held::new(self.b.plant, u, ts, &evals).logging(settings.log_rhs.then_some(&log));
             // Segments of [t, t1] between the plant's breakpoints.
             let mut a = t;
             let mut step_result = Ok(());
@@ -494,26 +465,22 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 .chain(std::iter::once(&t1))
             {
                 self.b.plant.enter_segment(a);
-                let whole = a == t && bp == t1;
-                step_result = advance(
-                    &mut stepper,
-                    held,
-                    &mut x,
-                    (a, bp),
-                    whole.then_some(ts),
-                    &mut sim.stats,
-                );
+                let segment = Segment {
+                    start: a,
+                    end: bp,
+                    whole: a == t && bp == t1,
+                };
+                step_result = integrator
+                    .restart(&held, a, &x)
+                    .and_then(|()| integrator.advance(&held, &mut x, segment, &mut sim.stats));
                 if step_result.is_err() {
                     break;
                 }
                 a = bp;
             }
             if let Err(reason) = step_result {
-                return Err(SimError::SolverFailed {
-                    t,
-                    reason,
-                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
-                });
+                sim.termination = Termination::SolverFailed { time: t, reason };
+                break;
             }
             let reason = self.check_state(&x, &settings);
             if let Some(reason) = reason {
@@ -522,23 +489,22 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 if x.iter().all(|v| v.is_finite()) {
                     self.record_last(&mut sim, sensor, k + 1, t1, &x, &mut y);
                 }
-                return Err(SimError::Diverged {
-                    t: t1,
-                    reason,
-                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
-                });
+                sim.termination = Termination::Diverged { time: t1, reason };
+                break;
             }
             if evals.get() > budget {
                 // The state reached at t1 belongs in the partial record.
                 self.record_last(&mut sim, sensor, k + 1, t1, &x, &mut y);
-                return Err(SimError::BudgetExceeded {
-                    t: t1,
+                sim.termination = Termination::BudgetExceeded {
+                    time: t1,
                     limit: budget,
-                    partial: Box::new(finish(sim, &evals, &log).to_f64()),
-                });
+                };
+                break;
             }
         }
-        Ok(finish(sim, &evals, &log))
+        sim.stats.rhs_evaluations = evals.get();
+        sim.rhs_log = log.take();
+        sim
     }
 
     /// Records the state x reached at t (sample k) with the torque the controller would apply

@@ -1,10 +1,34 @@
 //! The error type of `flexarm-sim`.
 
-use crate::Simulation;
+use crate::{ScenarioError, Termination};
 use flexarm_control::ControlError;
+use flexarm_dynamics::modes::ModesError;
 use flexarm_dynamics::DynamicsError;
 
-/// Everything that can go wrong when setting up or running a simulation.
+/// Everything that can go wrong when setting up a simulation (a run that starts always ends
+/// with a [`Termination`], not an error), or an analysis that needs a complete run.
+///
+/// The errors of the crates below convert into it, so that `?` composes in user code:
+///
+/// ```
+/// use flexarm_control::{Cycloidal, Gains, Pd};
+/// use flexarm_dynamics::{Arm, FlexibleArm};
+/// use flexarm_sim::{Scenario, Settings, SimError, Simulation};
+/// fn run() -> Result<usize, SimError> {
+///     let beam = flexarm_dynamics::modes::Beam::de_luca_siciliano_1989()?; // ModesError
+///     let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?; // DynamicsError
+///     let _ = Scenario::from_toml("", "empty.toml")?; // ScenarioError
+///     let mut law = Pd::new(&arm, Gains::de_luca_siciliano_1989());
+///     let reference = Cycloidal::de_luca_siciliano_1989();
+///     let sim = Simulation::builder(&arm, &mut law, &reference)
+///         .settings(Settings { duration: 0.1, ..Settings::default() })
+///         .run()?; // SimError
+///     let _ = beam;
+///     Ok(sim.record.len())
+/// }
+/// assert_eq!(run()?, 101);
+/// # Ok::<(), SimError>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
@@ -26,27 +50,6 @@ pub enum SimError {
         controller: usize,
         /// The plant's 2m + 2.
         plant: usize,
-    },
-    /// The state or torque became non-finite or left the configured bounds. The partial
-    /// trajectory up to and including the offending sample is kept.
-    #[error("simulation diverged at t = {t} s: {reason}")]
-    Diverged {
-        /// Time of the first offending sample (s).
-        t: f64,
-        /// What was exceeded.
-        reason: String,
-        /// Everything recorded up to then.
-        partial: Box<Simulation>,
-    },
-    /// The ODE solver failed (step-size underflow, stiffness, too many steps).
-    #[error("solver failed at t = {t} s: {reason}")]
-    SolverFailed {
-        /// Time the solver stopped at (s).
-        t: f64,
-        /// The solver's message.
-        reason: String,
-        /// Everything recorded up to the last completed sample.
-        partial: Box<Simulation>,
     },
     /// The initial state is invalid (wrong length is [`SimError::DimensionMismatch`]).
     #[error("invalid initial state: entry {index} = {value}: {reason}")]
@@ -70,17 +73,6 @@ pub enum SimError {
         limit: f64,
         /// How to stay within it.
         hint: &'static str,
-    },
-    /// The run used up [`crate::Settings::max_rhs_evaluations`] before reaching its end; the
-    /// partial trajectory is kept.
-    #[error("simulation stopped at t = {t} s: it used the budget of {limit} right-hand-side evaluations (raise max_rhs_evaluations or loosen the tolerances)")]
-    BudgetExceeded {
-        /// Time of the last completed sample (s).
-        t: f64,
-        /// The budget.
-        limit: u64,
-        /// Everything recorded up to then.
-        partial: Box<Simulation>,
     },
     /// The solver needs another scalar type (Dop853 runs in f64 only).
     #[error(
@@ -112,16 +104,17 @@ pub enum SimError {
     /// An error of the dynamics model.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// An error of a scenario or arm file.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A computation that needs a complete run (a sensitivity) got one that ended early.
+    #[error("{0}")]
+    Incomplete(Termination),
 }
 
-impl SimError {
-    /// The partial simulation of a diverged or failed run.
-    pub fn partial(&self) -> Option<&Simulation> {
-        match self {
-            SimError::Diverged { partial, .. }
-            | SimError::SolverFailed { partial, .. }
-            | SimError::BudgetExceeded { partial, .. } => Some(partial),
-            _ => None,
-        }
+/// A modes error is a dynamics error ([`DynamicsError::Modes`]) here too.
+impl From<ModesError> for SimError {
+    fn from(e: ModesError) -> Self {
+        SimError::Dynamics(e.into())
     }
 }

@@ -12,58 +12,9 @@
 //! tools (`numpy.save`, MATLAB's `save`, cargo) do not do by default either.
 
 pub use crate::decimal::push_shortest;
-use crate::{Record, Simulation};
+use crate::{Record, Simulation, Termination};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// How a run ended, for the summary.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Outcome {
-    /// Ran to the end.
-    Completed,
-    /// Stopped as diverged at `t` (s).
-    Diverged {
-        /// Time of divergence.
-        t: f64,
-        /// Why.
-        reason: String,
-    },
-    /// The solver failed at `t` (s).
-    SolverFailed {
-        /// Time of failure.
-        t: f64,
-        /// The solver's message.
-        reason: String,
-    },
-}
-
-impl Outcome {
-    /// Splits a run's result into what was recorded and how it ended: a diverged or failed run
-    /// keeps its partial record; other errors (bad set-up) stay errors.
-    pub fn split(
-        result: Result<Simulation, crate::SimError>,
-    ) -> Result<(Simulation, Outcome), crate::SimError> {
-        match result {
-            Ok(sim) => Ok((sim, Outcome::Completed)),
-            Err(crate::SimError::Diverged { t, reason, partial }) => {
-                Ok((*partial, Outcome::Diverged { t, reason }))
-            }
-            Err(crate::SimError::SolverFailed { t, reason, partial }) => {
-                Ok((*partial, Outcome::SolverFailed { t, reason }))
-            }
-            Err(e @ crate::SimError::BudgetExceeded { .. }) => {
-                let reason = e.to_string();
-                match e {
-                    crate::SimError::BudgetExceeded { t, partial, .. } => {
-                        Ok((*partial, Outcome::SolverFailed { t, reason }))
-                    }
-                    other => Err(other),
-                }
-            }
-            Err(e) => Err(e),
-        }
-    }
-}
 
 /// The CSV header of a record's columns (see [`trajectory_csv`]).
 pub fn csv_header(r: &Record) -> String {
@@ -189,13 +140,19 @@ fn json_number(x: Option<f64>) -> serde_json::Value {
     }
 }
 
-/// The summary object of a run (the keys of `summary.json`).
-pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
+/// The summary object of a run (the keys of `summary.json`). How it ended, from
+/// [`Simulation::termination`]: `diverged` and `divergence_time` for a diverged run;
+/// `solver_failed` for a failed integrator and for an exhausted budget (then `stop_reason` is the
+/// whole message of [`Termination::BudgetExceeded`]); `stop_reason` for those three;
+/// `stopped_early` for a run an observer stopped.
+pub fn summary_json(sim: &Simulation) -> serde_json::Value {
     let m = sim.metrics();
-    let (diverged, time, reason) = match outcome {
-        Outcome::Completed => (false, None, None),
-        Outcome::Diverged { t, reason } => (true, Some(*t), Some(reason.clone())),
-        Outcome::SolverFailed { t, reason } => (false, Some(*t), Some(reason.clone())),
+    let (diverged, solver_failed, reason, stopped_early) = match &sim.termination {
+        Termination::Diverged { reason, .. } => (true, false, Some(reason.clone()), None),
+        Termination::SolverFailed { reason, .. } => (false, true, Some(reason.clone()), None),
+        t @ Termination::BudgetExceeded { .. } => (false, true, Some(t.to_string()), None),
+        Termination::StoppedByObserver { time } => (false, false, None, Some(*time)),
+        _ => (false, false, None, None),
     };
     serde_json::json!({
         "max_joint_error_deg": json_number(Some(m.max_joint_error_deg)),
@@ -206,15 +163,15 @@ pub fn summary_json(sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
         "max_tip_x_error_after": json_number(m.max_tip_x_error_after),
         "max_abs_torque": json_number(Some(m.max_abs_torque)),
         "diverged": diverged,
-        "divergence_time": if diverged { json_number(time) } else { serde_json::Value::Null },
-        "solver_failed": matches!(outcome, Outcome::SolverFailed { .. }),
+        "divergence_time": if diverged { json_number(sim.termination.time()) } else { serde_json::Value::Null },
+        "solver_failed": solver_failed,
         "stop_reason": reason,
         "samples": sim.stats.samples,
         "rhs_evaluations": sim.stats.rhs_evaluations,
         "solver_steps": sim.stats.solver_steps,
-        "solver": sim.solver.name(),
+        "solver": sim.solver.map_or("custom", |s| s.name()),
         "output_eta": sim.output_eta,
-        "stopped_early": json_number(sim.stopped_early),
+        "stopped_early": json_number(stopped_early),
         "recorded_samples": sim.record.len(),
     })
 }
@@ -246,8 +203,8 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
 
 /// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR), each with
 /// [`write_atomic`], so a directory that is being read meanwhile never holds half a file.
-pub fn write_run(dir: &Path, sim: &Simulation, outcome: &Outcome) -> std::io::Result<()> {
-    write_run_with(dir, sim, outcome, write_atomic)
+pub fn write_run(dir: &Path, sim: &Simulation) -> std::io::Result<()> {
+    write_run_with(dir, sim, write_atomic)
 }
 
 /// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR) directly, without
@@ -256,21 +213,18 @@ pub fn write_run(dir: &Path, sim: &Simulation, outcome: &Outcome) -> std::io::Re
 /// renaming it into place (there the per-file rename would add nothing: the directory's rename
 /// already makes the run appear at once). After an error the files may be partial; remove the
 /// directory.
-pub fn write_run_fresh(dir: &Path, sim: &Simulation, outcome: &Outcome) -> std::io::Result<()> {
-    write_run_with(dir, sim, outcome, |path, contents| {
-        std::fs::write(path, contents)
-    })
+pub fn write_run_fresh(dir: &Path, sim: &Simulation) -> std::io::Result<()> {
+    write_run_with(dir, sim, |path, contents| std::fs::write(path, contents))
 }
 
 fn write_run_with(
     dir: &Path,
     sim: &Simulation,
-    outcome: &Outcome,
     write: fn(&Path, &[u8]) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut summary =
-        serde_json::to_string_pretty(&summary_json(sim, outcome)).map_err(std::io::Error::other)?;
+        serde_json::to_string_pretty(&summary_json(sim)).map_err(std::io::Error::other)?;
     summary.push('\n');
     write(&dir.join("summary.json"), summary.as_bytes())?;
     write(&dir.join("trajectory.csv"), trajectory_csv(sim).as_bytes())

@@ -8,30 +8,46 @@
 //! (f64; [`Solver::Exponential`], picked by the default [`Solver::Auto`] when the fastest mode
 //! would limit an explicit solver).
 //! Sensors shape what the controller measures, observers watch (and may stop) the run. Runs
-//! record every sample, count their work, stop with a structured error that keeps the partial
-//! trajectory when they diverge or exhaust their budget, and compute the paper's metrics.
+//! record every sample, count their work and compute the paper's metrics; every run that starts
+//! returns its [`Simulation`], whose [`Termination`] says how it ended (completed, stopped by an
+//! observer, diverged, solver failed, budget exceeded) with the record up to then, while
+//! [`SimError`] is for runs that cannot be set up. The integrator is open: anything that
+//! implements [`Integrator`] runs through [`SimulationBuilder::run_with`].
 //! Scenarios are TOML files ([`Scenario`]); [`Simulation::builder`] is the library entry.
+
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 mod decimal;
 mod engine;
 mod error;
 mod exponential;
+mod integrator;
 pub mod io;
 mod observer;
 mod record;
+mod sample;
 pub mod scenario;
 pub mod sensitivity;
 pub mod sensor;
 pub mod settings;
-mod stepper;
+mod simulation;
 pub mod sweep;
+mod termination;
 
-pub use engine::{simulate, Simulation, SimulationBuilder, Stats};
+pub use engine::{simulate, SimulationBuilder};
 pub use error::SimError;
+pub use exponential::Exponential;
+pub use integrator::dop853::Dop853;
+pub use integrator::dopri5::Dopri5;
+pub use integrator::rk4::Rk4;
+pub use integrator::{Held, Integrator, Segment, Stats};
 pub use observer::{Flow, Observer};
-pub use record::{ArmSample, Layout, Metrics, Record, Sample};
+pub use record::{Layout, Metrics, Record};
+pub use sample::{ArmSample, Sample};
 pub use scenario::{Scenario, ScenarioError};
 pub use sensitivity::{MetricSensitivity, Sensitivity, SENSITIVITY_METRICS};
 pub use sensor::Sensor;
 pub use settings::{Settings, Solver, AUTO_EXPONENTIAL_OMEGA_TS};
+pub use simulation::Simulation;
 pub use sweep::{Sweep, SweepParameter, SweepRow};
+pub use termination::Termination;

@@ -1,7 +1,7 @@
 //! Observers: anything that wants to watch a running simulation sample by sample, and may stop
 //! it early.
 
-use crate::record::Sample;
+use crate::sample::Sample;
 use flexarm_dynamics::Scalar;
 
 /// What an observer tells the simulator after seeing a sample.
@@ -10,7 +10,8 @@ pub enum Flow {
     /// Go on.
     Continue,
     /// Stop after this sample. The run ends normally (not as an error) with everything recorded
-    /// so far; [`crate::Simulation::stopped_early`] holds the time.
+    /// so far; [`crate::Simulation::termination`] is
+    /// [`crate::Termination::StoppedByObserver`] with the time.
     Stop,
 }
 

@@ -101,7 +101,8 @@ impl Scenario {
     ///
     /// Supported: the laws `none`, `pd`, `pd-feedforward`, `joint-inversion` and
     /// `point-inversion`, the plant wrappers, no `[sensor]` table; others are refused with
-    /// [`SimError::Refused`]. A run that diverges is an error (with its partial record). With
+    /// [`SimError::Refused`]. A run that does not complete is an error,
+    /// [`SimError::Incomplete`] with its [`crate::Termination`]. With
     /// a torque limit the metrics are only piecewise smooth (the derivative is that of the
     /// current saturation pattern).
     ///
@@ -230,6 +231,9 @@ impl Scenario {
             .initial_state(&x0)
             .settings(settings)
             .run()?;
+        if !sim.termination.is_completed() {
+            return Err(SimError::Incomplete(sim.termination));
+        }
         let r = &sim.record;
         let deg: T = cast(180.0 / std::f64::consts::PI);
         let at = |k: usize| r.t[k];

@@ -20,6 +20,9 @@ pub const DEFAULT_WORK: f64 = 2.5e8;
 pub const MAX_RHS_EVALUATIONS_LIMIT: u64 = 1_000_000_000_000;
 const MAX_RHS_EVALUATIONS_EXCLUSIVE: u64 = MAX_RHS_EVALUATIONS_LIMIT + 1;
 
+/// The most Gauss–Legendre nodes of the exponential integrator ([`Solver::Exponential`]).
+pub(crate) const MAX_EXPONENTIAL_NODES: usize = 6;
+
 /// The integrator used between two samples (the torque is held constant there).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Solver {
@@ -101,6 +104,47 @@ impl Solver {
         }
     }
 
+    /// Checks the solver's own parameters: rtol in [1e-14, 1] and atol > 0 (adaptive ones),
+    /// substeps ≥ 1 (RK4, exponential), nodes in 1..=6 (exponential).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSetting`] naming the parameter.
+    pub fn validate(&self) -> Result<(), SimError> {
+        match *self {
+            Solver::Dopri5 { rtol, atol } | Solver::Dop853 { rtol, atol } => {
+                positive("rtol", rtol)?;
+                positive("atol", atol)?;
+                if !(1e-14..=1.0).contains(&rtol) {
+                    return Err(SimError::InvalidSetting {
+                        name: "rtol",
+                        value: rtol,
+                        reason: "must lie in [1e-14, 1] (below 1e-14 the step control works on round-off)",
+                    });
+                }
+            }
+            Solver::Rk4 { substeps } | Solver::Exponential { substeps, .. } => {
+                if substeps == 0 {
+                    return Err(SimError::InvalidSetting {
+                        name: "substeps",
+                        value: 0.0,
+                        reason: "must be at least 1",
+                    });
+                }
+            }
+            Solver::Auto => {}
+        }
+        if let Solver::Exponential { nodes, .. } = *self {
+            if !(1..=MAX_EXPONENTIAL_NODES).contains(&nodes) {
+                return Err(SimError::InvalidSetting {
+                    name: "nodes",
+                    value: nodes as f64,
+                    reason: "must be in 1..=6",
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The solver's name as in a scenario's `simulation.solver`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -131,8 +175,9 @@ pub struct Settings {
     pub log_rhs: bool,
     /// Record every k-th sample (and always the first and the last; default 1: every sample).
     pub record_every: usize,
-    /// Stop with [`SimError::BudgetExceeded`] (keeping the partial trajectory) after this many
-    /// plant evaluations; fixed-step runs that would need more are refused before they start.
+    /// End the run with [`crate::Termination::BudgetExceeded`] (keeping the partial trajectory)
+    /// after this many plant evaluations; fixed-step runs that would need more are refused
+    /// before they start.
     /// `None` (the default): [`DEFAULT_WORK`] / state size ([`Settings::rhs_budget`]).
     pub max_rhs_evaluations: Option<u64>,
 }
@@ -241,39 +286,7 @@ impl Settings {
                 reason: "must be in 1..=1e12",
             });
         }
-        match self.solver {
-            Solver::Dopri5 { rtol, atol } | Solver::Dop853 { rtol, atol } => {
-                positive("rtol", rtol)?;
-                positive("atol", atol)?;
-                if !(1e-14..=1.0).contains(&rtol) {
-                    return Err(SimError::InvalidSetting {
-                        name: "rtol",
-                        value: rtol,
-                        reason: "must lie in [1e-14, 1] (below 1e-14 the step control works on round-off)",
-                    });
-                }
-            }
-            Solver::Rk4 { substeps } | Solver::Exponential { substeps, .. } => {
-                if substeps == 0 {
-                    return Err(SimError::InvalidSetting {
-                        name: "substeps",
-                        value: 0.0,
-                        reason: "must be at least 1",
-                    });
-                }
-            }
-            Solver::Auto => {}
-        }
-        if let Solver::Exponential { nodes, .. } = self.solver {
-            if !(1..=crate::exponential::MAX_NODES).contains(&nodes) {
-                return Err(SimError::InvalidSetting {
-                    name: "nodes",
-                    value: nodes as f64,
-                    reason: "must be in 1..=6",
-                });
-            }
-        }
-        Ok(())
+        self.solver.validate()
     }
 
     /// Number of sample periods, round(duration / sample_time), at least 1 (saturating: call

@@ -18,9 +18,8 @@
 //! metric = "max_tip_x_error"   # plotted against the parameter
 //! ```
 
-use crate::io::Outcome;
 use crate::scenario::{ControllerKind, Ctx, ScenarioError, ScenarioFile, SweepTable};
-use crate::{Metrics, Scenario, SimError, Simulation};
+use crate::{Metrics, Scenario, SimError, Simulation, Termination};
 use flexarm_control::Gains;
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::modes::{Beam, BeamParameters};
@@ -363,8 +362,8 @@ impl SweepRow {
             samples: 0,
             rhs_evaluations: 0,
         };
-        let (sim, outcome) = match Outcome::split(result) {
-            Ok(split) => split,
+        let sim = match result {
+            Ok(sim) => sim,
             Err(e) => {
                 row.error = Some(e.to_string());
                 return row;
@@ -373,17 +372,21 @@ impl SweepRow {
         row.metrics = Some(sim.metrics());
         row.samples = sim.stats.samples;
         row.rhs_evaluations = sim.stats.rhs_evaluations;
-        match outcome {
-            Outcome::Completed => {}
-            Outcome::Diverged { t, reason } => {
+        match sim.termination {
+            Termination::Diverged { time, reason } => {
                 row.diverged = true;
-                row.stop_time = Some(t);
+                row.stop_time = Some(time);
                 row.error = Some(reason);
             }
-            Outcome::SolverFailed { t, reason } => {
-                row.stop_time = Some(t);
+            Termination::SolverFailed { time, reason } => {
+                row.stop_time = Some(time);
                 row.error = Some(format!("solver failed: {reason}"));
             }
+            ref t @ Termination::BudgetExceeded { time, .. } => {
+                row.stop_time = Some(time);
+                row.error = Some(format!("solver failed: {t}"));
+            }
+            _ => {}
         }
         row
     }

@@ -7,7 +7,7 @@ use flexarm_control::{
 use flexarm_dynamics::wrappers::{HubFriction, PayloadChange, TorqueSaturation};
 use flexarm_dynamics::{Arm, ArmKinematics, ArmState, FlexibleArm, Plant};
 use flexarm_sim::sweep::{CustomSweep, SweepRow};
-use flexarm_sim::{Flow, Sample, Settings, Simulation, Solver};
+use flexarm_sim::{Flow, Sample, Settings, Simulation, Solver, Termination};
 use num_dual::Dual64;
 
 fn arm() -> Arm {
@@ -168,7 +168,9 @@ fn an_observer_stops_the_run_normally_with_the_partial_record() {
         .observer(&mut stop_at_45)
         .run()
         .unwrap();
-    let t_stop = sim.stopped_early.expect("stopped early");
+    let Termination::StoppedByObserver { time: t_stop } = sim.termination else {
+        panic!("expected a stop by the observer, got {:?}", sim.termination);
+    };
     // The cycloid passes 45° at T/2 = 1 s by symmetry.
     assert!((t_stop - 1.0).abs() < 2e-3, "{t_stop}");
     assert_eq!(sim.record.len(), seen);

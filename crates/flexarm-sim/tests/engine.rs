@@ -4,7 +4,7 @@ use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, PointInversion, Reference,
 };
 use flexarm_dynamics::{Arm, FlexibleArm};
-use flexarm_sim::{simulate, Settings, SimError, Solver};
+use flexarm_sim::{simulate, Settings, SimError, Solver, Termination};
 
 mod common;
 use common::{benchmark, closed_loop_run};
@@ -175,15 +175,17 @@ fn diverging_run_keeps_its_partial_trajectory() {
         duration: 0.1,
         ..Settings::default()
     };
-    match simulate(
+    let partial = simulate(
         &plant,
         &mut law,
         &Cycloidal::de_luca_siciliano_1989(),
         &[0.0; 6],
         2.0,
         &settings,
-    ) {
-        Err(SimError::Diverged { t, partial, reason }) => {
+    )
+    .unwrap();
+    match partial.termination.clone() {
+        Termination::Diverged { time: t, reason } => {
             assert!(t > 0.0 && t < 0.1, "t = {t}");
             assert!(!partial.record.is_empty());
             // Samples up to and including the (finite) offending state at the divergence time.
@@ -194,7 +196,7 @@ fn diverging_run_keeps_its_partial_trajectory() {
             assert_eq!(partial.stats.samples, partial.record.len());
             assert!(!reason.is_empty());
         }
-        other => panic!("expected divergence, got {:?}", other.map(|s| s.metrics())),
+        other => panic!("expected divergence, got {other:?}"),
     }
 }
 
@@ -211,19 +213,22 @@ fn non_finite_torque_stops_the_run() {
         }
     }
     let plant = benchmark();
-    match simulate(
+    let partial = simulate(
         &plant,
         &mut Bad,
         &Cycloidal::de_luca_siciliano_1989(),
         &[0.0; 6],
         0.0,
         &Settings::default(),
-    ) {
-        Err(SimError::Diverged { t, partial, .. }) => {
+    )
+    .unwrap();
+    match &partial.termination {
+        Termination::Diverged { time: t, reason } => {
             assert!((t - 0.011).abs() < 1e-12, "{t}");
             assert_eq!(partial.record.len(), 12);
+            assert!(reason.starts_with("non-finite torque"), "{reason}");
         }
-        other => panic!("{:?}", other.map(|s| s.metrics())),
+        other => panic!("{other:?}"),
     }
 }
 

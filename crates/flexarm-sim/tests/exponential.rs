@@ -307,7 +307,7 @@ fn agrees_with_dop853_on_the_paper_closed_loop() {
         theta < 1e-11 && tip < 1e-10,
         "theta {theta:e} rad, tip {tip:e} ft"
     );
-    assert_eq!(sim.solver, Solver::DEFAULT_EXPONENTIAL);
+    assert_eq!(sim.solver, Some(Solver::DEFAULT_EXPONENTIAL));
 }
 
 #[test]
@@ -317,7 +317,11 @@ fn many_mode_plant_under_the_two_mode_controller_agrees_with_dop853() {
     let plant = arm(24, 1.0, 0.0);
     let law = || Box::new(Pd::new(&nominal, Gains::de_luca_siciliano_1989())) as Box<_>;
     let (sim, (theta, tip)) = against_dop853(&plant, &law, 0.5, Solver::Auto);
-    assert_eq!(sim.solver, Solver::DEFAULT_EXPONENTIAL, "auto picks it");
+    assert_eq!(
+        sim.solver,
+        Some(Solver::DEFAULT_EXPONENTIAL),
+        "auto picks it"
+    );
     assert!(
         theta < 1e-11 && tip < 1e-10,
         "theta {theta:e} rad, tip {tip:e} ft"
@@ -438,5 +442,5 @@ fn refuses_what_it_cannot_integrate() {
     }
     // Auto on the paper's two-mode arm stays with Dopri5 (ω_max T_s ≈ 0.09).
     let sim = common::closed_loop_run(Solver::Auto, 0.01);
-    assert_eq!(sim.solver, Solver::DEFAULT_DOPRI5);
+    assert_eq!(sim.solver, Some(Solver::DEFAULT_DOPRI5));
 }

@@ -5,7 +5,7 @@ use flexarm_control::{Cycloidal, Gains, Pd};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::scenario::{read, ScenarioError, MAX_INPUT_BYTES};
 use flexarm_sim::settings::{MAX_RECORDED_VALUES, MAX_SAMPLES};
-use flexarm_sim::{Scenario, Settings, SimError, Simulation, Solver, Sweep};
+use flexarm_sim::{Scenario, Settings, SimError, Simulation, Solver, Sweep, Termination};
 use std::time::Instant;
 
 fn model() -> FlexibleArm<f64> {
@@ -118,15 +118,15 @@ fn the_work_budget_stops_a_run_with_its_partial_trajectory() {
     let m = model();
     let mut law = Pd::new(&m, Gains::de_luca_siciliano_1989());
     let reference = Cycloidal::de_luca_siciliano_1989();
-    let err = Simulation::builder(&m, &mut law, &reference)
+    let partial = Simulation::builder(&m, &mut law, &reference)
         .settings(Settings {
             max_rhs_evaluations: Some(5_000),
             ..Settings::default()
         })
         .run()
-        .unwrap_err();
-    match &err {
-        SimError::BudgetExceeded { t, limit, partial } => {
+        .unwrap();
+    match &partial.termination {
+        Termination::BudgetExceeded { time: t, limit } => {
             assert_eq!(*limit, 5_000);
             assert!(*t > 0.1 && *t < 1.0, "{t}");
             assert!(partial.stats.rhs_evaluations > 5_000);
@@ -134,7 +134,11 @@ fn the_work_budget_stops_a_run_with_its_partial_trajectory() {
         }
         other => panic!("{other:?}"),
     }
-    assert!(err.to_string().contains("max_rhs_evaluations"));
+    assert!(partial.termination.is_failure());
+    assert!(partial
+        .termination
+        .to_string()
+        .contains("max_rhs_evaluations"));
 }
 
 #[test]

@@ -54,7 +54,7 @@ fn pd_run(m: usize, solver: Solver) -> (f64, f64, Vec<f64>) {
     let wall = start.elapsed().as_secs_f64();
     let periods = (DURATION / Settings::default().sample_time).round() as usize;
     assert_eq!(sim.stats.samples, periods + 1, "m = {m}, {solver:?}");
-    assert!(sim.stopped_early.is_none(), "m = {m}, {solver:?}");
+    assert!(sim.termination.is_completed(), "m = {m}, {solver:?}");
     let last = sim.record.state_at(sim.record.len() - 1).unwrap();
     assert!(last.iter().all(|v| v.is_finite()), "m = {m}, {solver:?}");
     (sim.metrics().max_joint_error_deg, wall, last.to_vec())

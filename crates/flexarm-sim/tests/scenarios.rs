@@ -19,7 +19,7 @@ fn empty_scenario_has_the_papers_defaults() {
     // "auto", which is Dopri5 at rtol 1e-9 for the paper's two-mode arm.
     assert_eq!(s.settings.solver, Solver::Auto);
     let short = Scenario::from_toml("[simulation]\nduration = 0.01\n", "short.toml").unwrap();
-    assert_eq!(short.run().unwrap().solver, Solver::DEFAULT_DOPRI5);
+    assert_eq!(short.run().unwrap().solver, Some(Solver::DEFAULT_DOPRI5));
     assert_eq!((s.gains.kp(), s.gains.kv()), (2500.0, 100.0));
     assert_eq!(s.controller_kind, ControllerKind::JointInversion);
     assert_eq!(
@@ -152,8 +152,8 @@ fn unstable_point_runs_when_asked() {
     .unwrap();
     assert_eq!(s.output_eta(), 2.0);
     assert!(matches!(
-        s.run(),
-        Err(flexarm_sim::SimError::Diverged { .. })
+        s.run().unwrap().termination,
+        flexarm_sim::Termination::Diverged { .. }
     ));
 }
 
@@ -172,15 +172,14 @@ fn exponential_solver_keys() {
         }
     );
     let sim = s.run().unwrap();
-    assert_eq!(sim.solver, s.settings.solver);
+    assert_eq!(sim.solver, Some(s.settings.solver));
     // A many-mode plant under "auto" runs the exponential integrator.
     let s = Scenario::from_toml(
         "[plant]\nmodes = 30\n[simulation]\nduration = 0.05\n",
         "auto.toml",
     )
     .unwrap();
-    assert_eq!(s.run().unwrap().solver, Solver::DEFAULT_EXPONENTIAL);
-    let json =
-        flexarm_sim::io::summary_json(&s.run().unwrap(), &flexarm_sim::io::Outcome::Completed);
+    assert_eq!(s.run().unwrap().solver, Some(Solver::DEFAULT_EXPONENTIAL));
+    let json = flexarm_sim::io::summary_json(&s.run().unwrap());
     assert_eq!(json["solver"], "exponential");
 }

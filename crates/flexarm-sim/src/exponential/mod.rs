@@ -26,8 +26,8 @@
 pub(crate) mod collocation;
 pub(crate) mod modal;
 
-use crate::engine::Stats;
-use crate::stepper::Held;
+use crate::integrator::{Held, Integrator, Segment, Stats};
+use crate::{SimError, Solver};
 use collocation::{basis_integrals, gauss_nodes, lagrange_coefficients, rigid_integrals};
 use flexarm_dynamics::{cast, to_f64, FlexibleArm, Scalar};
 use modal::ModalForm;
@@ -36,7 +36,7 @@ use nalgebra::Complex;
 type C64 = Complex<f64>;
 
 /// The largest number of collocation nodes.
-pub const MAX_NODES: usize = 6;
+const MAX_NODES: usize = crate::settings::MAX_EXPONENTIAL_NODES;
 
 /// The work of an exponential run of an arm with n = 2m + 2 states over `periods` samples, in
 /// the unit of [`crate::Settings::max_rhs_evaluations`] (one evaluation of that arm's
@@ -112,8 +112,20 @@ struct ModelCache {
     steps: Vec<StepCoefficients>,
 }
 
-/// The exponential stepper (see the module docs), f64 only.
-pub(crate) struct ExponentialStepper {
+/// The exponential integrator ([`Solver::Exponential`]; the crate's `exponential` module
+/// explains the method): the linear modal part of an arm driven at the hub
+/// ([`flexarm_dynamics::Plant::hub_driven_arm`]) propagated exactly, the non-linear hub terms by
+/// exponential Gauss collocation at `nodes` nodes, `substeps` equal steps per hold interval.
+/// Computes in f64 (other scalars are converted to f64 and back).
+///
+/// ```
+/// use flexarm_sim::Exponential;
+/// let exponential = Exponential::new(3, 1)?;
+/// # let _ = exponential;
+/// # Ok::<(), flexarm_sim::SimError>(())
+/// ```
+pub struct Exponential {
+    nodes: usize,
     substeps: usize,
     rule: Rule,
     models: Vec<ModelCache>,
@@ -129,10 +141,25 @@ pub(crate) struct ExponentialStepper {
     y: faer::Mat<f64>,
 }
 
-impl ExponentialStepper {
-    /// A stepper with p collocation nodes and `substeps` steps per sample period.
-    pub(crate) fn new(nodes: usize, substeps: usize) -> Self {
-        Self {
+impl std::fmt::Debug for Exponential {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Exponential")
+            .field("nodes", &self.nodes)
+            .field("substeps", &self.substeps)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Exponential {
+    /// The integrator with `nodes` Gauss–Legendre collocation nodes (1 ..= 6) and `substeps`
+    /// equal steps per hold interval (≥ 1).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSetting`] for a value out of range.
+    pub fn new(nodes: usize, substeps: usize) -> Result<Self, SimError> {
+        Solver::Exponential { nodes, substeps }.validate()?;
+        Ok(Self {
+            nodes,
             substeps,
             rule: Rule::new(nodes),
             models: Vec::new(),
@@ -143,7 +170,7 @@ impl ExponentialStepper {
             x64: Vec::new(),
             r: faer::Mat::zeros(0, 2),
             y: faer::Mat::zeros(0, 2),
-        }
+        })
     }
 
     /// The modal form of `arm`, built on first use.
@@ -171,16 +198,16 @@ impl ExponentialStepper {
         Ok(true)
     }
 
-    /// Integrates the held plant from (a, x) to b in place.
-    pub(crate) fn advance<T: Scalar>(
+    /// Integrates the held plant over the segment in place.
+    fn integrate<T: Scalar>(
         &mut self,
         sys: &Held<'_, T>,
         x: &mut [T],
-        (a, b): (f64, f64),
-        whole: Option<f64>,
+        segment: Segment,
         stats: &mut Stats,
     ) -> Result<(), String> {
-        let arm = sys.plant.hub_driven_arm().ok_or(
+        let a = segment.start;
+        let arm = sys.plant().hub_driven_arm().ok_or(
             "the exponential integrator needs a plant that is an m-mode arm driven at the hub (Plant::hub_driven_arm)",
         )?;
         let switched = self.select(arm)?;
@@ -192,7 +219,7 @@ impl ExponentialStepper {
         }
         // A whole period uses the nominal T_s (b − a differs from it in the last bits from one
         // sample to the next, and each distinct h has its own coefficients).
-        let h = whole.unwrap_or(b - a) / self.substeps as f64;
+        let h = segment.length(sys.period()) / self.substeps as f64;
         for s in 0..self.substeps {
             let t0 = a + s as f64 * h;
             self.step_halving(sys, t0, h, 0, stats)?;
@@ -298,13 +325,7 @@ impl ExponentialStepper {
                 let theta = psi - fun[0] / b;
                 let theta_dot = psi_dot - fun[1] / b;
                 let (w, w_dot, g) = (fun[2], fun[3], fun[4]);
-                let tau = to_f64(sys.plant.hub_torque(
-                    cast(t0 + c * h),
-                    cast(theta),
-                    cast(theta_dot),
-                    sys.u,
-                ));
-                sys.evals.set(sys.evals.get() + 1);
+                let tau = to_f64(sys.hub_torque(t0 + c * h, cast(theta), cast(theta_dot)));
                 let mu = ml * w * w;
                 let bb = ml * theta_dot * theta_dot * w;
                 let n1 = 2.0 * ml * theta_dot * w * w_dot;
@@ -351,6 +372,32 @@ impl ExponentialStepper {
         }
         self.psi = (psi0 + h * psi_dot0 + h * h * ps / b, psi_dot0 + h * pd / b);
         true
+    }
+}
+
+impl<T: Scalar> Integrator<T> for Exponential {
+    fn advance(
+        &mut self,
+        held: &Held<'_, T>,
+        x: &mut [T],
+        segment: Segment,
+        stats: &mut Stats,
+    ) -> Result<(), String> {
+        self.integrate(held, x, segment, stats)
+    }
+
+    /// Forgets the modal forms of the previous run's plants (they are keyed by address).
+    fn reset(&mut self) {
+        self.models.clear();
+        self.active = usize::MAX;
+        self.last.clear();
+    }
+
+    fn solver(&self) -> Option<Solver> {
+        Some(Solver::Exponential {
+            nodes: self.nodes,
+            substeps: self.substeps,
+        })
     }
 }
 

@@ -500,24 +500,11 @@ impl Scenario {
                     *t += start;
                 }
                 sim.trajectory_end = self.trajectory.duration();
-                sim.stopped_early = sim.stopped_early.map(|t| t + start);
+                sim.termination = sim.termination.shifted(start);
             }
             sim
         };
-        match b.run() {
-            Ok(sim) => Ok(back(sim)),
-            Err(SimError::Diverged { t, reason, partial }) => Err(SimError::Diverged {
-                t: t + start,
-                reason,
-                partial: Box::new(back(*partial)),
-            }),
-            Err(SimError::SolverFailed { t, reason, partial }) => Err(SimError::SolverFailed {
-                t: t + start,
-                reason,
-                partial: Box::new(back(*partial)),
-            }),
-            Err(e) => Err(e),
-        }
+        b.run().map(back)
     }
 }
 
