@@ -269,21 +269,21 @@ pub(crate) struct ZerosArgs {
     #[arg(long)]
     arm: Option<PathBuf>,
     /// The link point eta (length units, 0 to L; 0 is the joint angle).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     eta: f64,
     /// Number of modes of the m-mode model, 1 to 200 (default: the arm's).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=200))]
+    #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=200))]
     modes: Option<u64>,
     /// The exact (infinite-dimensional) model instead of the m-mode one.
     #[arg(long)]
     exact: bool,
     /// Only poles and zeros with modulus up to this (rad/s; default 1e4 for --exact, or
     /// just below 1/c with --kelvin-voigt; all for the m-mode model).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     max_frequency: Option<f64>,
     /// Kelvin-Voigt structural damping of the exact beam (s, >= 0; only with --exact): the
     /// poles and zeros leave the axes.
-    #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
+    #[arg(long = "kelvin-voigt", allow_hyphen_values = true)]
     kelvin_voigt: Option<f64>,
     /// Print one JSON object instead of a table.
     #[arg(long)]

@@ -36,18 +36,18 @@ pub(crate) struct IdentifyArgs {
     #[arg(long)]
     force: bool,
     /// Noise standard deviation of θ (rad); estimated from the record when omitted.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     noise_theta: Option<f64>,
     /// Noise standard deviation of w(L) (ft); estimated from the record when omitted.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     noise_tip: Option<f64>,
     /// RK4 steps per sample of the replayed record.
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=1000))]
     substeps: u64,
     /// Starts of the least-squares fit: the guess, then the fitted parameters scaled by
     /// 0.7 and 1.4 (a parameter whose guess is 0, e.g. the damping, starts at 0.02 and 0.1
     /// instead), up to this many; the best fit is reported, with how many starts agreed on it.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=3))]
+    #[arg(long, default_value_t = 3, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=3))]
     starts: u64,
 }
 
@@ -306,10 +306,10 @@ pub(crate) struct RecordArgs {
     /// A CSV with the record's columns (a `flexarm run` trajectory.csv).
     input: PathBuf,
     /// Gaussian noise added to θ and w(L), as a fraction of each channel's RMS (0.01 = 1 %).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     noise: f64,
     /// Seed of the noise (the same seed gives the same record on every platform).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     seed: u64,
     /// Also drop the `tip_deflection` channel (a record of θ alone).
     #[arg(long)]

@@ -74,7 +74,7 @@ enum Command {
         arm: Option<PathBuf>,
         /// Number of modes, 0 to 100000 (default: the arm's `modes` key; 2 for the benchmark
         /// arm).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=MAX_MODES))]
+        #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(0..=MAX_MODES))]
         modes: Option<u64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
@@ -151,11 +151,11 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Worker threads, 1 to 1024 (default: one per core).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
+        #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
         threads: Option<u64>,
         /// Run only shard I of N (1 <= I <= N): the rows whose index is I - 1 modulo N, the same
         /// on every machine; DIR gets their sweep.csv and a shard.json for `sweep merge`.
-        #[arg(long, value_name = "I/N")]
+        #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
         shard: Option<String>,
     },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
@@ -201,26 +201,31 @@ enum Command {
         #[arg(long)]
         arm: Option<PathBuf>,
         /// The link point eta (length units, 0 to L; 0 is the joint angle).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         eta: f64,
         /// Numbers of modes of the m-mode models, comma-separated, each 1 to 200.
-        #[arg(long, value_delimiter = ',', default_value = "2,4,8")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "2,4,8",
+            allow_hyphen_values = true
+        )]
         modes: Vec<u64>,
         /// Add the exact (infinite-dimensional) Euler-Bernoulli model.
         #[arg(long)]
         exact: bool,
         /// Kelvin-Voigt structural damping (s, >= 0): of the exact beam, and added to each
         /// m-mode model as its equivalent F = cK.
-        #[arg(long = "kelvin-voigt", allow_negative_numbers = true)]
+        #[arg(long = "kelvin-voigt", allow_hyphen_values = true)]
         kelvin_voigt: Option<f64>,
         /// Lowest frequency (rad/s).
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
         min_frequency: f64,
         /// Highest frequency (rad/s).
-        #[arg(long, default_value_t = 1e4, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 1e4, allow_hyphen_values = true)]
         max_frequency: f64,
         /// Number of frequencies, log-spaced, 2 to 100000.
-        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(2..=100_000))]
+        #[arg(long, default_value_t = 400, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(2..=100_000))]
         points: u64,
         /// Output directory: created if missing; must be empty unless --force.
         #[arg(long)]

@@ -8,9 +8,14 @@ use serde::Deserialize;
 use std::io::Read as _;
 use std::path::Path;
 
-/// The largest scenario, arm or sweep file read (4 MiB; the paper's files are a few hundred
-/// bytes).
+/// The largest scenario, arm, sweep or shard file read (4 MiB; the paper's files are a few
+/// hundred bytes).
 pub const MAX_INPUT_BYTES: u64 = 4 * 1024 * 1024;
+
+/// The largest CSV data file read (1 GiB, about 4·10⁷ numbers): a run's `trajectory.csv` (for
+/// plots, animations and records), a record to identify from, a shard's `sweep.csv`. A longer
+/// run can be recorded sparser with `simulation.record_every`.
+pub const MAX_DATA_BYTES: u64 = 1024 * 1024 * 1024;
 
 /// The most modes the `[arm]` table accepts (the `flexarm modes` table; models for simulation
 /// and analysis have a lower limit).
@@ -195,6 +200,83 @@ pub fn shorten(s: &str, max: usize) -> String {
     }
 }
 
+/// A decoder message on one line (the TOML parser puts its expectations on a second one),
+/// each `quoted` name in it (an unknown key echoed back) cut to 80 characters as values are.
+fn clean_message(message: &str) -> String {
+    let one_line = message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ");
+    one_line
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                shorten(part, 80)
+            } else {
+                part.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("`")
+}
+
+/// The `table.key` that line `line` (1-based) of the TOML `text` assigns, read from the text
+/// itself: the last `[table]` or `[[table]]` header above it and the key before its `=`
+/// (bare, dotted or quoted). `None` when the line is not a `key = value` line.
+///
+/// Used for the parser's own errors, which carry a position but no key.
+pub(crate) fn key_at_line(text: &str, line: usize) -> Option<String> {
+    let mut table = String::new();
+    for (i, raw) in text.lines().enumerate() {
+        let l = raw.trim();
+        if i + 1 == line {
+            let (key, _) = l.split_once('=')?;
+            let key = toml_key(key)?;
+            return Some(if table.is_empty() {
+                key
+            } else {
+                format!("{table}.{key}")
+            });
+        }
+        if let Some(header) = l.strip_prefix('[') {
+            let header = header.strip_prefix('[').unwrap_or(header);
+            if let Some((name, _)) = header.split_once(']') {
+                table = toml_key(name).unwrap_or_default();
+            }
+        }
+    }
+    None
+}
+
+/// A TOML key as written (`a`, `a.b`, `"a b"`, `'a'`), its parts joined by `.`; `None` if the
+/// text is not a key.
+fn toml_key(text: &str) -> Option<String> {
+    let parts: Vec<String> = text
+        .split('.')
+        .map(|p| {
+            let p = p.trim();
+            let unquoted = p
+                .strip_prefix('"')
+                .and_then(|q| q.strip_suffix('"'))
+                .or_else(|| p.strip_prefix('\'').and_then(|q| q.strip_suffix('\'')));
+            match unquoted {
+                Some(q) => Some(q.to_string()),
+                None if !p.is_empty()
+                    && p.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') =>
+                {
+                    Some(p.to_string())
+                }
+                None => None,
+            }
+        })
+        .collect::<Option<_>>()?;
+    Some(parts.join("."))
+}
+
 /// Error context: the file being read.
 pub(crate) struct Ctx<'a> {
     pub path: &'a str,
@@ -236,15 +318,17 @@ impl Ctx<'_> {
                 .span()
                 .map(|r| text[..r.start.min(text.len())].matches('\n').count() + 1);
             let key = if path.is_empty() || path == "." {
-                None
+                // Errors of the TOML syntax (a number out of range, the nesting limit) come
+                // before any key is decoded: name the key the line assigns, when it has one.
+                line.and_then(|l| key_at_line(text, l))
             } else {
                 Some(path)
             };
             ScenarioError::Parse {
                 path: self.path.into(),
-                key,
+                key: key.map(|k| shorten(&k, 80)),
                 line,
-                message: shorten(inner.message().trim(), 300),
+                message: shorten(&clean_message(inner.message().trim()), 300),
             }
         })
     }
@@ -361,29 +445,106 @@ pub fn read_arm(path: &Path) -> Result<Arm, ScenarioError> {
     parse_arm(&text, &shown)
 }
 
-/// Reads an input file of at most [`MAX_INPUT_BYTES`] bytes of UTF-8 text.
+/// Reads an input file of at most [`MAX_INPUT_BYTES`] bytes of UTF-8 text (a scenario, arm,
+/// sweep or shard file); see [`read_text`].
 pub fn read(path: &Path) -> Result<String, ScenarioError> {
+    read_text(path, MAX_INPUT_BYTES)
+}
+
+/// Reads the bytes of the regular file `path`, of at most `limit` bytes.
+///
+/// Refused at once, before anything is read: a directory, a FIFO (opening one would wait for a
+/// writer), a socket, a block device and every character device but `/dev/null` (which reads as
+/// an empty file; `/dev/zero` or `/dev/urandom` would never end), and a regular file whose size
+/// exceeds `limit`. A file that grows past `limit` while it is read is refused too (at most
+/// `limit + 1` bytes are ever read).
+///
+/// # Errors
+///
+/// [`ScenarioError::Io`] when the file cannot be opened or read, [`ScenarioError::NotAFile`]
+/// for the kinds above and [`ScenarioError::TooLarge`] beyond `limit`; each names `path` as it
+/// displays.
+///
+/// ```
+/// use flexarm_sim::scenario::{read_bytes, ScenarioError, MAX_INPUT_BYTES};
+/// let e = read_bytes(std::path::Path::new("/dev/zero"), MAX_INPUT_BYTES).unwrap_err();
+/// assert!(matches!(e, ScenarioError::NotAFile { .. }), "{e}");
+/// assert!(read_bytes(std::path::Path::new("/dev/null"), MAX_INPUT_BYTES)?.is_empty());
+/// # Ok::<(), ScenarioError>(())
+/// ```
+pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, ScenarioError> {
     let shown = path.display().to_string();
     let io = |source| ScenarioError::Io {
         path: shown.clone(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(io)?;
-    if file.metadata().map_err(io)?.is_dir() {
-        return Err(io(std::io::Error::other("is a directory")));
+    // Decided on the metadata (symbolic links followed) before opening: opening a FIFO blocks.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if let Some(kind) = not_a_file(&meta) {
+        return Err(ScenarioError::NotAFile { path: shown, kind });
     }
+    let too_large = || ScenarioError::TooLarge {
+        path: shown.clone(),
+        limit,
+    };
+    if meta.is_file() && meta.len() > limit {
+        return Err(too_large());
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
+    file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(io)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(ScenarioError::TooLarge {
-            path: shown,
-            limit: MAX_INPUT_BYTES,
-        });
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
     }
+    Ok(bytes)
+}
+
+/// What a path that is not a regular file is, for [`read_bytes`]; `None` for a regular file
+/// and for `/dev/null`.
+fn not_a_file(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
+    }
+    if t.is_dir() {
+        return Some("a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _};
+        if t.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+        if t.is_block_device() {
+            return Some("a block device");
+        }
+        if t.is_char_device() {
+            let null = std::fs::metadata("/dev/null").ok();
+            if null.is_some_and(|n| n.file_type().is_char_device() && n.rdev() == meta.rdev()) {
+                return None;
+            }
+            return Some("a character device");
+        }
+    }
+    Some("not a regular file")
+}
+
+/// Reads the UTF-8 text of the regular file `path`, of at most `limit` bytes (see
+/// [`read_bytes`] for what is refused).
+///
+/// # Errors
+///
+/// Those of [`read_bytes`], and [`ScenarioError::Parse`] for text that is not UTF-8 (naming
+/// the offset of the first invalid byte).
+pub fn read_text(path: &Path, limit: u64) -> Result<String, ScenarioError> {
+    let bytes = read_bytes(path, limit)?;
     String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
-        path: shown,
+        path: path.display().to_string(),
         key: None,
         line: None,
         message: format!(

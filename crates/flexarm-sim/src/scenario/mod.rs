@@ -25,7 +25,10 @@ mod file;
 mod parse;
 mod shaping;
 
-pub use file::{parse_arm, read, read_arm, shorten, ArmTable, MAX_INPUT_BYTES, MAX_TABLE_MODES};
+pub use file::{
+    parse_arm, read, read_arm, read_bytes, read_text, shorten, ArmTable, MAX_DATA_BYTES,
+    MAX_INPUT_BYTES, MAX_TABLE_MODES,
+};
 pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
 
 use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
@@ -62,16 +65,26 @@ pub enum ScenarioError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The file is larger than [`MAX_INPUT_BYTES`].
-    #[error("`{path}` is larger than the limit of {limit} bytes for an input file")]
+    /// The file is larger than its limit ([`MAX_INPUT_BYTES`] or [`MAX_DATA_BYTES`]).
+    #[error("`{path}` is larger than the limit of {limit} bytes for this input file")]
     TooLarge {
         /// The file.
         path: String,
         /// The limit (bytes).
         limit: u64,
     },
-    /// TOML syntax, unknown key, missing key or wrong type.
-    #[error("{path}:{}{}: {message}", line.map_or(String::new(), |l| format!(" line {l}:")), key.as_ref().map_or(String::new(), |k| format!(" `{k}`:")))]
+    /// The path is not a regular file (a directory, a FIFO, a device other than `/dev/null`):
+    /// refused before anything is read.
+    #[error("cannot read `{path}`: it is {kind}, not a regular file")]
+    NotAFile {
+        /// The file.
+        path: String,
+        /// What it is (`"a directory"`, `"a FIFO (named pipe)"`, ...).
+        kind: &'static str,
+    },
+    /// TOML syntax, unknown key, missing key or wrong type: `path: line N: `key`: message`,
+    /// the line and the key where known.
+    #[error("{path}: {}{}{message}", line.map_or(String::new(), |l| format!("line {l}: ")), key.as_ref().map_or(String::new(), |k| format!("`{k}`: ")))]
     Parse {
         /// The file.
         path: String,

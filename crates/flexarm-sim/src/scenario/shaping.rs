@@ -10,7 +10,7 @@
 
 use super::file::{Ctx, TrajectoryTable};
 use super::{ControllerKind, ScenarioError, ScenarioTrajectory};
-use flexarm_control::{Gains, Shaper, ShaperKind};
+use flexarm_control::{ControlError, Gains, Shaper, ShaperKind};
 use flexarm_dynamics::nalgebra::Complex;
 use flexarm_dynamics::{Arm, FlexibleArm};
 
@@ -82,7 +82,16 @@ pub(super) fn shaper(
     }
     Shaper::for_modes(shaper_kind, &pairs[..count])
         .map(Some)
-        .map_err(|e| ctx.invalid("trajectory.shaper", format!("{name:?}"), e))
+        .map_err(|e| match e {
+            // The one parameter of the design the file gives itself; the frequencies and
+            // damping ratios come from the model, so the shaper as a whole is to blame for them.
+            ControlError::InvalidParameter {
+                name: "shaper vtol",
+                value,
+                reason,
+            } => ctx.invalid("trajectory.shaper_vtol", value, reason),
+            other => ctx.invalid("trajectory.shaper", format!("{name:?}"), other),
+        })
 }
 
 /// The eigenvalues of the vibration `kind` leaves in `model` (see the module docs).
