@@ -152,7 +152,7 @@ fn stability_of_the_benchmark_arm() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert_eq!(zeros.len(), 2);
-    // DESIGN §4: near 1.9 ft and 3.64 ft with a consistent model.
+    // docs/ARCHITECTURE.md, §Benchmark arm: near 1.9 ft and 3.64 ft with a consistent model.
     assert!(
         (zeros[0] - 1.9).abs() < 0.05 && (zeros[1] - 3.64).abs() < 0.02,
         "{zeros:?}"

@@ -114,7 +114,8 @@ fn second_node_of_the_acceleration_distribution_is_near_3_65_ft() {
     let z = model.gamma_zeros().unwrap();
     assert_eq!(z.len(), 2);
     assert!((z[1] - 3.650).abs() < 0.02, "{z:?}");
-    // And, as DESIGN §4 says, the first zero is near 1.9 ft (not the paper's 0.934 ft).
+    // And the first zero is near 1.9 ft, not the paper's 0.934 ft
+    // (docs/ARCHITECTURE.md, §Benchmark arm).
     assert!((z[0] - 1.9).abs() < 0.05, "{z:?}");
 }
 

@@ -103,7 +103,7 @@ impl Gains {
     }
 }
 
-/// Conventional co-located PD designed on the rigid arm (paper §5, DESIGN §3):
+/// Co-located PD designed on the rigid arm (paper §5; docs/ARCHITECTURE.md, §Conventions):
 /// u = b̂ (k_v(θ̇_d − θ̇) + k_p(θ_d − θ)), b̂ = b₁₁(0) of the controller's model.
 /// [`PdFeedforward`] adds the acceleration feedforward.
 #[derive(Debug, Clone, PartialEq)]

@@ -44,7 +44,7 @@ impl Stability {
 }
 
 /// The local zero dynamics of output y(η): (I − B₂₂⁻¹B₁₂Φᵀ/η) δ̈ = −B₂₂⁻¹(Kδ + Fδ̇)
-/// (paper §4; DESIGN §3), i.e. δ̈ = −M(η)⁻¹(Kδ + Fδ̇) with M(η) = B₂₂ − B₁₂Φᵀ(η/L)/η.
+/// (paper §4; docs/ARCHITECTURE.md, §Conventions): δ̈ = −M(η)⁻¹(Kδ + Fδ̇), M(η) = B₂₂ − B₁₂Φᵀ/η.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZeroDynamics {
     /// η (length).

@@ -80,7 +80,7 @@ pub(crate) use crate::cast as c;
 /// in the scalar type from the parameters, so a dual model carries its derivatives with respect
 /// to them.
 ///
-/// Inertia matrix (paper §2, with φ' = dφ/dξ so the tip slope is φ'_e/L — DESIGN §3):
+/// Inertia matrix (paper §2; φ' = dφ/dξ, tip slope φ'_e/L: docs/ARCHITECTURE.md, §Conventions):
 /// * b₁₁(δ) = J₀ + J_L + M_L L² + I₀ + M_L (Φ_eᵀδ)², J₀ = ρAL³/3,
 /// * b₁ⱼ = M_L L φ_je + J_L φ'_je/L + σ_j,
 /// * B₂₂ = ρAL ∫φφᵀ dξ + M_L Φ_eΦ_eᵀ + J_L Φ'_eΦ'_eᵀ/L²  (in full; diagonal for the arm's own
@@ -513,7 +513,7 @@ impl<T: Scalar> FlexibleArm<T> {
     pub fn b12(&self) -> &DVector<T> {
         &self.b12
     }
-    /// B₂₂ in full (paper §2, DESIGN §3).
+    /// B₂₂ in full (paper §2; docs/ARCHITECTURE.md, §Conventions).
     pub fn b22(&self) -> &DMatrix<T> {
         &self.b22
     }

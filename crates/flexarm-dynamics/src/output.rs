@@ -206,7 +206,7 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// End-point position p = R(θ)·[L, w(L)]ᵀ = (L cos θ − w_e sin θ, L sin θ + w_e cos θ)
-    /// with w_e = Φ_eᵀδ (DESIGN §3), at state x.
+    /// with w_e = Φ_eᵀδ (docs/ARCHITECTURE.md, §Conventions), at state x.
     pub fn tip_position(&self, x: &[T]) -> Result<(T, T), DynamicsError> {
         self.check("state", x.len(), self.state_dim())?;
         let w = self.tip_deflection_unchecked(&x[1..self.m + 1]);

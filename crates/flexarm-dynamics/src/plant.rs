@@ -100,7 +100,7 @@ pub trait Plant<T: Scalar> {
 ///
 /// Two required methods; [`ArmKinematics::modes`] defaults to the length of the tip row. With
 /// them the simulator records y(η) = θ + w(η)/η (paper §4), the end point
-/// p = R(θ)[L, w(L)]ᵀ (DESIGN §3) and w(L).
+/// p = R(θ)[L, w(L)]ᵀ (docs/ARCHITECTURE.md, §Conventions) and w(L).
 pub trait ArmKinematics<T: Scalar> {
     /// Link length L (length units).
     fn length(&self) -> f64;

@@ -178,7 +178,7 @@ fn check_phase_change(model: &FlexibleArm<f64>, ctx: &str) {
 fn benchmark_arm_is_minimum_phase_exactly_below_eta_star() {
     let model = benchmark();
     let zeros = model.gamma_zeros().unwrap();
-    // DESIGN §4: with a consistent model the first zero lies near 1.9 ft (the paper's 0.934 ft
+    // docs/ARCHITECTURE.md, §Benchmark arm: the first zero lies near 1.9 ft (the paper's 0.934 ft
     // is not reproduced) and the second near 3.64 ft (paper: 3.650 ft).
     assert!((zeros[0] - 1.9).abs() < 0.05, "{zeros:?}");
     assert!((zeros[1] - 3.64).abs() < 0.02, "{zeros:?}");

@@ -166,7 +166,7 @@ impl Beam {
     pub fn link_mass(&self) -> f64 {
         self.p.mass_per_length * self.p.length
     }
-    /// Link inertia about the joint J_0 = ρAL³/3 (DESIGN §3).
+    /// Link inertia about the joint J_0 = ρAL³/3 (docs/ARCHITECTURE.md, §Conventions).
     pub fn link_inertia(&self) -> f64 {
         self.link_mass() * self.p.length * self.p.length / 3.0
     }

@@ -103,7 +103,7 @@ fn paper_arm_is_identified_with_small_residuals() {
     assert_eq!(p.length, 4.0);
     assert!(p.payload_inertia >= 0.0 && p.payload_mass > 0.0);
     // Four figures, four unknowns, but the exact solution needs J_L < 0: the bounded optimum
-    // has J_L = 0 and leaves ~1 % on each figure (see DESIGN §4).
+    // has J_L = 0 and leaves ~1 % on each figure (docs/ARCHITECTURE.md, §Benchmark arm).
     assert_eq!(p.payload_inertia, 0.0);
     for r in id.frequency_residuals.iter().chain(&id.stiffness_residuals) {
         assert!(r.abs() < 0.02, "residual {r}");

@@ -8,7 +8,8 @@ use flexarm_dynamics::{to_f64, Scalar};
 /// The arm-specific quantities of one sample (plants with [`flexarm_dynamics::ArmKinematics`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmSample<T> {
-    /// x-component of the end point, L cos θ − w(L) sin θ (length; DESIGN §3).
+    /// x-component of the end point, L cos θ − w(L) sin θ (length;
+    /// docs/ARCHITECTURE.md, §Conventions).
     pub tip_x: T,
     /// Its reference L cos θ_d with θ_d = y_d (length).
     pub tip_x_ref: T,
