@@ -1,4 +1,4 @@
-//! Benchmarks of the performance targets (issue 7); results and the machine in BENCHMARKS.md.
+//! Benchmarks of the performance targets; targets, results and the machine in BENCHMARKS.md.
 //!
 //! Run with `cargo bench --bench perf`.
 
@@ -106,7 +106,7 @@ fn paper_run(c: &mut Criterion) {
 }
 
 /// The 4 s closed-loop joint inversion of an m-mode plant, under the paper's two-mode law
-/// (`law_modes` = 2) or an m-mode one, with the default exponential integrator (issue 12). Each
+/// (`law_modes` = 2) or an m-mode one, with the default exponential integrator. Each
 /// iteration builds the solver's modal form afresh (it is part of the run).
 fn many_modes_run(c: &mut Criterion) {
     let traj = Cycloidal::de_luca_siciliano_1989();

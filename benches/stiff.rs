@@ -1,4 +1,4 @@
-//! The stiff-solver comparison of issue 12: diffsol's BDF (variable-order NDF) and SDIRK
+//! The stiff-solver comparison: diffsol's BDF (variable-order NDF) and SDIRK
 //! (ESDIRK34, TR-BDF2) methods against the project's own solvers on the same sampled-data runs,
 //! and the numerical damping each adds to an undamped high mode. Results in BENCHMARKS.md
 //! ("Stiff solver comparison (feature `stiff-comparison`)").

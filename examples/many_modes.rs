@@ -1,4 +1,4 @@
-//! Scaling study of the solvers with the number of modes (issue 12; the "Many modes" table of
+//! Scaling study of the solvers with the number of modes (the "Many modes" table of
 //! BENCHMARKS.md): the benchmark arm's plant with m = 2 … 200 clamped-mass modes under the
 //! paper's two-mode closed-loop joint inversion (4 s, cycloidal 0 → 90°, 1 ms hold), with each
 //! solver: wall time per simulated second (best of `REPEATS`), RHS evaluations, and the max θ

@@ -1,4 +1,4 @@
-//! Measures the parallel speed-up of a 1000-run sweep (issue 7: ≥ 1.7× on 2 cores).
+//! Measures the parallel speed-up of a 1000-run sweep (target: ≥ 1.7× on 2 cores).
 //!
 //! Run with `cargo run --release --example sweep_speedup`.
 

@@ -1,6 +1,6 @@
 //! `flexarm animate RUN_DIR`: one self-contained HTML page (inline SVG and JavaScript, the run's
 //! data embedded, no network, no external fonts or scripts) that animates the flexible link
-//! against the rigid reference (issue 16, item 1).
+//! against the rigid reference.
 //!
 //! The link's shape is redrawn from the modal coordinates: at 51 points ξ_j = j/50 along it,
 //! w(ξ_j, t) = Σ_i φ_i(ξ_j) δ_i(t) with the plant's mode shapes (rebuilt from the

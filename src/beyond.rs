@@ -1,4 +1,4 @@
-//! The report's section "What the paper's analysis misses" (issue 13, item 6): η* as a function
+//! The report's section "What the paper's analysis misses": η* as a function
 //! of the number of modes, the exact beam's answer on minimum phase, the growth rates of the
 //! sampled (1 ms zero-order hold) loops, and the paper's η = 0.9 ft run extended beyond its 4 s
 //! horizon. Every number is computed by this run.

@@ -1,6 +1,6 @@
 //! `flexarm compare`: every law on the paper's move, side by side, for payload scales 0.7, 1.0
 //! and 1.3 of the nominal (the controller always on the nominal model), written as
-//! `compare.md`, `compare.csv` and `compare.svg` (issue 14, item 3).
+//! `compare.md`, `compare.csv` and `compare.svg`.
 //!
 //! Each row is one run of a scenario built from TOML text (`[plant] payload_scale`,
 //! `[trajectory] shaper`, `[controller] kind`), 2 s longer than its reference (shaping

@@ -1,5 +1,5 @@
 //! `flexarm plot RUN_DIR`: SVG figures of any run from its `trajectory.csv`, in the style of the
-//! paper's (issue 16, item 3): joint and output error, tip x-error, torque and deflections.
+//! paper's: joint and output error, tip x-error, torque and deflections.
 
 use crate::figures::{Figure, Series};
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! `flexarm compare`: the three files, one row per law and payload scale, and the issue's
+//! `flexarm compare`: the three files, one row per law and payload scale, and the
 //! targets read from the CSV the command writes (stable inversion at the tip, ZVD shaping).
 
 mod common;
@@ -44,7 +44,7 @@ fn compare_writes_every_law_and_meets_the_targets() {
             .1
             .clone()
     };
-    // Stable inversion at the tip on the nominal arm (issue 14 targets).
+    // Stable inversion at the tip on the nominal arm (its targets).
     let s = get("stable inversion, tip", 1.0);
     assert!(s[1] <= 1.5e-3 && s[2] <= 2e-4 && s[3] <= 0.005, "{s:?}");
     assert!(s[6] == 0.0);

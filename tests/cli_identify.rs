@@ -1,5 +1,5 @@
-//! `flexarm record` and `flexarm identify`: the README's worked example end to end (issue 15's
-//! targets), a record of θ alone, and bad input.
+//! `flexarm record` and `flexarm identify`: the README's worked example end to end (with
+//! its targets), a record of θ alone, and bad input.
 
 mod common;
 

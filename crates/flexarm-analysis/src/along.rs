@@ -1,5 +1,5 @@
 //! Sampled-data stability along a trajectory: the sampled closed loop linearized about a
-//! nominal run, sample by sample (issue 13, item 4, "optionally along the trajectory").
+//! nominal run, sample by sample.
 //!
 //! ## Equations
 //!

@@ -1,4 +1,4 @@
-//! What restores the stability of the sampled point-inversion loop (issue 13, item 4): the
+//! What restores the stability of the sampled point-inversion loop: the
 //! growth rate σ of the 1 ms loop at η = 0.9 ft against plant damping and the sample rate.
 
 use flexarm_analysis::SampledLoop;

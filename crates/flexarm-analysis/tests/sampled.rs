@@ -346,7 +346,7 @@ fn rigid_arm_pd_matches_the_closed_form() -> R {
     Ok(())
 }
 
-/// The finding over η ∈ (0, η*): the continuous loop of point inversion is marginal
+/// The finding over η ∈ (0, η*): the continuous loop of point inversion is marginal
 /// (max Re λ(A + BK) within 1e-9·max|λ| of 0), the sampled one at 1 ms grows (ρ > 1).
 #[test]
 fn point_inversion_sampled_loops_grow_below_eta_star() -> R {

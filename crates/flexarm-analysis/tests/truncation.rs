@@ -1,4 +1,4 @@
-//! The m-mode model's zeros of y(η) against the exact ones (issue 13, item 2): the zero
+//! The m-mode model's zeros of y(η) against the exact ones: the zero
 //! dynamics of the assumed-mode model (the reduced eigenproblem of flexarm-dynamics,
 //! M(η) δ̈ = −Kδ with M(η) = B₂₂ − B₁₂Φᵀ(η)/η) converge to the zeros of the exact transfer
 //! function; the real pair ±σ that makes every η > 0 non-minimum phase appears in the truncated
@@ -152,8 +152,8 @@ fn pencil_and_zero_dynamics_zeros_against_the_exact_ones() {
     // Two ways to the m-mode model's zeros of y(η): the Rosenbrock pencil [A B; C 0] (faer's
     // QZ, `LinearModel::transmission_zeros`) and the reduced zero-dynamics eigenproblem
     // (`FlexibleArm::zero_dynamics`). The lowest pairs must agree with each other and with the
-    // exact zeros; for many modes the pencil's high zeros lose accuracy first (the issue's
-    // warning), so only the zeros below 500 rad/s are compared.
+    // exact zeros; for many modes the pencil's high zeros lose accuracy first (a known
+    // weakness of the pencil), so only the zeros below 500 rad/s are compared.
     let exact = ExactArm::de_luca_siciliano_1989().unwrap();
     let eta = 2.0;
     let z = exact.zeros(Output::Point(eta), 500.0).unwrap();

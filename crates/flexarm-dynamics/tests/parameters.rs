@@ -5,7 +5,7 @@
 //! |d_i − fd_i| ≤ 1e-6·|fd_i| + 1e-8·S + 3·e_i, where S = max(max_j |fd_j|, max_j |f_j| / |p|)
 //! is the scale of that quantity's derivative vector and e_i the error estimate of the
 //! differences (see `differences`), which must itself be small. The relative part is the
-//! issue's 1e-6; the absolute floor covers entries whose derivative is zero or tiny next to the
+//! required 1e-6; the absolute floor covers entries whose derivative is zero or tiny next to the
 //! others — the off-diagonal B₂₂ of the arm's own basis, zero by orthogonality, whose f64 value
 //! is the round-off of a difference of products and drifts with the parameters at about 1e-8
 //! of the diagonal's derivative.
@@ -18,7 +18,7 @@ use proptest::prelude::*;
 
 type Quantities = Vec<(&'static str, Vec<f64>)>;
 
-/// Every quantity the issue lists, flattened (complex eigenvalues as re, im).
+/// Every quantity whose derivatives are checked, flattened (complex eigenvalues as re, im).
 fn quantities<T: flexarm_dynamics::Scalar>(
     model: &FlexibleArm<T>,
     part: impl Fn(T) -> f64,

@@ -1,7 +1,7 @@
 //! A Levenberg–Marquardt least-squares solver with box bounds.
 //!
 //! Written here rather than taken from a crate. argmin has no Levenberg–Marquardt solver
-//! (Gauss–Newton only; its issue 591 asks for one). The `levenberg-marquardt` crate (0.15, a
+//! (Gauss–Newton only; a request for one is open there). The `levenberg-marquardt` crate (0.15, a
 //! MINPACK port, on nalgebra 0.34 like the workspace) has no bounds, and it ends the whole
 //! minimization when the residuals cannot be evaluated, where we need a rejected step (a
 //! simulation that diverges for a trial point is routine in identification). Our problems

@@ -1,4 +1,4 @@
-//! Identification of EI, M_L and the modal damping from a noisy record (issue 15's target),
+//! Identification of EI, M_L and the modal damping from a noisy record (its accuracy target),
 //! the record made by an independent integrator (Dopri5) on the true arm.
 
 use flexarm_control::{Controller, Reference};

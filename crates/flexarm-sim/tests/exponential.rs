@@ -302,7 +302,7 @@ fn agrees_with_dop853_on_the_paper_closed_loop() {
     let reference = run(reference_solver());
     let sim = run(Solver::DEFAULT_EXPONENTIAL);
     let (theta, tip) = record_diff(&sim, &reference);
-    // Measured 1.8e-15 rad and 4e-14 ft (the targets of issue 12: 1e-9 rad, 1e-8 ft).
+    // Measured 1.8e-15 rad and 4e-14 ft (the targets: 1e-9 rad, 1e-8 ft).
     assert!(
         theta < 1e-11 && tip < 1e-10,
         "theta {theta:e} rad, tip {tip:e} ft"

@@ -88,7 +88,7 @@ fn tip_tracking_on_the_nominal_arm() {
         tip(false),
         tip(true)
     );
-    // Targets of issue 14: 0.005 deg, 1.5e-3 ft, residual 2e-4 ft.
+    // Targets: 0.005 deg, 1.5e-3 ft, residual 2e-4 ft.
     assert!(y_err < 0.005, "{y_err}");
     assert!(tip(false) < 1.5e-3);
     assert!(tip(true) < 2e-4);
