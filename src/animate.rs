@@ -23,17 +23,16 @@ pub const MAX_FRAMES: usize = 20_000;
 pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, String> {
     let scenario_path = dir.join("scenario.toml");
     let shown = scenario_path.display().to_string();
-    let text = std::fs::read_to_string(&scenario_path).map_err(|e| {
+    let text = flexarm_sim::scenario::read(&scenario_path).map_err(|e| {
         format!(
-            "cannot read `{shown}`: {e}; `flexarm animate` redraws the link from the scenario that `flexarm run` keeps beside its CSV (re-run the scenario with flexarm run)"
+            "{e}; `flexarm animate` redraws the link from the scenario that `flexarm run` keeps beside its CSV (re-run the scenario with flexarm run)"
         )
     })?;
     let scenario = Scenario::from_toml(&text, &shown).map_err(|e| e.to_string())?;
     let (_, plant) = scenario.models().map_err(|e| format!("{shown}: {e}"))?;
     let csv_path = dir.join("trajectory.csv");
     let csv_shown = csv_path.display().to_string();
-    let csv = std::fs::read_to_string(&csv_path)
-        .map_err(|e| format!("cannot read `{csv_shown}`: {e}"))?;
+    let csv = crate::plot::read_data(&csv_path)?;
     let columns = Columns::parse(&csv, &csv_shown)?;
     let m = plant.modes();
     let need = |name: String| {

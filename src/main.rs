@@ -475,13 +475,7 @@ fn run_sweep(
         .count();
     match shard {
         Some((i, n)) => {
-            let meta = sweep_cli::ShardMeta {
-                shard: i,
-                of: n,
-                rows: sweep.values.len(),
-                parameter: sweep.parameter.as_str().to_string(),
-                metric: sweep.metric.clone(),
-            };
+            let meta = sweep_cli::ShardMeta::new(&sweep, i, n);
             dir.write("shard.json", meta.to_json())
                 .map_err(cannot_write)?;
         }

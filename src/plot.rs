@@ -23,6 +23,14 @@ impl Columns {
         if names.first().map(String::as_str) != Some("t") {
             return Err(format!("{shown}: line 1: the first column must be `t`"));
         }
+        for (i, n) in names.iter().enumerate() {
+            if names[..i].contains(n) {
+                return Err(format!(
+                    "{shown}: line 1: the column `{}` appears twice",
+                    flexarm_sim::scenario::shorten(n, 80)
+                ));
+            }
+        }
         let mut data = vec![Vec::new(); names.len()];
         for (i, line) in lines.enumerate() {
             let fields: Vec<&str> = line.split(',').collect();
@@ -35,11 +43,34 @@ impl Columns {
                 ));
             }
             for (col, f) in data.iter_mut().zip(&fields) {
-                col.push(
-                    f.parse()
-                        .map_err(|_| format!("{shown}: line {}: `{f}` is not a number", i + 2))?,
-                );
+                // A run writes finite values only (a diverged run stops before its first
+                // non-finite sample): anything else is not a trajectory of `flexarm run`.
+                let v: f64 = f
+                    .parse()
+                    .ok()
+                    .filter(|v: &f64| v.is_finite())
+                    .ok_or_else(|| {
+                        format!(
+                            "{shown}: line {}: `{}` is not a finite number",
+                            i + 2,
+                            flexarm_sim::scenario::shorten(f, 80)
+                        )
+                    })?;
+                col.push(v);
             }
+            if let [.., before, now] = data[0].as_slice() {
+                if now <= before {
+                    return Err(format!(
+                        "{shown}: line {}: t = {now} does not increase (the line before has t = {before})",
+                        i + 2
+                    ));
+                }
+            }
+        }
+        if data[0].is_empty() {
+            return Err(format!(
+                "{shown}: a header and no rows: the run recorded no sample, there is nothing to draw"
+            ));
         }
         Ok(Self { names, data })
     }
@@ -156,13 +187,21 @@ pub fn figures(c: &Columns, title: &str) -> Vec<Figure> {
     out
 }
 
+/// The text of a CSV data file (a run's `trajectory.csv`), refused beyond
+/// [`flexarm_sim::scenario::MAX_DATA_BYTES`] or when it is not a regular file; the error
+/// names the file.
+pub fn read_data(path: &Path) -> Result<String, String> {
+    flexarm_sim::scenario::read_text(path, flexarm_sim::scenario::MAX_DATA_BYTES)
+        .map_err(|e| e.to_string())
+}
+
 /// Reads `dir/trajectory.csv` and renders its figures (file name, SVG text).
 pub fn plot(dir: &Path) -> Result<Vec<(String, String)>, String> {
     let path = dir.join("trajectory.csv");
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = read_data(&path).map_err(|e| {
         format!(
-            "cannot read `{shown}` (is `{}` a run directory?): {e}",
+            "{e} (is `{}` a run directory of `flexarm run`?)",
             dir.display()
         )
     })?;
@@ -171,7 +210,13 @@ pub fn plot(dir: &Path) -> Result<Vec<(String, String)>, String> {
         || dir.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    figures(&columns, &title)
+    let figures = figures(&columns, &title);
+    if figures.is_empty() {
+        return Err(format!(
+            "{shown}: none of the columns a figure is drawn from (theta and theta_ref, output and output_ref, tip_x and tip_x_ref, torque, delta_*, tip_deflection)"
+        ));
+    }
+    figures
         .into_iter()
         .map(|f| f.to_svg().map(|svg| (f.file, svg)))
         .collect()

@@ -59,16 +59,68 @@ pub(crate) fn sweep_svg(
     .to_svg()
 }
 
-/// `shard.json` of a shard directory.
+/// `shard.json` of a shard directory: where the shard sits in its sweep, and the sweep's
+/// fingerprint (the program version, the shard count, the parameter, the metric, the values
+/// and the validated base scenario), so that `sweep merge` joins only shards of one sweep.
 pub(crate) struct ShardMeta {
     pub(crate) shard: usize,
     pub(crate) of: usize,
     pub(crate) rows: usize,
     pub(crate) parameter: String,
     pub(crate) metric: String,
+    /// The program version that wrote the shard.
+    pub(crate) version: String,
+    /// The first and last parameter values (for messages).
+    pub(crate) first_value: f64,
+    pub(crate) last_value: f64,
+    /// [`flexarm::sim::sweep::SweepFingerprint`] of the sweep.
+    pub(crate) scenario_fingerprint: u64,
+    pub(crate) values_fingerprint: u64,
+}
+
+/// A fingerprint as JSON holds it: 16 hexadecimal digits (JSON numbers lose bits past 2^53).
+fn hex(v: u64) -> String {
+    format!("{v:016x}")
 }
 
 impl ShardMeta {
+    /// The metadata of shard `shard` (1-based) of `of` of `sweep`.
+    pub(crate) fn new(sweep: &flexarm::sim::Sweep, shard: usize, of: usize) -> Self {
+        let fp = sweep.fingerprint();
+        Self {
+            shard,
+            of,
+            rows: sweep.values.len(),
+            parameter: sweep.parameter.as_str().to_string(),
+            metric: sweep.metric.clone(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            first_value: sweep.values.first().copied().unwrap_or(f64::NAN),
+            last_value: sweep.values.last().copied().unwrap_or(f64::NAN),
+            scenario_fingerprint: fp.scenario,
+            values_fingerprint: fp.values,
+        }
+    }
+
+    /// The hash of every field but `shard`: what all the shards of one sweep share, and a
+    /// check that shard.json was not edited by hand.
+    fn fingerprint(&self) -> u64 {
+        flexarm::sim::sweep::fnv1a64(
+            format!(
+                "flexarm {}\nof {}\nrows {}\nparameter {}\nmetric {}\nvalues {} {} {}\nscenario {}\n",
+                self.version,
+                self.of,
+                self.rows,
+                self.parameter,
+                self.metric,
+                self.first_value,
+                self.last_value,
+                hex(self.values_fingerprint),
+                hex(self.scenario_fingerprint)
+            )
+            .as_bytes(),
+        )
+    }
+
     pub(crate) fn to_json(&self) -> String {
         let v = serde_json::json!({
             "shard": self.shard,
@@ -76,6 +128,12 @@ impl ShardMeta {
             "rows": self.rows,
             "parameter": self.parameter,
             "metric": self.metric,
+            "version": self.version,
+            "first_value": self.first_value,
+            "last_value": self.last_value,
+            "scenario_fingerprint": hex(self.scenario_fingerprint),
+            "values_fingerprint": hex(self.values_fingerprint),
+            "fingerprint": hex(self.fingerprint()),
         });
         serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
     }
@@ -83,22 +141,32 @@ impl ShardMeta {
     fn read(dir: &Path) -> AnyResult<Self> {
         let path = dir.join("shard.json");
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| {
+        let text = flexarm::sim::scenario::read(&path).map_err(|e| {
             format!(
-                "cannot read `{shown}` (is `{}` a shard of `flexarm sweep --shard`?): {e}",
+                "{e} (is `{}` a shard of `flexarm sweep --shard`?)",
                 dir.display()
             )
         })?;
         let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| in_file(&shown, e))?;
         let num = |k: &str| {
             v[k].as_u64()
-                .map(|x| x as usize)
+                .and_then(|x| usize::try_from(x).ok())
                 .ok_or_else(|| format!("{shown}: `{k}` is missing or not a count"))
         };
         let text_of = |k: &str| {
             v[k].as_str()
-                .map(str::to_string)
+                .map(|s| flexarm::sim::scenario::shorten(s, 80))
                 .ok_or_else(|| format!("{shown}: `{k}` is missing or not a string"))
+        };
+        let real = |k: &str| {
+            v[k].as_f64()
+                .ok_or_else(|| format!("{shown}: `{k}` is missing or not a number"))
+        };
+        let hash = |k: &str| {
+            v[k].as_str()
+                .filter(|s| s.len() == 16)
+                .and_then(|s| u64::from_str_radix(s, 16).ok())
+                .ok_or_else(|| format!("{shown}: `{k}` is missing or not 16 hexadecimal digits"))
         };
         let meta = Self {
             shard: num("shard")?,
@@ -106,6 +174,11 @@ impl ShardMeta {
             rows: num("rows")?,
             parameter: text_of("parameter")?,
             metric: text_of("metric")?,
+            version: text_of("version")?,
+            first_value: real("first_value")?,
+            last_value: real("last_value")?,
+            scenario_fingerprint: hash("scenario_fingerprint")?,
+            values_fingerprint: hash("values_fingerprint")?,
         };
         if meta.of == 0 || meta.shard == 0 || meta.shard > meta.of {
             return Err(format!(
@@ -114,7 +187,67 @@ impl ShardMeta {
             )
             .into());
         }
+        if hash("fingerprint")? != meta.fingerprint() {
+            return Err(format!(
+                "{shown}: its `fingerprint` does not match its other fields: the file was edited (write the shard again with `flexarm sweep --shard`)"
+            )
+            .into());
+        }
         Ok(meta)
+    }
+
+    /// How the sweep of `other` differs from this one's, `None` if it is the same sweep.
+    fn difference(&self, other: &Self) -> Option<String> {
+        let mut d = Vec::new();
+        if self.version != other.version {
+            d.push(format!(
+                "written by flexarm {} and {}",
+                self.version, other.version
+            ));
+        }
+        if self.of != other.of {
+            d.push(format!("{} shards and {}", self.of, other.of));
+        }
+        if self.parameter != other.parameter {
+            d.push(format!(
+                "parameter `{}` and `{}`",
+                self.parameter, other.parameter
+            ));
+        }
+        if self.rows != other.rows
+            || self.first_value != other.first_value
+            || self.last_value != other.last_value
+            || self.values_fingerprint != other.values_fingerprint
+        {
+            d.push(format!(
+                "values {} from {} to {} and {} from {} to {}{}",
+                self.rows,
+                self.first_value,
+                self.last_value,
+                other.rows,
+                other.first_value,
+                other.last_value,
+                if self.rows == other.rows
+                    && self.first_value == other.first_value
+                    && self.last_value == other.last_value
+                {
+                    " (drawn differently)"
+                } else {
+                    ""
+                }
+            ));
+        }
+        if self.metric != other.metric {
+            d.push(format!("metric `{}` and `{}`", self.metric, other.metric));
+        }
+        if self.scenario_fingerprint != other.scenario_fingerprint {
+            d.push(format!(
+                "base scenarios with fingerprints {} and {} (a key outside [sweep] differs)",
+                hex(self.scenario_fingerprint),
+                hex(other.scenario_fingerprint)
+            ));
+        }
+        (!d.is_empty()).then(|| d.join("; "))
     }
 }
 
@@ -149,8 +282,8 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
         let m = ShardMeta::read(dir)?;
         let csv_path = dir.join("sweep.csv");
         let shown = csv_path.display().to_string();
-        let text = std::fs::read_to_string(&csv_path)
-            .map_err(|e| format!("cannot read `{shown}`: {e}"))?;
+        let text =
+            flexarm::sim::scenario::read_text(&csv_path, flexarm::sim::scenario::MAX_DATA_BYTES)?;
         let mut it = text.lines();
         let head = it
             .next()
@@ -158,16 +291,18 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
             .to_string();
         match (&header, &meta) {
             (Some(h), Some(first)) => {
-                if *h != head
-                    || first.of != m.of
-                    || first.rows != m.rows
-                    || first.parameter != m.parameter
-                    || first.metric != m.metric
-                {
+                if let Some(what) = first.difference(&m) {
                     return Err(format!(
-                        "{}: not a shard of the same sweep as {}",
-                        dir.display(),
-                        dirs[0].display()
+                        "`{}` and `{}` are shards of different sweeps: {what}",
+                        dirs[0].display(),
+                        dir.display()
+                    )
+                    .into());
+                }
+                if *h != head {
+                    return Err(format!(
+                        "{shown}: line 1: the header differs from that of `{}`",
+                        dirs[0].join("sweep.csv").display()
                     )
                     .into());
                 }
@@ -215,6 +350,23 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
         .into());
     }
     let columns: Vec<String> = fields(&header);
+    // The rows' own values must be the sweep's: a row edited or copied from another sweep
+    // with the same shard.json is refused.
+    let values: Option<Vec<f64>> = lines
+        .iter()
+        .map(|(_, l)| fields(l).get(1).and_then(|v| v.parse::<f64>().ok()))
+        .collect();
+    if values
+        .as_deref()
+        .map(flexarm::sim::sweep::values_fingerprint)
+        != Some(meta.values_fingerprint)
+    {
+        return Err(format!(
+            "sweep merge: the parameter values in the shards' sweep.csv are not those of the sweep their shard.json describe ({} from {} to {}): a sweep.csv was edited or comes from another sweep",
+            meta.rows, meta.first_value, meta.last_value
+        )
+        .into());
+    }
     let col = |name: &str| columns.iter().position(|c| c == name);
     let (value_col, metric_col, diverged_col, error_col) = (
         1,

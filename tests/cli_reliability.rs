@@ -530,3 +530,373 @@ fn paper_twice_into_the_same_directory() {
     assert!(out.join("runs/point_inversion_2p0/summary.json").is_file());
     t.assert_no_leftovers();
 }
+
+/// A run directory of a short run (its trajectory.csv is a record for `identify`/`record`).
+fn short_run(t: &Scratch) -> PathBuf {
+    let scenario = t.file("short.toml", SHORT);
+    let dir = t.join("short-run");
+    let o = flexarm(&["run", s(&scenario), "--out", s(&dir)]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    dir
+}
+
+/// The arguments before the flag under test, for each command with numeric flags (`REC` is a
+/// record, `OUT` a fresh output path, `SWEEP` a sweep file).
+const NUMERIC_FLAGS: &[(&[&str], &str)] = &[
+    (&["modes"], "--modes"),
+    (&["sweep", "SWEEP", "--out", "OUT"], "--threads"),
+    (&["sweep", "SWEEP", "--out", "OUT"], "--shard"),
+    (&["stability"], "--eta"),
+    (&["stability"], "--sample-time"),
+    (&["zeros"], "--eta"),
+    (&["zeros", "--eta", "1"], "--modes"),
+    (&["zeros", "--eta", "1"], "--max-frequency"),
+    (&["zeros", "--eta", "1"], "--kelvin-voigt"),
+    (&["bode", "--out", "OUT"], "--eta"),
+    (&["bode", "--eta", "1", "--out", "OUT"], "--modes"),
+    (&["bode", "--eta", "1", "--out", "OUT"], "--kelvin-voigt"),
+    (&["bode", "--eta", "1", "--out", "OUT"], "--min-frequency"),
+    (&["bode", "--eta", "1", "--out", "OUT"], "--max-frequency"),
+    (&["bode", "--eta", "1", "--out", "OUT"], "--points"),
+    (
+        &["identify", "REC", "--fit", "payload_mass"],
+        "--noise-theta",
+    ),
+    (&["identify", "REC", "--fit", "payload_mass"], "--noise-tip"),
+    (&["identify", "REC", "--fit", "payload_mass"], "--substeps"),
+    (&["identify", "REC", "--fit", "payload_mass"], "--starts"),
+    (&["record", "REC", "--out", "OUT"], "--noise"),
+    (&["record", "REC", "--out", "OUT"], "--seed"),
+];
+
+/// The flags that take a value that is not a number.
+const OTHER_VALUE_FLAGS: &[&str] = &["--arm", "--out", "--fit", "--wrt"];
+
+#[test]
+fn negative_numbers_reach_the_validator_of_every_numeric_flag() {
+    let t = Scratch::new("negative-flags");
+    let record = short_run(&t).join("trajectory.csv");
+    let sweep = t.file(
+        "sweep.toml",
+        "[controller]\nkind = \"pd\"\n[simulation]\nduration = 0.01\n[sweep]\nparameter = \"kp\"\nfrom = 100\nto = 200\ncount = 2\n",
+    );
+    for (before, flag) in NUMERIC_FLAGS {
+        for value in ["-1", "-2.5", "-1e-3", "-inf"] {
+            let out = t.join("out");
+            let mut args: Vec<String> = before
+                .iter()
+                .map(|a| match *a {
+                    "REC" => s(&record).to_string(),
+                    "OUT" => s(&out).to_string(),
+                    "SWEEP" => s(&sweep).to_string(),
+                    a => a.to_string(),
+                })
+                .collect();
+            args.extend([flag.to_string(), value.to_string()]);
+            let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = flexarm(&argv);
+            assert_no_panic(&o);
+            assert!(
+                matches!(o.code, Some(1 | 2)),
+                "{argv:?}: exit {:?}: {}",
+                o.code,
+                o.stderr
+            );
+            assert!(
+                !o.stderr.contains("unexpected argument"),
+                "{argv:?}: the value was taken for a flag: {}",
+                o.stderr
+            );
+            assert!(o.stderr.contains(flag), "{argv:?}: {}", o.stderr);
+            // The value as given, or as the validator prints the number.
+            let printed = value
+                .parse::<f64>()
+                .map(|v| v.to_string())
+                .unwrap_or_default();
+            assert!(
+                o.stderr.contains(value) || o.stderr.contains(&printed),
+                "{argv:?}: the message does not show the value: {}",
+                o.stderr
+            );
+        }
+    }
+    // The table above is every option that takes a value: a new numeric flag must join it.
+    let commands = [
+        "modes",
+        "paper",
+        "compare",
+        "plot",
+        "run",
+        "animate",
+        "sweep",
+        "stability",
+        "zeros",
+        "identify",
+        "record",
+        "sensitivity",
+        "bode",
+    ];
+    for command in commands {
+        let help = flexarm(&[command, "--help"]).stdout;
+        for word in help.split_whitespace().filter(|w| w.starts_with("--")) {
+            let flag = word.trim_end_matches(|c: char| !c.is_ascii_alphanumeric());
+            let takes_value = help.contains(&format!("{flag} <"));
+            if takes_value && !OTHER_VALUE_FLAGS.contains(&flag) {
+                assert!(
+                    NUMERIC_FLAGS
+                        .iter()
+                        .any(|(b, f)| *f == flag && b[0] == command),
+                    "`flexarm {command} {flag}` takes a value but is not in NUMERIC_FLAGS"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn files_that_are_not_regular_files_are_refused_at_once() {
+    let t = Scratch::new("not-files");
+    let run = short_run(&t);
+    let fifo = t.join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let dir = t.join("a-directory");
+    std::fs::create_dir_all(&dir).unwrap();
+    for path in [Path::new("/dev/zero"), fifo.as_path(), dir.as_path()] {
+        let p = s(path);
+        let out = s(&t.join("out")).to_string();
+        for args in [
+            vec!["run", p, "--out", &out],
+            vec!["sweep", p, "--out", &out],
+            vec!["modes", "--arm", p],
+            vec!["stability", "--arm", p],
+            vec!["compare", "--arm", p, "--out", &out],
+            vec!["identify", p, "--fit", "payload_mass"],
+            vec!["record", p, "--out", &out],
+            vec!["sensitivity", p, "--wrt", "payload_mass"],
+        ] {
+            let o = flexarm(&args);
+            assert_no_panic(&o);
+            assert_eq!(o.code, Some(1), "{args:?}: {}", o.stderr);
+            assert!(o.stderr.contains(p), "{args:?}: {}", o.stderr);
+            assert!(
+                o.stderr.contains("not a regular file"),
+                "{args:?}: {}",
+                o.stderr
+            );
+            assert!(
+                o.elapsed < Duration::from_secs(10),
+                "{args:?}: {:?}",
+                o.elapsed
+            );
+        }
+    }
+    // A run directory whose trajectory.csv or scenario.toml is not a file, for plot/animate.
+    for (name, target) in [
+        ("trajectory.csv", "/dev/zero"),
+        ("scenario.toml", "/dev/zero"),
+    ] {
+        let damaged = t.join(&format!("damaged-{name}"));
+        std::fs::create_dir_all(&damaged).unwrap();
+        for f in ["trajectory.csv", "scenario.toml", "summary.json"] {
+            if f != name {
+                std::fs::copy(run.join(f), damaged.join(f)).unwrap();
+            }
+        }
+        std::os::unix::fs::symlink(target, damaged.join(name)).unwrap();
+        for cmd in ["plot", "animate"] {
+            if cmd == "plot" && name == "scenario.toml" {
+                continue;
+            }
+            let o = flexarm(&[cmd, s(&damaged)]);
+            assert_no_panic(&o);
+            assert_eq!(o.code, Some(1), "{cmd} {name}: {}", o.stderr);
+            assert!(o.stderr.contains(name), "{cmd}: {}", o.stderr);
+            assert!(o.stderr.contains("not a regular file"), "{}", o.stderr);
+        }
+    }
+    // /dev/null is an empty file: an empty scenario is the paper's default set-up.
+    let o = flexarm(&["run", "/dev/null", "--out", s(&t.join("from-dev-null"))]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+}
+
+#[test]
+fn plot_and_animate_refuse_a_trajectory_without_rows() {
+    let t = Scratch::new("no-rows");
+    let run = short_run(&t);
+    let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    std::fs::write(run.join("trajectory.csv"), format!("{header}\n")).unwrap();
+    for cmd in ["plot", "animate"] {
+        let o = flexarm(&[cmd, s(&run)]);
+        assert_no_panic(&o);
+        assert_eq!(o.code, Some(1), "{cmd}: {}", o.stderr);
+        assert!(o.stderr.contains("trajectory.csv"), "{cmd}: {}", o.stderr);
+        assert!(o.stderr.contains("no rows"), "{cmd}: {}", o.stderr);
+    }
+    assert!(!run.join("joint_error.svg").exists() && !run.join("animation.html").exists());
+}
+
+#[test]
+fn plot_refuses_data_no_run_writes() {
+    let t = Scratch::new("plot-bad-data");
+    let run = short_run(&t);
+    let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    let lines: Vec<String> = csv.lines().map(str::to_string).collect();
+    let header = lines[0].clone();
+    let theta = header.split(',').position(|c| c == "theta").unwrap();
+    let set = |line: &str, col: usize, v: &str| {
+        let mut f: Vec<&str> = line.split(',').collect();
+        f[col] = v;
+        f.join(",")
+    };
+    // (what is changed, the CSV, what the message must say)
+    let mut cases: Vec<(&str, String, &str)> = Vec::new();
+    for bad in ["NaN", "inf", "-inf"] {
+        let mut l = lines.clone();
+        l[3] = set(&l[3], theta, bad);
+        cases.push((bad, l.join("\n"), "line 4"));
+    }
+    let mut l = lines.clone();
+    l[3] = set(&l[3], 0, "0");
+    cases.push(("t backwards", l.join("\n"), "does not increase"));
+    let mut l = lines.clone();
+    l[0] = header.replacen("theta", "t", 1);
+    cases.push(("duplicate column", l.join("\n"), "appears twice"));
+    cases.push((
+        "no drawable column",
+        "t,speed\n0,1\n0.001,2\n".to_string(),
+        "none of the columns",
+    ));
+    for (what, text, needle) in cases {
+        std::fs::write(run.join("trajectory.csv"), &text).unwrap();
+        let o = flexarm(&["plot", s(&run)]);
+        assert_no_panic(&o);
+        assert_eq!(o.code, Some(1), "{what}: {}", o.stderr);
+        assert!(
+            o.stderr.contains("trajectory.csv") && o.stderr.contains(needle),
+            "{what}: {}",
+            o.stderr
+        );
+        assert!(!run.join("joint_error.svg").exists(), "{what}");
+    }
+}
+
+/// Shards of `text` (a sweep file) into `t/<tag>-1` … `t/<tag>-n`.
+fn shards(t: &Scratch, tag: &str, text: &str, n: usize) -> Vec<PathBuf> {
+    let file = t.file(&format!("{tag}.toml"), text);
+    (1..=n)
+        .map(|i| {
+            let d = t.join(&format!("{tag}-{i}"));
+            let o = flexarm(&[
+                "sweep",
+                s(&file),
+                "--shard",
+                &format!("{i}/{n}"),
+                "--out",
+                s(&d),
+                "--threads",
+                "1",
+            ]);
+            assert_eq!(o.code, Some(0), "{}", o.stderr);
+            d
+        })
+        .collect()
+}
+
+#[test]
+fn sweep_merge_refuses_shards_of_different_sweeps() {
+    let t = Scratch::new("merge-mixed");
+    let base = "[controller]\nkind = \"pd\"\n[simulation]\nduration = 0.01\n[sweep]\nparameter = \"kp\"\nfrom = 100\nto = 2500\ncount = 4\n";
+    let a = shards(&t, "a", base, 2);
+    // The same sweep written differently (comments, layout, a default spelled out) merges.
+    let same = shards(
+        &t,
+        "same",
+        &format!(
+            "# the same sweep\n{}\n[trajectory]\nkind = \"cycloidal\"\n",
+            base.replace(" = ", "=")
+        ),
+        2,
+    );
+    let merged = t.join("merged");
+    let o = flexarm(&["sweep", "merge", s(&a[0]), s(&same[1]), "--out", s(&merged)]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let other_range = shards(&t, "range", &base.replace("to = 2500", "to = 2000"), 2);
+    let other_base = shards(
+        &t,
+        "base",
+        &base.replace("duration = 0.01", "duration = 0.02"),
+        2,
+    );
+    let other_count = shards(&t, "count", base, 4);
+    let other_metric = shards(
+        &t,
+        "metric",
+        &format!("{base}metric = \"max_abs_torque\"\n"),
+        2,
+    );
+    for (other, what) in [
+        (&other_range[1], "from 100 to 2000"),
+        (&other_base[1], "base scenarios"),
+        (&other_count[1], "2 shards and 4"),
+        (&other_metric[1], "metric"),
+    ] {
+        let out = t.join("mixed");
+        let o = flexarm(&["sweep", "merge", s(&a[0]), s(other), "--out", s(&out)]);
+        assert_no_panic(&o);
+        assert_eq!(o.code, Some(1), "{what}: {}", o.stderr);
+        assert!(
+            o.stderr.contains(s(&a[0])) && o.stderr.contains(s(other)),
+            "{}",
+            o.stderr
+        );
+        assert!(o.stderr.contains(what), "{what}: {}", o.stderr);
+        assert!(!out.exists(), "a refused merge wrote {}", out.display());
+    }
+    // A shard.json edited by hand, and a row edited in sweep.csv, are refused too.
+    let meta = a[1].join("shard.json");
+    let text = std::fs::read_to_string(&meta).unwrap();
+    std::fs::write(&meta, text.replace("\"rows\": 4", "\"rows\": 5")).unwrap();
+    let o = flexarm(&[
+        "sweep",
+        "merge",
+        s(&a[0]),
+        s(&a[1]),
+        "--out",
+        s(&t.join("m2")),
+    ]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("shard.json") && o.stderr.contains("edited"),
+        "{}",
+        o.stderr
+    );
+    std::fs::write(&meta, text).unwrap();
+    let csv_path = a[1].join("sweep.csv");
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let edited: String = csv
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 1 {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f[1] = "123";
+                f.join(",") + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&csv_path, edited).unwrap();
+    let o = flexarm(&[
+        "sweep",
+        "merge",
+        s(&a[0]),
+        s(&a[1]),
+        "--out",
+        s(&t.join("m3")),
+    ]);
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(o.stderr.contains("parameter values"), "{}", o.stderr);
+}

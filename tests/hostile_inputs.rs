@@ -5,7 +5,8 @@
 //! `/dev/null`, deep nesting).
 //!
 //! For every case: no panic, no crash, done within 30 s, exit code 0 only for a valid input, and
-//! on failure a message naming the file and, for a bad key, `table.key`.
+//! on failure a message naming the file and, for a bad key, `table.key`, in one clean format
+//! (no doubled `::` separator) and short (a 1 MiB key is not echoed back).
 //!
 //! Run with `cargo test --release --test hostile_inputs -- --nocapture`; set
 //! `HOSTILE_FILTER=text` to run only the cases whose name contains `text`.
@@ -20,6 +21,8 @@ use std::time::{Duration, Instant};
 const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
 const LIMIT: Duration = Duration::from_secs(30);
 const THREADS: usize = 2;
+/// The longest error message accepted (the longest legitimate ones list the admissible keys).
+const MAX_MESSAGE_BYTES: usize = 2000;
 
 /// Which command reads the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,6 +67,8 @@ enum Input {
     Missing,
     /// A fixed path such as `/dev/null`.
     Fixed(&'static str),
+    /// A FIFO (named pipe) with no writer: reading it would wait for ever.
+    Fifo,
 }
 
 #[derive(Debug, Clone)]
@@ -105,6 +110,8 @@ enum Domain {
     Bool,
     /// Not allowed at all (`plant.modes`, `plant.mode_basis`).
     Forbidden,
+    /// A fraction in the open interval (0, 1) (`trajectory.shaper_vtol`).
+    Fraction,
 }
 
 use Domain::*;
@@ -163,6 +170,10 @@ fn expect_for(domain: Domain, value: &str) -> Expect {
             _ => Either,
         },
         Eta => match value {
+            "1e-300" => Either,
+            _ => Invalid,
+        },
+        Fraction => match value {
             "1e-300" => Either,
             _ => Invalid,
         },
@@ -256,6 +267,9 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("trajectory", "end_deg", Finite),
     ("trajectory", "duration", Positive),
     ("trajectory", "smoothness", SmallInt { lo: 1 }),
+    ("trajectory", "shaper", Enum),
+    ("trajectory", "shaper_modes", SmallInt { lo: 1 }),
+    ("trajectory", "shaper_vtol", Fraction),
     ("controller", "kind", Enum),
     ("controller", "kp", Gain),
     ("controller", "kv", Gain),
@@ -301,6 +315,8 @@ fn scenario_base(table: &str, key: &str) -> Tables {
         ("arm", _) => pairs.extend(scenario_arm()),
         ("controller", "eta") => pairs.push(("controller", "kind", "\"point-inversion\"")),
         ("trajectory", "smoothness") => pairs.push(("trajectory", "kind", "\"polynomial\"")),
+        ("trajectory", "shaper_modes") => pairs.push(("trajectory", "shaper", "\"zvd\"")),
+        ("trajectory", "shaper_vtol") => pairs.push(("trajectory", "shaper", "\"ei\"")),
         ("simulation", "substeps") => pairs.push(("simulation", "solver", "\"rk4\"")),
         ("plant", "hub_friction_velocity") => pairs.push(("plant", "hub_viscous_friction", "0.01")),
         ("sensor", "noise_seed") => pairs.push(("sensor", "noise_std", "1e-6")),
@@ -453,16 +469,30 @@ fn structural_cases(cases: &mut Vec<Case>, cmd: Cmd, base: &Tables) {
         Expect::Invalid,
         None,
     ));
-    // Deep nesting, a long key and a long string.
+    // Deep nesting, a long key and a long string. The parser's own errors (the nesting
+    // limit, an integer beyond i64) come before any key is decoded: the message still names
+    // the key its line assigns. The offending table comes first: the parser stops at the
+    // first error, before the body's own table of the same name.
+    let x_key = format!("{dup_table}.x");
     cases.push(named(
         "deep-array",
         format!(
-            "{body}[{dup_table}]\nx = {}1{}\n",
+            "[{dup_table}]\nx = {}1{}\n{body}",
             "[".repeat(100_000),
             "]".repeat(100_000)
         ),
         Expect::Invalid,
-        None,
+        Some(&x_key),
+    ));
+    let int_key = match cmd {
+        Cmd::Modes | Cmd::Stability => "modes",
+        Cmd::Run | Cmd::Sweep => "substeps",
+    };
+    cases.push(named(
+        "integer-beyond-i64",
+        format!("[{dup_table}]\n{int_key} = 9223372036854775808\n{body}"),
+        Expect::Invalid,
+        Some(&format!("{dup_table}.{int_key}")),
     ));
     cases.push(named(
         "deep-inline-table",
@@ -477,6 +507,12 @@ fn structural_cases(cases: &mut Vec<Case>, cmd: Cmd, base: &Tables) {
     cases.push(named(
         "long-key",
         format!("{body}[{dup_table}]\n{} = 1\n", "k".repeat(1_000_000)),
+        Expect::Invalid,
+        None,
+    ));
+    cases.push(named(
+        "long-unknown-table",
+        format!("{body}[{}]\nx = 1\n", "t".repeat(1_000_000)),
         Expect::Invalid,
         None,
     ));
@@ -532,6 +568,20 @@ fn structural_cases(cases: &mut Vec<Case>, cmd: Cmd, base: &Tables) {
         expect: empty_ok,
         needle: None,
     });
+    // Paths that are not regular files: refused before reading (never a hang, never 4 MiB of
+    // zeros read first).
+    for (name, input) in [
+        ("dev-zero", Input::Fixed("/dev/zero")),
+        ("fifo", Input::Fifo),
+    ] {
+        cases.push(Case {
+            name: format!("{}:{name}", cmd.name()),
+            cmd,
+            input,
+            expect: Expect::Invalid,
+            needle: Some("not a regular file".into()),
+        });
+    }
 }
 
 fn table_static(table: &str) -> &'static str {
@@ -613,6 +663,17 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
         }
         Input::Missing => dir.join("no-such-input.toml"),
         Input::Fixed(p) => PathBuf::from(p),
+        Input::Fifo => {
+            let p = dir.join("input.toml");
+            let made = Command::new("mkfifo")
+                .arg(&p)
+                .status()
+                .map_err(|e| format!("mkfifo: {e}"))?;
+            if !made.success() {
+                return Err(format!("mkfifo {}: {made}", p.display()));
+            }
+            p
+        }
     };
     let file_text = file.to_str().unwrap().to_string();
     let out = dir.join("out");
@@ -679,6 +740,17 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
     };
     if matches!(code, 101 | 70 | 134 | 139) {
         return fail("crashed".into());
+    }
+    // One clean format: `file: line N: `key`: message`, never an empty or doubled separator.
+    if stderr.contains("::") {
+        return fail("the message has a doubled `::` separator".into());
+    }
+    // Keys and values are cut: nothing of the input is echoed back at length.
+    if stderr.len() > MAX_MESSAGE_BYTES {
+        return fail(format!(
+            "the message is {} bytes long (at most {MAX_MESSAGE_BYTES})",
+            stderr.len()
+        ));
     }
     let names_file = stderr.contains(&file_text);
     let names_needle = case.needle.as_ref().is_none_or(|n| stderr.contains(n));

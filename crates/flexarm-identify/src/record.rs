@@ -3,6 +3,7 @@
 
 use crate::IdentifyError;
 use csv::{ByteRecord, ReaderBuilder, Trim};
+use flexarm_sim::scenario::{read_bytes, ScenarioError, MAX_DATA_BYTES};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -43,12 +44,30 @@ const COLUMNS: [&str; 4] = ["t", "torque", "theta", "tip_deflection"];
 impl Record {
     /// Reads a record from a CSV file (see [`Record::parse_csv`] for the format); errors name
     /// the file as `path` displays.
+    ///
+    /// At most [`MAX_DATA_BYTES`] are read, and only from a regular file (or `/dev/null`):
+    /// a directory, a FIFO or a device such as `/dev/zero` is refused before reading (see
+    /// [`flexarm_sim::scenario::read_bytes`]).
+    ///
+    /// # Errors
+    ///
+    /// [`IdentifyError::Io`] when the file cannot be read, is not a regular file or is larger
+    /// than the limit; those of [`Record::parse_csv`].
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Record, IdentifyError> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| IdentifyError::Io {
+        let bytes = read_bytes(path, MAX_DATA_BYTES).map_err(|e| IdentifyError::Io {
             path: name.clone(),
-            message: e.to_string(),
+            message: match e {
+                ScenarioError::Io { source, .. } => format!("cannot read it: {source}"),
+                ScenarioError::NotAFile { kind, .. } => {
+                    format!("cannot read it: it is {kind}, not a regular file")
+                }
+                ScenarioError::TooLarge { limit, .. } => {
+                    format!("larger than the limit of {limit} bytes for a record")
+                }
+                other => other.to_string(),
+            },
         })?;
         Self::parse_csv(bytes, &name)
     }

@@ -98,6 +98,44 @@ pub struct Sweep {
     pub metric: String,
 }
 
+/// The fingerprint of a sweep ([`Sweep::fingerprint`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SweepFingerprint {
+    /// [`fnv1a64`] of the validated base scenario.
+    pub scenario: u64,
+    /// [`values_fingerprint`] of the parameter values in run order.
+    pub values: u64,
+}
+
+/// [`fnv1a64`] of the bits of `values` (little-endian, in order): equal for exactly equal
+/// values, so a merge can check the rows it joins against the sweep's own values.
+pub fn values_fingerprint(values: &[f64]) -> u64 {
+    let bytes: Vec<u8> = values
+        .iter()
+        .flat_map(|v| v.to_bits().to_le_bytes())
+        .collect();
+    fnv1a64(&bytes)
+}
+
+/// The 64-bit FNV-1a hash of `bytes` (Fowler, Noll and Vo; offset basis 0xcbf29ce484222325,
+/// prime 0x100000001b3).
+///
+/// Written here, not taken from a crate, because it is five lines and its output must never
+/// change: the standard library's hashers promise no stability across releases. It tells two
+/// sweeps apart by accident; it is not a cryptographic digest.
+///
+/// ```
+/// // The published test vectors.
+/// assert_eq!(flexarm_sim::sweep::fnv1a64(b""), 0xcbf29ce484222325);
+/// assert_eq!(flexarm_sim::sweep::fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+/// assert_eq!(flexarm_sim::sweep::fnv1a64(b"foobar"), 0x85944171f73967e8);
+/// ```
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
 /// One run of a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepRow {
@@ -327,6 +365,35 @@ impl Sweep {
         (0..self.values.len())
             .filter(|i| of > 0 && i % of == shard)
             .collect()
+    }
+
+    /// What tells this sweep apart from another: a hash of the validated base scenario (every
+    /// key with its default filled in, the file's name left out) and one of the parameter
+    /// values in run order. Two files that differ only in layout, comments or defaults written
+    /// out have the same fingerprint; any difference in what is run changes it.
+    ///
+    /// `flexarm sweep --shard` writes it into each shard, and `sweep merge` refuses shards
+    /// whose fingerprints differ. The hashes are [`fnv1a64`], stable across platforms and
+    /// builds of the same program version (the base is hashed through its `Debug` form, which
+    /// a new version of the program may change: shards carry the version too).
+    ///
+    /// ```
+    /// use flexarm_sim::Sweep;
+    /// let a = Sweep::from_toml("[controller]\nkind = \"pd\"\n[sweep]\nparameter = \"kp\"\nfrom = 100\nto = 2500\ncount = 3\n", "a.toml")?;
+    /// let b = Sweep::from_toml("[sweep]\nparameter = \"kp\"\nfrom = 100\nto = 2500\ncount = 3\n[controller]\nkind = \"pd\"  # same\n", "b.toml")?;
+    /// let c = Sweep::from_toml("[controller]\nkind = \"pd\"\n[sweep]\nparameter = \"kp\"\nfrom = 100\nto = 2000\ncount = 3\n", "c.toml")?;
+    /// assert_eq!(a.fingerprint(), b.fingerprint());
+    /// assert_eq!(a.fingerprint().scenario, c.fingerprint().scenario);
+    /// assert_ne!(a.fingerprint().values, c.fingerprint().values);
+    /// # Ok::<(), flexarm_sim::ScenarioError>(())
+    /// ```
+    pub fn fingerprint(&self) -> SweepFingerprint {
+        let mut base = self.base.clone();
+        base.path = String::new();
+        SweepFingerprint {
+            scenario: fnv1a64(format!("{base:?}").as_bytes()),
+            values: values_fingerprint(&self.values),
+        }
     }
 
     /// [`Sweep::run`] for the rows of shard `shard` of `of` only ([`Sweep::shard_indices`]);

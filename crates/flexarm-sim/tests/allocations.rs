@@ -11,21 +11,35 @@ use flexarm_control::{
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::{simulate, Settings, Solver};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+// Counted per thread: the test harness's own threads allocate now and then (more so on a
+// loaded machine), and only the allocations of the thread that runs the simulation count.
+// A const-initialized thread-local without destructor never allocates itself.
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: the allocator may be called while the thread's locals are torn down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocated() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -44,7 +58,7 @@ fn allocations(
         solver,
         ..Settings::default()
     };
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocated();
     let sim = simulate(
         plant,
         law,
@@ -54,12 +68,12 @@ fn allocations(
         &settings,
     )
     .unwrap();
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocated();
     drop(sim);
     after - before
 }
 
-// One test function: the counter is global, so parallel tests would disturb each other.
+// One test function: the allocations of one run are counted on its thread.
 #[test]
 fn allocations_do_not_grow_with_the_number_of_samples() {
     let plant = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap();

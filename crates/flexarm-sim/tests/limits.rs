@@ -169,7 +169,7 @@ fn input_files_are_capped_in_size() {
     let start = Instant::now();
     assert!(matches!(
         read(std::path::Path::new("/dev/zero")),
-        Err(ScenarioError::TooLarge { .. })
+        Err(ScenarioError::NotAFile { .. })
     ));
     assert!(start.elapsed().as_secs_f64() < 5.0);
     let e = read(&dir).unwrap_err().to_string();

@@ -62,8 +62,9 @@ fn shaper_keys_are_checked() {
             "trajectory.shaper_vtol",
         ),
         (
+            // Out of the EI shaper's own range: the tolerance is wrong, not the shaper.
             "[trajectory]\nshaper = \"ei\"\nshaper_vtol = 1.5\n",
-            "trajectory.shaper",
+            "trajectory.shaper_vtol",
         ),
         (
             "[trajectory]\nshaper = \"zvd\"\nshaper_modes = 3\n",
