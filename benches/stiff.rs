@@ -429,16 +429,15 @@ fn closed_loop(case: &Case, contender: Contender) -> Result<Trace, String> {
         max_rhs_evaluations: Some(BUDGET),
         ..Settings::default()
     };
-    let builder = |law: &mut JointInversion<f64>, solver| {
-        Simulation::builder(&case.plant, law, &case.trajectory)
-            .initial_state(&x0)
-            .output_eta(0.0)
-            .settings(settings(solver))
-    };
     let (sim, work) = match contender {
         Contender::Project(solver) => {
             let mut law = case.law();
-            let sim = builder(&mut law, solver).run().map_err(|e| e.to_string())?;
+            let sim = Simulation::builder(&case.plant, &mut law, &case.trajectory)
+                .initial_state(&x0)
+                .output_eta(0.0)
+                .settings(settings(solver))
+                .run()
+                .map_err(|e| e.to_string())?;
             completed(&sim)?;
             let work = Work {
                 rhs: sim.stats.rhs_evaluations,
@@ -450,7 +449,11 @@ fn closed_loop(case: &Case, contender: Contender) -> Result<Trace, String> {
         Contender::Stiff(method, rtol) => {
             let mut simulate = |integrator: &mut dyn Integrator<f64>| {
                 let mut law = case.law();
-                builder(&mut law, Solver::Auto).run_with(integrator)
+                Simulation::builder(&case.plant, &mut law, &case.trajectory)
+                    .initial_state(&x0)
+                    .output_eta(0.0)
+                    .settings(settings(Solver::Auto))
+                    .run_with(integrator)
             };
             run_stiff(&case.plant, &x0, method, rtol, &mut simulate)?
         }

@@ -46,6 +46,11 @@ fn run(
         })
         .run()
         .map_err(|e| format!("{solver:?}: {e}"))?;
+    // A run that did not complete (Dop853's stiffness stop, a divergence) is a failure here:
+    // the tables compare whole runs.
+    if !sim.termination.is_completed() {
+        return Err(format!("{solver:?}: {}", sim.termination));
+    }
     Ok((sim, start.elapsed().as_secs_f64()))
 }
 

@@ -18,14 +18,19 @@ fn run(plant: &FlexibleArm<f64>, solver: Solver) -> Result<Simulation, Box<dyn s
         solver,
         ..Settings::default()
     };
-    Ok(simulate(
+    let sim = simulate(
         plant,
         &mut law,
         &Cycloidal::de_luca_siciliano_1989(),
         &[0.0; 6],
         0.0,
         &settings,
-    )?)
+    )?;
+    // The accuracy table compares whole runs: any other ending is an error here.
+    if !sim.termination.is_completed() {
+        return Err(format!("{solver:?}: {}", sim.termination).into());
+    }
+    Ok(sim)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -218,6 +218,10 @@ pub fn section(
             sc.settings.record_every = 1000;
             match sc.run().map(|sim| sim.termination) {
                 Ok(Termination::Diverged { time, reason }) => Ok(Some((time, reason))),
+                // A solver failure or an exhausted budget says nothing about divergence.
+                Ok(t @ (Termination::SolverFailed { .. } | Termination::BudgetExceeded { .. })) => {
+                    Err(t.to_string())
+                }
                 Ok(_) => Ok(None),
                 Err(e) => Err(e.to_string()),
             }

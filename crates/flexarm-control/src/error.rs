@@ -72,6 +72,15 @@ pub enum ControlError {
     Dynamics(#[from] DynamicsError),
 }
 
+/// A beam error reaches control code through the dynamics layer that owns the modes
+/// ([`DynamicsError::Modes`]), so that `?` on a [`flexarm_dynamics::modes::ModesError`]
+/// works in a function returning [`ControlError`].
+impl From<flexarm_dynamics::modes::ModesError> for ControlError {
+    fn from(e: flexarm_dynamics::modes::ModesError) -> Self {
+        ControlError::Dynamics(DynamicsError::Modes(e))
+    }
+}
+
 pub(crate) fn check_gain(name: &'static str, value: f64) -> Result<f64, ControlError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)

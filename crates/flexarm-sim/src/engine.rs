@@ -162,6 +162,18 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
 
 /// Simulates `plant` under `controller` tracking `trajectory` from `x0`, recording y(η) at
 /// `output_eta`: a thin wrapper over [`Simulation::builder`] kept for existing code.
+///
+/// # Errors
+///
+/// Only for a run that cannot start; a run that starts is `Ok` however it ends (one that diverges
+/// is `Ok` with [`Termination::Diverged`] in [`Simulation::termination`], likewise
+/// [`Termination::SolverFailed`] and [`Termination::BudgetExceeded`]). [`SimError::InvalidSetting`]
+/// for a field of `settings` out of range ([`Settings::validate`]); [`SimError::Budget`] when the
+/// run would exceed a limit (samples, recorded values, RK4 or exponential-integrator work);
+/// [`SimError::DimensionMismatch`] when `x0` does not have the plant's 2m + 2 entries or the
+/// controller expects a state size the plant cannot give (a model with more modes than `plant`);
+/// [`SimError::InvalidInitialState`] for a non-finite entry of `x0`; [`SimError::Dynamics`] when
+/// `output_eta` lies outside [0, L].
 pub fn simulate(
     plant: &FlexibleArm<f64>,
     controller: &mut dyn Controller<f64>,

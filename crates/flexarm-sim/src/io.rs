@@ -184,6 +184,12 @@ pub fn summary_json(sim: &Simulation) -> serde_json::Value {
 /// The file is not synced (no `fsync`): after a power loss or a kernel crash shortly after the
 /// call, `path` may hold the previous contents or, depending on the file system, be empty. Call
 /// [`std::fs::File::sync_all`] yourself if you need the file to be durable.
+///
+/// # Errors
+///
+/// The [`std::io::Error`] of writing the temporary file (the directory of `path` is missing or not
+/// writable, the disk is full, ...) or of renaming it over `path` (e.g. `path` is a directory); the
+/// temporary file is then removed and `path` is left as it was.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let dir = path
         .parent()
@@ -203,6 +209,12 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
 
 /// Writes `DIR/trajectory.csv` and `DIR/summary.json` for a run (creating DIR), each with
 /// [`write_atomic`], so a directory that is being read meanwhile never holds half a file.
+///
+/// # Errors
+///
+/// The [`std::io::Error`] of creating `dir` or of [`write_atomic`] for either file. `summary.json`
+/// is written first, so an error on `trajectory.csv` leaves the new `summary.json` beside the
+/// previous `trajectory.csv` (if any).
 pub fn write_run(dir: &Path, sim: &Simulation) -> std::io::Result<()> {
     write_run_with(dir, sim, write_atomic)
 }
@@ -213,6 +225,11 @@ pub fn write_run(dir: &Path, sim: &Simulation) -> std::io::Result<()> {
 /// renaming it into place (there the per-file rename would add nothing: the directory's rename
 /// already makes the run appear at once). After an error the files may be partial; remove the
 /// directory.
+///
+/// # Errors
+///
+/// The [`std::io::Error`] of creating `dir` or of writing either file; the files written may then
+/// be partial.
 pub fn write_run_fresh(dir: &Path, sim: &Simulation) -> std::io::Result<()> {
     write_run_with(dir, sim, |path, contents| std::fs::write(path, contents))
 }

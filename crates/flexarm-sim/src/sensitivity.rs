@@ -75,6 +75,11 @@ impl Scenario {
     /// with the fewest substeps that keep h·ω_max ≤ 0.05 for the plant's fastest mode (the
     /// adaptive solvers are f64-only; at that step RK4's relative error per step is about
     /// (hω)⁵/120 ≈ 3e-9).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Dynamics`] when the plant model cannot be built ([`Scenario::models`]); never
+    /// when the scenario's solver is RK4.
     pub fn sensitivity_solver(&self) -> Result<Solver, SimError> {
         if let Solver::Rk4 { .. } = self.settings.solver {
             return Ok(self.settings.solver);
@@ -89,6 +94,19 @@ impl Scenario {
     /// of [`Scenario::sensitivity_solver`]: the values whose derivatives
     /// [`Scenario::sensitivity`] computes (a finite-difference check runs this at perturbed
     /// parameters).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Scenario::sensitivity_solver`], and: [`SimError::Refused`] for a scenario with a
+    /// `[sensor]` table, for a law without a form in every scalar type
+    /// (`joint-inversion-open-loop`, `stable-inversion`) and for a run that ends before the
+    /// trajectory does (the residual vibration is then undefined); [`SimError::Dynamics`] when the
+    /// controller's model, or the plant with parameters `p` or its wrappers, cannot be built;
+    /// [`SimError::Control`] when the law cannot be designed; those of
+    /// [`crate::SimulationBuilder::run`] for a run that cannot start (e.g. [`SimError::Budget`]
+    /// when the RK4 substeps exceed the work budget); and, unlike [`Scenario::run`],
+    /// [`SimError::Incomplete`] with its [`crate::Termination`] for a run that starts but does not
+    /// complete (diverged, solver failed or budget exceeded).
     pub fn sensitivity_metrics(&self, p: &ArmParameters<f64>) -> Result<Vec<(f64, f64)>, SimError> {
         self.metrics_in(p, self.sensitivity_solver()?)
     }
@@ -105,6 +123,11 @@ impl Scenario {
     /// [`SimError::Incomplete`] with its [`crate::Termination`]. With
     /// a torque limit the metrics are only piecewise smooth (the derivative is that of the
     /// current saturation pattern).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Scenario::sensitivity_metrics`] (for the f64 run and for the dual run), and
+    /// [`SimError::Refused`] when a parameter is named twice in `wrt`.
     ///
     /// ```
     /// use flexarm_dynamics::Parameter;

@@ -51,6 +51,11 @@ pub struct ModalTruncation {
 
 impl ModalTruncation {
     /// m = `modes` ≤ M = `plant_modes`.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::DimensionMismatch`] (with the state sizes 2m + 2 and 2M + 2) when `modes` >
+    /// `plant_modes`.
     pub fn new(plant_modes: usize, modes: usize) -> Result<Self, SimError> {
         if modes > plant_modes {
             return Err(SimError::DimensionMismatch {
@@ -83,6 +88,10 @@ pub struct EncoderQuantization {
 
 impl EncoderQuantization {
     /// `counts_per_rev` ≥ 1.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] (`encoder_counts_per_rev`) when `counts_per_rev` is 0.
     pub fn new(counts_per_rev: u64) -> Result<Self, SimError> {
         if counts_per_rev == 0 {
             return Err(SimError::InvalidSetting {
@@ -142,6 +151,11 @@ pub struct GaussianNoise {
 
 impl GaussianNoise {
     /// σ (finite, ≥ 0; one entry, or one per channel) and the seed.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] (`noise_std`) when `std` is empty or has an entry that is
+    /// negative or not finite.
     pub fn new(std: Vec<f64>, seed: u64) -> Result<Self, SimError> {
         if std.is_empty() {
             return Err(SimError::InvalidSetting {

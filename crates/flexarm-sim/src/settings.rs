@@ -221,6 +221,12 @@ impl Settings {
     /// Checks every field, and the budgets for a plant of `state_dim` states: the number of
     /// samples ([`MAX_SAMPLES`]), the recorded values ([`MAX_RECORDED_VALUES`]) and, for the
     /// fixed-step solver, its plant evaluations ([`Settings::max_rhs_evaluations`]).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Settings::validate`], and [`SimError::Budget`] when the recorded values exceed
+    /// [`MAX_RECORDED_VALUES`] or, for [`Solver::Rk4`], its plant evaluations (four per substep)
+    /// exceed [`Settings::rhs_budget`].
     pub fn validate_for(&self, state_dim: usize) -> Result<(), SimError> {
         self.validate()?;
         let samples = self.duration / self.sample_time;
@@ -251,6 +257,14 @@ impl Settings {
 
     /// Checks every field and the number of samples (not the state-size-dependent budgets:
     /// see [`Settings::validate_for`]).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] naming the field: `duration`, `sample_time`, `max_state_norm`
+    /// or `max_tip_deflection_ratio` not finite and > 0, `sample_time` above `duration`,
+    /// `record_every` 0, `max_rhs_evaluations` outside 1..=10¹², or a solver parameter out of range
+    /// ([`Solver::validate`]); [`SimError::Budget`] when duration / sample_time exceeds
+    /// [`MAX_SAMPLES`].
     pub fn validate(&self) -> Result<(), SimError> {
         positive("duration", self.duration)?;
         positive("sample_time", self.sample_time)?;

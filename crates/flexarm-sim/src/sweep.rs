@@ -158,6 +158,12 @@ pub struct SweepRow {
 
 impl Sweep {
     /// Reads and validates a sweep file (at most [`crate::scenario::MAX_INPUT_BYTES`]).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`crate::scenario::read`] ([`ScenarioError::Io`], [`ScenarioError::NotAFile`],
+    /// [`ScenarioError::TooLarge`], and [`ScenarioError::Parse`] for text that is not UTF-8), then
+    /// those of [`Sweep::from_toml`].
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
         let text = crate::scenario::read(path)?;
@@ -166,6 +172,17 @@ impl Sweep {
 
     /// Parses and validates sweep text (a scenario plus a `[sweep]` table). Errors name the
     /// `table.key` and the line of the text as written.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Parse`] as for [`Scenario::from_toml`], including a `[sweep]` table with an
+    /// unknown key, without `parameter`, `from`, `to` or `count`, or with a value of the wrong
+    /// type; [`ScenarioError::Invalid`] for an invalid base scenario (as [`Scenario::from_toml`])
+    /// and, naming the `sweep.*` key, for a missing `[sweep]` table, an unknown `parameter`,
+    /// `draws` or `metric`, `parameter = "eta"` without `controller.kind = "point-inversion"`, a
+    /// non-finite `from` or `to`, a `count` outside 1..=1000000 or whose work exceeds
+    /// [`MAX_SWEEP_SAMPLES`], a `seed` with grid draws or below 0, and a range none of whose ends
+    /// (`from`, and `to` when `count` > 1) gives a scenario that can be built.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
         let ctx = Ctx { path };
         let mut file: ScenarioFile = ctx.parse(text)?;
@@ -350,6 +367,12 @@ impl Sweep {
     /// Runs every value on `threads` threads (None: rayon's default, one per core), calling
     /// `progress` after each run. Rows come back in input order, identical for any thread
     /// count; a run that diverges or is refused is a row, not an aborted sweep.
+    ///
+    /// # Errors
+    ///
+    /// [`rayon::ThreadPoolBuildError`] when the pool of worker threads cannot be created (the
+    /// operating system refuses a thread). Nothing else: a run that cannot start, diverges or fails
+    /// is a row, with [`SweepRow::error`] set.
     pub fn run(
         &self,
         threads: Option<usize>,
@@ -398,6 +421,11 @@ impl Sweep {
     /// [`Sweep::run`] for the rows of shard `shard` of `of` only ([`Sweep::shard_indices`]);
     /// each row keeps its index in the whole sweep, so the shards' rows together are exactly
     /// the rows of [`Sweep::run`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::run`]: only [`rayon::ThreadPoolBuildError`] when the worker threads cannot be
+    /// created.
     pub fn run_shard(
         &self,
         shard: usize,
@@ -462,6 +490,11 @@ impl SweepRow {
 /// Runs `run(value)` for every value on `threads` threads (None: one per core) and returns the
 /// rows in input order, identical for any thread count; `progress` is called after each run.
 /// The primitive under [`Sweep::run`] and [`CustomSweep::run`].
+///
+/// # Errors
+///
+/// [`rayon::ThreadPoolBuildError`] when the pool of worker threads cannot be created; an error of
+/// `run` is a row ([`SweepRow::from_result`]), not an error of the sweep.
 pub fn run_parallel<F>(
     values: &[f64],
     threads: Option<usize>,
@@ -545,6 +578,12 @@ impl<'a, R: Trajectory<f64> + Sync> CustomSweep<'a, R> {
     }
     /// Builds and runs every value: `build(value)` gives the plant and the controller (an error
     /// makes a refused row).
+    ///
+    /// # Errors
+    ///
+    /// [`rayon::ThreadPoolBuildError`] when the pool of worker threads cannot be created; an error
+    /// of `build` or of a run's set-up is a refused row ([`SweepRow::error`]), and a run that
+    /// diverges is a row with [`SweepRow::diverged`] set.
     pub fn run<P, C, F>(&self, build: F) -> Result<Vec<SweepRow>, rayon::ThreadPoolBuildError>
     where
         P: Plant<f64>,

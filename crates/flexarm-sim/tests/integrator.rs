@@ -303,10 +303,30 @@ fn errors_of_the_lower_crates_convert_into_sim_errors() {
             payload_inertia: 0.0,
         })?; // ModesError
         let _ = beam;
-        let _ = flexarm_sim::Scenario::from_toml("[arm]\nmodes = 1\n", "a.toml")?; // ScenarioError
+        let _ = flexarm_sim::Scenario::from_toml("[simulation]\nduration = 1\n", "a.toml")?; // ScenarioError
         Ok(FlexibleArm::new(&Arm::de_luca_siciliano_1989()?)?) // DynamicsError
     }
-    assert!(build(4.0).is_ok());
+    if let Err(e) = build(4.0) {
+        panic!("{e}");
+    }
+    // A beam error also reaches control code with `?`, through the dynamics layer.
+    fn law_beam(length: f64) -> Result<(), flexarm_control::ControlError> {
+        flexarm_dynamics::modes::Beam::new(flexarm_dynamics::modes::BeamParameters {
+            length,
+            mass_per_length: 0.005,
+            flexural_rigidity: 28.0,
+            payload_mass: 0.0025,
+            payload_inertia: 0.0,
+        })?;
+        Ok(())
+    }
+    assert!(law_beam(4.0).is_ok());
+    assert!(matches!(
+        law_beam(-1.0),
+        Err(flexarm_control::ControlError::Dynamics(
+            flexarm_dynamics::DynamicsError::Modes(_)
+        ))
+    ));
     assert!(matches!(
         build(-1.0),
         Err(flexarm_sim::SimError::Dynamics(

@@ -432,6 +432,16 @@ impl ArmTable {
 }
 
 /// Parses and validates a file holding an `[arm]` table only.
+///
+/// # Errors
+///
+/// [`ScenarioError::Parse`] when `text` is not valid TOML, has no `[arm]` table or anything besides
+/// it, or an `arm` key that is unknown, missing (`length`, `mass_per_length` and
+/// `flexural_rigidity` are required) or of the wrong type; [`ScenarioError::Invalid`], naming the
+/// `arm.*` keys to blame, when a value is out of range (a length, mass per length or flexural
+/// rigidity that is not finite and > 0, a negative payload, `modes` outside
+/// 0..=[`MAX_TABLE_MODES`], an unknown `mode_basis`, ...) or the parameters give no usable model.
+/// Both name `path`.
 pub fn parse_arm(text: &str, path: &str) -> Result<Arm, ScenarioError> {
     let ctx = Ctx { path };
     let file: ArmOnlyFile = ctx.parse(text)?;
@@ -439,6 +449,12 @@ pub fn parse_arm(text: &str, path: &str) -> Result<Arm, ScenarioError> {
 }
 
 /// Reads, parses and validates an arm file.
+///
+/// # Errors
+///
+/// Those of [`read`] ([`ScenarioError::Io`], [`ScenarioError::NotAFile`],
+/// [`ScenarioError::TooLarge`], and [`ScenarioError::Parse`] for text that is not UTF-8), then
+/// those of [`parse_arm`].
 pub fn read_arm(path: &Path) -> Result<Arm, ScenarioError> {
     let shown = path.display().to_string();
     let text = read(path)?;
@@ -447,6 +463,13 @@ pub fn read_arm(path: &Path) -> Result<Arm, ScenarioError> {
 
 /// Reads an input file of at most [`MAX_INPUT_BYTES`] bytes of UTF-8 text (a scenario, arm,
 /// sweep or shard file); see [`read_text`].
+///
+/// # Errors
+///
+/// Those of [`read_text`]: [`ScenarioError::Io`] when the file cannot be opened or read,
+/// [`ScenarioError::NotAFile`] for a directory, a FIFO, a socket or a device other than
+/// `/dev/null`, [`ScenarioError::TooLarge`] beyond [`MAX_INPUT_BYTES`], and
+/// [`ScenarioError::Parse`] for text that is not UTF-8.
 pub fn read(path: &Path) -> Result<String, ScenarioError> {
     read_text(path, MAX_INPUT_BYTES)
 }

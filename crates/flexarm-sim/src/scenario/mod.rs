@@ -238,6 +238,12 @@ pub struct Scenario {
 
 impl Scenario {
     /// Reads and validates a scenario file (at most [`MAX_INPUT_BYTES`]).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`crate::scenario::read`] ([`ScenarioError::Io`], [`ScenarioError::NotAFile`],
+    /// [`ScenarioError::TooLarge`], and [`ScenarioError::Parse`] for text that is not UTF-8), then
+    /// those of [`Scenario::from_toml`].
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let text = read(path)?;
         Self::from_toml(&text, &path.display().to_string())
@@ -246,6 +252,18 @@ impl Scenario {
     /// Parses and validates scenario text; `path` is used in messages. Builds the models and
     /// the controller once, so that an η beyond η* or an unstable open-loop generator is
     /// reported here, naming the key.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Parse`] when `text` is not valid TOML or has a table or key that is
+    /// unknown, missing where required (`length`, `mass_per_length` and `flexural_rigidity` of an
+    /// `[arm]` table) or of the wrong type, with the `table.key` and the line where known;
+    /// [`ScenarioError::Invalid`], naming the `table.key`, for everything else: a value out of its
+    /// range, a key not allowed with the others (e.g. `controller.eta` for a joint law), an unknown
+    /// `kind`, `solver` or `shaper`, settings beyond a run's limits (samples, recorded values,
+    /// solver work), a `[sweep]` table (it belongs in a sweep file, [`crate::Sweep`]), and a model,
+    /// plant, sensor or law that cannot be built (an η beyond η* without `allow_unstable`, an
+    /// unstable open-loop generator).
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
         let ctx = Ctx { path };
         let file: ScenarioFile = ctx.parse(text)?;
@@ -261,6 +279,13 @@ impl Scenario {
 
     /// The controller's model and the plant's arm model (in the controller's shapes, extended
     /// to the plant's modes).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Dynamics`] when a model cannot be built from [`Scenario::nominal`] or
+    /// [`Scenario::plant_arm`] (or the controller's mode shapes cannot be extended to the plant's
+    /// modes). [`Scenario::read`] and [`Scenario::from_toml`] build both once, so this happens only
+    /// for a scenario whose fields were changed since.
     pub fn models(&self) -> Result<(FlexibleArm<f64>, FlexibleArm<f64>), SimError> {
         let model = FlexibleArm::<f64>::new(&self.nominal)?;
         let plant = self.plant_model(&model)?;
@@ -291,6 +316,13 @@ impl Scenario {
 
     /// The plant: the arm model wrapped in hub friction, the actuator and the saturation as
     /// configured (innermost first), in any scalar type.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Dynamics`] ([`flexarm_dynamics::DynamicsError::InvalidParameter`]) when a
+    /// parameter of [`Scenario::plant_options`] is out of range: a friction coefficient negative or
+    /// not finite, a friction velocity, actuator time constant or torque limit not finite and > 0
+    /// (never for the options of [`Scenario::read`] or [`Scenario::from_toml`], which are checked).
     pub fn plant_on<T: Scalar>(&self, arm: FlexibleArm<T>) -> Result<Box<dyn Plant<T>>, SimError> {
         let o = self.plant_options;
         let mut plant: Box<dyn Plant<T>> = Box::new(arm);
@@ -316,6 +348,14 @@ impl Scenario {
     }
 
     /// A fresh controller for this scenario, on the controller's model.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Dynamics`] when the controller's model cannot be built from
+    /// [`Scenario::nominal`]; [`SimError::Control`] when the law cannot be designed on it (η
+    /// outside (0, L], or at or beyond η* without `allow_unstable`; an open-loop deflection
+    /// generator that is unstable or cannot integrate the run; for stable inversion, a trajectory
+    /// without a duration, singular zero dynamics or a Picard iteration that does not converge).
     pub fn controller(&self) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
         self.controller_on(&FlexibleArm::<f64>::new(&self.nominal)?)
     }
@@ -426,6 +466,13 @@ impl Scenario {
 
     /// The sensor chain of `[sensor]`: the arm state in the controller's modes, then the
     /// encoder, the noise and the delay (empty without a `[sensor]` key: the simulator's default).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] when [`Scenario::sensor`] holds 0 encoder counts or a noise σ
+    /// list that is empty or has a negative or non-finite entry; [`SimError::DimensionMismatch`]
+    /// when the controller's arm has more modes than the plant's. Never for a scenario of
+    /// [`Scenario::read`] or [`Scenario::from_toml`] left unchanged: they build its sensor once.
     pub fn sensor_chain(&self) -> Result<SensorChain<f64>, SimError> {
         let mut chain = SensorChain::new();
         let (m, mm) = (self.nominal.modes(), self.plant_arm.modes());
@@ -448,11 +495,25 @@ impl Scenario {
     }
 
     /// Runs the scenario from its initial state.
+    ///
+    /// # Errors
+    ///
+    /// Only for a run that cannot be set up: those of [`Scenario::models`],
+    /// [`Scenario::controller`], [`Scenario::plant_on`] and [`Scenario::sensor_chain`], and those
+    /// of [`crate::SimulationBuilder::run`] (settings, budgets, state sizes). A run that starts is
+    /// `Ok` however it ends: one that diverges is `Ok` with [`crate::Termination::Diverged`] in
+    /// [`Simulation::termination`], likewise [`crate::Termination::SolverFailed`] and
+    /// [`crate::Termination::BudgetExceeded`].
     pub fn run(&self) -> Result<Simulation, SimError> {
         self.run_observed(&mut [])
     }
 
     /// Runs the scenario with extra observers (a progress bar, an early stop, …).
+    ///
+    /// # Errors
+    ///
+    /// As [`Scenario::run`]; a run an observer stops is `Ok` with
+    /// [`crate::Termination::StoppedByObserver`].
     pub fn run_observed(
         &self,
         observers: &mut [&mut dyn Observer<f64>],
@@ -465,6 +526,12 @@ impl Scenario {
     /// Runs the scenario under its stable-inversion `law`, as built by
     /// [`Scenario::stable_inversion`] (so that it is computed once when its convergence is
     /// also wanted).
+    ///
+    /// # Errors
+    ///
+    /// As [`Scenario::run`] (without the law's own errors: `law` is built already), and
+    /// [`SimError::DimensionMismatch`] when `law` was built on a model whose state size this
+    /// scenario's measurement does not give (a law of another scenario).
     pub fn run_stable_inversion(
         &self,
         law: StableInversion,
