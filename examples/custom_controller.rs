@@ -33,7 +33,7 @@ const KW: f64 = -2.0;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
     let trajectory = Cycloidal::de_luca_siciliano_1989();
-    let b_hat = plant.b11(&vec![0.0; plant.modes()])?;
+    let b_hat = plant.b11(&vec![0.0; plant.modes()]);
     let mut mine = TipRatePd {
         b_hat,
         kw: KW,

@@ -76,10 +76,10 @@ fn free_vibration_conserves_energy_in_the_csv() {
         ]
     };
     assert_eq!(state(&rows[0]), [0.3, 0.02, -0.001, 0.5, 0.0, 0.05]);
-    let e0 = model.energy(&state(&rows[0])).unwrap();
+    let e0 = model.energy(&state(&rows[0]));
     let worst = rows
         .iter()
-        .map(|r| (model.energy(&state(r)).unwrap() / e0 - 1.0).abs())
+        .map(|r| (model.energy(&state(r)) / e0 - 1.0).abs())
         .fold(0.0, f64::max);
     assert!(worst < 1e-8, "relative energy drift {worst:e}");
     // Free motion: no torque, and the hub keeps moving (momentum is conserved, not θ).

@@ -129,7 +129,8 @@ impl<'a> AlongTrajectory<'a> {
 
     /// The frozen-time sampled loop at each nominal sample `(t_k, x_k)` (see [`Along`]).
     ///
-    /// Errors: [`AnalysisError::SampleTime`], [`AnalysisError::Step`],
+    /// # Errors
+    /// [`AnalysisError::SampleTime`], [`AnalysisError::Step`],
     /// [`AnalysisError::StateSize`] for a state of another size than the plant's,
     /// [`AnalysisError::NonFiniteGain`] where the law or the plant is not finite, and
     /// [`AnalysisError::Eigen`].

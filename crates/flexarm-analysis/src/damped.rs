@@ -68,7 +68,8 @@ impl ExactArm {
     /// s = −cω_i²/2 ± iω_i√(1 − (cω_i/2)²) (see the [module docs](self)); undamped, ±iω_i of
     /// [`ExactArm::poles`].
     ///
-    /// Errors: [`AnalysisError::FrequencyBound`], [`AnalysisError::AccumulationPoint`] for a
+    /// # Errors
+    /// [`AnalysisError::FrequencyBound`], [`AnalysisError::AccumulationPoint`] for a
     /// bound at or beyond 1/c.
     pub fn damped_poles(&self, max_frequency: f64) -> Result<Vec<C>, AnalysisError> {
         self.check_damped_bound(max_frequency)?;
@@ -90,7 +91,8 @@ impl ExactArm {
     /// positive, σ + cσ²/2 + …, one negative, −σ + cσ²/2 + …). Undamped, the axis zeros of
     /// [`ExactArm::zeros`], each pair as two numbers.
     ///
-    /// Errors: as [`ExactArm::damped_poles`], and [`AnalysisError::Point`].
+    /// # Errors
+    /// As [`ExactArm::damped_poles`], and [`AnalysisError::Point`].
     pub fn damped_zeros(
         &self,
         output: Output,

@@ -293,7 +293,8 @@ impl ExactArm {
     /// The arm with link `beam` and hub inertia I₀ = `hub_inertia` ≥ 0 (I₀ = 0 gives the
     /// pinned-free link).
     ///
-    /// Errors: [`AnalysisError::HubInertia`] for negative or non-finite I₀,
+    /// # Errors
+    /// [`AnalysisError::HubInertia`] for negative or non-finite I₀,
     /// [`AnalysisError::HubInertiaRatio`] if I₀/(ρAL³) overflows.
     pub fn new(beam: Beam, hub_inertia: f64) -> Result<Self, AnalysisError> {
         if !(hub_inertia.is_finite() && hub_inertia >= 0.0) {
@@ -325,7 +326,8 @@ impl ExactArm {
     /// # Ok::<(), flexarm_analysis::AnalysisError>(())
     /// ```
     ///
-    /// Errors: [`AnalysisError::KelvinVoigt`] for negative or non-finite `c`.
+    /// # Errors
+    /// [`AnalysisError::KelvinVoigt`] for negative or non-finite `c`.
     pub fn with_kelvin_voigt(&self, c: f64) -> Result<Self, AnalysisError> {
         if !(c.is_finite() && c >= 0.0) {
             return Err(AnalysisError::KelvinVoigt { value: c });
@@ -342,6 +344,9 @@ impl ExactArm {
     }
 
     /// [`ExactArm::new`] from raw beam parameters (validated by [`Beam::new`]).
+    ///
+    /// # Errors
+    /// [`AnalysisError::Beam`] from [`Beam::new`], and those of [`ExactArm::new`].
     pub fn from_parameters(
         parameters: flexarm_modes::BeamParameters,
         hub_inertia: f64,
@@ -350,6 +355,9 @@ impl ExactArm {
     }
 
     /// The paper's benchmark arm: [`Beam::de_luca_siciliano_1989`] with I₀ = 1 slug·ft².
+    ///
+    /// # Errors
+    /// Those of [`Beam::de_luca_siciliano_1989`] and [`ExactArm::new`] (none for these values).
     pub fn de_luca_siciliano_1989() -> Result<Self, AnalysisError> {
         Self::new(Beam::de_luca_siciliano_1989()?, 1.0)
     }
@@ -412,7 +420,8 @@ impl ExactArm {
     /// [`ExactArm`] for the formulas). s = 0 is the double rigid-body pole (the value is not
     /// finite there).
     ///
-    /// Errors: [`AnalysisError::Point`] for η outside (0, L], [`AnalysisError::NonFiniteS`].
+    /// # Errors
+    /// [`AnalysisError::Point`] for η outside (0, L], [`AnalysisError::NonFiniteS`].
     pub fn transfer(&self, output: Output, s: Complex<f64>) -> Result<Complex<f64>, AnalysisError> {
         if !(s.re.is_finite() && s.im.is_finite()) {
             return Err(AnalysisError::NonFiniteS { re: s.re, im: s.im });
@@ -496,6 +505,10 @@ impl ExactArm {
     /// Method: [`ExactArm::pole_function`] is scanned in λ = √(ω/Ω₀) from 10⁻³ with step
     /// [`SCAN_STEP`] and every sign change refined by Brent's method (a root of even
     /// multiplicity would not be found).
+    ///
+    /// # Errors
+    /// [`AnalysisError::FrequencyBound`] for a bound that is not finite and > 0,
+    /// [`AnalysisError::Damped`] for a Kelvin–Voigt-damped arm (see [`ExactArm::damped_poles`]).
     pub fn poles(&self, max_frequency: f64) -> Result<Vec<f64>, AnalysisError> {
         Self::check_bound(max_frequency)?;
         self.check_undamped("poles")?;
@@ -514,7 +527,8 @@ impl ExactArm {
     /// with the same step and refinement as [`ExactArm::poles`]. G_θ has no real-axis zero
     /// (its numerator is the clamped-mass determinant); G_tip has the zeros of G_y(·; L).
     ///
-    /// Errors: [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`].
+    /// # Errors
+    /// [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`].
     pub fn zeros(&self, output: Output, max_frequency: f64) -> Result<Zeros, AnalysisError> {
         Self::check_bound(max_frequency)?;
         self.check_undamped("zeros")?;

@@ -123,6 +123,8 @@
 //! basis) and the closed-form boundary-value problem (this crate); the relative differences at
 //! m = 32 are 1e-4 … 5e-8 for the real zero and ≤ 6e-8 for the imaginary one.
 
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
 pub mod along;
 pub mod damped;
 mod error;

@@ -92,6 +92,11 @@ impl<'a> StabilityMapBuilder<'a> {
 
     /// Evaluates the map. Errors name the first η or T_s that fails (an η outside [0, L], a
     /// sample time that is not finite and > 0, a plant of another size).
+    ///
+    /// # Errors
+    /// [`AnalysisError::Dynamics`] for an η outside [0, L] (or at a zero of Γ for the point
+    /// inversion), [`AnalysisError::SampleTime`], [`AnalysisError::StateSize`] and the other errors
+    /// of [`crate::SampledLoop::new`].
     pub fn compute(self) -> Result<StabilityMap, AnalysisError> {
         let plant = self.plant.unwrap_or(self.nominal);
         let lin = plant.linearize(0.0)?;
@@ -241,6 +246,9 @@ impl StabilityMap {
 /// assert!((z[0].re + 1.0).abs() < 1e-12 && z[0].im.abs() < 1e-12);
 /// # Ok::<(), flexarm_analysis::AnalysisError>(())
 /// ```
+///
+/// # Errors
+/// [`AnalysisError::RelativeDegree`] when CΓ vanishes, and those of [`zero_order_hold`].
 pub fn sampled_zeros(
     a: &DMatrix<f64>,
     b: &DVector<f64>,

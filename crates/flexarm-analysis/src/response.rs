@@ -20,7 +20,8 @@ pub struct ResponsePoint {
 
 /// `points` frequencies spaced evenly in log ω from `min` to `max` (rad/s), both included.
 ///
-/// Errors: [`AnalysisError::FrequencyBound`] unless 0 < min < max are finite, and for fewer
+/// # Errors
+/// [`AnalysisError::FrequencyBound`] unless 0 < min < max are finite, and for fewer
 /// than 2 points.
 pub fn log_grid(min: f64, max: f64, points: usize) -> Result<Vec<f64>, AnalysisError> {
     for v in [min, max] {
@@ -45,6 +46,9 @@ pub fn log_grid(min: f64, max: f64, points: usize) -> Result<Vec<f64>, AnalysisE
 
 /// The response of G on s = iω at each ω of `omegas`, the phase unwrapped continuously (a jump
 /// of more than 180° between neighbouring frequencies is taken as a wrap of ±360°).
+///
+/// # Errors
+/// The first error of `g`.
 pub fn frequency_response(
     omegas: &[f64],
     mut g: impl FnMut(Complex<f64>) -> Result<Complex<f64>, AnalysisError>,
@@ -69,6 +73,9 @@ pub fn frequency_response(
 /// `FlexibleArm::linearize`, output y(η)), by a dense complex LU solve (O(m³) per frequency,
 /// meant for the m ≲ 100 of a Bode plot). Errors when s is an eigenvalue of A (a pole): then
 /// [`AnalysisError::NonFiniteS`] names s.
+///
+/// # Errors
+/// [`AnalysisError::NonFiniteS`] for a non-finite s or a pole of G.
 pub fn modal_transfer(model: &LinearModel, s: Complex<f64>) -> Result<Complex<f64>, AnalysisError> {
     let n = model.a.nrows();
     let m = DMatrix::from_fn(n, n, |i, j| {

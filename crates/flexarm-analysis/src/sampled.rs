@@ -60,6 +60,10 @@ pub const GAIN_STEP: f64 = 1e-6;
 /// The exact zero-order-hold discretization (Φ, Γ) of ẋ = A x + B u over one period
 /// `sample_time`, from the single exponential exp([A B; 0 0] T_s) = [Φ Γ; 0 1]. Errors on a
 /// sample time that is not finite and > 0, and when the exponential overflows.
+///
+/// # Errors
+/// [`AnalysisError::SampleTime`] for a sample time that is not finite and > 0,
+/// [`AnalysisError::NonFiniteDiscretization`] when the exponential overflows.
 pub fn zero_order_hold(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
@@ -99,6 +103,11 @@ pub fn rest_reference() -> Reference<f64> {
 /// K = ∂u/∂x of `controller.torque(0, x, rest)` at x = 0 (a state of `n` entries) by central
 /// differences with step `step`: K_j = (u(h e_j) − u(−h e_j))/(2h). The controller is reset
 /// first.
+///
+/// # Errors
+/// [`AnalysisError::Step`] for a step that is not finite and > 0, [`AnalysisError::StateSize`] for
+/// a law that wants another state size, [`AnalysisError::NonFiniteGain`] for a gain that is not
+/// finite.
 pub fn feedback_gain(
     controller: &mut dyn Controller<f64>,
     n: usize,
@@ -189,6 +198,9 @@ pub struct SampledLoop {
 impl SampledLoop {
     /// The loop of `plant` under `controller` sampled every `sample_time` (s), with the gain
     /// by central differences of step [`GAIN_STEP`].
+    ///
+    /// # Errors
+    /// As [`SampledLoop::with_step`].
     pub fn new(
         plant: &FlexibleArm<f64>,
         controller: &mut dyn Controller<f64>,
@@ -198,6 +210,10 @@ impl SampledLoop {
     }
 
     /// As [`SampledLoop::new`] with the finite-difference step `step`.
+    ///
+    /// # Errors
+    /// [`AnalysisError::SampleTime`], [`AnalysisError::Dynamics`] from the linearization, those of
+    /// [`feedback_gain`] and of [`SampledLoop::from_matrices`].
     pub fn with_step(
         plant: &FlexibleArm<f64>,
         controller: &mut dyn Controller<f64>,
@@ -217,6 +233,10 @@ impl SampledLoop {
     }
 
     /// The loop of ẋ = A x + B u, u = K x sampled every `sample_time`.
+    ///
+    /// # Errors
+    /// Those of [`zero_order_hold`], and [`AnalysisError::Eigen`] if an eigenvalue computation does
+    /// not converge.
     pub fn from_matrices(
         a: DMatrix<f64>,
         b: DVector<f64>,

@@ -95,7 +95,7 @@ fn gain_does_not_depend_on_the_step() -> R {
         assert!(d < 1e-6, "{name}: {d}");
         assert_eq!(k1.rest_torque(), 0.0, "{name}");
     }
-    let b_hat = arm.b11(&[0.0, 0.0])?;
+    let b_hat = arm.b11(&[0.0, 0.0]);
     let pd = SampledLoop::new(
         &arm,
         &mut Pd::new(&arm, Gains::de_luca_siciliano_1989()),

@@ -7,8 +7,9 @@ use flexarm_dynamics::{FlexibleArm, Scalar};
 /// A sampled feedback law: the joint torque u (ft·lb, or the caller's units) from the time,
 /// the measured state x = (θ, δ, θ̇, δ̇) and the reference (y_d, ẏ_d, ÿ_d) at that time.
 ///
-/// One required method. Laws that need less than the full state must use less (PD reads only
-/// θ and θ̇). A user's own controller:
+/// One required method; any `FnMut(T, &[T], &Reference<T>) -> T` closure is one (as any
+/// `Fn(T) -> Reference<T>` is a [`crate::Trajectory`]). Laws that need less than the full
+/// state must use less (PD reads only θ and θ̇). A user's own controller:
 ///
 /// ```
 /// use flexarm_control::{Controller, Reference};
@@ -20,9 +21,40 @@ use flexarm_dynamics::{FlexibleArm, Scalar};
 ///         self.kp * (r.y - x[0]) + self.kv * (r.y_dot - x[m + 1])
 ///     }
 /// }
+/// // The same law as a closure.
+/// let mut closure = |_t: f64, x: &[f64], r: &Reference<f64>| {
+///     let m = x.len() / 2 - 1;
+///     2500.0 * (r.y - x[0]) + 100.0 * (r.y_dot - x[m + 1])
+/// };
+/// let r = Reference { y: 0.1, y_dot: 0.0, y_ddot: 0.0 };
+/// let x = [0.0; 6];
+/// assert_eq!(closure.torque(0.0, &x, &r), Mine { kp: 2500.0, kv: 100.0 }.torque(0.0, &x, &r));
 /// ```
+///
+/// # The calls a law receives
+/// * Time: `t` is the sample instant t_k = k T_s (s) in the law's scalar `T` (a dual-number
+///   run gives it a zero derivative); a [`crate::Trajectory`] is sampled at the same `T`
+///   instant, while the simulator's sensors and breakpoints take time in `f64`.
+/// * How often: the simulator (`flexarm-sim`) calls [`Controller::reset`] once before a run,
+///   then `torque` exactly once per sample instant, in increasing t (k = 0, 1, …, N, the last
+///   at the run's end, where the torque is recorded but not applied). When a run ends before
+///   its duration because the state diverged (while still finite) or a resource budget ran
+///   out, it calls `torque` once more, at the instant the state reached, for the record's last
+///   sample (never applied). The finite-difference linearizations of `flexarm-analysis` call
+///   it at x ± h e_j (2n calls at one instant) besides x itself: `SampledLoop` after a
+///   `reset`, at rest, then once more at rest after another `reset`; `Along` at each nominal
+///   sample in turn, without resets. A law with memory is linearized with the memory those
+///   calls leave.
+/// * What x is: what the sensor gives. Without a sensor the simulator gives an arm plant's
+///   (θ, δ, θ̇, δ̇) in the law's [`Controller::state_dim`] modes (the plant's first modes when
+///   it has more; further plant states, e.g. a motor's, are not measured), and a plant that
+///   is not an arm its whole state. A user's sensor receives the plant's whole state (all its
+///   modes and further states) and must itself reduce it to the law's size (e.g. by chaining
+///   the simulator's `ModalTruncation`): the simulator refuses a run whose measurement size
+///   differs from a `Some` [`Controller::state_dim`].
 pub trait Controller<T: Scalar> {
-    /// The torque to hold over the next sample period.
+    /// The torque to hold over the next sample period (see the trait docs for when and how
+    /// often it is called).
     fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T;
 
     /// Clears internal state before a new run (default: nothing to clear).
@@ -45,7 +77,32 @@ pub trait Controller<T: Scalar> {
     }
 }
 
-impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for Box<C> {
+/// A closure `|t, x, r| u` is a law with the defaults (no reset, any state size, the joint
+/// output).
+impl<T: Scalar, F: FnMut(T, &[T], &Reference<T>) -> T> Controller<T> for F {
+    fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T {
+        self(t, x, reference)
+    }
+}
+
+/// Forwards every method to the boxed law.
+impl<T: Scalar> Controller<T> for Box<dyn Controller<T> + '_> {
+    fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T {
+        (**self).torque(t, x, reference)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn state_dim(&self) -> Option<usize> {
+        (**self).state_dim()
+    }
+    fn output_eta(&self) -> f64 {
+        (**self).output_eta()
+    }
+}
+
+/// Forwards every method to the boxed law.
+impl<T: Scalar> Controller<T> for Box<dyn Controller<T> + Send + '_> {
     fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T {
         (**self).torque(t, x, reference)
     }
@@ -76,6 +133,9 @@ pub struct Gains {
 
 impl Gains {
     /// Both finite and ≥ 0.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a negative or non-finite gain.
     pub fn new(kp: f64, kv: f64) -> Result<Self, ControlError> {
         Ok(Self {
             kp: check_gain("kp", kp)?,
@@ -122,9 +182,7 @@ pub struct PdFeedforward<T: Scalar> {
 impl<T: Scalar> Pd<T> {
     /// Plain PD on `model` (whose b₁₁(0) is b̂).
     pub fn new(model: &FlexibleArm<T>, gains: Gains) -> Self {
-        let zero = vec![T::zero(); model.modes()];
-        // b11 of a correctly sized zero vector cannot fail.
-        let b_hat = model.b11(&zero).unwrap_or_else(|_| T::one());
+        let b_hat = model.b11(&vec![T::zero(); model.modes()]);
         Self { b_hat, gains }
     }
     /// PD with acceleration feedforward on `model`: the same as [`PdFeedforward::new`].

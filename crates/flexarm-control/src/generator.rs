@@ -61,11 +61,7 @@ impl System<f64, DVector<f64>> for GeneratorSystem<'_> {
                 -ml * r.y_dot * r.y_dot * w * phi[i] + k[i] * y[i] + self.damping[i] * y[m + i]
             })
             .collect();
-        // v has m entries by construction, so the solve cannot fail.
-        let s = self
-            .model
-            .b22_solve(&v)
-            .unwrap_or_else(|_| DVector::from_element(m, f64::NAN));
+        let s = self.model.b22_solve(&v);
         let g = self.model.b22_inv_b12();
         for i in 0..m {
             dy[i] = y[m + i];
@@ -103,7 +99,8 @@ impl DeflectionGenerator {
 
     /// Integrates the generator for `trajectory` on [0, `horizon`] from (δ(0), δ̇(0)).
     ///
-    /// Errors: [`ControlError::DimensionMismatch`] / [`ControlError::InvalidParameter`] for
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] / [`ControlError::InvalidParameter`] for
     /// inconsistent or non-finite initial values and horizons,
     /// [`ControlError::UnstableGenerator`] (see the type's docs), and
     /// [`ControlError::GeneratorFailed`] with the horizon and step budget when the solver does
@@ -264,6 +261,8 @@ impl DeflectionGenerator {
     }
 
     /// (δ_d(t), δ̇_d(t)); the initial state before 0, the last one after the horizon.
+    ///
+    /// # Errors
     /// [`ControlError::InvalidParameter`] (`t`) for a non-finite t.
     pub fn sample(&self, t: f64) -> Result<(Vec<f64>, Vec<f64>), ControlError> {
         if !t.is_finite() {

@@ -62,7 +62,7 @@ impl<T: Scalar> Core<T> {
     ) -> Result<Self, ControlError> {
         let m = model.modes();
         let zero = vec![T::zero(); m];
-        let schur0 = T::one() / model.d11(&zero)?;
+        let schur0 = T::one() / model.d11(&zero);
         let g = model.b22_inv_b12().clone();
         let k = model.stiffness();
         let f = if compensate_damping {
@@ -73,7 +73,7 @@ impl<T: Scalar> Core<T> {
         let phi: Vec<T> = model.tip_values().iter().copied().collect();
         let (p, h) = match p {
             Some(p) => {
-                let h = model.b22_solve(&p)?;
+                let h = model.b22_solve(&p);
                 (p, h)
             }
             None => (zero.clone(), nalgebra::DVector::zeros(m)),
@@ -178,6 +178,10 @@ pub struct JointInversion<T: Scalar> {
 
 impl<T: Scalar> JointInversion<T> {
     /// The closed-loop law on the controller's `model`.
+    ///
+    /// # Errors
+    /// None at present: every [`FlexibleArm`] gives the law (the `Result` leaves room for
+    /// checks of the options).
     pub fn closed_loop(
         model: &FlexibleArm<T>,
         gains: Gains,
@@ -192,6 +196,9 @@ impl<T: Scalar> JointInversion<T> {
     }
 
     /// u*(a, θ̇, δ, δ̇) itself (paper §3), for any commanded joint acceleration a.
+    ///
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] if `delta` or `delta_dot` does not have m entries.
     pub fn u_star(
         &self,
         a: T,
@@ -212,6 +219,9 @@ impl JointInversion<f64> {
     /// The open-loop law: integrates the deflection generator of §3.1 for `trajectory` on
     /// [0, `horizon`] from (δ(0), δ̇(0)) (see [`crate::DeflectionGenerator`]). Beyond the
     /// horizon the generator's last state is held.
+    ///
+    /// # Errors
+    /// Those of [`crate::DeflectionGenerator::new`].
     pub fn open_loop(
         model: &FlexibleArm<f64>,
         gains: Gains,
@@ -281,6 +291,11 @@ pub struct PointInversion<T: Scalar> {
 
 impl<T: Scalar> PointInversion<T> {
     /// The law for output point `eta` ∈ (0, L] on the controller's `model`.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidEta`] for η outside (0, L], [`ControlError::UnstableDesign`]
+    /// for η at or beyond η* (unless allowed), [`ControlError::InvalidParameter`] where
+    /// Γ(η) = 0, and [`ControlError::Dynamics`] from the model's f64 twin.
     pub fn new(
         model: &FlexibleArm<T>,
         eta: f64,
@@ -336,6 +351,9 @@ impl<T: Scalar> PointInversion<T> {
         self.core.output(x)
     }
     /// u_η*(a, θ̇, δ, δ̇) itself (paper §4).
+    ///
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] if `delta` or `delta_dot` does not have m entries.
     pub fn u_star(
         &self,
         a: T,

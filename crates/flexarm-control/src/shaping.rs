@@ -56,7 +56,8 @@ impl Shaper {
     /// The shaper of `kind` for one mode of natural frequency `omega` (rad/s, > 0) and damping
     /// ratio `zeta` ∈ [0, 1).
     ///
-    /// Errors: [`ControlError::InvalidParameter`] for a frequency or damping out of range, or
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a frequency or damping out of range, or
     /// an EI shaper for a damped mode or with V_tol outside (0, 1).
     ///
     /// ```
@@ -117,7 +118,10 @@ impl Shaper {
     }
 
     /// The shaper for several modes `(ω, ζ)`: the convolution of one shaper of `kind` per
-    /// mode. Errors as [`Shaper::new`], and for an empty list.
+    /// mode.
+    ///
+    /// # Errors
+    /// As [`Shaper::new`], and [`ControlError::InvalidParameter`] for an empty list.
     pub fn for_modes(kind: ShaperKind, modes: &[(f64, f64)]) -> Result<Self, ControlError> {
         let mut out: Option<Shaper> = None;
         for &(omega, zeta) in modes {

@@ -93,7 +93,8 @@ impl StableInversion {
     /// The law for y(η) on `model` tracking `trajectory` (a rest-to-rest motion of duration
     /// [`Trajectory::duration`]), computed once.
     ///
-    /// Errors: [`ControlError::InvalidEta`] for η outside (0, L], [`ControlError::InvalidParameter`]
+    /// # Errors
+    /// [`ControlError::InvalidEta`] for η outside (0, L], [`ControlError::InvalidParameter`]
     /// for a trajectory without a duration or bad options, [`ControlError::Dynamics`] where the
     /// zero dynamics are singular (Γ(η) = 0), and [`ControlError::InvalidParameter`] naming
     /// `max_iterations` if the Picard iteration does not converge.
@@ -161,9 +162,7 @@ impl StableInversion {
             let forcing: Vec<DVector<C>> = (0..points)
                 .map(|j| {
                     let theta_dot = refs[j].y_dot - c.dot(&delta_dot[j]);
-                    let n2 = model
-                        .n2(theta_dot, delta[j].as_slice())
-                        .unwrap_or_else(|_| DVector::zeros(m));
+                    let n2 = model.n2(theta_dot, delta[j].as_slice());
                     let fj = -&b12 * refs[j].y_ddot - n2;
                     let rhs =
                         DVector::from_fn(n, |i, _| if i < m { 0.0 } else { (&minv * &fj)[i - m] });
@@ -203,7 +202,7 @@ impl StableInversion {
             step: h,
             table: Vec::with_capacity(points * (3 + 2 * m)),
             gains,
-            b_hat: model.b11(&vec![0.0; m])?,
+            b_hat: model.b11(&vec![0.0; m]),
             lambda,
             v,
             w_end,
@@ -213,7 +212,7 @@ impl StableInversion {
             residual,
         };
         for j in 0..points {
-            let (theta, theta_dot, u) = out.feedforward(&refs[j], &delta[j], &delta_dot[j])?;
+            let (theta, theta_dot, u) = out.feedforward(&refs[j], &delta[j], &delta_dot[j]);
             out.table.extend([theta, theta_dot, u]);
             out.table.extend(delta[j].iter());
             out.table.extend(delta_dot[j].iter());
@@ -228,22 +227,25 @@ impl StableInversion {
         r: &Reference<f64>,
         d: &DVector<f64>,
         dd: &DVector<f64>,
-    ) -> Result<(f64, f64, f64), ControlError> {
+    ) -> (f64, f64, f64) {
         let model = &self.model;
         let theta_dot = r.y_dot - self.c.dot(dd);
-        let n2 = model.n2(theta_dot, d.as_slice())?;
+        let n2 = model.n2(theta_dot, d.as_slice());
         let fj = -model.b12() * r.y_ddot - n2;
         let dd2 = &self.minv
             * (fj - model.stiffness().component_mul(d) - model.damping().component_mul(dd));
         let theta_ddot = r.y_ddot - self.c.dot(&dd2);
-        let u = model.b11(d.as_slice())? * theta_ddot
+        let u = model.b11(d.as_slice()) * theta_ddot
             + model.b12().dot(&dd2)
-            + model.n1(theta_dot, d.as_slice(), dd.as_slice())?;
-        Ok((r.y - self.c.dot(d), theta_dot, u))
+            + model.n1(theta_dot, d.as_slice(), dd.as_slice());
+        (r.y - self.c.dot(d), theta_dot, u)
     }
     /// The checks of [`StableInversion::new`] that need none of its work (η in (0, L], a
     /// trajectory of finite duration, valid options, an invertible zero-dynamics inertia M(η)),
     /// for validating a set-up before computing the law. Errors as [`StableInversion::new`].
+    ///
+    /// # Errors
+    /// Those of [`StableInversion::new`] but the convergence of the iteration.
     pub fn check(
         model: &FlexibleArm<f64>,
         eta: f64,
@@ -337,11 +339,7 @@ impl StableInversion {
             let z = (&self.v * w).map(|x| x.re);
             let d = z.rows(0, self.m).into_owned();
             let dd = z.rows(self.m, self.m).into_owned();
-            let (theta, theta_dot, u) = self.feedforward(&self.end_reference, &d, &dd).unwrap_or((
-                f64::NAN,
-                f64::NAN,
-                f64::NAN,
-            ));
+            let (theta, theta_dot, u) = self.feedforward(&self.end_reference, &d, &dd);
             return (
                 theta,
                 theta_dot,

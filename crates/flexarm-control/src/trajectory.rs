@@ -85,6 +85,10 @@ pub struct Cycloidal {
 
 impl Cycloidal {
     /// From `start` to `end` (rad) in `duration` (s).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a non-finite `start` or `end`, or a `duration`
+    /// that is not finite and > 0.
     pub fn new(start: f64, end: f64, duration: f64) -> Result<Self, ControlError> {
         check_motion(start, end, duration)?;
         Ok(Self {
@@ -138,6 +142,10 @@ pub struct RestToRest {
 impl RestToRest {
     /// From `start` to `end` (rad) in `duration` (s) with `smoothness` = k ∈ 1..=8 vanishing
     /// derivatives at the ends.
+    ///
+    /// # Errors
+    /// As [`Cycloidal::new`], and [`ControlError::InvalidParameter`] for a `smoothness`
+    /// outside 1..=8.
     pub fn new(
         start: f64,
         end: f64,

@@ -14,7 +14,7 @@ use proptest::prelude::*;
 fn accel_scale(model: &FlexibleArm<f64>, x: &[f64], a: f64) -> f64 {
     // Size of the terms that cancel in θ̈ = a: a itself and d11 times each torque term.
     let m = model.modes();
-    let d11 = model.d11(&x[1..m + 1]).unwrap();
+    let d11 = model.d11(&x[1..m + 1]);
     let k: f64 = (0..m)
         .map(|i| (model.stiffness()[i] * x[1 + i]).abs())
         .sum();
@@ -46,7 +46,7 @@ proptest! {
         let reference = Reference { y: r.0, y_dot: r.1, y_ddot: r.2 };
         let u = law.torque(0.3, &x, &reference);
         let a = r.2 + 100.0 * (r.1 - x[m + 1]) + 2500.0 * (r.0 - x[0]);
-        let acc = plant.forward_dynamics(&x, u).unwrap();
+        let acc = plant.forward_dynamics(&x, u);
         prop_assert!((acc.theta_ddot - a).abs() <= 1e-12 * accel_scale(&plant, &x, a), "θ̈ {} vs a {}", acc.theta_ddot, a);
     }
 
@@ -67,10 +67,10 @@ proptest! {
         let reference = Reference { y: r.0, y_dot: r.1, y_ddot: r.2 };
         let u = law.torque(0.3, &x, &reference);
         let point = model.link_point(eta).unwrap();
-        let y = model.output(&point, &x).unwrap();
-        let yd = model.output_rate(&point, &x).unwrap();
+        let y = model.output(&point, &x);
+        let yd = model.output_rate(&point, &x);
         let a = r.2 + 100.0 * (r.1 - yd) + 2500.0 * (r.0 - y);
-        let acc = model.forward_dynamics(&x, u).unwrap();
+        let acc = model.forward_dynamics(&x, u);
         let y_ddot = acc.theta_ddot + point.phi_over_eta().dot(&acc.delta_ddot);
         let gamma = model.gamma(eta).unwrap().abs();
         prop_assert!((y_ddot - a).abs() <= 1e-11 * accel_scale(&model, &x, a) / gamma, "ÿ {} vs a {}", y_ddot, a);
@@ -275,7 +275,7 @@ fn pd_feedforward_is_its_own_law() {
     let x = [0.25, 0.01, -0.002, 0.6, 0.1, 0.0];
     let mut pd = Pd::new(&model, gains);
     let mut ff = PdFeedforward::new(&model, gains);
-    let b_hat = model.b11(&[0.0, 0.0]).unwrap();
+    let b_hat = model.b11(&[0.0, 0.0]);
     // u_FF − u_PD = b̂ ÿ_d, and u_PD = b̂ (k_v ė + k_p e) by hand.
     let u_pd = pd.torque(0.0, &x, &r);
     assert!((u_pd - b_hat * (100.0 * (0.7 - 0.6) + 2500.0 * (0.3 - 0.25))).abs() < 1e-12);

@@ -97,6 +97,9 @@ fn sort_eigenvalues(v: &mut [Complex<f64>]) {
 
 impl LinearModel<f64> {
     /// Eigenvalues of A.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Eigen`] if the eigenvalue computation does not converge.
     pub fn poles(&self) -> Result<Vec<Complex<f64>>, DynamicsError> {
         eigenvalues(&self.a, "poles")
     }
@@ -105,6 +108,9 @@ impl LinearModel<f64> {
     /// pencil [A B; C 0] − s[I 0; 0 0] (faer's QZ). Eigenvalues with |s| beyond 10⁸(1 + ‖A‖)
     /// are the pencil's infinite ones (three here: relative degree two plus the border) and are
     /// dropped.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Eigen`] if the generalized eigenvalue computation does not converge.
     pub fn transmission_zeros(&self) -> Result<Vec<Complex<f64>>, DynamicsError> {
         let n = self.a.nrows();
         let p = DMatrix::from_fn(n + 1, n + 1, |i, j| match (i < n, j < n) {
@@ -140,6 +146,9 @@ impl LinearModel<f64> {
 
 impl FlexibleArm<f64> {
     /// M(η) = B₂₂ − B₁₂Φᵀ(η/L)/η, the inertia of the zero dynamics for output y(η).
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for η outside [0, L].
     pub fn zero_dynamics_inertia(&self, eta: f64) -> Result<DMatrix<f64>, DynamicsError> {
         let p = self.link_point(eta)?;
         Ok(self.b22() - self.b12() * p.phi_over_eta().transpose())
@@ -147,6 +156,11 @@ impl FlexibleArm<f64> {
 
     /// Eigenvalues and stability of the zero dynamics for output y(η), η ∈ [0, L]
     /// (η = 0 is the joint output of §3.2). Errors where Γ(η) vanishes (singular M(η)).
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for η outside [0, L],
+    /// [`DynamicsError::SingularZeroDynamics`] where Γ(η) vanishes, [`DynamicsError::Eigen`] if the
+    /// eigenvalues do not converge.
     pub fn zero_dynamics(&self, eta: f64) -> Result<ZeroDynamics, DynamicsError> {
         let gamma = self.gamma(eta)?;
         if self.m == 0 {
@@ -211,12 +225,16 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// The linearization about rest with output y(η) (see [`LinearModel`]).
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for η outside [0, L],
+    /// [`DynamicsError::NotPositiveDefinite`] if B(0) cannot be inverted.
     pub fn linearize(&self, eta: f64) -> Result<LinearModel<T>, DynamicsError> {
         let p = self.link_point(eta)?;
         let m = self.m;
         let n = m + 1;
         let d = self
-            .inertia(&vec![T::zero(); m])?
+            .inertia(&vec![T::zero(); m])
             .try_inverse()
             .ok_or(DynamicsError::NotPositiveDefinite)?;
         let mut a = DMatrix::zeros(2 * n, 2 * n);
@@ -243,6 +261,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// in `T`, whose real parts are A: for a dual model the dual parts are dλ = wᵀ dA v/(wᵀv).
     /// A repeated eigenvalue (|λ_i − λ_j| < 1e-9 |λ_i|) has no derivative and is refused with
     /// [`DynamicsError::Eigen`].
+    ///
+    /// # Errors
+    /// As [`FlexibleArm::zero_dynamics`], and [`DynamicsError::Eigen`] for a repeated eigenvalue.
     pub fn zero_dynamics_eigenvalues(&self, eta: f64) -> Result<Vec<Complex<T>>, DynamicsError> {
         let row = self.link_point(eta)?.phi_over_eta().clone();
         let gamma = to_f64(self.gamma(eta)?);
@@ -252,6 +273,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// [`FlexibleArm::zero_dynamics_eigenvalues`] at a position η in the scalar type, so that
     /// a dual η carries dλ/dη (the zero dynamics of y(η) as the output point moves; they grow
     /// without bound as η approaches η*, where Γ vanishes).
+    ///
+    /// # Errors
+    /// As [`FlexibleArm::zero_dynamics_eigenvalues`] (η by its real part).
     pub fn zero_dynamics_eigenvalues_at(&self, eta: T) -> Result<Vec<Complex<T>>, DynamicsError> {
         let row = self.row_at(eta)?;
         let gamma = to_f64(self.gamma_at(eta)?);

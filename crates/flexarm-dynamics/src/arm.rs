@@ -31,6 +31,10 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, Dynam
 impl Arm {
     /// Validates and builds an arm. `hub_inertia` (I_0) and `modal_damping` (c) must be finite
     /// and ≥ 0; `modes = 0` is the rigid arm.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a negative or non-finite `hub_inertia` or
+    /// `modal_damping`.
     pub fn new(
         beam: Beam,
         hub_inertia: f64,
@@ -53,6 +57,9 @@ impl Arm {
     /// f = (2.12, 14.3) Hz, k = (5.54, 198.56) lbf/ft ([`Beam::de_luca_siciliano_1989`]),
     /// I_0 = 1 slug·ft² (not stated in the paper; the value of a public reproduction of it),
     /// m = 2 clamped-mass modes, no damping.
+    ///
+    /// # Errors
+    /// Those of [`Beam::de_luca_siciliano_1989`] and [`Arm::new`] (none for these values).
     pub fn de_luca_siciliano_1989() -> Result<Self, DynamicsError> {
         Self::new(
             Beam::de_luca_siciliano_1989()?,
@@ -96,6 +103,9 @@ impl Arm {
         Self { basis, ..*self }
     }
     /// A copy with another damping coefficient c (validated).
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a negative or non-finite `c`.
     pub fn with_modal_damping(&self, c: f64) -> Result<Self, DynamicsError> {
         non_negative("modal_damping", c)?;
         Ok(Self {
@@ -287,6 +297,10 @@ impl<T: Scalar> ArmParameters<T> {
 
     /// The validated f64 [`Arm`] of the real parts, with `modes` modes in `basis` (errors of
     /// [`Beam::new`] and [`Arm::new`], naming the `[arm]` key).
+    ///
+    /// # Errors
+    /// As above: [`DynamicsError::Modes`] from [`Beam::new`], [`DynamicsError::InvalidParameter`]
+    /// from [`Arm::new`].
     pub fn arm(&self, modes: usize, basis: ModeBasis) -> Result<Arm, DynamicsError> {
         let p = self.real_parts();
         let beam = Beam::new(flexarm_modes::BeamParameters {

@@ -29,22 +29,35 @@ pub struct Accelerations<T: Scalar> {
 }
 
 impl<T: Scalar> FlexibleArm<T> {
-    /// d₁₁(δ) = 1/(b₁₁(δ) − B₁₂ᵀB₂₂⁻¹B₁₂) (paper §2), O(m).
-    pub fn d11(&self, delta: &[T]) -> Result<T, DynamicsError> {
-        Ok(T::one() / (self.b11(delta)? - self.b12_g))
+    /// d₁₁(δ) = 1/(b₁₁(δ) − B₁₂ᵀB₂₂⁻¹B₁₂) (paper §2), O(m). The denominator is at least
+    /// b₁₁(0) − B₁₂ᵀB₂₂⁻¹B₁₂, which construction checks to be positive.
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn d11(&self, delta: &[T]) -> T {
+        T::one() / (self.b11(delta) - self.b12_g)
     }
 
     /// D₁₂(δ) = −d₁₁(δ) B₂₂⁻¹B₁₂ (equal to the paper's −Δ⁻¹B₁₂/b₁₁), O(m).
-    pub fn d12(&self, delta: &[T]) -> Result<DVector<T>, DynamicsError> {
-        let d11 = self.d11(delta)?;
-        Ok(self.g.map(|g| -d11 * g))
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn d12(&self, delta: &[T]) -> DVector<T> {
+        let d11 = self.d11(delta);
+        self.g.map(|g| -d11 * g)
     }
 
     /// All blocks of D(δ) by the structured path: D₁₂ = −d₁₁ g and
     /// D₂₂ = B₂₂⁻¹ + d₁₁ g gᵀ with g = B₂₂⁻¹B₁₂ (block inversion via the Schur complement of
     /// B₂₂); B₂₂⁻¹ itself from the Woodbury identity. O(m) per entry, O(m²) to fill D₂₂ and Δ.
-    pub fn inverse_inertia_blocks(&self, delta: &[T]) -> Result<InverseInertia<T>, DynamicsError> {
-        let b11 = self.b11(delta)?;
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn inverse_inertia_blocks(&self, delta: &[T]) -> InverseInertia<T> {
+        let b11 = self.b11(delta);
         let d11 = T::one() / (b11 - self.b12_g);
         let m = self.m;
         let mut d22 = DMatrix::zeros(m, m);
@@ -58,20 +71,28 @@ impl<T: Scalar> FlexibleArm<T> {
         let b22 = self.b22();
         let delta_matrix =
             DMatrix::from_fn(m, m, |i, j| b22[(i, j)] - self.b12[i] * self.b12[j] / b11);
-        Ok(InverseInertia {
+        InverseInertia {
             d11,
             d12: self.g.map(|g| -d11 * g),
             d22,
             delta_matrix,
-        })
+        }
     }
 
     /// The same blocks by dense inversion of B(δ) (O(m³)), for cross-checking.
+    ///
+    /// # Errors
+    /// [`DynamicsError::NotPositiveDefinite`] if the dense inversion fails (B(δ) numerically
+    /// singular).
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
     pub fn inverse_inertia_blocks_dense(
         &self,
         delta: &[T],
     ) -> Result<InverseInertia<T>, DynamicsError> {
-        let b = self.inertia(delta)?;
+        let b = self.inertia(delta);
         let b11 = b[(0, 0)];
         let d = b.try_inverse().ok_or(DynamicsError::NotPositiveDefinite)?;
         let m = self.m;
@@ -91,15 +112,23 @@ impl<T: Scalar> FlexibleArm<T> {
     /// [θ̈; δ̈] = D(δ)([u; 0] − [n₁; n₂] − [0; Kδ + Fδ̇]) (paper §2):
     /// with r₁ = u − n₁ and r₂ = −n₂ − Kδ − Fδ̇,
     /// θ̈ = d₁₁(δ)(r₁ − gᵀr₂) and δ̈ = B₂₂⁻¹r₂ − g θ̈, g = B₂₂⁻¹B₁₂.
-    pub fn forward_dynamics_into(
-        &self,
-        x: &[T],
-        u: T,
-        delta_ddot: &mut [T],
-    ) -> Result<T, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
-        self.check("delta_ddot", delta_ddot.len(), self.m)?;
-        Ok(self.forward_dynamics_unchecked(x, u, delta_ddot))
+    ///
+    /// ```
+    /// use flexarm_dynamics::{Arm, FlexibleArm};
+    /// let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+    /// let mut delta_ddot = [0.0; 2];
+    /// let theta_ddot = model.forward_dynamics_into(&[0.0; 6], 1.0, &mut delta_ddot);
+    /// assert_eq!(theta_ddot, model.d11(&[0.0, 0.0])); // at rest θ̈ = d₁₁(0) u
+    /// # Ok::<(), flexarm_dynamics::DynamicsError>(())
+    /// ```
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries or `delta_ddot` m.
+    #[track_caller]
+    pub fn forward_dynamics_into(&self, x: &[T], u: T, delta_ddot: &mut [T]) -> T {
+        Self::assert_len("state", x.len(), self.state_dim());
+        Self::assert_len("delta_ddot", delta_ddot.len(), self.m);
+        self.forward_dynamics_unchecked(x, u, delta_ddot)
     }
 
     // Parallel arrays walked by index in the hot loop (clearer than a five-way zip).
@@ -140,25 +169,37 @@ impl<T: Scalar> FlexibleArm<T> {
 
     /// Forward dynamics (θ̈, δ̈) by the structured O(m) path; see
     /// [`FlexibleArm::forward_dynamics_into`].
-    pub fn forward_dynamics(&self, x: &[T], u: T) -> Result<Accelerations<T>, DynamicsError> {
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries.
+    #[track_caller]
+    pub fn forward_dynamics(&self, x: &[T], u: T) -> Accelerations<T> {
         let mut delta_ddot = DVector::zeros(self.m);
-        let theta_ddot = self.forward_dynamics_into(x, u, delta_ddot.as_mut_slice())?;
-        Ok(Accelerations {
+        let theta_ddot = self.forward_dynamics_into(x, u, delta_ddot.as_mut_slice());
+        Accelerations {
             theta_ddot,
             delta_ddot,
-        })
+        }
     }
 
     /// Forward dynamics by a dense LU solve of B(δ) q̈ = [u − n₁; −n₂ − Kδ − Fδ̇] (O(m³)), for
     /// cross-checking.
+    ///
+    /// # Errors
+    /// [`DynamicsError::NotPositiveDefinite`] if the LU solve fails (B(δ) numerically
+    /// singular).
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries.
+    #[track_caller]
     pub fn forward_dynamics_dense(&self, x: &[T], u: T) -> Result<Accelerations<T>, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
+        Self::assert_len("state", x.len(), self.state_dim());
         let m = self.m;
         let (theta_dot, delta, delta_dot) = (x[m + 1], &x[1..m + 1], &x[m + 2..]);
-        let b = self.inertia(delta)?;
-        let n2 = self.n2(theta_dot, delta)?;
+        let b = self.inertia(delta);
+        let n2 = self.n2(theta_dot, delta);
         let mut rhs = DVector::zeros(m + 1);
-        rhs[0] = u - self.n1(theta_dot, delta, delta_dot)?;
+        rhs[0] = u - self.n1(theta_dot, delta, delta_dot);
         for i in 0..m {
             rhs[i + 1] = -n2[i] - self.k[i] * delta[i] - self.f[i] * delta_dot[i];
         }
@@ -173,11 +214,15 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// Total energy E = ½ q̇ᵀB(δ)q̇ + ½ δᵀKδ of the state x.
-    pub fn energy(&self, x: &[T]) -> Result<T, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries.
+    #[track_caller]
+    pub fn energy(&self, x: &[T]) -> T {
+        Self::assert_len("state", x.len(), self.state_dim());
         let m = self.m;
         let (delta, qd) = (&x[1..m + 1], &x[m + 1..]);
-        let b = self.inertia(delta)?;
+        let b = self.inertia(delta);
         let qd = DVector::from_column_slice(qd);
         let half: T = c(0.5);
         let v = self
@@ -185,17 +230,21 @@ impl<T: Scalar> FlexibleArm<T> {
             .iter()
             .zip(delta)
             .fold(T::zero(), |v, (k, d)| v + *k * *d * *d);
-        Ok(half * (qd.dot(&(&b * &qd)) + v))
+        half * (qd.dot(&(&b * &qd)) + v)
     }
 
     /// The power balance dE/dt = u θ̇ − δ̇ᵀFδ̇ that the model must satisfy at state x.
-    pub fn power(&self, x: &[T], u: T) -> Result<T, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries.
+    #[track_caller]
+    pub fn power(&self, x: &[T], u: T) -> T {
+        Self::assert_len("state", x.len(), self.state_dim());
         let m = self.m;
         let mut p = u * x[m + 1];
         for i in 0..m {
             p -= self.f[i] * x[m + 2 + i] * x[m + 2 + i];
         }
-        Ok(p)
+        p
     }
 }

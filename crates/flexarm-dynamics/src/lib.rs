@@ -22,6 +22,8 @@
 //! # Ok::<(), flexarm_dynamics::DynamicsError>(())
 //! ```
 
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
 mod analysis;
 mod arm;
 mod error;
@@ -40,7 +42,7 @@ pub use model::FlexibleArm;
 pub use model::MAX_MODEL_MODES;
 pub use nalgebra;
 pub use output::LinkPoint;
-pub use plant::Plant;
 pub use plant::{ArmKinematics, ArmState};
+pub use plant::{Plant, PlantWrapper};
 
 pub use flexarm_modes::{cast, to_f64, Scalar};

@@ -131,7 +131,8 @@ impl<T: Scalar> FlexibleArm<T> {
     /// The model of `arm` in its own basis (clamped-mass modes of its own payload, or
     /// clamped-free modes).
     ///
-    /// Errors: [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`] (before any
+    /// # Errors
+    /// [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`] (before any
     /// allocation), those of the eigenproblem (`Modes`), and those of
     /// [`FlexibleArm::with_shapes`].
     pub fn new(arm: &Arm) -> Result<Self, DynamicsError> {
@@ -148,7 +149,8 @@ impl<T: Scalar> FlexibleArm<T> {
     /// The constants are computed in f64 and then converted, so that low-precision scalars get
     /// the correctly rounded constants and the positive-definiteness test is exact.
     ///
-    /// Errors: [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`],
+    /// # Errors
+    /// [`DynamicsError::TooManyModes`] beyond [`MAX_MODEL_MODES`],
     /// [`DynamicsError::DimensionMismatch`] for a basis of another size,
     /// [`DynamicsError::NonFinite`] naming the constant (Φ_e, Φ'_e/L, B₁₂, D₀, UᵀD₀⁻¹U, W, k,
     /// f, the dense B₂₂, b₁₁, g = B₂₂⁻¹B₁₂, B₁₂ᵀg) and the arm's parameters if any is not
@@ -167,7 +169,8 @@ impl<T: Scalar> FlexibleArm<T> {
     /// `T`. In the clamped-free basis the shapes do not depend on the parameters. For f64 this
     /// is [`FlexibleArm::new`] of [`ArmParameters::arm`], bit for bit.
     ///
-    /// Errors: those of [`ArmParameters::arm`] (validation of the real parts, naming the
+    /// # Errors
+    /// Those of [`ArmParameters::arm`] (validation of the real parts, naming the
     /// `[arm]` key), and those of [`FlexibleArm::with_shapes`] (non-finite constants in any
     /// part of `T`).
     pub fn from_parameters(
@@ -195,7 +198,8 @@ impl<T: Scalar> FlexibleArm<T> {
     /// parameters with the basis held fixed. `shapes.len()` is the number of modes; `basis`
     /// only labels the arm ([`FlexibleArm::arm`]).
     ///
-    /// Errors: as [`FlexibleArm::from_parameters`].
+    /// # Errors
+    /// As [`FlexibleArm::from_parameters`].
     pub fn with_parameters_in_shapes(
         p: &ArmParameters<T>,
         basis: ModeBasis,
@@ -477,21 +481,14 @@ impl<T: Scalar> FlexibleArm<T> {
         self.length
     }
 
-    pub(crate) fn check(
-        &self,
-        what: &'static str,
-        got: usize,
-        expected: usize,
-    ) -> Result<(), DynamicsError> {
-        if got == expected {
-            Ok(())
-        } else {
-            Err(DynamicsError::DimensionMismatch {
-                what,
-                expected,
-                got,
-            })
-        }
+    /// Panics unless `got == expected`, with the message of
+    /// [`DynamicsError::DimensionMismatch`] (a size the caller's own code fixes).
+    #[track_caller]
+    pub(crate) fn assert_len(what: &'static str, got: usize, expected: usize) {
+        assert!(
+            got == expected,
+            "`{what}` has {got} entries, expected {expected}"
+        );
     }
 
     /// Φ_eᵀδ, the tip deflection w(L) (length).
@@ -504,10 +501,21 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// b₁₁(δ) = J₀ + J_L + M_L L² + I₀ + M_L (Φ_eᵀδ)² (paper §2).
-    pub fn b11(&self, delta: &[T]) -> Result<T, DynamicsError> {
-        self.check("delta", delta.len(), self.m)?;
+    ///
+    /// ```
+    /// use flexarm_dynamics::{Arm, FlexibleArm};
+    /// let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+    /// assert!(model.b11(&[0.01, 0.0]) > model.b11(&[0.0, 0.0]));
+    /// # Ok::<(), flexarm_dynamics::DynamicsError>(())
+    /// ```
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn b11(&self, delta: &[T]) -> T {
+        Self::assert_len("delta", delta.len(), self.m);
         let w = self.tip_deflection_unchecked(delta);
-        Ok(self.b11_rigid + self.payload_mass * w * w)
+        self.b11_rigid + self.payload_mass * w * w
     }
     /// B₁₂ with entries b₁ⱼ = M_L L φ_je + J_L φ'_je/L + σ_j (paper §2).
     pub fn b12(&self) -> &DVector<T> {
@@ -518,15 +526,19 @@ impl<T: Scalar> FlexibleArm<T> {
         &self.b22
     }
     /// The whole inertia matrix B(δ) = [b₁₁(δ) B₁₂ᵀ; B₁₂ B₂₂] (dense, (m+1)²).
-    pub fn inertia(&self, delta: &[T]) -> Result<DMatrix<T>, DynamicsError> {
-        let b11 = self.b11(delta)?;
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn inertia(&self, delta: &[T]) -> DMatrix<T> {
+        let b11 = self.b11(delta);
         let m = self.m;
-        Ok(DMatrix::from_fn(m + 1, m + 1, |i, j| match (i, j) {
+        DMatrix::from_fn(m + 1, m + 1, |i, j| match (i, j) {
             (0, 0) => b11,
             (0, j) => self.b12[j - 1],
             (i, 0) => self.b12[i - 1],
             (i, j) => self.b22[(i - 1, j - 1)],
-        }))
+        })
     }
     /// K = diag(k_i), k_i = EI/L³ ∫(φ_i'')² dξ (paper §2), as the vector of k_i.
     pub fn stiffness(&self) -> &DVector<T> {
@@ -541,10 +553,14 @@ impl<T: Scalar> FlexibleArm<T> {
         &self.phi_e
     }
     /// n₁(θ̇, δ, δ̇) = 2 M_L θ̇ (Φ_eᵀδ)(Φ_eᵀδ̇) (paper §2).
-    pub fn n1(&self, theta_dot: T, delta: &[T], delta_dot: &[T]) -> Result<T, DynamicsError> {
-        self.check("delta", delta.len(), self.m)?;
-        self.check("delta_dot", delta_dot.len(), self.m)?;
-        Ok(self.n1_unchecked(theta_dot, delta, delta_dot))
+    ///
+    /// # Panics
+    /// If `delta` or `delta_dot` does not have m entries.
+    #[track_caller]
+    pub fn n1(&self, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
+        Self::assert_len("delta", delta.len(), self.m);
+        Self::assert_len("delta_dot", delta_dot.len(), self.m);
+        self.n1_unchecked(theta_dot, delta, delta_dot)
     }
     pub(crate) fn n1_unchecked(&self, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
         let two: T = c(2.0);
@@ -554,10 +570,14 @@ impl<T: Scalar> FlexibleArm<T> {
             * self.tip_deflection_unchecked(delta_dot)
     }
     /// n₂(θ̇, δ) = −M_L θ̇² Φ_eΦ_eᵀ δ (paper §2).
-    pub fn n2(&self, theta_dot: T, delta: &[T]) -> Result<DVector<T>, DynamicsError> {
-        self.check("delta", delta.len(), self.m)?;
+    ///
+    /// # Panics
+    /// If `delta` does not have m entries.
+    #[track_caller]
+    pub fn n2(&self, theta_dot: T, delta: &[T]) -> DVector<T> {
+        Self::assert_len("delta", delta.len(), self.m);
         let s = -self.payload_mass * theta_dot * theta_dot * self.tip_deflection_unchecked(delta);
-        Ok(self.phi_e.map(|p| p * s))
+        self.phi_e.map(|p| p * s)
     }
 
     /// out ← B₂₂⁻¹ rhs in O(m) without allocation (see [`B22Parts::solve`]); `rhs(i)` is the
@@ -566,12 +586,17 @@ impl<T: Scalar> FlexibleArm<T> {
         self.b22_parts.solve(rhs, out);
     }
 
-    /// B₂₂⁻¹ v in O(m) (structured path).
-    pub fn b22_solve(&self, v: &[T]) -> Result<DVector<T>, DynamicsError> {
-        self.check("v", v.len(), self.m)?;
+    /// B₂₂⁻¹ v in O(m) (structured path; B₂₂ is factored once, at construction, which
+    /// returns the error if it is not invertible).
+    ///
+    /// # Panics
+    /// If `v` does not have m entries.
+    #[track_caller]
+    pub fn b22_solve(&self, v: &[T]) -> DVector<T> {
+        Self::assert_len("v", v.len(), self.m);
         let mut out = DVector::zeros(self.m);
         self.b22_solve_with(|i| v[i], out.as_mut_slice());
-        Ok(out)
+        out
     }
 
     /// B₂₂⁻¹B₁₂ (constant; O(1) after construction).

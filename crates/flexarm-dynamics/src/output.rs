@@ -51,6 +51,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// The link point at η ∈ [0, L] (length units). The row Φᵀ(η/L)/η is evaluated in `T`
     /// from [`FlexibleArm::shapes_in_scalar`] when the model has them (so a dual model carries
     /// its parameter derivatives), else in f64 and converted.
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for η outside [0, L] (or NaN).
     pub fn link_point(&self, eta: f64) -> Result<LinkPoint<T>, DynamicsError> {
         let l = self.arm().beam().length();
         if !(0.0..=l).contains(&eta) {
@@ -103,6 +106,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// that a dual η carries dΓ/dη (and a multi-dual both dΓ/dη and the parameter derivatives).
     /// The shapes are evaluated in `T` (those of [`FlexibleArm::shapes_in_scalar`], or the f64
     /// shapes converted). Errors unless the real part of η lies in [0, L].
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] unless the real part of η lies in [0, L].
     pub fn gamma_at(&self, eta: T) -> Result<T, DynamicsError> {
         Ok(T::one() - self.row_at(eta)?.dot(&self.g))
     }
@@ -143,6 +149,10 @@ impl<T: Scalar> FlexibleArm<T> {
     /// Every zero of Γ on (0, L] ([`FlexibleArm::gamma_zeros`] of the real parts), lifted to
     /// the scalar type: with a dual model built by [`FlexibleArm::from_parameters`] the dual
     /// parts are the zeros' derivatives with respect to the parameters.
+    ///
+    /// # Errors
+    /// Those of [`FlexibleArm::gamma`] and [`FlexibleArm::gamma_at`] at the zeros (none for zeros
+    /// on the link).
     pub fn gamma_zeros_lifted(&self) -> Result<Vec<T>, DynamicsError> {
         let real = self.real_parts();
         real.gamma_zeros()?
@@ -164,6 +174,9 @@ impl<T: Scalar> FlexibleArm<T> {
     /// println!("eta* = {} ft, d eta*/d M_L = {} ft/slug", eta_star.re, eta_star.eps);
     /// # Ok::<(), flexarm_dynamics::DynamicsError>(())
     /// ```
+    ///
+    /// # Errors
+    /// As [`FlexibleArm::gamma_zeros_lifted`].
     pub fn eta_star_lifted(&self) -> Result<Option<T>, DynamicsError> {
         let real = self.real_parts();
         match real.eta_star()? {
@@ -173,33 +186,43 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// y(η) = θ + Φᵀ(η/L)δ/η (rad) at state x (paper §4).
-    pub fn output(&self, point: &LinkPoint<T>, x: &[T]) -> Result<T, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
-        self.check("link point", point.phi_over_eta.len(), self.m)?;
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries or `point` (of a model with another m) m.
+    #[track_caller]
+    pub fn output(&self, point: &LinkPoint<T>, x: &[T]) -> T {
+        Self::assert_len("state", x.len(), self.state_dim());
+        Self::assert_len("link point", point.phi_over_eta.len(), self.m);
         let m = self.m;
-        Ok(x[0]
-            + point
-                .phi_over_eta
-                .iter()
-                .zip(&x[1..m + 1])
-                .fold(T::zero(), |s, (p, d)| s + *p * *d))
+        x[0] + point
+            .phi_over_eta
+            .iter()
+            .zip(&x[1..m + 1])
+            .fold(T::zero(), |s, (p, d)| s + *p * *d)
     }
 
     /// ẏ(η) = θ̇ + Φᵀ(η/L)δ̇/η (rad/s) at state x.
-    pub fn output_rate(&self, point: &LinkPoint<T>, x: &[T]) -> Result<T, DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
-        self.check("link point", point.phi_over_eta.len(), self.m)?;
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries or `point` (of a model with another m) m.
+    #[track_caller]
+    pub fn output_rate(&self, point: &LinkPoint<T>, x: &[T]) -> T {
+        Self::assert_len("state", x.len(), self.state_dim());
+        Self::assert_len("link point", point.phi_over_eta.len(), self.m);
         let m = self.m;
-        Ok(x[m + 1]
+        x[m + 1]
             + point
                 .phi_over_eta
                 .iter()
                 .zip(&x[m + 2..])
-                .fold(T::zero(), |s, (p, d)| s + *p * *d))
+                .fold(T::zero(), |s, (p, d)| s + *p * *d)
     }
 
     /// Γ(η) = 1 − Φᵀ(η/L) B₂₂⁻¹B₁₂ / η (paper §4) — also the determinant of the zero-dynamics
     /// inertia factor I − B₂₂⁻¹B₁₂Φᵀ/η (matrix determinant lemma). Γ(0) = 1.
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for η outside [0, L].
     pub fn gamma(&self, eta: f64) -> Result<T, DynamicsError> {
         let p = self.link_point(eta)?;
         Ok(T::one() - p.phi_over_eta.dot(&self.g))
@@ -207,23 +230,30 @@ impl<T: Scalar> FlexibleArm<T> {
 
     /// End-point position p = R(θ)·[L, w(L)]ᵀ = (L cos θ − w_e sin θ, L sin θ + w_e cos θ)
     /// with w_e = Φ_eᵀδ (DESIGN §3), at state x.
-    pub fn tip_position(&self, x: &[T]) -> Result<(T, T), DynamicsError> {
-        self.check("state", x.len(), self.state_dim())?;
+    ///
+    /// # Panics
+    /// If `x` does not have 2m + 2 entries.
+    #[track_caller]
+    pub fn tip_position(&self, x: &[T]) -> (T, T) {
+        Self::assert_len("state", x.len(), self.state_dim());
         let w = self.tip_deflection_unchecked(&x[1..self.m + 1]);
         let (s, co) = (x[0].sin(), x[0].cos());
-        Ok((self.length * co - w * s, self.length * s + w * co))
+        (self.length * co - w * s, self.length * s + w * co)
     }
 
     /// Angular accelerations ÿ(η) = θ̈ + Φᵀ(η/L)δ̈/η of the points `etas` when the torque u is
     /// applied to the arm at rest (paper Fig. 14), from the forward dynamics. They equal
     /// u·d₁₁(0)·Γ(η), so they change sign exactly at the zeros of Γ.
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] for an η outside [0, L].
     pub fn angular_acceleration_distribution(
         &self,
         u: T,
         etas: &[f64],
     ) -> Result<Vec<T>, DynamicsError> {
         let rest = vec![T::zero(); self.state_dim()];
-        let acc = self.forward_dynamics(&rest, u)?;
+        let acc = self.forward_dynamics(&rest, u);
         etas.iter()
             .map(|&eta| {
                 let p = self.link_point(eta)?;
@@ -360,6 +390,9 @@ impl FlexibleArm<f64> {
     /// The grid signs are those of [`FlexibleArm::gamma`], obtained at O(m) multiply-adds per
     /// point (the shapes are evaluated exactly every 32 points, see the source), and the roots
     /// are refined on [`FlexibleArm::gamma`] itself.
+    ///
+    /// # Errors
+    /// None: the scan cannot fail (the `Result` is kept in the signature).
     pub fn gamma_zeros(&self) -> Result<Vec<f64>, DynamicsError> {
         Ok(self.scan_zeros(false))
     }
@@ -395,6 +428,9 @@ impl FlexibleArm<f64> {
     /// η*: the first zero of Γ on (0, L] (paper §4), `None` if Γ has none. Inversion for
     /// points η ∈ [0, η*) has stable zero dynamics. The scan of [`FlexibleArm::gamma_zeros`]
     /// stops at the first zero.
+    ///
+    /// # Errors
+    /// None, as [`FlexibleArm::gamma_zeros`].
     pub fn eta_star(&self) -> Result<Option<f64>, DynamicsError> {
         Ok(self.scan_zeros(true).first().copied())
     }

@@ -113,6 +113,9 @@ pub trait ArmKinematics<T: Scalar> {
     }
 
     /// The row r(η) with w(η) = r(η)·δ (m entries) for η ∈ [0, L].
+    ///
+    /// # Errors
+    /// [`DynamicsError::PositionOutOfRange`] (for the arm) for η outside [0, L].
     fn deflection_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError>;
 
     /// Number m of modal (or other generalized) deflection coordinates.
@@ -122,6 +125,9 @@ pub trait ArmKinematics<T: Scalar> {
 
     /// The row r(η)/η of the angular output y(η) = θ + r(η)·δ/η (1/length; zero at η = 0,
     /// where y = θ). Default: from [`ArmKinematics::deflection_row`].
+    ///
+    /// # Errors
+    /// As [`ArmKinematics::deflection_row`].
     fn output_row(&self, eta: f64) -> Result<DVector<T>, DynamicsError> {
         let r = self.deflection_row(eta)?;
         Ok(if eta == 0.0 {
@@ -197,33 +203,181 @@ impl<T: Scalar> Plant<T> for FlexibleArm<T> {
     }
 }
 
-impl<T: Scalar, P: Plant<T> + ?Sized> Plant<T> for Box<P> {
-    fn state_dim(&self) -> usize {
-        (**self).state_dim()
+/// A plant built around another one (a saturation, friction, a payload switch, a user's
+/// disturbance or logger) that forwards to it everything it does not change.
+///
+/// One required method, [`PlantWrapper::inner`]; every other method defaults to the inner
+/// plant's, so a wrapper overrides only what it changes and cannot drop the kinematics, the
+/// breakpoints or the exponential integrator's data ([`Plant::hub_driven_arm`],
+/// [`Plant::hub_torque`]) by forgetting to forward them. Every `PlantWrapper` is a [`Plant`]
+/// (a blanket impl calls these methods) for every scalar `T` its inner plant is one for; the
+/// methods are therefore generic in `T` with the bound `Self::Inner: Plant<T>`, and time is
+/// `T` where [`Plant`] has it in `T` (`rhs`, `applied_torque`, `hub_torque`) and `f64` (s)
+/// for the breakpoints. The wrappers of [`crate::wrappers`] and `Box<P>` are built on it.
+///
+/// The contract a wrapper keeps: the defaults assume that the wrapper's state is the inner
+/// plant's and that its [`Plant::rhs`] is the inner plant's up to what the overridden methods
+/// say. In particular, while [`PlantWrapper::hub_driven_arm`] forwards the inner arm, the
+/// simulator's exponential integrator integrates `arm.rhs(t, x, hub_torque(t, θ, θ̇, u))`
+/// and never calls [`PlantWrapper::rhs`]: a wrapper whose `rhs` changes the torque must
+/// change [`PlantWrapper::hub_torque`] the same way (as [`crate::wrappers::TorqueSaturation`]
+/// does), and one whose `rhs` is not the arm's driven at the hub (extra states, a
+/// disturbance that is not a hub torque) must return `None` from `hub_driven_arm` (as
+/// [`crate::wrappers::FirstOrderActuator`] does).
+///
+/// Where both traits are in scope, call a wrapper's plant methods through [`Plant`]
+/// (`Plant::rhs(&w, ..)`): the method names are the same.
+///
+/// ```
+/// use flexarm_dynamics::{Arm, FlexibleArm, Plant, PlantWrapper, Scalar};
+/// use std::cell::Cell;
+///
+/// /// Counts the right-hand side evaluations; everything else is the inner plant's.
+/// struct Counting<P> { inner: P, calls: Cell<usize> }
+/// impl<P> PlantWrapper for Counting<P> {
+///     type Inner = P;
+///     fn inner(&self) -> &P { &self.inner }
+///     fn rhs<T: Scalar>(&self, t: T, x: &[T], u: T, dx: &mut [T]) where P: Plant<T> {
+///         self.calls.set(self.calls.get() + 1);
+///         self.inner.rhs(t, x, u, dx)
+///     }
+/// }
+/// let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
+/// let plant = Counting { inner: arm, calls: Cell::new(0) };
+/// let mut dx = [0.0; 6];
+/// Plant::rhs(&plant, 0.0, &[0.0; 6], 1.0, &mut dx);
+/// assert_eq!(plant.calls.get(), 1);
+/// assert!(Plant::<f64>::kinematics(&plant).is_some()); // forwarded, not dropped
+/// assert!(Plant::<f64>::hub_driven_arm(&plant).is_some());
+/// # Ok::<(), flexarm_dynamics::DynamicsError>(())
+/// ```
+pub trait PlantWrapper {
+    /// The wrapped plant's type (unsized allowed: `Box<dyn Plant<T>>` wraps `dyn Plant<T>`).
+    type Inner: ?Sized;
+
+    /// The wrapped plant, to which every method not overridden forwards.
+    fn inner(&self) -> &Self::Inner;
+
+    /// [`Plant::state_dim`]; default: the inner plant's.
+    fn state_dim<T: Scalar>(&self) -> usize
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().state_dim()
     }
+
+    /// [`Plant::rhs`]; default: the inner plant's. See the trait docs for what an override
+    /// must keep consistent.
+    ///
+    /// # Panics
+    /// As the inner plant's, when `x` or `dx` do not have [`Plant::state_dim`] entries.
+    #[track_caller]
+    fn rhs<T: Scalar>(&self, t: T, x: &[T], u: T, dx: &mut [T])
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().rhs(t, x, u, dx)
+    }
+
+    /// [`Plant::kinematics`]; default: the inner plant's.
+    fn kinematics<T: Scalar>(&self) -> Option<&dyn ArmKinematics<T>>
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().kinematics()
+    }
+
+    /// [`Plant::applied_torque`]; default: the inner plant's.
+    fn applied_torque<T: Scalar>(&self, t: T, x: &[T], u: T) -> T
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().applied_torque(t, x, u)
+    }
+
+    /// [`Plant::transforms_torque`]; default: the inner plant's.
+    fn transforms_torque<T: Scalar>(&self) -> bool
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().transforms_torque()
+    }
+
+    /// [`Plant::breakpoints`]; default: the inner plant's.
+    fn breakpoints<T: Scalar>(&self) -> &[f64]
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().breakpoints()
+    }
+
+    /// [`Plant::enter_segment`]; default: the inner plant's.
+    fn enter_segment<T: Scalar>(&self, t: f64)
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().enter_segment(t)
+    }
+
+    /// [`Plant::hub_driven_arm`]; default: the inner plant's (see the trait docs for when a
+    /// wrapper must return `None` instead).
+    fn hub_driven_arm<T: Scalar>(&self) -> Option<&FlexibleArm<T>>
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().hub_driven_arm()
+    }
+
+    /// [`Plant::hub_torque`]; default: the inner plant's.
+    fn hub_torque<T: Scalar>(&self, t: T, theta: T, theta_dot: T, u: T) -> T
+    where
+        Self::Inner: Plant<T>,
+    {
+        self.inner().hub_torque(t, theta, theta_dot, u)
+    }
+}
+
+/// Every [`PlantWrapper`] is a plant: each method calls the wrapper's (overridden or
+/// forwarding) method of the same name.
+impl<T: Scalar, W: PlantWrapper> Plant<T> for W
+where
+    W::Inner: Plant<T>,
+{
+    fn state_dim(&self) -> usize {
+        PlantWrapper::state_dim::<T>(self)
+    }
+    #[track_caller]
     fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
-        (**self).rhs(t, x, u, dx)
+        PlantWrapper::rhs(self, t, x, u, dx)
     }
     fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
-        (**self).kinematics()
+        PlantWrapper::kinematics::<T>(self)
     }
     fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
-        (**self).applied_torque(t, x, u)
+        PlantWrapper::applied_torque(self, t, x, u)
     }
     fn transforms_torque(&self) -> bool {
-        (**self).transforms_torque()
+        PlantWrapper::transforms_torque::<T>(self)
     }
     fn breakpoints(&self) -> &[f64] {
-        (**self).breakpoints()
+        PlantWrapper::breakpoints::<T>(self)
     }
     fn enter_segment(&self, t: f64) {
-        (**self).enter_segment(t)
+        PlantWrapper::enter_segment::<T>(self, t)
     }
     fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
-        (**self).hub_driven_arm()
+        PlantWrapper::hub_driven_arm::<T>(self)
     }
     fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
-        (**self).hub_torque(t, theta, theta_dot, u)
+        PlantWrapper::hub_torque(self, t, theta, theta_dot, u)
+    }
+}
+
+/// A boxed plant (e.g. `Box<dyn Plant<T>>`) is its content.
+impl<P: ?Sized> PlantWrapper for Box<P> {
+    type Inner = P;
+    fn inner(&self) -> &P {
+        self
     }
 }
 

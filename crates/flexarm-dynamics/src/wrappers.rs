@@ -19,7 +19,7 @@
 //! ```
 
 use crate::arm::non_negative;
-use crate::{cast, to_f64, ArmKinematics, DynamicsError, FlexibleArm, Plant, Scalar};
+use crate::{cast, to_f64, DynamicsError, FlexibleArm, Plant, PlantWrapper, Scalar};
 use std::cell::Cell;
 
 fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
@@ -44,6 +44,9 @@ pub struct TorqueSaturation<P> {
 
 impl<P> TorqueSaturation<P> {
     /// `limit` = u_max > 0.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] unless `limit` is finite and > 0.
     pub fn new(inner: P, limit: f64) -> Result<Self, DynamicsError> {
         Ok(Self {
             inner,
@@ -70,33 +73,36 @@ impl<P> TorqueSaturation<P> {
     }
 }
 
-impl<T: Scalar, P: Plant<T>> Plant<T> for TorqueSaturation<P> {
-    fn state_dim(&self) -> usize {
-        self.inner.state_dim()
+impl<P> PlantWrapper for TorqueSaturation<P> {
+    type Inner = P;
+    fn inner(&self) -> &P {
+        &self.inner
     }
-    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+    /// The inner plant's at the saturated command.
+    fn rhs<T: Scalar>(&self, t: T, x: &[T], u: T, dx: &mut [T])
+    where
+        P: Plant<T>,
+    {
         self.inner.rhs(t, x, self.clamp(u), dx)
     }
-    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
-        self.inner.kinematics()
-    }
-    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
+    /// The inner plant's at the saturated command.
+    fn applied_torque<T: Scalar>(&self, t: T, x: &[T], u: T) -> T
+    where
+        P: Plant<T>,
+    {
         self.inner.applied_torque(t, x, self.clamp(u))
     }
-    fn transforms_torque(&self) -> bool {
+    fn transforms_torque<T: Scalar>(&self) -> bool
+    where
+        P: Plant<T>,
+    {
         true
     }
-    fn breakpoints(&self) -> &[f64] {
-        self.inner.breakpoints()
-    }
-    fn enter_segment(&self, t: f64) {
-        self.inner.enter_segment(t)
-    }
-    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
-        self.inner.hub_driven_arm()
-    }
     /// The inner plant's hub torque at the saturated command.
-    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+    fn hub_torque<T: Scalar>(&self, t: T, theta: T, theta_dot: T, u: T) -> T
+    where
+        P: Plant<T>,
+    {
         self.inner.hub_torque(t, theta, theta_dot, self.clamp(u))
     }
 }
@@ -120,6 +126,10 @@ pub struct HubFriction<P> {
 impl<P> HubFriction<P> {
     /// b (`viscous`, ft·lb·s/rad) ≥ 0, τ_c (`coulomb`, ft·lb) ≥ 0 and the regularization
     /// velocity v_s > 0 (rad/s) around an arm plant (one with [`Plant::kinematics`]).
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a plant that is not an arm, a negative or
+    /// non-finite b or τ_c, or a v_s that is not finite and > 0.
     pub fn new<T: Scalar>(
         inner: P,
         viscous: f64,
@@ -163,34 +173,28 @@ impl<P> HubFriction<P> {
     }
 }
 
-impl<T: Scalar, P: Plant<T>> Plant<T> for HubFriction<P> {
-    fn state_dim(&self) -> usize {
-        self.inner.state_dim()
+impl<P> PlantWrapper for HubFriction<P> {
+    type Inner = P;
+    fn inner(&self) -> &P {
+        &self.inner
     }
-    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+    /// The inner plant's at u − τ_f(θ̇).
+    ///
+    /// # Panics
+    /// If `x` has no entry m + 1 (θ̇).
+    #[track_caller]
+    fn rhs<T: Scalar>(&self, t: T, x: &[T], u: T, dx: &mut [T])
+    where
+        P: Plant<T>,
+    {
         let tf = self.friction_torque(x[self.theta_dot]);
         self.inner.rhs(t, x, u - tf, dx)
     }
-    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
-        self.inner.kinematics()
-    }
-    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
-        self.inner.applied_torque(t, x, u)
-    }
-    fn transforms_torque(&self) -> bool {
-        self.inner.transforms_torque()
-    }
-    fn breakpoints(&self) -> &[f64] {
-        self.inner.breakpoints()
-    }
-    fn enter_segment(&self, t: f64) {
-        self.inner.enter_segment(t)
-    }
-    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
-        self.inner.hub_driven_arm()
-    }
     /// The inner plant's hub torque at u − τ_f(θ̇).
-    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
+    fn hub_torque<T: Scalar>(&self, t: T, theta: T, theta_dot: T, u: T) -> T
+    where
+        P: Plant<T>,
+    {
         self.inner
             .hub_torque(t, theta, theta_dot, u - self.friction_torque(theta_dot))
     }
@@ -207,6 +211,9 @@ pub struct FirstOrderActuator<P> {
 
 impl<P> FirstOrderActuator<P> {
     /// T_a > 0 (s).
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] unless T_a is finite and > 0.
     pub fn new(inner: P, time_constant: f64) -> Result<Self, DynamicsError> {
         Ok(Self {
             inner,
@@ -223,33 +230,63 @@ impl<P> FirstOrderActuator<P> {
     }
 }
 
-impl<T: Scalar, P: Plant<T>> Plant<T> for FirstOrderActuator<P> {
-    fn state_dim(&self) -> usize {
+impl<P> PlantWrapper for FirstOrderActuator<P> {
+    type Inner = P;
+    fn inner(&self) -> &P {
+        &self.inner
+    }
+    /// The inner plant's states and τ.
+    fn state_dim<T: Scalar>(&self) -> usize
+    where
+        P: Plant<T>,
+    {
         self.inner.state_dim() + 1
     }
+    /// The inner plant's at the torque state τ, then τ̇ = (u − τ)/T_a.
+    ///
     /// # Panics
-    /// If `x` or `dx` is empty.
-    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
+    /// If `x` or `dx` has fewer than n + 1 entries, n the inner plant's states.
+    #[track_caller]
+    fn rhs<T: Scalar>(&self, t: T, x: &[T], u: T, dx: &mut [T])
+    where
+        P: Plant<T>,
+    {
         let n = self.inner.state_dim();
         let tau = x[n];
         self.inner.rhs(t, &x[..n], tau, &mut dx[..n]);
         dx[n] = (u - tau) / cast::<T>(self.time_constant);
     }
-    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
-        self.inner.kinematics()
-    }
-    fn applied_torque(&self, t: T, x: &[T], _u: T) -> T {
+    /// The inner plant's at the torque state τ.
+    ///
+    /// # Panics
+    /// If `x` has fewer than n + 1 entries.
+    #[track_caller]
+    fn applied_torque<T: Scalar>(&self, t: T, x: &[T], _u: T) -> T
+    where
+        P: Plant<T>,
+    {
         let n = self.inner.state_dim();
         self.inner.applied_torque(t, &x[..n], x[n])
     }
-    fn transforms_torque(&self) -> bool {
+    fn transforms_torque<T: Scalar>(&self) -> bool
+    where
+        P: Plant<T>,
+    {
         true
     }
-    fn breakpoints(&self) -> &[f64] {
-        self.inner.breakpoints()
+    /// `None`: the torque state is not the arm's.
+    fn hub_driven_arm<T: Scalar>(&self) -> Option<&FlexibleArm<T>>
+    where
+        P: Plant<T>,
+    {
+        None
     }
-    fn enter_segment(&self, t: f64) {
-        self.inner.enter_segment(t)
+    /// u (unused: there is no hub-driven arm).
+    fn hub_torque<T: Scalar>(&self, _t: T, _theta: T, _theta_dot: T, u: T) -> T
+    where
+        P: Plant<T>,
+    {
+        u
     }
 }
 
@@ -269,6 +306,10 @@ pub struct PayloadChange<P> {
 
 impl<P> PayloadChange<P> {
     /// `before` until `time` (s, finite), `after` from then on.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidParameter`] for a non-finite `time`,
+    /// [`DynamicsError::DimensionMismatch`] if the two plants have different state sizes.
     pub fn new<T: Scalar>(before: P, after: P, time: f64) -> Result<Self, DynamicsError>
     where
         P: Plant<T>,
@@ -307,35 +348,31 @@ impl<P> PayloadChange<P> {
     }
 }
 
-impl<T: Scalar, P: Plant<T>> Plant<T> for PayloadChange<P> {
-    fn state_dim(&self) -> usize {
-        self.before.state_dim()
+/// The inner plant is the active one: `before` until t_g, `after` from then on.
+impl<P> PlantWrapper for PayloadChange<P> {
+    type Inner = P;
+    fn inner(&self) -> &P {
+        self.active()
     }
-    fn rhs(&self, t: T, x: &[T], u: T, dx: &mut [T]) {
-        self.active().rhs(t, x, u, dx)
-    }
-    fn kinematics(&self) -> Option<&dyn ArmKinematics<T>> {
-        self.active().kinematics()
-    }
-    fn applied_torque(&self, t: T, x: &[T], u: T) -> T {
-        self.active().applied_torque(t, x, u)
-    }
-    fn transforms_torque(&self) -> bool {
+    fn transforms_torque<T: Scalar>(&self) -> bool
+    where
+        P: Plant<T>,
+    {
         self.before.transforms_torque() || self.after.transforms_torque()
     }
-    fn breakpoints(&self) -> &[f64] {
+    /// [t_g].
+    fn breakpoints<T: Scalar>(&self) -> &[f64]
+    where
+        P: Plant<T>,
+    {
         &self.time
     }
-    fn enter_segment(&self, t: f64) {
+    /// Selects `before` or `after` for the segment starting at `t`, then the active plant's.
+    fn enter_segment<T: Scalar>(&self, t: f64)
+    where
+        P: Plant<T>,
+    {
         self.switched.set(t >= self.time[0]);
         self.active().enter_segment(t)
-    }
-    /// The active plant's arm (the simulator notices the switch and rebuilds what it derived
-    /// from the arm).
-    fn hub_driven_arm(&self) -> Option<&FlexibleArm<T>> {
-        self.active().hub_driven_arm()
-    }
-    fn hub_torque(&self, t: T, theta: T, theta_dot: T, u: T) -> T {
-        self.active().hub_torque(t, theta, theta_dot, u)
     }
 }

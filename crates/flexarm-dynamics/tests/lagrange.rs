@@ -17,7 +17,7 @@ fn inertia_gradient(model: &FlexibleArm<Dual64>, delta: &[f64], k: usize) -> DMa
         .map(|(i, &v)| Dual64::new(v, if i + 1 == k { 1.0 } else { 0.0 }))
         .collect();
     // B does not depend on θ (k = 0): the seed then touches nothing.
-    model.inertia(&d).unwrap().map(|x| x.eps)
+    model.inertia(&d).map(|x| x.eps)
 }
 
 proptest! {
@@ -40,8 +40,8 @@ proptest! {
         for k in 0..=m {
             n[k] -= 0.5 * qd.dot(&(&grads[k] * &qd));
         }
-        let n1 = model.n1(x[m + 1], delta, &x[m + 2..]).unwrap();
-        let n2 = model.n2(x[m + 1], delta).unwrap();
+        let n1 = model.n1(x[m + 1], delta, &x[m + 2..]);
+        let n2 = model.n2(x[m + 1], delta);
         let scale = n.amax().max(1e-300);
         prop_assert!((n[0] - n1).abs() <= 1e-12 * scale, "n1 {} vs {}", n1, n[0]);
         for i in 0..m {
@@ -58,11 +58,11 @@ proptest! {
         let mut dx = vec![0.0; x.len()];
         model.rhs(0.0, &x, u, &mut dx);
         let xd: Vec<Dual64> = x.iter().zip(&dx).map(|(&a, &b)| Dual64::new(a, b)).collect();
-        let rate = dual.energy(&xd).unwrap().eps;
-        let power = model.power(&x, u).unwrap();
+        let rate = dual.energy(&xd).eps;
+        let power = model.power(&x, u);
         // Scale: the size of the individual terms of dE/dt = q̇ᵀBq̈ + ½q̇ᵀḂq̇ + δ̇ᵀKδ.
         let m = model.modes();
-        let b = model.inertia(&x[1..m + 1]).unwrap().abs();
+        let b = model.inertia(&x[1..m + 1]).abs();
         let qd = DVector::from_column_slice(&x[m + 1..]).abs();
         let qdd = DVector::from_column_slice(&dx[m + 1..]).abs();
         let scale = qd.dot(&(&b * &qdd))
@@ -124,10 +124,10 @@ fn energy_is_conserved_along_a_free_undamped_motion() {
     let model = FlexibleArm::<f64>::new(&arm).unwrap();
     // Spinning arm with deflection: exercises n₁ and n₂.
     let mut x = vec![0.0, 0.01, -0.002, 3.0, 0.2, 0.5];
-    let e0 = model.energy(&x).unwrap();
+    let e0 = model.energy(&x);
     let dissipated = rk4_free(&model, &mut x, 2e-5, 50_000); // 1 s
     assert_eq!(dissipated, 0.0);
-    let e1 = model.energy(&x).unwrap();
+    let e1 = model.energy(&x);
     assert!(((e1 - e0) / e0).abs() < 1e-10, "drift {}", (e1 - e0) / e0);
     // And the motion was not trivial.
     assert!(x[0].abs() > 1.0);
@@ -142,9 +142,9 @@ fn damped_energy_loss_equals_dissipation() {
     let model = FlexibleArm::<f64>::new(&arm).unwrap();
     // Released from a deflected shape while spinning slowly: most energy is elastic.
     let mut x = vec![0.0, 0.05, -0.005, 0.0, 0.0, 0.0];
-    let e0 = model.energy(&x).unwrap();
+    let e0 = model.energy(&x);
     let dissipated = rk4_free(&model, &mut x, 2e-5, 50_000);
-    let e1 = model.energy(&x).unwrap();
+    let e1 = model.energy(&x);
     assert!(
         dissipated > 0.1 * e0,
         "damping dissipated only {dissipated} of {e0}"

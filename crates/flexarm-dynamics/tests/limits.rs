@@ -94,12 +94,10 @@ fn check_model<T: Scalar>(arm: &Arm) -> Result<(), Vec<&'static str>> {
     assert!(all_finite(model.damping().iter().copied()), "{arm:?}");
     assert!(all_finite(model.tip_values().iter().copied()), "{arm:?}");
     assert!(all_finite(model.b22_inv_b12().iter().copied()), "{arm:?}");
-    let b11 = model.b11(&vec![T::zero(); m]).unwrap();
+    let b11 = model.b11(&vec![T::zero(); m]);
     assert!(b11.is_finite() && b11 > T::zero(), "{arm:?}");
     // The joint's response to a unit torque at rest is finite too.
-    let acc = model
-        .forward_dynamics(&vec![T::zero(); 2 * m + 2], T::one())
-        .unwrap();
+    let acc = model.forward_dynamics(&vec![T::zero(); 2 * m + 2], T::one());
     assert!(
         acc.theta_ddot.is_finite(),
         "{} {arm:?}",
@@ -213,7 +211,7 @@ fn heavy_payload_errors_name_the_payload() {
     let arm = Arm::de_luca_siciliano_1989().unwrap();
     let arm = arm.with_beam(Beam::new(p.beam).unwrap());
     let m64 = FlexibleArm::<f64>::new(&arm).unwrap();
-    let d11 = m64.d11(&[0.0, 0.0]).unwrap();
+    let d11 = m64.d11(&[0.0, 0.0]);
     assert!(d11.is_finite() && d11 > 0.0);
     match FlexibleArm::<f32>::new(&arm).unwrap_err() {
         e @ DynamicsError::NonFinite { requirement, .. } => {

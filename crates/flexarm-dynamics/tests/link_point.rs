@@ -54,14 +54,14 @@ fn output_is_theta_plus_deflection_over_eta() {
     for eta in [0.5, 0.9, 2.0, 4.0] {
         let p = model.link_point(eta).unwrap();
         let w = model.shapes().deflection(eta / 4.0, &x[1..3]).unwrap();
-        assert!((model.output(&p, &x).unwrap() - (0.4 + w.value / eta)).abs() < 1e-15);
+        assert!((model.output(&p, &x) - (0.4 + w.value / eta)).abs() < 1e-15);
         let wd = model.shapes().deflection(eta / 4.0, &x[4..6]).unwrap();
-        assert!((model.output_rate(&p, &x).unwrap() - (1.0 + wd.value / eta)).abs() < 1e-14);
+        assert!((model.output_rate(&p, &x) - (1.0 + wd.value / eta)).abs() < 1e-14);
     }
     let p0 = model.link_point(0.0).unwrap();
-    assert_eq!(model.output(&p0, &x).unwrap(), 0.4);
+    assert_eq!(model.output(&p0, &x), 0.4);
     // Tip position: p = R(θ)[L, w_e].
-    let (px, py) = model.tip_position(&x).unwrap();
+    let (px, py) = model.tip_position(&x);
     let we = model.shapes().deflection(1.0, &x[1..3]).unwrap().value;
     assert!((px - (4.0 * 0.4f64.cos() - we * 0.4f64.sin())).abs() < 1e-15);
     assert!((py - (4.0 * 0.4f64.sin() + we * 0.4f64.cos())).abs() < 1e-15);
@@ -75,7 +75,7 @@ fn fig14_acceleration_changes_sign_exactly_at_the_zeros_of_gamma() {
     let u = 1.0;
     let etas: Vec<f64> = (1..=4000).map(|i| 4.0 * i as f64 / 4000.0).collect();
     let acc = model.angular_acceleration_distribution(u, &etas).unwrap();
-    let d11 = model.d11(&[0.0, 0.0]).unwrap();
+    let d11 = model.d11(&[0.0, 0.0]);
     for (eta, a) in etas.iter().zip(&acc) {
         // Independent path (forward dynamics) against u·d11·Γ(η).
         let g = model.gamma(*eta).unwrap();
@@ -242,18 +242,6 @@ fn bad_inputs_are_errors() {
         model.link_point(f64::NAN),
         Err(DynamicsError::PositionOutOfRange { .. })
     ));
-    assert!(matches!(
-        model.b11(&[0.0]),
-        Err(DynamicsError::DimensionMismatch {
-            expected: 2,
-            got: 1,
-            ..
-        })
-    ));
-    assert!(matches!(
-        model.forward_dynamics(&[0.0; 5], 1.0),
-        Err(DynamicsError::DimensionMismatch { .. })
-    ));
     let z = model.gamma_zeros().unwrap()[0];
     assert!(matches!(
         model.zero_dynamics(z),
@@ -279,4 +267,93 @@ fn bad_inputs_are_errors() {
         })
     ));
     let _ = state(2, 4.0, &[0.1]);
+}
+
+// A size mismatch in a hot accessor is the caller's bug, not a run-time condition: it panics
+// (documented under `# Panics`), with the caller's location.
+
+#[test]
+#[should_panic(expected = "`delta` has 1 entries, expected 2")]
+fn b11_panics_on_a_short_delta() {
+    benchmark().b11(&[0.0]);
+}
+
+#[test]
+#[should_panic(expected = "`state` has 5 entries, expected 6")]
+fn forward_dynamics_panics_on_a_short_state() {
+    benchmark().forward_dynamics(&[0.0; 5], 1.0);
+}
+
+#[test]
+#[should_panic(expected = "`delta_ddot` has 3 entries, expected 2")]
+fn forward_dynamics_into_panics_on_a_long_buffer() {
+    benchmark().forward_dynamics_into(&[0.0; 6], 1.0, &mut [0.0; 3]);
+}
+
+#[test]
+#[should_panic(expected = "`delta_dot` has 1 entries, expected 2")]
+fn n1_panics_on_a_short_rate() {
+    benchmark().n1(1.0, &[0.0; 2], &[0.0]);
+}
+
+#[test]
+#[should_panic(expected = "`delta` has 3 entries, expected 2")]
+fn n2_panics_on_a_long_delta() {
+    benchmark().n2(1.0, &[0.0; 3]);
+}
+
+#[test]
+#[should_panic(expected = "`v` has 1 entries, expected 2")]
+fn b22_solve_panics_on_a_short_vector() {
+    benchmark().b22_solve(&[1.0]);
+}
+
+#[test]
+#[should_panic(expected = "`delta` has 0 entries, expected 2")]
+fn d11_panics_on_an_empty_delta() {
+    benchmark().d11(&[]);
+}
+
+#[test]
+#[should_panic(expected = "`state` has 4 entries, expected 6")]
+fn energy_panics_on_a_short_state() {
+    benchmark().energy(&[0.0; 4]);
+}
+
+#[test]
+#[should_panic(expected = "`link point` has 3 entries, expected 2")]
+fn output_panics_on_a_link_point_of_another_model() {
+    let three =
+        FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(3)).unwrap();
+    let p = three.link_point(2.0).unwrap();
+    benchmark().output(&p, &[0.0; 6]);
+}
+
+#[test]
+#[should_panic(expected = "`state` has 7 entries, expected 6")]
+fn tip_position_panics_on_a_long_state() {
+    benchmark().tip_position(&[0.0; 7]);
+}
+
+#[test]
+fn a_size_panic_points_at_the_caller() {
+    let model = benchmark();
+    let caught = std::panic::catch_unwind(|| model.b11(&[0.0]));
+    assert!(caught.is_err());
+    // `#[track_caller]`: the location is this file, not the library's.
+    let hook = std::panic::take_hook();
+    let location = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let seen = location.clone();
+    std::panic::set_hook(Box::new(move |info| {
+        *seen.lock().unwrap() = info
+            .location()
+            .map_or(String::new(), |l| l.file().to_string());
+    }));
+    let _ = std::panic::catch_unwind(|| model.inertia(&[0.0; 3]));
+    std::panic::set_hook(hook);
+    assert!(
+        location.lock().unwrap().ends_with("link_point.rs"),
+        "{}",
+        location.lock().unwrap()
+    );
 }

@@ -36,10 +36,7 @@ fn quantities<T: flexarm_dynamics::Scalar>(
         ("B22", v(model.b22().as_slice())),
         ("K", v(model.stiffness().as_slice())),
         ("F", v(model.damping().as_slice())),
-        (
-            "b11(0)",
-            vec![part(model.b11(&vec![T::zero(); m]).unwrap())],
-        ),
+        ("b11(0)", vec![part(model.b11(&vec![T::zero(); m]))]),
         ("g", v(model.b22_inv_b12().as_slice())),
         (
             "Gamma",

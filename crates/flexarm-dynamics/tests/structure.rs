@@ -42,9 +42,9 @@ fn check_core<T: Scalar>(
     let x64 = state(m, draw.length, seed);
     let x: Vec<T> = x64.iter().enumerate().map(|(i, &v)| lift(v, i)).collect();
     let delta = &x[1..m + 1];
-    let b = model.inertia(delta).unwrap();
-    let b11v = value(model.b11(delta).unwrap());
-    let kappa = b11v * value(model.d11(delta).unwrap());
+    let b = model.inertia(delta);
+    let b11v = value(model.b11(delta));
+    let kappa = b11v * value(model.d11(delta));
     let tol = tol * kappa.max(1.0);
     if tol > 1e-3 {
         return; // f32 cannot resolve such an ill-conditioned arm; f64 and duals still check it
@@ -52,7 +52,7 @@ fn check_core<T: Scalar>(
     // Symmetric.
     assert!(rel_diff(&b, &b.transpose(), part) <= tol, "B not symmetric");
     let dense = model.inverse_inertia_blocks_dense(delta).unwrap();
-    let fast = model.inverse_inertia_blocks(delta).unwrap();
+    let fast = model.inverse_inertia_blocks(delta);
     // Assemble D from the structured blocks and check B·D = I.
     let mut d = DMatrix::zeros(m + 1, m + 1);
     d[(0, 0)] = fast.d11;
@@ -90,7 +90,6 @@ fn check_core<T: Scalar>(
     let twin: FlexibleArm<f64> = draw.model();
     let sv = twin
         .inertia(&x64[1..m + 1])
-        .unwrap()
         .svd(false, false)
         .singular_values;
     let tol = tol * (sv.max() / sv.min()).max(1.0);
@@ -99,7 +98,7 @@ fn check_core<T: Scalar>(
     }
     let b22 = model.b22().clone();
     let b12 = model.b12().clone();
-    let b11 = model.b11(delta).unwrap();
+    let b11 = model.b11(delta);
     let b22_inv_b12 = b22.clone().lu().solve(&b12).unwrap();
     let d11_formula = T::one() / (b11 - b12.dot(&b22_inv_b12));
     assert!(
@@ -120,7 +119,7 @@ fn check_core<T: Scalar>(
     assert!(rel_diff(&delta_inv, &dense.d22, part) <= tol, "D22 = Δ⁻¹");
     // Forward dynamics, structured = dense.
     let u = lift(1.7 * seed[0], 2 * m + 2);
-    let a = model.forward_dynamics(&x, u).unwrap();
+    let a = model.forward_dynamics(&x, u);
     let ad = model.forward_dynamics_dense(&x, u).unwrap();
     let mut va = vec![a.theta_ddot];
     va.extend(a.delta_ddot.iter());
@@ -189,7 +188,7 @@ proptest! {
         let model: FlexibleArm<f64> = draw.model();
         let m = model.modes();
         let x = state(m, draw.length, &seed);
-        let b = model.inertia(&x[1..m + 1]).unwrap();
+        let b = model.inertia(&x[1..m + 1]);
         prop_assert!(b.clone().cholesky().is_some(), "B not positive definite:\n{}", b);
     }
 }
@@ -239,7 +238,7 @@ fn rigid_arm_has_no_modes() {
     assert_eq!(model.state_dim(), 2);
     let beam = arm.beam();
     let b11 = beam.link_inertia() + beam.payload_inertia() + beam.payload_mass() * 16.0 + 1.0;
-    let a = model.forward_dynamics(&[0.3, 2.0], 5.0).unwrap();
+    let a = model.forward_dynamics(&[0.3, 2.0], 5.0);
     assert!((a.theta_ddot - 5.0 / b11).abs() < 1e-14);
     assert_eq!(model.eta_star().unwrap(), None);
 }

@@ -78,6 +78,10 @@ impl<'a> ArmResiduals<'a> {
     /// guess). Errors if the record is invalid or `keys` is empty or repeats a key. A channel
     /// whose noise level cannot be estimated (a noise-free or very short record) must get it
     /// from [`ArmResiduals::noise`]; until then evaluating is an error naming the channel.
+    ///
+    /// # Errors
+    /// Those of [`Record::validate`], and [`IdentifyError::InvalidParameter`] for an empty or
+    /// repeated key.
     pub fn new(record: &'a Record, guess: &Arm, keys: &[Parameter]) -> Result<Self, IdentifyError> {
         record.validate()?;
         if keys.is_empty() {
@@ -128,6 +132,9 @@ impl<'a> ArmResiduals<'a> {
         self
     }
 
+    /// Whether every channel has a usable noise level.
+    ///
+    /// # Errors
     /// [`IdentifyError::InvalidParameter`] naming the channel whose noise level is not a
     /// finite positive number.
     pub fn check_noise(&self) -> Result<(), IdentifyError> {
@@ -169,6 +176,10 @@ impl<'a> ArmResiduals<'a> {
     }
 
     /// The simulated (θ, w(L)) of the replayed record for parameters `p` in any scalar type.
+    ///
+    /// # Errors
+    /// [`IdentifyError::Evaluation`] when the model cannot be built for `p` or the replay fails
+    /// (diverges).
     pub fn simulate<T: Scalar>(
         &self,
         p: &ArmParameters<T>,
@@ -239,6 +250,9 @@ impl<'a> ArmResiduals<'a> {
     }
 
     /// The RMS of the unweighted residuals per channel (`theta`, `tip_deflection`) at `p`.
+    ///
+    /// # Errors
+    /// As [`ArmResiduals::simulate`].
     pub fn residual_rms(&self, p: &[f64]) -> Result<Vec<(&'static str, f64)>, IdentifyError> {
         let (theta, tip) = self.simulate(&self.parameters_at(p))?;
         let rms = |s: &[f64], m: &[f64]| {

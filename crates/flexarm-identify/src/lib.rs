@@ -60,6 +60,8 @@
 //! # Ok::<(), IdentifyError>(())
 //! ```
 
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
 mod arm;
 mod error;
 mod lm;

@@ -220,7 +220,8 @@ impl LevenbergMarquardt {
 
     /// Minimizes ½ ‖r(p)‖² from `p0` (projected onto the bounds first).
     ///
-    /// Errors: invalid settings or bounds, `p0` of the wrong length or not finite, residuals
+    /// # Errors
+    /// Invalid settings or bounds, `p0` of the wrong length or not finite, residuals
     /// that cannot be evaluated at the start point ([`IdentifyError::StartFailed`]), and a
     /// problem that returns residuals of varying length or no Jacobian when asked for one. A
     /// fit that stops without converging is not an error: see [`Fit::converged`].

@@ -45,6 +45,10 @@ impl LevenbergMarquardt {
     /// assert_eq!(multi.agreeing, 2);
     /// # Ok::<(), flexarm_identify::IdentifyError>(())
     /// ```
+    ///
+    /// # Errors
+    /// [`IdentifyError::NoStarts`] for no start, and the first start's error when every start
+    /// fails.
     pub fn minimize_multistart<P: LeastSquares + ?Sized>(
         &self,
         problem: &mut P,

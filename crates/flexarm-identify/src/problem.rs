@@ -39,6 +39,12 @@ pub trait LeastSquares {
 
     /// The weighted residuals r(p) (N of them, the same N at every p) and, if `jacobian`,
     /// their Jacobian ∂r/∂p (N rows, P columns).
+    ///
+    /// # Errors
+    /// Whatever the problem reports: the simulator cannot evaluate the model
+    /// ([`IdentifyError::Evaluation`]), a non-finite residual
+    /// ([`IdentifyError::NonFiniteResidual`]), a missing Jacobian
+    /// ([`IdentifyError::MissingJacobian`]).
     fn evaluate(&mut self, p: &[f64], jacobian: bool) -> Result<Evaluation, IdentifyError>;
 }
 

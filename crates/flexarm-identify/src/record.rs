@@ -43,6 +43,9 @@ const COLUMNS: [&str; 4] = ["t", "torque", "theta", "tip_deflection"];
 impl Record {
     /// Reads a record from a CSV file (see [`Record::parse_csv`] for the format); errors name
     /// the file as `path` displays.
+    ///
+    /// # Errors
+    /// [`IdentifyError::Io`] if the file cannot be read, and those of [`Record::parse_csv`].
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Record, IdentifyError> {
         let path = path.as_ref();
         let name = path.display().to_string();
@@ -77,6 +80,13 @@ impl Record {
     /// assert!(e.contains("run.csv: line 3, column `theta`: `x` is not a number"), "{e}");
     /// # Ok::<(), flexarm_identify::IdentifyError>(())
     /// ```
+    ///
+    /// # Errors
+    /// [`IdentifyError::Csv`], [`IdentifyError::MissingColumn`],
+    /// [`IdentifyError::DuplicateColumn`], [`IdentifyError::FieldCount`],
+    /// [`IdentifyError::InvalidNumber`], [`IdentifyError::NonFinite`],
+    /// [`IdentifyError::TooFewRows`], [`IdentifyError::TimeNotIncreasing`] and
+    /// [`IdentifyError::TimeNotUniform`], as above.
     pub fn parse_csv(text: impl AsRef<[u8]>, source_name: &str) -> Result<Record, IdentifyError> {
         parse(text.as_ref(), source_name)
     }
@@ -103,6 +113,9 @@ impl Record {
     }
 
     /// Writes [`Record::to_csv`] to `path`.
+    ///
+    /// # Errors
+    /// [`IdentifyError::Io`] if the file cannot be written.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), IdentifyError> {
         let path = path.as_ref();
         std::fs::write(path, self.to_csv()).map_err(|e| IdentifyError::Io {
@@ -115,6 +128,9 @@ impl Record {
     /// least [`MIN_ROWS`] samples, strictly increasing and uniform t. Errors name the source
     /// `record` and the line each sample would have in [`Record::to_csv`] (sample k on line
     /// k + 2).
+    ///
+    /// # Errors
+    /// As [`Record::parse_csv`] for the checks above (not the parsing ones).
     pub fn validate(&self) -> Result<(), IdentifyError> {
         let n = self.t.len();
         let mut channels: Vec<(&'static str, &[f64])> = vec![

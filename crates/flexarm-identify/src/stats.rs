@@ -134,6 +134,9 @@ impl UncertaintyOptions {
     }
 
     /// The uncertainty of a fit's parameters, from its Jacobian and cost.
+    ///
+    /// # Errors
+    /// As [`UncertaintyOptions::analyze_jacobian`] with the fit's Jacobian.
     pub fn analyze(&self, fit: &Fit) -> Result<Uncertainty, IdentifyError> {
         self.analyze_jacobian(&fit.parameters, &fit.jacobian, fit.cost)
     }
@@ -150,6 +153,12 @@ impl UncertaintyOptions {
     /// s² (JᵀJ)⁻¹ when J has full rank, and otherwise a generalized inverse that gives the
     /// right variance for every parameter outside the null space. A parameter is then also not
     /// identifiable when its std is not finite or its relative std exceeds the threshold.
+    ///
+    /// # Errors
+    /// [`IdentifyError::DimensionMismatch`] for a Jacobian that does not match `values`,
+    /// [`IdentifyError::InvalidParameter`] for a non-finite cost or tolerance,
+    /// [`IdentifyError::NonFiniteResidual`] for a non-finite Jacobian,
+    /// [`IdentifyError::TooFewResiduals`] for no more residuals than parameters.
     pub fn analyze_jacobian(
         &self,
         values: &[f64],

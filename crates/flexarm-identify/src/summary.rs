@@ -63,6 +63,9 @@ pub struct Summary {
 impl Summary {
     /// The summary of `fit` with parameter names `names` (in the fit's order) and the
     /// uncertainty `uncertainty` of that fit; `residual_rms` starts empty.
+    ///
+    /// # Errors
+    /// [`IdentifyError::DimensionMismatch`] if `names` and the fit have different lengths.
     pub fn new(
         names: &[&str],
         fit: &Fit,

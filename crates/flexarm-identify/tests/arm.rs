@@ -26,7 +26,7 @@ impl Controller<f64> for Feedforward {
 
 fn record_of(truth: &Arm) -> Record {
     let model = FlexibleArm::<f64>::new(truth).unwrap();
-    let inertia = model.b11(&[0.0, 0.0]).unwrap();
+    let inertia = model.b11(&[0.0, 0.0]);
     let still = |_t: f64| Reference {
         y: 0.0,
         y_dot: 0.0,

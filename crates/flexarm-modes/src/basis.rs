@@ -81,7 +81,8 @@ impl ModeShapes<f64> {
     /// The first `n` shapes for dimensionless payload M₀ = `mass_ratio`, J₀ = `inertia_ratio`
     /// (`n = 0` gives an empty set: the rigid arm).
     ///
-    /// Errors: those of [`frequency_roots`] ([`ModesError::TooManyModes`] beyond
+    /// # Errors
+    /// Those of [`frequency_roots`] ([`ModesError::TooManyModes`] beyond
     /// [`crate::MAX_MODES`], before any allocation), and [`ModesError::NonFinite`] naming the
     /// mode and quantity if any β, shape coefficient, tip or clamp value, first moment or
     /// curvature integral is not finite (payload ratios too extreme for f64).
@@ -96,7 +97,8 @@ impl<T: Scalar> ModeShapes<T> {
     /// [`crate::lift_root`], and the shapes and integrals are computed in `T` (for f64 this is
     /// [`ModeShapes::new`]).
     ///
-    /// Errors: those of [`frequency_roots`] ([`ModesError::TooManyModes`] beyond
+    /// # Errors
+    /// Those of [`frequency_roots`] ([`ModesError::TooManyModes`] beyond
     /// [`crate::MAX_MODES`], before any allocation), and [`ModesError::NonFinite`] naming the
     /// mode and quantity if any β, shape coefficient, tip or clamp value, first moment or
     /// curvature integral is not finite (payload ratios too extreme for f64).
@@ -244,6 +246,10 @@ impl<T: Scalar> ModeShapes<T> {
     }
     /// Deflection Σ φ_i(ξ) δ_i and its ξ-derivatives at ξ ∈ [0, 1] for modal amplitudes
     /// `delta` (which must have [`ModeShapes::len`] entries).
+    ///
+    /// # Errors
+    /// [`ModesError::InvalidParameter`] if `delta` does not have [`ModeShapes::len`] entries,
+    /// [`ModesError::PositionOutOfRange`] for ξ outside [0, 1].
     pub fn deflection(&self, xi: f64, delta: &[T]) -> Result<ShapeValues<T>, ModesError> {
         if delta.len() != self.len() {
             return Err(ModesError::InvalidParameter {
@@ -276,6 +282,9 @@ impl<T: Scalar> ModeShapes<T> {
 impl ModeShapes<f64> {
     /// The first `n` shapes of `basis` for `beam`: clamped-mass uses the beam's M and J,
     /// clamped-free uses M = J = 0.
+    ///
+    /// # Errors
+    /// As [`ModeShapes::new`].
     pub fn for_beam(beam: &Beam, basis: ModeBasis, n: usize) -> Result<Self, ModesError> {
         match basis {
             ModeBasis::ClampedMass => Self::new(n, beam.mass_ratio(), beam.inertia_ratio()),

@@ -86,6 +86,11 @@ impl Beam {
     /// values. Checked, with the exact expressions the accessors use: ρAL, ρAL³/3 and ρAL²
     /// (finite, > 0), M = M_L/(ρAL) and J = J_L/(ρAL³) (finite), √(EI/(ρAL⁴)) and EI/L³
     /// (finite, > 0).
+    ///
+    /// # Errors
+    /// [`ModesError::InvalidParameter`] for a field out of range (L, ρA, EI finite and > 0; M_L,
+    /// J_L finite and ≥ 0), [`ModesError::DegenerateParameters`] for a derived quantity that is not
+    /// finite or not positive (above).
     pub fn new(p: BeamParameters) -> Result<Self, ModesError> {
         positive("length", p.length)?;
         positive("mass_per_length", p.mass_per_length)?;
@@ -189,6 +194,10 @@ impl Beam {
     }
     /// A copy with the payload mass and inertia multiplied by `factor` (the paper's "double
     /// load" runs use `factor = 2`).
+    ///
+    /// # Errors
+    /// [`ModesError::InvalidParameter`] for a negative or non-finite `factor`, and those of
+    /// [`Beam::new`] for the scaled payload.
     pub fn with_payload_scaled(&self, factor: f64) -> Result<Self, ModesError> {
         non_negative("payload_scale", factor)?;
         Self::new(BeamParameters {

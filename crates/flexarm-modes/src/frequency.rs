@@ -282,7 +282,8 @@ fn check_ratio(field: &'static str, value: f64) -> Result<(), ModesError> {
 /// payloads push the first roots; each sign change is refined by Brent's method to full
 /// precision. A root that falls exactly on a grid point is taken once.
 ///
-/// Errors: [`ModesError::TooManyModes`] for `n` > [`MAX_MODES`] (checked before any
+/// # Errors
+/// [`ModesError::TooManyModes`] for `n` > [`MAX_MODES`] (checked before any
 /// allocation), [`ModesError::InvalidParameter`] for negative or non-finite ratios,
 /// [`ModesError::NonFinite`] if the equation evaluates to NaN (ratios so large that
 /// MJβ⁴ overflows), [`ModesError::RootSearch`] if fewer than `n` roots are found.

@@ -32,6 +32,9 @@ impl ModalTargets {
 
     /// The targets that `beam` itself produces for its first `n_freq` frequencies and
     /// `n_stiff` stiffnesses (used for round-trip checks).
+    ///
+    /// # Errors
+    /// As [`crate::ModalQuantities::for_beam`] for max(`n_freq`, `n_stiff`) modes.
     pub fn of_beam(beam: &Beam, n_freq: usize, n_stiff: usize) -> Result<Self, ModesError> {
         let q = crate::ModalQuantities::for_beam(
             beam,
@@ -178,6 +181,11 @@ fn cost(r: &[f64]) -> f64 {
 /// same (f₁, f₂, k₁, k₂) exactly. Every distinct converged optimum is kept in
 /// [`Identification::candidates`], best first; more figures (a third frequency or stiffness)
 /// remove the ambiguity.
+///
+/// # Errors
+/// [`ModesError::InvalidTarget`] for a non-positive or non-finite length, frequency or stiffness
+/// (or no figures at all), and [`ModesError::IdentificationFailed`] when no start of the search
+/// converges; the errors of the eigenproblem ([`crate::frequency_roots`]) for the payloads tried.
 pub fn identify(targets: &ModalTargets) -> Result<Identification, ModesError> {
     targets.validate()?;
     let cache = &mut ScanCache::default();
@@ -354,6 +362,9 @@ impl Identification {
     /// targets are fixed) is kept and cloned on later calls, so a command that needs the
     /// benchmark arm in several places (its beam, its residuals, each scenario of `paper`)
     /// pays for one identification.
+    ///
+    /// # Errors
+    /// Those of [`identify`] (none for these targets; the tests run it).
     pub fn de_luca_siciliano_1989() -> Result<Self, ModesError> {
         static BENCHMARK: std::sync::OnceLock<Identification> = std::sync::OnceLock::new();
         if let Some(id) = BENCHMARK.get() {
@@ -374,6 +385,9 @@ impl Beam {
     /// on the benchmark arm — does not pay the 1.6 ms of the identification; the test
     /// `the_stored_benchmark_beam_is_the_identified_one` checks that it is
     /// [`identify`]'s result bit for bit.
+    ///
+    /// # Errors
+    /// Those of [`Beam::new`] (none for these stored values).
     pub fn de_luca_siciliano_1989() -> Result<Self, ModesError> {
         Self::new(BeamParameters {
             length: 4.0,

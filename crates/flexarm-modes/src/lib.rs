@@ -25,6 +25,8 @@
 //!
 //! Units are the caller's, consistent. ξ = η/L, and φ' denotes dφ/dξ throughout.
 
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
 mod basis;
 mod beam;
 mod error;

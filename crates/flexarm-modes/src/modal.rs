@@ -61,6 +61,9 @@ impl ModalQuantities {
     /// [`ModalQuantities::new`], or [`ModesError::NonFinite`] naming the first quantity (and
     /// mode) that is not finite and the `[arm]` keys it is computed from. The values are those
     /// of [`ModalQuantities::new`].
+    ///
+    /// # Errors
+    /// [`ModesError::NonFinite`] as above.
     pub fn try_new(beam: &Beam, shapes: &ModeShapes) -> Result<Self, ModesError> {
         let q = Self::new(beam, shapes);
         let columns: [(&str, &[f64], &[&'static str]); 6] = [
@@ -100,6 +103,9 @@ impl ModalQuantities {
 
     /// The first `n` modal quantities of `beam` in `basis` (errors as
     /// [`ModeShapes::for_beam`] and [`ModalQuantities::try_new`]).
+    ///
+    /// # Errors
+    /// As [`ModeShapes::for_beam`] and [`ModalQuantities::try_new`].
     pub fn for_beam(beam: &Beam, basis: ModeBasis, n: usize) -> Result<Self, ModesError> {
         Self::try_new(beam, &ModeShapes::for_beam(beam, basis, n)?)
     }

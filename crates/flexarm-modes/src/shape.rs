@@ -216,6 +216,10 @@ impl ModeShape<f64> {
     /// conditions then hold to round-off. Errors on non-finite or non-positive `beta`, or
     /// negative / non-finite ratios, and with [`ModesError::NonFinite`] if the shape's
     /// coefficients or its tip or clamp values are not finite (ratios too extreme for f64).
+    ///
+    /// # Errors
+    /// [`ModesError::InvalidParameter`] for a non-finite or non-positive `beta` or a negative or
+    /// non-finite ratio, [`ModesError::NonFinite`] as above.
     pub fn new(beta: f64, mass_ratio: f64, inertia_ratio: f64) -> Result<Self, ModesError> {
         if !(beta.is_finite() && beta > 0.0) {
             return Err(ModesError::InvalidParameter {
@@ -314,6 +318,9 @@ impl<T: Scalar> ModeShape<T> {
     }
 
     /// φ, φ', φ'', φ''' (derivatives in ξ) at ξ ∈ [0, 1]; errors outside [0, 1].
+    ///
+    /// # Errors
+    /// [`ModesError::PositionOutOfRange`] for ξ outside [0, 1].
     pub fn eval(&self, xi: f64) -> Result<ShapeValues<T>, ModesError> {
         if !(0.0..=1.0).contains(&xi) {
             return Err(ModesError::PositionOutOfRange { xi });
@@ -322,6 +329,9 @@ impl<T: Scalar> ModeShape<T> {
     }
 
     /// φ(ξ) at ξ ∈ [0, 1]; errors outside [0, 1].
+    ///
+    /// # Errors
+    /// [`ModesError::PositionOutOfRange`] for ξ outside [0, 1].
     pub fn value(&self, xi: f64) -> Result<T, ModesError> {
         self.eval(xi).map(|v| v.value)
     }

@@ -132,11 +132,11 @@ fn friction_and_damping_close_the_energy_balance() {
         .settings(settings(3.0, DOP853))
         .run()
         .unwrap();
-    let e0 = damped.energy(&x0[..6]).unwrap();
+    let e0 = damped.energy(&x0[..6]);
     let (mut worst, mut friction_work) = (0.0f64, 0.0f64);
     for k in 0..sim.record.len() {
         let x = sim.record.state_at(k).unwrap();
-        let e = damped.energy(&x[..6]).unwrap();
+        let e = damped.energy(&x[..6]);
         let balance = e - e0 - (x[6] - x[7] - x[8]);
         worst = worst.max(balance.abs());
         friction_work = x[7];
@@ -336,7 +336,7 @@ fn a_closure_sweep_of_a_custom_law_equals_single_runs() {
     let build = |kw: f64| -> Result<(FlexibleArm<f64>, TipRate), flexarm_sim::SimError> {
         let model = model();
         let law = TipRate {
-            b_hat: model.b11(&[0.0, 0.0])?,
+            b_hat: model.b11(&[0.0, 0.0]),
             kw,
             tip: model.tip_values().iter().copied().collect(),
         };

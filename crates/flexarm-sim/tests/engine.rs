@@ -99,10 +99,10 @@ fn free_undamped_motion_conserves_energy() {
         &settings,
     )
     .unwrap();
-    let e0 = plant.energy(&x0).unwrap();
+    let e0 = plant.energy(&x0);
     let mut worst: f64 = 0.0;
     for k in 0..sim.record.len() {
-        let e = plant.energy(sim.record.state_at(k).unwrap()).unwrap();
+        let e = plant.energy(sim.record.state_at(k).unwrap());
         worst = worst.max(((e - e0) / e0).abs());
     }
     assert!(worst < 1e-8, "relative energy drift {worst}");

@@ -69,7 +69,7 @@ fn excited_state(m: usize) -> Vec<f64> {
 /// with the rigid mode's (c + t d).
 fn analytic_free_vibration(plant: &FlexibleArm<f64>, x0: &[f64], t: f64) -> Vec<f64> {
     let m = plant.modes();
-    let b0 = plant.inertia(&vec![0.0; m]).unwrap();
+    let b0 = plant.inertia(&vec![0.0; m]);
     let mut kf = DMatrix::zeros(m + 1, m + 1);
     for i in 0..m {
         kf[(i + 1, i + 1)] = plant.stiffness()[i];
@@ -212,7 +212,7 @@ fn the_undamped_linear_arm_keeps_its_energy_with_200_modes() {
     let m = 200;
     let plant = arm(m, 0.0, 0.0);
     let x0 = excited_state(m);
-    let e0 = plant.energy(&x0).unwrap();
+    let e0 = plant.energy(&x0);
     let x = free_run(
         &plant,
         &x0,
@@ -222,7 +222,7 @@ fn the_undamped_linear_arm_keeps_its_energy_with_200_modes() {
             ..Settings::default()
         },
     );
-    let e1 = plant.energy(&x).unwrap();
+    let e1 = plant.energy(&x);
     let drift = (e1 / e0 - 1.0).abs();
     // Measured 3e-14 (round-off of the modal transformations, which do not accumulate: the
     // modal state itself is propagated by |e^{iωh}| = 1 exactly).

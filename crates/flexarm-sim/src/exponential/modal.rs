@@ -63,7 +63,7 @@ impl ModalForm {
     pub(crate) fn new<T: Scalar>(arm: &FlexibleArm<T>) -> Result<Self, String> {
         let m = arm.modes();
         let zeros = vec![T::zero(); m];
-        let b = to_f64(arm.b11(&zeros).map_err(|e| e.to_string())?);
+        let b = to_f64(arm.b11(&zeros));
         let v = |d: &DVector<T>| d.iter().map(|x| to_f64(*x)).collect::<Vec<f64>>();
         let b12 = v(arm.b12());
         let k = v(arm.stiffness());

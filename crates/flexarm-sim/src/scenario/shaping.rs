@@ -106,7 +106,7 @@ fn vibration(
             let lin = model.linearize(0.0).map_err(|e| e.to_string())?;
             let n = lin.a.nrows();
             let m = n / 2 - 1;
-            let b_hat = model.b11(&vec![0.0; m]).map_err(|e| e.to_string())?;
+            let b_hat = model.b11(&vec![0.0; m]);
             let mut a = lin.a.clone();
             // u = −b̂(k_p θ + k_v θ̇) at rest.
             for i in 0..n {
