@@ -229,7 +229,7 @@ impl<T: Scalar> FlexibleArm<T> {
     }
 
     /// End-point position p = R(θ)·[L, w(L)]ᵀ = (L cos θ − w_e sin θ, L sin θ + w_e cos θ)
-    /// with w_e = Φ_eᵀδ (DESIGN §3), at state x.
+    /// with w_e = Φ_eᵀδ (docs/ARCHITECTURE.md, §Conventions), at state x.
     ///
     /// # Panics
     /// If `x` does not have 2m + 2 entries.
