@@ -96,6 +96,13 @@ impl Record {
     /// assert!(e.contains("run.csv: line 3, column `theta`: `x` is not a number"), "{e}");
     /// # Ok::<(), flexarm_identify::IdentifyError>(())
     /// ```
+    ///
+    /// # Errors
+    /// [`IdentifyError::Csv`], [`IdentifyError::MissingColumn`],
+    /// [`IdentifyError::DuplicateColumn`], [`IdentifyError::FieldCount`],
+    /// [`IdentifyError::InvalidNumber`], [`IdentifyError::NonFinite`],
+    /// [`IdentifyError::TooFewRows`], [`IdentifyError::TimeNotIncreasing`] and
+    /// [`IdentifyError::TimeNotUniform`], as above.
     pub fn parse_csv(text: impl AsRef<[u8]>, source_name: &str) -> Result<Record, IdentifyError> {
         parse(text.as_ref(), source_name)
     }
@@ -122,6 +129,9 @@ impl Record {
     }
 
     /// Writes [`Record::to_csv`] to `path`.
+    ///
+    /// # Errors
+    /// [`IdentifyError::Io`] if the file cannot be written.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), IdentifyError> {
         let path = path.as_ref();
         std::fs::write(path, self.to_csv()).map_err(|e| IdentifyError::Io {
@@ -134,6 +144,9 @@ impl Record {
     /// least [`MIN_ROWS`] samples, strictly increasing and uniform t. Errors name the source
     /// `record` and the line each sample would have in [`Record::to_csv`] (sample k on line
     /// k + 2).
+    ///
+    /// # Errors
+    /// As [`Record::parse_csv`] for the checks above (not the parsing ones).
     pub fn validate(&self) -> Result<(), IdentifyError> {
         let n = self.t.len();
         let mut channels: Vec<(&'static str, &[f64])> = vec![
