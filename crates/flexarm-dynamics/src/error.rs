@@ -4,6 +4,9 @@ use flexarm_modes::ModesError;
 use std::fmt::Write as _;
 
 /// `` `key` = value, … `` for the [`DynamicsError::NonFinite`] message.
+///
+/// This is the same helper as `flexarm-modes`' (and so is `list_keys`). It is kept private in
+/// each crate rather than exported from `flexarm-modes` as API.
 fn list_parameters(parameters: &[(&'static str, f64)]) -> String {
     let mut s = String::new();
     for (i, (k, v)) in parameters.iter().enumerate() {

@@ -332,7 +332,7 @@ impl<'a> GammaScan<'a> {
         let mut bound = 0.0;
         for (j, shape) in self.model.shapes().shapes().iter().enumerate() {
             let b = shape.beta();
-            let v = shape.eval(xi).unwrap_or_default();
+            let v = shape.eval(xi).expect("ξ = a/n lies in [0, 1]");
             let y = [
                 v.value,
                 v.slope / b,
@@ -401,6 +401,8 @@ impl FlexibleArm<f64> {
     fn scan_zeros(&self, first_only: bool) -> Vec<f64> {
         let l = self.arm().beam().length();
         let n = 400 * (self.m + 1);
+        // NaN, not a panic, if rounding puts a grid point a hair beyond L: the sign test then
+        // skips that point.
         let gamma = |eta: f64| self.gamma(eta).unwrap_or(f64::NAN);
         let mut scan = GammaScan::new(self, n);
         let mut zeros = Vec::new();

@@ -1,7 +1,7 @@
 //! Plant wrappers that compose around any [`Plant`]: torque saturation, hub friction, a
 //! first-order actuator and a payload change at a given time (a grasp).
 //!
-//! Each keeps the inner plant's [`ArmKinematics`] (the arm's states stay first), so the
+//! Each keeps the inner plant's [`ArmKinematics`](crate::ArmKinematics) (the arm's states stay first), so the
 //! simulator still records the link's output and tip. They nest:
 //!
 //! ```
@@ -360,7 +360,7 @@ impl<P> PlantWrapper for PayloadChange<P> {
     {
         self.before.transforms_torque() || self.after.transforms_torque()
     }
-    /// [t_g].
+    /// Only the switch time t_g.
     fn breakpoints<T: Scalar>(&self) -> &[f64]
     where
         P: Plant<T>,

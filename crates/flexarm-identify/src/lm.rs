@@ -7,6 +7,12 @@
 //! simulation that diverges for a trial point is routine in identification). Our problems
 //! are small (P ≤ 6 parameters, N ≤ 20 000 residuals), so a MINPACK-style implementation is
 //! short.
+//!
+//! `flexarm-modes` has a second Levenberg–Marquardt: the projected, two-parameter refinement in
+//! its `identify`, which fits the payload (M, J) to the modal figures. It cannot use this one,
+//! because the modes crate sits below this crate in the dependency graph. Moving this solver
+//! down into the modes crate would not help either: that fit is a 2 × 2 problem with an active
+//! set on J = 0, and its iteration fixes the reported identification of the benchmark arm.
 
 use crate::error::check_finite_nonnegative;
 use crate::{Evaluation, IdentifyError, LeastSquares};

@@ -3,6 +3,10 @@
 use std::fmt::Write as _;
 
 /// `key = value, key = value` for the [`ModesError::DegenerateParameters`] message.
+///
+/// `flexarm-dynamics` has its own copy of this helper and of `list_keys`. They are kept
+/// separate on purpose: sharing them would make a private formatting helper public API of
+/// this crate, just to save eight lines.
 fn list_parameters(parameters: &[(&'static str, f64)]) -> String {
     let mut s = String::new();
     for (i, (k, v)) in parameters.iter().enumerate() {

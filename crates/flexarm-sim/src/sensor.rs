@@ -19,6 +19,18 @@ use std::collections::VecDeque;
 
 /// A measurement map from the plant state x(t_k) to what the controller sees. One required
 /// method.
+///
+/// A sensor given to [`crate::SimulationBuilder::sensor`] receives the plant's **whole**
+/// state: for an arm plant with more modes than the controller's model, (θ, δ₁ … δ_M, θ̇,
+/// δ̇₁ … δ̇_M, further states such as an actuator's) with the plant's M modes, not the
+/// controller's m. Reducing it to what the controller expects is then the sensor's job (chain
+/// a [`ModalTruncation`], as scenario files do). Without a sensor the simulator inserts that
+/// truncation itself when the controller declares a smaller state
+/// ([`flexarm_control::Controller::state_dim`]); [`Sensor::output_dim`] must equal the
+/// controller's state size when it declares one, which the builder checks before the run.
+/// `measure` is called once per sample instant t_k, right before the controller's `torque`
+/// at t_k, and once more when a run that stops records its last state (as the controller's
+/// `torque` is, see [`flexarm_control::Controller`]).
 pub trait Sensor<T: Scalar> {
     /// Writes the measurement of state `x` at time `t` (s) into `y` (cleared first).
     fn measure(&mut self, t: f64, x: &[T], y: &mut Vec<T>);
@@ -124,6 +136,11 @@ impl<T: Scalar> Sensor<T> for EncoderQuantization {
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-known generator, so that seeded streams
 /// are reproducible from the seed alone on every platform (no `rand` dependency for one
 /// uniform stream).
+///
+/// `flexarm-identify` draws the noise of `flexarm record` from rand's ChaCha8 instead. The two
+/// generators stay apart because each fixes the outputs that users keep: a seeded
+/// `[sensor] noise_std` run, and a seeded record. Switching either one to the other generator
+/// would change those numbers for the same seed.
 pub(crate) fn splitmix64(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;

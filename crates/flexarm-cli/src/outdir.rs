@@ -298,7 +298,7 @@ impl OutputDir {
     /// Writes `contents` to the file `name` of the temporary directory, directly: nothing reads
     /// that directory before [`OutputDir::publish`] renames it into place whole, so a file
     /// written there needs neither a temporary name and rename of its own
-    /// ([`flexarm_sim::io::write_atomic`]) nor an `fsync` (see the module docs: the rename
+    /// ([`flexarm::sim::io::write_atomic`]) nor an `fsync` (see the module docs: the rename
     /// keeps the output from ever mixing two runs; durability across a power loss is not
     /// promised).
     pub fn write(&self, name: impl AsRef<Path>, contents: impl AsRef<[u8]>) -> std::io::Result<()> {

@@ -2,9 +2,9 @@
 //! which keeps the argument parsing and the simulation commands).
 
 use super::{arm_keys, arm_label, describe, in_file, load_arm, AnyResult, MAX_ANALYSIS_MODES};
-use crate::bode;
 use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
-use flexarm::outdir::{OutputDir, Policy};
+use flexarm_cli::outdir::{OutputDir, Policy};
+use flexarm_plot::bode;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! sampled loop over (η, T_s), binned by sign and decade, with the continuous-time boundary and
 //! marked points overlaid.
 
-use crate::analysis::StabilityMap;
+use flexarm_analysis::StabilityMap;
 use plotters::prelude::*;
 
 /// The bins of σ (1/s): upper bounds, colour and legend text. Blues decay, reds grow.

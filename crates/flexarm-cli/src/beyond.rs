@@ -3,10 +3,10 @@
 //! sampled (1 ms zero-order hold) loops, and the paper's η = 0.9 ft run extended beyond its 4 s
 //! horizon. Every number is computed by this run.
 
-use crate::analysis::{sampled_zeros, ExactArm, Output, SampledLoop, StabilityMap};
-use crate::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
-use crate::dynamics::{Arm, FlexibleArm};
-use crate::sim::{Scenario, Termination};
+use flexarm::analysis::{sampled_zeros, ExactArm, Output, SampledLoop, StabilityMap};
+use flexarm::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
+use flexarm::dynamics::{Arm, FlexibleArm};
+use flexarm::sim::{Scenario, Termination};
 use std::fmt::Write as _;
 
 /// A law of the sampled-data table.

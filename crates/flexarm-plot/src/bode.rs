@@ -2,9 +2,9 @@
 //! torque, for m-mode linearizations (flexarm-dynamics) and the exact beam (flexarm-analysis),
 //! as CSV and SVG.
 
-use flexarm::analysis::response::{frequency_response, modal_transfer, ResponsePoint};
-use flexarm::analysis::{ExactArm, Output};
-use flexarm::dynamics::{Arm, FlexibleArm};
+use flexarm_analysis::response::{frequency_response, modal_transfer, ResponsePoint};
+use flexarm_analysis::{ExactArm, Output};
+use flexarm_dynamics::{Arm, FlexibleArm};
 use plotters::prelude::*;
 
 /// One model's response: its column prefix (`exact`, `m2`, …) and the points.

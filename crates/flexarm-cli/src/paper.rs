@@ -1,12 +1,12 @@
 //! The reproduction of §5 of the paper: the nine simulation runs, figures 3–19 and the report.
 
-use crate::analysis::StabilityMap;
-use crate::figures::{Figure, Series};
-use crate::heatmap::StabilityFigure;
-use flexarm_dynamics::{Arm, FlexibleArm};
-use flexarm_modes::{Identification, ModalQuantities, ModalTargets, ModeBasis};
-use flexarm_sim::io::{write_atomic, write_run};
-use flexarm_sim::{Metrics, Scenario, Simulation, Termination};
+use flexarm::analysis::StabilityMap;
+use flexarm::dynamics::{Arm, FlexibleArm};
+use flexarm::modes::{Identification, ModalQuantities, ModalTargets, ModeBasis};
+use flexarm::sim::io::{write_atomic, write_run};
+use flexarm::sim::{Metrics, Scenario, Simulation, Termination};
+use flexarm_plot::figures::{Figure, Series};
+use flexarm_plot::heatmap::StabilityFigure;
 use std::error::Error;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,38 +16,38 @@ type AnyResult<T> = Result<T, Box<dyn Error>>;
 
 /// The paper's runs, as shipped in `scenarios/` (compiled in, so `flexarm paper` runs anywhere).
 pub const SCENARIOS: [(&str, &str); 9] = [
-    ("pd", include_str!("../scenarios/pd.toml")),
+    ("pd", include_str!("../../../scenarios/pd.toml")),
     (
         "pd_feedforward",
-        include_str!("../scenarios/pd_feedforward.toml"),
+        include_str!("../../../scenarios/pd_feedforward.toml"),
     ),
     (
         "joint_inversion",
-        include_str!("../scenarios/joint_inversion.toml"),
+        include_str!("../../../scenarios/joint_inversion.toml"),
     ),
     (
         "joint_inversion_double_load",
-        include_str!("../scenarios/joint_inversion_double_load.toml"),
+        include_str!("../../../scenarios/joint_inversion_double_load.toml"),
     ),
     (
         "joint_inversion_open_loop",
-        include_str!("../scenarios/joint_inversion_open_loop.toml"),
+        include_str!("../../../scenarios/joint_inversion_open_loop.toml"),
     ),
     (
         "joint_inversion_double_load_damped",
-        include_str!("../scenarios/joint_inversion_double_load_damped.toml"),
+        include_str!("../../../scenarios/joint_inversion_double_load_damped.toml"),
     ),
     (
         "joint_inversion_open_loop_damped",
-        include_str!("../scenarios/joint_inversion_open_loop_damped.toml"),
+        include_str!("../../../scenarios/joint_inversion_open_loop_damped.toml"),
     ),
     (
         "point_inversion_0p9",
-        include_str!("../scenarios/point_inversion_0p9.toml"),
+        include_str!("../../../scenarios/point_inversion_0p9.toml"),
     ),
     (
         "point_inversion_2p0",
-        include_str!("../scenarios/point_inversion_2p0.toml"),
+        include_str!("../../../scenarios/point_inversion_2p0.toml"),
     ),
 ];
 
@@ -623,7 +623,7 @@ fn tip(m: &Metrics) -> f64 {
     m.max_tip_x_error.unwrap_or(f64::NAN)
 }
 
-fn series(run: &Run, f: impl Fn(&flexarm_sim::Record, usize) -> f64) -> Vec<(f64, f64)> {
+fn series(run: &Run, f: impl Fn(&flexarm::sim::Record, usize) -> f64) -> Vec<(f64, f64)> {
     let r = &run.sim.record;
     (0..r.len()).map(|k| (r.t[k], f(r, k))).collect()
 }

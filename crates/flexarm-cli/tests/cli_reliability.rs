@@ -5,6 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// The workspace root: the binary runs there, so that the repository's relative paths
+/// (`scenarios/…`, `examples/…`) resolve as they do for a user in a checkout.
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
 const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
 
 /// A short completed run.
@@ -31,6 +35,7 @@ fn flexarm(args: &[&str]) -> Output {
 fn flexarm_env(args: &[&str], env: &[(&str, &str)]) -> Output {
     let start = Instant::now();
     let out = Command::new(BIN)
+        .current_dir(ROOT)
         .args(args)
         .envs(env.iter().copied())
         .stdin(Stdio::null())
@@ -226,9 +231,9 @@ fn sweep_exit_codes_0_1_and_3() {
 
 #[test]
 fn exit_code_helpers() {
-    assert_eq!(flexarm::exit::paper(0), 0);
-    assert_eq!(flexarm::exit::paper(1), 4);
-    assert_eq!(flexarm::exit::sweep(&[]), 0);
+    assert_eq!(flexarm_cli::exit::paper(0), 0);
+    assert_eq!(flexarm_cli::exit::paper(1), 4);
+    assert_eq!(flexarm_cli::exit::sweep(&[]), 0);
 }
 
 #[test]
@@ -401,6 +406,7 @@ fn the_current_directory_is_never_replaced() {
     let t = Scratch::new("cwd");
     let scenario = t.file("s.toml", SHORT);
     let o = Command::new(BIN)
+        .current_dir(ROOT)
         .args(["run", s(&scenario), "--out", ".", "--force"])
         .current_dir(&t.0)
         .output()
@@ -429,6 +435,7 @@ fn wait_with_limit(child: &mut std::process::Child, limit: Duration) -> std::pro
 /// second, sends `signal` and returns the exit status and stderr.
 fn interrupt(args: &[&str], scratch: &Path, signal: &str) -> (std::process::ExitStatus, String) {
     let mut child = Command::new(BIN)
+        .current_dir(ROOT)
         .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::null())

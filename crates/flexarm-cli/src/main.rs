@@ -1,15 +1,13 @@
 //! The `flexarm` command: analyses of one-link flexible arms (De Luca & Siciliano 1989).
 
-mod bode;
-
 use clap::{Parser, Subcommand};
 use flexarm::dynamics::{Arm, DynamicsError};
-use flexarm::exit;
 use flexarm::modes::{Identification, ModalQuantities};
-use flexarm::outdir::{OutputDir, Policy};
 use flexarm::sim::io::write_run_fresh;
 use flexarm::sim::scenario::read_arm;
 use flexarm::sim::{Scenario, Termination};
+use flexarm_cli::exit;
+use flexarm_cli::outdir::{OutputDir, Policy};
 use std::cell::RefCell;
 use std::fmt::Display;
 use std::io::Write as _;
@@ -255,7 +253,7 @@ enum SweepAction {
 
 fn main() -> ExitCode {
     install_panic_hook();
-    if let Err(e) = flexarm::outdir::install_signal_handler() {
+    if let Err(e) = flexarm_cli::outdir::install_signal_handler() {
         eprintln!("flexarm: warning: cannot install the signal handler ({e}); an interrupt may leave temporary output behind");
     }
     // Usage errors exit with clap's code 2 here.
@@ -285,7 +283,7 @@ fn install_panic_hook() {
             .location()
             .map(|l| format!(" (at {}:{})", l.file(), l.line()))
             .unwrap_or_default();
-        flexarm::outdir::remove_all_in_progress(false);
+        flexarm_cli::outdir::remove_all_in_progress(false);
         eprintln!("flexarm: internal error: {message}{at} (please report)");
         std::process::exit(exit::INTERNAL.into());
     }));
@@ -373,7 +371,8 @@ fn run(cli: Cli) -> AnyResult<u8> {
             animate,
         } => run_scenario(&scenario, &out, Policy::from_force(force), animate),
         Command::Animate { run_dir, out } => {
-            let html = flexarm::animate::animation_html(&run_dir, &run_dir.display().to_string())?;
+            let html =
+                flexarm_plot::animate::animation_html(&run_dir, &run_dir.display().to_string())?;
             let file = out.unwrap_or_else(|| run_dir.join("animation.html"));
             flexarm::sim::io::write_atomic(&file, html.as_bytes())
                 .map_err(|e| format!("cannot write `{}`: {e}", file.display()))?;
@@ -382,7 +381,7 @@ fn run(cli: Cli) -> AnyResult<u8> {
         }
         Command::Paper { out } => run_paper(&out),
         Command::Plot { run_dir } => {
-            let figures = flexarm::plot::plot(&run_dir)?;
+            let figures = flexarm_plot::plot::plot(&run_dir)?;
             for (name, svg) in &figures {
                 flexarm::sim::io::write_atomic(&run_dir.join(name), svg.as_bytes())
                     .map_err(|e| format!("cannot write into `{}`: {e}", run_dir.display()))?;
@@ -514,7 +513,7 @@ fn run_sweep(
 fn run_paper(out: &Path) -> AnyResult<u8> {
     let start = std::time::Instant::now();
     let dir = OutputDir::prepare(out, Policy::Replace)?;
-    let rep = flexarm::paper::Reproduction::compute(|r| {
+    let rep = flexarm_cli::paper::Reproduction::compute(|r| {
         let m = r.metrics();
         let how = match r.divergence_time() {
             Some(t) => format!("diverged at t = {t:.3} s (expected)"),
@@ -534,7 +533,7 @@ fn run_paper(out: &Path) -> AnyResult<u8> {
     let claims = rep.claims();
     let reproduced = claims
         .iter()
-        .filter(|c| c.verdict == flexarm::paper::Verdict::Reproduced)
+        .filter(|c| c.verdict == flexarm_cli::paper::Verdict::Reproduced)
         .count();
     say!(
         "wrote figures 3-19, the two stability maps and REPORT.md into {} ({reproduced} of {} claims reproduced) in {:.2} s",
@@ -558,21 +557,24 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
         None => None,
     };
     let dir = OutputDir::prepare(out, policy)?;
-    let rows = flexarm::compare::compare(arm.as_ref()).map_err(|e| in_file(&label, e))?;
+    let rows = flexarm_cli::compare::compare(arm.as_ref()).map_err(|e| in_file(&label, e))?;
     let write = |name: &str, text: &str| {
         dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))
     };
-    write("compare.md", &flexarm::compare::markdown(&rows, &label))?;
-    write("compare.csv", &flexarm::compare::csv(&rows))?;
-    write("compare.svg", &flexarm::compare::figure(&rows).to_svg()?)?;
+    write("compare.md", &flexarm_cli::compare::markdown(&rows, &label))?;
+    write("compare.csv", &flexarm_cli::compare::csv(&rows))?;
+    write(
+        "compare.svg",
+        &flexarm_cli::compare::figure(&rows).to_svg()?,
+    )?;
     dir.publish()?;
     say!(
         "{}: {} runs ({} laws x {} payload scales) in {:.2} s",
         out.display(),
         rows.len(),
-        rows.len() / flexarm::compare::PAYLOAD_SCALES.len(),
-        flexarm::compare::PAYLOAD_SCALES.len(),
+        rows.len() / flexarm_cli::compare::PAYLOAD_SCALES.len(),
+        flexarm_cli::compare::PAYLOAD_SCALES.len(),
         start.elapsed().as_secs_f64()
     );
     Ok(())
@@ -592,7 +594,7 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     // A progress bar on a terminal for runs of more than about a second of work.
     let samples = scenario.settings.periods() + 1;
     let long = samples as f64 * (scenario.plant_arm.modes() as f64 + 4.0) > 2e5;
-    let mut progress = flexarm::progress::ProgressObserver::new(
+    let mut progress = flexarm_cli::progress::ProgressObserver::new(
         samples,
         long && std::io::IsTerminal::is_terminal(&std::io::stderr()),
     );
@@ -617,7 +619,7 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     write_run_fresh(dir.path(), &sim).map_err(cannot_write)?;
     dir.write("scenario.toml", &text).map_err(cannot_write)?;
     if animate {
-        let html = flexarm::animate::animation_html(dir.path(), &out.display().to_string())?;
+        let html = flexarm_plot::animate::animation_html(dir.path(), &out.display().to_string())?;
         dir.write("animation.html", &html).map_err(cannot_write)?;
     }
     dir.publish()?;

@@ -1,6 +1,6 @@
 //! The exit codes of the `flexarm` command (also listed in the README).
 
-use flexarm_sim::sweep::SweepRow;
+use flexarm::sim::sweep::SweepRow;
 
 /// Everything went as expected.
 pub const OK: u8 = 0;

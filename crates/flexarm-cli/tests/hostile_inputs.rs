@@ -18,6 +18,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+/// The workspace root: the binary runs there, so that the repository's relative paths
+/// (`scenarios/…`, `examples/…`) resolve as they do for a user in a checkout.
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
 const BIN: &str = env!("CARGO_BIN_EXE_flexarm");
 const LIMIT: Duration = Duration::from_secs(30);
 const THREADS: usize = 2;
@@ -694,6 +698,7 @@ fn check(case: &Case, index: usize, scratch: &Path) -> Result<(), String> {
     let stderr_path = dir.join("stderr");
     let start = Instant::now();
     let mut child = Command::new(BIN)
+        .current_dir(ROOT)
         .args(&args)
         .stdin(Stdio::null())
         .stdout(std::fs::File::create(&stdout_path).map_err(|e| e.to_string())?)

@@ -5,6 +5,10 @@ use flexarm::dynamics::{Arm, FlexibleArm};
 use std::path::PathBuf;
 use std::process::Command;
 
+/// The workspace root: the binary runs there, so that the repository's relative paths
+/// (`scenarios/…`, `examples/…`) resolve as they do for a user in a checkout.
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
 /// A run directory and scenario file of its own, removed on drop.
 struct Case(PathBuf);
 
@@ -19,6 +23,7 @@ impl Case {
     /// Runs the scenario into `out/`; returns (exit code, stderr).
     fn run(&self) -> (i32, String) {
         let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+            .current_dir(ROOT)
             .arg("run")
             .arg(self.0.join("s.toml"))
             .arg("--out")

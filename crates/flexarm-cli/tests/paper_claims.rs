@@ -1,7 +1,7 @@
 //! One test per claim of §5 of the paper, on our model, with tolerances taken from the claim.
 
 use flexarm::dynamics::{Arm, FlexibleArm};
-use flexarm::paper::run_scenario;
+use flexarm_cli::paper::run_scenario;
 
 fn metrics(name: &str) -> flexarm::sim::Metrics {
     let run = run_scenario(name).unwrap();
@@ -132,10 +132,10 @@ fn identified_arm_reproduces_the_stated_figures_within_two_percent() {
 #[test]
 fn beyond_the_paper_section() {
     let arm = flexarm::dynamics::Arm::de_luca_siciliano_1989().unwrap();
-    let text = include_str!("../scenarios/point_inversion_0p9.toml");
+    let text = include_str!("../../../scenarios/point_inversion_0p9.toml");
     let model = flexarm::dynamics::FlexibleArm::new(&arm).unwrap();
-    let maps = flexarm::beyond::stability_maps(&model).unwrap();
-    let s = flexarm::beyond::section(&arm, text, Ok((&maps.0, &maps.1)));
+    let maps = flexarm_cli::beyond::stability_maps(&model).unwrap();
+    let s = flexarm_cli::beyond::section(&arm, text, Ok((&maps.0, &maps.1)));
     // η* column of the table, m = 2 … 200: decreasing, m·η* within 3.6 … 3.8 ft.
     let rows: Vec<(f64, f64)> = s
         .lines()

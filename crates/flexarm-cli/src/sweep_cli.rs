@@ -2,8 +2,8 @@
 //! and the sweep figure both the whole and the merged sweep draw (so they are identical).
 
 use super::{in_file, AnyResult};
-use flexarm::figures::{Figure, Series};
-use flexarm::outdir::{OutputDir, Policy};
+use flexarm_cli::outdir::{OutputDir, Policy};
+use flexarm_plot::figures::{Figure, Series};
 use std::path::{Path, PathBuf};
 
 /// `I/N` with 1 ≤ I ≤ N.
@@ -404,5 +404,5 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
         meta.of,
         lines.len()
     );
-    Ok(flexarm::exit::OK)
+    Ok(flexarm_cli::exit::OK)
 }

@@ -3,11 +3,11 @@
 
 use super::{arm_label, in_file, load_arm, AnyResult};
 use flexarm::dynamics::Parameter;
-use flexarm::figures::{Figure, Series};
-use flexarm::outdir::{OutputDir, Policy};
-use flexarm_identify::{
+use flexarm::identify::{
     ArmResiduals, LevenbergMarquardt, NotIdentifiable, Record, Summary, UncertaintyOptions,
 };
+use flexarm_cli::outdir::{OutputDir, Policy};
+use flexarm_plot::figures::{Figure, Series};
 use std::path::{Path, PathBuf};
 
 /// Options of `flexarm identify`.
@@ -244,7 +244,7 @@ fn write_outputs(
     policy: Policy,
     json: &str,
     problem: &ArmResiduals<'_>,
-    fit: &flexarm_identify::Fit,
+    fit: &flexarm::identify::Fit,
     record: &Record,
 ) -> AnyResult<()> {
     let dir = OutputDir::prepare(out, policy)?;

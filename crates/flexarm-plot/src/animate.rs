@@ -97,7 +97,7 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
 ///
 /// ```no_run
 /// // After `flexarm run scenario.toml --out run`:
-/// let html = flexarm::animate::animation_html(std::path::Path::new("run"), "my run")?;
+/// let html = flexarm_plot::animate::animation_html(std::path::Path::new("run"), "my run")?;
 /// std::fs::write("run/animation.html", html).map_err(|e| e.to_string())?;
 /// # Ok::<(), String>(())
 /// ```

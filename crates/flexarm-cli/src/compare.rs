@@ -6,9 +6,9 @@
 //! `[trajectory] shaper`, `[controller] kind`), 2 s longer than its reference (shaping
 //! included), so every number is produced by the run, none typed in.
 
-use crate::figures::{Figure, Series};
-use flexarm_dynamics::Arm;
-use flexarm_sim::{Scenario, Simulation, Termination};
+use flexarm::dynamics::Arm;
+use flexarm::sim::{Scenario, Simulation, Termination};
+use flexarm_plot::figures::{Figure, Series};
 use std::fmt::Write as _;
 
 /// One law of the table: its name, the `[controller]` table and the shaper.
@@ -109,10 +109,10 @@ fn arm_table(arm: &Arm) -> String {
 /// Runs every law at every payload scale on `arm` (None: the benchmark arm), in parallel.
 ///
 /// ```no_run
-/// let rows = flexarm::compare::compare(None).map_err(|e| e.to_string())?;
+/// let rows = flexarm_cli::compare::compare(None).map_err(|e| e.to_string())?;
 /// let stable = rows.iter().find(|r| r.law == "stable inversion, tip" && r.payload_scale == 1.0);
 /// assert!(stable.is_some_and(|r| r.max_tip_error < 1.5e-3));
-/// print!("{}", flexarm::compare::markdown(&rows, "benchmark arm"));
+/// print!("{}", flexarm_cli::compare::markdown(&rows, "benchmark arm"));
 /// # Ok::<(), String>(())
 /// ```
 pub fn compare(arm: Option<&Arm>) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
@@ -140,7 +140,7 @@ fn run_one(head: &str, tip: f64, law: &Law, scale: f64) -> Result<Row, Box<dyn s
         "{head}[plant]\npayload_scale = {scale:?}\n[trajectory]\n{shaper}[controller]\n{controller}\n"
     );
     let mut scenario = Scenario::from_toml(&base, "compare")?;
-    let end = flexarm_control::Trajectory::duration(&scenario.trajectory).unwrap_or(2.0);
+    let end = flexarm::control::Trajectory::duration(&scenario.trajectory).unwrap_or(2.0);
     scenario.settings.duration = end + AFTER;
     let sim = scenario.run()?;
     Ok(row(law.name, scale, &sim, end, tip))

@@ -1,6 +1,6 @@
 //! A progress bar for long runs, as a simulation observer.
 
-use flexarm_sim::{Flow, Observer, Sample};
+use flexarm::sim::{Flow, Observer, Sample};
 
 /// Shows the simulated time against the final time on an [`indicatif`] bar, updated every
 /// `every` samples; hidden (no output at all) when `visible` is false, e.g. when stderr is not

@@ -96,7 +96,7 @@ impl Columns {
 /// The figures of a run: those whose columns the CSV has.
 ///
 /// ```
-/// use flexarm::plot::{figures, Columns};
+/// use flexarm_plot::plot::{figures, Columns};
 /// let csv = "t,output,output_ref,torque\n0,0,0,0\n0.001,0.1,0.1,2\n";
 /// let f = figures(&Columns::parse(csv, "run.csv")?, "my run");
 /// // A plant without the arm's columns: output error and torque only.

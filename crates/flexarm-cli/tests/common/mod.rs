@@ -2,9 +2,14 @@
 
 use std::process::{Command, Stdio};
 
+/// The workspace root: the binary runs there, so that the repository's relative paths
+/// (`scenarios/…`, `examples/…`) resolve as they do for a user in a checkout.
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
 /// Runs `flexarm ARGS` with no stdin: (exit code, or −1 if killed by a signal; stdout; stderr).
 pub fn flexarm(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .current_dir(ROOT)
         .args(args)
         .stdin(Stdio::null())
         .output()
