@@ -7,7 +7,7 @@ with phi(0) = phi'(0) = 0, phi''(1) = J b^4 phi'(1), phi'''(1) = -M b^4 phi(1)
 in mpmath at high precision (no use of the printed frequency equation and no
 code shared with flexarm), normalizes int_0^1 phi^2 = 1 with phi(1) > 0 and
 prints beta, phi(1), phi'(1), int xi phi, int phi''^2.  The values are used as
-reference data in crates/flexarm-modes/tests/reference.rs.
+reference data in crates/flexarm-modes/tests/modes/reference.rs.
 """
 import sys
 import mpmath as mp

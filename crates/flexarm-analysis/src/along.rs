@@ -14,7 +14,7 @@
 //! M_k = Φ_k + Γ_k K_k gives the growth rate σ_k = ln ρ(M_k)/T_s and the dominant frequency
 //! |arg μ_dom|/T_s; at rest they are those of [`crate::SampledLoop`]. Where the linearization
 //! varies slowly against the loop's own time scales, perturbations grow like
-//! exp(∫σ dt): tests/along.rs checks the mean of σ_k against the growth of the distance of two
+//! exp(∫σ dt): tests/analysis/along.rs checks the mean of σ_k against the growth of the distance of two
 //! simulated runs of the nonlinear plant along the paper's η = 0.9 ft run.
 //!
 //! On the benchmark arm (point inversion at η = 0.9 ft, 1 ms): σ_k averages 1.0917 1/s during

@@ -11,7 +11,7 @@
 //! s² + cμ s + μ = 0.
 //!
 //! [`ExactArm::damped_poles`] and [`ExactArm::damped_zeros`] map the axis roots of the
-//! undamped link this way; tests/damped.rs checks every mapped root against the damped
+//! undamped link this way; tests/analysis/damped.rs checks every mapped root against the damped
 //! transfer function itself (|G| collapses at a zero, |1/G| at a pole) and checks by the
 //! argument principle that none is missing.
 //!

@@ -65,7 +65,7 @@
 //! [`ExactArm::de_luca_siciliano_1989`]: the beam of `Beam::de_luca_siciliano_1989()`
 //! (L = 4 ft, ρA = 0.005157 slug/ft, EI = 28.752353 lbf·ft², M_L = 0.002485 slug, J_L = 0)
 //! and I₀ = 1 slug·ft². Printed by `cargo run -p flexarm-analysis --example exact_table`;
-//! the values below are checked by the test `doc_table_values` (tests/exact.rs).
+//! the values below are checked by the test `doc_table_values` (tests/analysis/exact.rs).
 //!
 //! Free-hub natural frequencies (poles ±iω of every transfer function):
 //!
@@ -103,7 +103,7 @@
 //! and 4-mode models have no real zero (σ = 1820 1/s lies above their 89 and 513 rad/s), so
 //! their η* exceeds 0.9 ft, while the arm itself is non-minimum phase there: η* is a property of
 //! the truncation. Zeros of y(η) of the m-mode model against the exact ones (test
-//! `truncated_zeros_converge_to_the_exact_ones` in tests/truncation.rs, which prints this):
+//! `truncated_zeros_converge_to_the_exact_ones` in tests/analysis/truncation.rs, which prints this):
 //!
 //! | η (ft) | m | real zero, m modes | exact | lowest imaginary zero, m modes | exact |
 //! |---|---|---|---|---|---|

@@ -25,7 +25,7 @@
 //! −1 as T_s → 0 (Åström, Hagander & Sternby, *Zeros of sampled systems*, Automatica 20, 1984),
 //! and the undamped zero dynamics' imaginary-axis zeros map close to the unit circle.
 //!
-//! Findings on the benchmark arm (tests/map.rs): for the undamped two-mode model every sampled
+//! Findings on the benchmark arm (tests/analysis/map.rs): for the undamped two-mode model every sampled
 //! zero of y(0.9 ft) lies on the unit circle to 1e-9 (a lossless plant's sampled numerator is
 //! palindromic, so its zeros pair as z, 1/z̄, and its odd degree puts one at exactly −1): the
 //! inversion on the sampled model is marginal, never asymptotically stable. With modal damping

@@ -25,7 +25,7 @@
 //! most π/T_s). The continuous-time loop ẋ = (A + BK) x is its T_s → 0 limit: λ(Φ + ΓK) ≈
 //! e^{λ(A+BK) T_s}.
 //!
-//! ## Findings on the benchmark arm (paper gains k_p = 2500, k_v = 100; tests/sampled.rs)
+//! ## Findings on the benchmark arm (paper gains k_p = 2500, k_v = 100; tests/analysis/sampled.rs)
 //!
 //! * Point inversion, 0 < η < η*: the continuous loop is marginal (the undamped zero dynamics),
 //!   the sampled one grows — at 1 ms σ = 0.017 1/s (η = 0.05 ft) … 40 1/s (η = 1.8 ft); at

@@ -176,7 +176,7 @@ pub fn section(
     }
     let _ = writeln!(
         s,
-        "\nWhat restores stability of the sampled point-inversion loop at η = 0.9 ft (the law designed on the undamped two-mode model; `crates/flexarm-analysis/tests/restore.rs`): a ten times faster rate does not (σ falls roughly with T_s but stays positive), passive damping in the plant does:\n"
+        "\nWhat restores stability of the sampled point-inversion loop at η = 0.9 ft (the law designed on the undamped two-mode model; `crates/flexarm-analysis/tests/analysis/restore.rs`): a ten times faster rate does not (σ falls roughly with T_s but stays positive), passive damping in the plant does:\n"
     );
     let _ = writeln!(s, "| plant modal damping c | sample time | σ [1/s] |");
     let _ = writeln!(s, "| --- | --- | --- |");
@@ -207,7 +207,7 @@ pub fn section(
     }
     let _ = writeln!(
         s,
-        "\nThe continuous-time loops of both inversions are marginally stable (undamped zero dynamics); sampled, point inversion grows at every η tested in (0, η*) (0.05 to 1.8 ft, `crates/flexarm-analysis/tests/sampled.rs`) and joint inversion very slowly (σ roughly proportional to T_s). PD, designed on the rigid arm, is damped.\n"
+        "\nThe continuous-time loops of both inversions are marginally stable (undamped zero dynamics); sampled, point inversion grows at every η tested in (0, η*) (0.05 to 1.8 ft, `crates/flexarm-analysis/tests/analysis/sampled.rs`) and joint inversion very slowly (σ roughly proportional to T_s). PD, designed on the rigid arm, is damped.\n"
     );
     map_paragraphs(&mut s, arm, maps);
     // The paper's η = 0.9 ft run beyond its 4 s horizon.

@@ -1,8 +1,7 @@
 //! `flexarm bode` and `flexarm zeros`: the CSV and JSON contracts, agreement of the models
 //! where they must agree, and errors naming the flag.
 
-mod common;
-use common::flexarm;
+use crate::common::flexarm;
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("flexarm-bode-{name}-{}", std::process::id()));

@@ -4,8 +4,6 @@
 //! (nalgebra's Padé), energy conservation, its order of convergence on the non-linear arm, and
 //! Dop853 at tight tolerances on closed loops, wrappers and a payload change.
 
-mod common;
-
 use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, Reference,
 };
@@ -298,7 +296,7 @@ fn order_of_convergence_on_the_nonlinear_arm() {
 
 #[test]
 fn agrees_with_dop853_on_the_paper_closed_loop() {
-    let run = |solver| common::closed_loop_run(solver, 4.0);
+    let run = |solver| crate::common::closed_loop_run(solver, 4.0);
     let reference = run(reference_solver());
     let sim = run(Solver::DEFAULT_EXPONENTIAL);
     let (theta, tip) = record_diff(&sim, &reference);
@@ -313,7 +311,7 @@ fn agrees_with_dop853_on_the_paper_closed_loop() {
 #[test]
 fn many_mode_plant_under_the_two_mode_controller_agrees_with_dop853() {
     // A 24-mode plant (ω_max ≈ 2.5e4 rad/s) under the paper's 2-mode PD for 0.5 s.
-    let nominal = common::benchmark();
+    let nominal = crate::common::benchmark();
     let plant = arm(24, 1.0, 0.0);
     let law = || Box::new(Pd::new(&nominal, Gains::de_luca_siciliano_1989())) as Box<_>;
     let (sim, (theta, tip)) = against_dop853(&plant, &law, 0.5, Solver::Auto);
@@ -387,7 +385,7 @@ fn wrappers_and_a_payload_change_agree_with_dop853() {
 
 #[test]
 fn refuses_what_it_cannot_integrate() {
-    let plant = common::benchmark();
+    let plant = crate::common::benchmark();
     let settings = Settings {
         duration: 0.01,
         solver: Solver::DEFAULT_EXPONENTIAL,
@@ -441,6 +439,6 @@ fn refuses_what_it_cannot_integrate() {
         );
     }
     // Auto on the paper's two-mode arm stays with Dopri5 (ω_max T_s ≈ 0.09).
-    let sim = common::closed_loop_run(Solver::Auto, 0.01);
+    let sim = crate::common::closed_loop_run(Solver::Auto, 0.01);
     assert_eq!(sim.solver, Some(Solver::DEFAULT_DOPRI5));
 }

@@ -1,8 +1,7 @@
 //! `flexarm animate`: the embedded data round-trips to the run's CSV, the page is
 //! self-contained, and a directory without its scenario is refused clearly.
 
-mod common;
-use common::{flexarm, run_scenario, scratch};
+use crate::common::{flexarm, run_scenario, scratch};
 
 #[test]
 fn embedded_data_round_trips_to_the_csv() {

@@ -1,8 +1,7 @@
 //! `flexarm run` draws its progress bar only on a terminal: with stderr and stdout piped (as
 //! here) a run long enough to get one on a terminal writes no bar.
 
-mod common;
-use common::{flexarm, scratch};
+use crate::common::{flexarm, scratch};
 
 #[test]
 fn no_progress_bar_when_not_a_terminal() {

@@ -1,7 +1,6 @@
 //! `flexarm plot RUN_DIR`: the figures of a run, and clear errors for what is not a run.
 
-mod common;
-use common::{flexarm, run_scenario, scratch};
+use crate::common::{flexarm, run_scenario, scratch};
 
 #[test]
 fn plot_writes_the_figures_of_a_run() {

@@ -132,7 +132,7 @@ fn identified_arm_reproduces_the_stated_figures_within_two_percent() {
 #[test]
 fn beyond_the_paper_section() {
     let arm = flexarm::dynamics::Arm::de_luca_siciliano_1989().unwrap();
-    let text = include_str!("../../../scenarios/point_inversion_0p9.toml");
+    let text = include_str!("../../../../scenarios/point_inversion_0p9.toml");
     let model = flexarm::dynamics::FlexibleArm::new(&arm).unwrap();
     let maps = flexarm_cli::beyond::stability_maps(&model).unwrap();
     let s = flexarm_cli::beyond::section(&arm, text, Ok((&maps.0, &maps.1)));
@@ -166,7 +166,7 @@ fn beyond_the_paper_section() {
     assert!(t > 4.0 && t < 300.0, "{t}");
     // The inversion designed on the sampled model: marginal undamped (every sampled zero on
     // the unit circle, one at −1), unstable with damping (the sampling zero leaves the circle);
-    // both checked by simulation in crates/flexarm-analysis/tests/map.rs.
+    // both checked by simulation in crates/flexarm-analysis/tests/analysis/map.rs.
     assert!(
         s.contains("| undamped | 1 (to round-off) | -1.000000 (real) | 0 (to round-off) |"),
         "{s}"

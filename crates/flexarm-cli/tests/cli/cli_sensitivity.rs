@@ -1,8 +1,6 @@
 //! `flexarm sensitivity`: the JSON shape, values that agree with `flexarm run`, and refusals.
 
-mod common;
-
-use common::{flexarm, scratch};
+use crate::common::{flexarm, scratch};
 
 #[test]
 fn json_has_every_metric_with_a_derivative_per_parameter() {

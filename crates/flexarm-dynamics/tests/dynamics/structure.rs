@@ -1,9 +1,7 @@
 //! Block identities of the inertia and its inverse, structured vs dense paths, for f32, f64 and
 //! dual numbers (one macro), over random arms.
 
-mod common;
-
-use common::{arm_draw, state, ArmDraw};
+use crate::common::{arm_draw, state, ArmDraw};
 use flexarm_dynamics::{FlexibleArm, Scalar};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;

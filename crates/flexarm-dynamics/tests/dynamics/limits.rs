@@ -261,7 +261,7 @@ fn non_finite_model_errors_list_the_arm() {
 
 /// Prints the times of building the model at the limit and computing η* (a measurement, not a
 /// check; ignored by default):
-/// `cargo test --release -p flexarm-dynamics --test limits -- --ignored --nocapture`.
+/// `cargo test --release -p flexarm-dynamics --test dynamics limits -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn model_at_the_limit_is_fast() {

@@ -8,7 +8,7 @@
 //! on failure a message naming the file and, for a bad key, `table.key`, in one clean format
 //! (no doubled `::` separator) and short (a 1 MiB key is not echoed back).
 //!
-//! Run with `cargo test --release --test hostile_inputs -- --nocapture`; set
+//! Run with `cargo test --release -p flexarm-cli --test cli hostile_inputs -- --nocapture`; set
 //! `HOSTILE_FILTER=text` to run only the cases whose name contains `text`.
 
 use std::collections::BTreeMap;

@@ -1,8 +1,7 @@
 //! Checks of the exact transfer functions against independent computations.
 
+use crate::common::winding;
 use flexarm_analysis::{AnalysisError, ExactArm, Output};
-mod common;
-use common::winding;
 use flexarm_modes::{
     find_root_bracketed, frequency_equation, frequency_roots, Beam, BeamParameters,
 };

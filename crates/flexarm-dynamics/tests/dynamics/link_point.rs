@@ -1,9 +1,7 @@
 //! Link-point output, Γ(η), Fig. 14 and the zero dynamics against the linearized model's
 //! transmission zeros.
 
-mod common;
-
-use common::{arm_draw, state};
+use crate::common::{arm_draw, state};
 use flexarm_dynamics::modes::ModeBasis;
 use flexarm_dynamics::{Arm, DynamicsError, FlexibleArm, Stability};
 use nalgebra::Complex;

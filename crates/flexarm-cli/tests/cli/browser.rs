@@ -1,10 +1,9 @@
 //! The animation page in a real browser (headless Chromium): it loads without a JavaScript
 //! error, and screenshots at two times differ where the link is. Skipped, with a message, when
 //! no `chromium` is on PATH (`.ci/run` installs it from the distribution's packages); run
-//! locally with `apt-get install chromium` and `cargo test --test browser`.
+//! locally with `apt-get install chromium` and `cargo test -p flexarm-cli --test cli browser`.
 
-mod common;
-use common::{run_scenario, scratch};
+use crate::common::{run_scenario, scratch};
 use std::path::Path;
 use std::process::Command;
 

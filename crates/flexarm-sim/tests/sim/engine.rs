@@ -6,8 +6,7 @@ use flexarm_control::{
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::{simulate, Settings, SimError, Solver, Termination};
 
-mod common;
-use common::{benchmark, closed_loop_run};
+use crate::common::{benchmark, closed_loop_run};
 
 /// Largest difference over all recorded states, relative to the largest |entry| of each
 /// component.

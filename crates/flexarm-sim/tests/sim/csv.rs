@@ -3,11 +3,9 @@
 
 use flexarm_sim::Solver;
 
-mod common;
-
 #[test]
 fn long_record_csv_is_every_row_in_order() {
-    let sim = common::closed_loop_run(Solver::Rk4 { substeps: 1 }, 4.0);
+    let sim = crate::common::closed_loop_run(Solver::Rk4 { substeps: 1 }, 4.0);
     let r = &sim.record;
     assert!(r.len() > 4000);
     let csv = flexarm_sim::io::trajectory_csv(&sim);
@@ -33,7 +31,7 @@ fn long_record_csv_is_every_row_in_order() {
         assert_eq!(fields.len(), values.len(), "row {k}");
         for (field, v) in fields.iter().zip(values) {
             // Each field parses back to the recorded number and is as short as std's `{}` (which
-            // it equals except at exact rounding ties, see tests/decimal.rs).
+            // it equals except at exact rounding ties, see tests/sim/decimal.rs).
             let back: f64 = field.parse().unwrap();
             assert_eq!(back.to_bits(), v.to_bits(), "row {k}: {field}");
             assert!(field.len() <= format!("{v}").len(), "row {k}: {field}");

@@ -1,8 +1,7 @@
 //! `flexarm stability --eta E --sample-time T`: the zero dynamics at the given points, the
 //! sampled-data loops, and bad values refused with exit code 1 naming the flag and value.
 
-mod common;
-use common::flexarm;
+use crate::common::flexarm;
 
 #[test]
 fn sampled_data_json_of_the_benchmark_arm() {

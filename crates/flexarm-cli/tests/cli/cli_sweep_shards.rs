@@ -1,8 +1,7 @@
 //! Sharded sweeps: the shards' rows together are the whole sweep, row for row, and
 //! `sweep merge` writes the same sweep.csv and sweep.svg as the unsharded run.
 
-mod common;
-use common::flexarm;
+use crate::common::flexarm;
 
 const SWEEP: &str = "[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.1\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.5\nto = 2.5\ncount = 7\nmetric = \"max_output_error_deg\"\n";
 

@@ -1,8 +1,7 @@
 //! `flexarm compare`: the three files, one row per law and payload scale, and the
 //! targets read from the CSV the command writes (stable inversion at the tip, ZVD shaping).
 
-mod common;
-use common::flexarm;
+use crate::common::flexarm;
 
 #[test]
 fn compare_writes_every_law_and_meets_the_targets() {

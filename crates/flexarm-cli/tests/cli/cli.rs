@@ -2,8 +2,7 @@
 
 use std::io::Write;
 
-mod common;
-use common::flexarm;
+use crate::common::flexarm;
 
 fn arm_file(body: &str) -> tempfile_like::TempFile {
     tempfile_like::TempFile::new(body)

@@ -1,9 +1,7 @@
 //! The model against the Lagrangian it comes from: Coriolis/centrifugal terms from the
 //! Christoffel symbols of B(δ) (dual numbers), and the energy balance dE/dt = uθ̇ − δ̇ᵀFδ̇.
 
-mod common;
-
-use common::{arm_draw, state};
+use crate::common::{arm_draw, state};
 use flexarm_dynamics::{Arm, FlexibleArm, Plant};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;

@@ -1,9 +1,7 @@
 //! `flexarm record` and `flexarm identify`: the README's worked example end to end (with
 //! its targets), a record of θ alone, and bad input.
 
-mod common;
-
-use common::{flexarm, scratch};
+use crate::common::{flexarm, scratch};
 use std::path::Path;
 
 const TRUE_ARM: &str = "examples/identify/true_arm_pd_feedforward.toml";

@@ -6,11 +6,9 @@ use flexarm_control::{Controller, Reference};
 use flexarm_dynamics::{cast, Plant, Scalar};
 use flexarm_sim::{Settings, Simulation, Solver};
 
-mod common;
-
 /// The paper's 4 s closed-loop run.
 fn paper_run(solver: Solver) -> Simulation {
-    common::closed_loop_run(solver, 4.0)
+    crate::common::closed_loop_run(solver, 4.0)
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {

@@ -7,8 +7,7 @@ use flexarm_analysis::{AnalysisError, ExactArm, Output};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use nalgebra::Complex;
 
-mod common;
-use common::winding;
+use crate::common::winding;
 
 type C = Complex<f64>;
 

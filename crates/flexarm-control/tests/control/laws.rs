@@ -1,9 +1,6 @@
 //! The control laws against the dynamics they invert.
 
-#[path = "../../flexarm-dynamics/tests/common/mod.rs"]
-mod common;
-
-use common::{arm_draw, state};
+use crate::common::{arm_draw, state};
 use flexarm_control::{
     ControlError, Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd,
     PointInversion, Reference, Trajectory,

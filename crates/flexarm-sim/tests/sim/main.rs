@@ -1,0 +1,18 @@
+//! Every integration test of `flexarm-sim` in one binary: one link instead of one per file
+//! (`cargo test -p flexarm-sim --test sim NAME` runs the tests whose path contains NAME).
+
+mod common;
+mod compose;
+mod csv;
+mod decimal;
+mod dopri;
+mod engine;
+mod exponential;
+mod integrator;
+mod limits;
+mod many_modes;
+mod scenarios;
+mod sensitivity;
+mod shaping;
+mod stable_inversion;
+mod sweeps;
