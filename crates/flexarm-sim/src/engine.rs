@@ -261,6 +261,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 let budget = b.settings.rhs_budget(n) as f64;
                 if evals > budget {
                     return Err(SimError::Budget {
+                        setting: "max_rhs_evaluations",
                         what: "exponential-integrator work (a dense 2m x 2m eigendecomposition, then one 2m x 2m product per sample), in plant-evaluation equivalents",
                         requested: evals,
                         limit: budget,

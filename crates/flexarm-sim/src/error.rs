@@ -65,6 +65,10 @@ pub enum SimError {
     /// before anything is allocated.
     #[error("{what} = {requested:e} exceeds the limit of {limit:e}; {hint}")]
     Budget {
+        /// The [`crate::Settings`] field whose value the estimate exceeds the limit by
+        /// (`duration`, `record_every`, `substeps` or `max_rhs_evaluations`): what a caller
+        /// names to the user (scenario files map it to their `simulation.*` key).
+        setting: &'static str,
         /// What was estimated, e.g. `duration / sample_time (samples)`.
         what: &'static str,
         /// The estimate for the request.

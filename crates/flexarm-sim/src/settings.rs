@@ -234,6 +234,7 @@ impl Settings {
         let values = recorded * (state_dim as f64 + 12.0);
         if values > MAX_RECORDED_VALUES {
             return Err(SimError::Budget {
+                setting: "record_every",
                 what: "recorded values (duration / sample_time / record_every x (states + 12))",
                 requested: values,
                 limit: MAX_RECORDED_VALUES,
@@ -245,6 +246,7 @@ impl Settings {
             let budget = self.rhs_budget(state_dim) as f64;
             if evals > budget {
                 return Err(SimError::Budget {
+                    setting: "substeps",
                     what: "RK4 evaluations (duration / sample_time x substeps x 4)",
                     requested: evals,
                     limit: budget,
@@ -278,6 +280,7 @@ impl Settings {
         let samples = self.duration / self.sample_time;
         if samples > MAX_SAMPLES {
             return Err(SimError::Budget {
+                setting: "duration",
                 what: "duration / sample_time (samples)",
                 requested: samples,
                 limit: MAX_SAMPLES,

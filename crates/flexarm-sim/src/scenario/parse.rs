@@ -323,11 +323,12 @@ fn explicit_work(
 /// The key of a settings error.
 fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioError {
     match e {
+        // The one check that involves two keys: said with both.
         SimError::InvalidSetting {
             name: "sample_time",
             value,
-            reason: "must not exceed the duration",
-        } => ctx.invalid(
+            ..
+        } if value > s.duration => ctx.invalid(
             "simulation.sample_time",
             value,
             format!("must not exceed simulation.duration = {}", s.duration),
@@ -338,24 +339,26 @@ fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioErr
             reason,
         } => ctx.invalid(&format!("simulation.{name}"), value, reason),
         SimError::Budget {
+            setting,
             what,
             requested,
             limit,
             hint,
         } => {
-            let (key, value) = if what.starts_with("duration") {
-                return ctx.invalid(
-                    "simulation.duration",
-                    s.duration,
-                    format!("simulation.duration / simulation.sample_time = {requested:e} samples exceeds the limit of {limit:e}; {hint}"),
-                );
-            } else if what.starts_with("recorded") {
-                ("simulation.record_every", s.record_every as f64)
-            } else {
-                ("simulation.substeps", requested)
+            let (key, value) = match setting {
+                "duration" => {
+                    return ctx.invalid(
+                        "simulation.duration",
+                        s.duration,
+                        format!("simulation.duration / simulation.sample_time = {requested:e} samples exceeds the limit of {limit:e}; {hint}"),
+                    )
+                }
+                "record_every" => ("simulation.record_every".to_string(), s.record_every as f64),
+                "substeps" => ("simulation.substeps".to_string(), requested),
+                other => (format!("simulation.{other}"), requested),
             };
             ctx.invalid(
-                key,
+                &key,
                 value,
                 format!("{what} = {requested:e} exceeds the limit of {limit:e}; {hint}"),
             )
