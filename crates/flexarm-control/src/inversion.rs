@@ -118,23 +118,16 @@ impl<T: Scalar> Core<T> {
     }
 
     /// [`Core::torque`] after checking the sizes of δ and δ̇.
-    fn checked_torque(
-        &self,
-        a: T,
-        theta_dot: T,
-        delta: &[T],
-        delta_dot: &[T],
-    ) -> Result<T, ControlError> {
+    #[track_caller]
+    fn checked_torque(&self, law: &str, a: T, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
         for (what, got) in [("delta", delta.len()), ("delta_dot", delta_dot.len())] {
-            if got != self.m {
-                return Err(ControlError::DimensionMismatch {
-                    what,
-                    expected: self.m,
-                    got,
-                });
-            }
+            assert!(
+                got == self.m,
+                "{law}: expected `{what}` with m = {} entries, got {got}",
+                self.m
+            );
         }
-        Ok(self.torque(a, theta_dot, delta, delta_dot))
+        self.torque(a, theta_dot, delta, delta_dot)
     }
 
     /// 1/d₁₁(δ).
@@ -197,16 +190,13 @@ impl<T: Scalar> JointInversion<T> {
 
     /// u*(a, θ̇, δ, δ̇) itself (paper §3), for any commanded joint acceleration a.
     ///
-    /// # Errors
-    /// [`ControlError::DimensionMismatch`] if `delta` or `delta_dot` does not have m entries.
-    pub fn u_star(
-        &self,
-        a: T,
-        theta_dot: T,
-        delta: &[T],
-        delta_dot: &[T],
-    ) -> Result<T, ControlError> {
-        self.core.checked_torque(a, theta_dot, delta, delta_dot)
+    /// # Panics
+    /// If `delta` or `delta_dot` does not have m entries (a hot accessor: the sizes are the
+    /// caller's, as for [`FlexibleArm::b11`]).
+    #[track_caller]
+    pub fn u_star(&self, a: T, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
+        self.core
+            .checked_torque("JointInversion::u_star", a, theta_dot, delta, delta_dot)
     }
 
     /// The deflection generator of the open-loop law (None for the closed loop).
@@ -352,16 +342,13 @@ impl<T: Scalar> PointInversion<T> {
     }
     /// u_η*(a, θ̇, δ, δ̇) itself (paper §4).
     ///
-    /// # Errors
-    /// [`ControlError::DimensionMismatch`] if `delta` or `delta_dot` does not have m entries.
-    pub fn u_star(
-        &self,
-        a: T,
-        theta_dot: T,
-        delta: &[T],
-        delta_dot: &[T],
-    ) -> Result<T, ControlError> {
-        self.core.checked_torque(a, theta_dot, delta, delta_dot)
+    /// # Panics
+    /// If `delta` or `delta_dot` does not have m entries (a hot accessor, as
+    /// [`JointInversion::u_star`]).
+    #[track_caller]
+    pub fn u_star(&self, a: T, theta_dot: T, delta: &[T], delta_dot: &[T]) -> T {
+        self.core
+            .checked_torque("PointInversion::u_star", a, theta_dot, delta, delta_dot)
     }
 }
 

@@ -242,11 +242,15 @@ fn constructors_reject_bad_input() {
         JointInversion::open_loop(&model, gains, &traj, &[0.0, 0.0], &[0.0, 0.0], -1.0, opt)
             .is_err()
     );
+    // u* is a hot accessor: a wrong size is a panic naming the argument.
     let ju = JointInversion::closed_loop(&model, gains, opt).unwrap();
-    assert!(matches!(
-        ju.u_star(0.0, 0.0, &[0.0], &[0.0, 0.0]),
-        Err(ControlError::DimensionMismatch { .. })
-    ));
+    let e = std::panic::catch_unwind(|| ju.u_star(0.0, 0.0, &[0.0], &[0.0, 0.0])).unwrap_err();
+    let msg = e.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(
+        msg.contains("JointInversion::u_star") && msg.contains("`delta`"),
+        "{msg}"
+    );
+    assert!(ju.u_star(0.0, 0.0, &[0.0, 0.0], &[0.0, 0.0]).is_finite());
     // A motion so fast that centrifugal softening destroys the generator's stiffness.
     let fast = Cycloidal::new(0.0, 2000.0, 1.0).unwrap();
     assert!(matches!(
