@@ -634,25 +634,17 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
         m.max_abs_torque,
         sim.solver.map_or("custom", |s| s.name())
     );
-    match &sim.termination {
-        Termination::Diverged { time, reason } => {
-            eprintln!("{}: diverged at t = {time} s: {reason}", path.display());
-            Ok(exit::DIVERGED)
-        }
-        Termination::SolverFailed { time, reason } => {
-            eprintln!(
-                "{}: solver failed at t = {time} s: {reason}",
-                path.display()
-            );
-            Ok(exit::DIVERGED)
-        }
-        // Reported as a solver failure, with the budget's whole message.
-        t @ Termination::BudgetExceeded { time, .. } => {
-            eprintln!("{}: solver failed at t = {time} s: {t}", path.display());
-            Ok(exit::DIVERGED)
-        }
-        _ => Ok(exit::OK),
-    }
+    // An exhausted budget is reported as a solver failure, with its whole message.
+    let (Some(reason), Some(time)) = (sim.termination.reason(), sim.termination.time()) else {
+        return Ok(exit::OK);
+    };
+    let what = if matches!(sim.termination, Termination::Diverged { .. }) {
+        "diverged"
+    } else {
+        "solver failed"
+    };
+    eprintln!("{}: {what} at t = {time} s: {reason}", path.display());
+    Ok(exit::DIVERGED)
 }
 
 /// The arm of `--arm FILE`, or the paper's benchmark arm (with its identification).

@@ -85,6 +85,10 @@ impl<T: Scalar, F: FnMut(T, &[T], &Reference<T>) -> T> Controller<T> for F {
     }
 }
 
+// Two impls for the two boxed trait objects the workspace uses, not one generic
+// `impl<C: Controller<T> + ?Sized> for Box<C>`: that would overlap the closure impl above (a
+// `Box<F>` of a closure is itself `FnMut`).
+
 /// Forwards every method to the boxed law.
 impl<T: Scalar> Controller<T> for Box<dyn Controller<T> + '_> {
     fn torque(&mut self, t: T, x: &[T], reference: &Reference<T>) -> T {

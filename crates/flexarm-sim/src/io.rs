@@ -147,12 +147,13 @@ fn json_number(x: Option<f64>) -> serde_json::Value {
 /// `stopped_early` for a run an observer stopped.
 pub fn summary_json(sim: &Simulation) -> serde_json::Value {
     let m = sim.metrics();
-    let (diverged, solver_failed, reason, stopped_early) = match &sim.termination {
-        Termination::Diverged { reason, .. } => (true, false, Some(reason.clone()), None),
-        Termination::SolverFailed { reason, .. } => (false, true, Some(reason.clone()), None),
-        t @ Termination::BudgetExceeded { .. } => (false, true, Some(t.to_string()), None),
-        Termination::StoppedByObserver { time } => (false, false, None, Some(*time)),
-        _ => (false, false, None, None),
+    let t = &sim.termination;
+    let diverged = matches!(t, Termination::Diverged { .. });
+    let solver_failed = t.is_failure() && !diverged;
+    let reason = t.reason();
+    let stopped_early = match t {
+        Termination::StoppedByObserver { time } => Some(*time),
+        _ => None,
     };
     serde_json::json!({
         "max_joint_error_deg": json_number(Some(m.max_joint_error_deg)),

@@ -467,21 +467,14 @@ impl SweepRow {
         row.metrics = Some(sim.metrics());
         row.samples = sim.stats.samples;
         row.rhs_evaluations = sim.stats.rhs_evaluations;
-        match sim.termination {
-            Termination::Diverged { time, reason } => {
-                row.diverged = true;
-                row.stop_time = Some(time);
-                row.error = Some(reason);
-            }
-            Termination::SolverFailed { time, reason } => {
-                row.stop_time = Some(time);
-                row.error = Some(format!("solver failed: {reason}"));
-            }
-            ref t @ Termination::BudgetExceeded { time, .. } => {
-                row.stop_time = Some(time);
-                row.error = Some(format!("solver failed: {t}"));
-            }
-            _ => {}
+        if let Some(reason) = sim.termination.reason() {
+            row.diverged = matches!(sim.termination, Termination::Diverged { .. });
+            row.stop_time = sim.termination.time();
+            row.error = Some(if row.diverged {
+                reason
+            } else {
+                format!("solver failed: {reason}")
+            });
         }
         row
     }

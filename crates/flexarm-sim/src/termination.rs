@@ -79,24 +79,40 @@ impl Termination {
     }
 
     /// The same ending with its time moved by `offset` (s), for a run whose clock was shifted.
-    pub fn shifted(self, offset: f64) -> Self {
+    pub fn shifted(mut self, offset: f64) -> Self {
+        match &mut self {
+            Termination::Completed => {}
+            Termination::StoppedByObserver { time }
+            | Termination::Diverged { time, .. }
+            | Termination::SolverFailed { time, .. }
+            | Termination::BudgetExceeded { time, .. } => *time += offset,
+        }
+        self
+    }
+
+    /// What went wrong, for an ending that [`Termination::is_failure`]: the divergence's or the
+    /// integrator's reason, and for an exhausted budget its whole message (the Display of this
+    /// variant). `None` otherwise. `summary.json`, `sweep.csv` and `flexarm run` report an
+    /// exhausted budget as a solver failure with this message.
+    ///
+    /// ```
+    /// use flexarm_sim::Termination;
+    /// let budget = Termination::BudgetExceeded { time: 1.5, limit: 100 };
+    /// assert_eq!(budget.reason().as_deref(), Some(budget.to_string().as_str()));
+    /// let failed = Termination::SolverFailed { time: 1.5, reason: "step too small".into() };
+    /// assert_eq!(failed.reason().as_deref(), Some("step too small"));
+    /// assert_eq!(Termination::StoppedByObserver { time: 1.0 }.reason(), None);
+    /// // A shifted ending keeps its reason and moves its time.
+    /// assert_eq!(failed.clone().shifted(-0.5).time(), Some(1.0));
+    /// assert_eq!(failed.shifted(-0.5).reason().as_deref(), Some("step too small"));
+    /// ```
+    pub fn reason(&self) -> Option<String> {
         match self {
-            Termination::Completed => Termination::Completed,
-            Termination::StoppedByObserver { time } => Termination::StoppedByObserver {
-                time: time + offset,
-            },
-            Termination::Diverged { time, reason } => Termination::Diverged {
-                time: time + offset,
-                reason,
-            },
-            Termination::SolverFailed { time, reason } => Termination::SolverFailed {
-                time: time + offset,
-                reason,
-            },
-            Termination::BudgetExceeded { time, limit } => Termination::BudgetExceeded {
-                time: time + offset,
-                limit,
-            },
+            Termination::Diverged { reason, .. } | Termination::SolverFailed { reason, .. } => {
+                Some(reason.clone())
+            }
+            Termination::BudgetExceeded { .. } => Some(self.to_string()),
+            Termination::Completed | Termination::StoppedByObserver { .. } => None,
         }
     }
 }
