@@ -146,15 +146,14 @@ impl Scenario {
                 });
             }
         }
-        // All directions in one pass of a vector dual. Four slot counts serve one to seven
+        // All directions in one pass of a vector dual. Two slot counts serve one to seven
         // parameters: each count is a monomorphization of the whole sampled-data loop (the
         // bulk of this crate's compile time), and an unseeded slot costs arithmetic, not
-        // accuracy (its derivative part stays zero; the seeded ones are computed as without it).
+        // accuracy (dual arithmetic is slot-wise: its derivative part stays zero and the seeded
+        // ones are computed exactly as without it).
         let derivatives: Vec<Vec<f64>> = match wrt.len() {
             0 => Vec::new(),
-            1 => self.pass::<1>(&base, wrt, solver)?,
-            2 => self.pass::<2>(&base, wrt, solver)?,
-            3 | 4 => self.pass::<4>(&base, wrt, solver)?,
+            1 | 2 => self.pass::<2>(&base, wrt, solver)?,
             _ => self.pass::<7>(&base, wrt, solver)?,
         };
         for (m, d) in metrics.iter_mut().zip(derivatives) {
