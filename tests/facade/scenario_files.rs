@@ -13,5 +13,8 @@ fn shipped_scenarios_validate() {
             n += 1;
         }
     }
-    assert_eq!(n, 9, "the paper's nine simulation runs");
+    assert_eq!(
+        n, 11,
+        "the paper's nine simulation runs, the estimated joint inversion and LQG"
+    );
 }

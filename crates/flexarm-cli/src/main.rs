@@ -38,6 +38,7 @@ macro_rules! say {
 }
 
 mod analysis_cli;
+mod design_cli;
 mod identify_cli;
 mod sensitivity_cli;
 mod sweep_cli;
@@ -191,6 +192,10 @@ enum Command {
     /// vibration, peak torque) with respect to the plant's physical parameters, by dual numbers
     /// through the whole run (the controller fixed at the nominal arm).
     Sensitivity(sensitivity_cli::SensitivityArgs),
+    /// The steady-state Kalman filter (`kalman`: of the scenario's [[measurement]] entries and
+    /// estimator.process_noise) or the LQR gain (`lqr`: of its [controller] q and r) on the
+    /// controller's model sampled with the zero-order hold, with the matrices they come from.
+    Design(design_cli::DesignArgs),
     /// Frequency response of y(eta) (theta at eta = 0) to the hub torque for m-mode models and
     /// the exact beam: writes DIR/bode.csv (omega in rad/s, then <model>_magnitude_db and
     /// <model>_phase_deg per model, the phase unwrapped) and DIR/bode.svg.
@@ -340,6 +345,7 @@ fn run(cli: Cli) -> AnyResult<u8> {
         Command::Identify(args) => identify_cli::run_identify(&args).map(|_| exit::OK),
         Command::Record(args) => identify_cli::run_record(&args).map(|_| exit::OK),
         Command::Sensitivity(args) => sensitivity_cli::run_sensitivity(&args).map(|_| exit::OK),
+        Command::Design(args) => design_cli::run_design(&args).map(|_| exit::OK),
         Command::Bode {
             arm,
             eta,

@@ -75,6 +75,15 @@ pub trait Controller<T: Scalar> {
     fn output_eta(&self) -> f64 {
         0.0
     }
+
+    /// The state estimate x̂_k = (θ̂, δ̂, θ̂̇, δ̂̇) the law used at its last call, for a law that
+    /// runs from an estimator (output feedback: `flexarm-sim`'s `Estimated`); `None`, the
+    /// default, for a law that uses what it is given. The simulator records it beside the state
+    /// (the `*_hat` columns of `trajectory.csv`, the estimation errors of `summary.json`). Before
+    /// the first call it is the estimator's initial state, of the same length.
+    fn estimate(&self) -> Option<&[T]> {
+        None
+    }
 }
 
 /// A closure `|t, x, r| u` is a law with the defaults (no reset, any state size, the joint
@@ -103,6 +112,9 @@ impl<T: Scalar> Controller<T> for Box<dyn Controller<T> + '_> {
     fn output_eta(&self) -> f64 {
         (**self).output_eta()
     }
+    fn estimate(&self) -> Option<&[T]> {
+        (**self).estimate()
+    }
 }
 
 /// Forwards every method to the boxed law.
@@ -118,6 +130,9 @@ impl<T: Scalar> Controller<T> for Box<dyn Controller<T> + Send + '_> {
     }
     fn output_eta(&self) -> f64 {
         (**self).output_eta()
+    }
+    fn estimate(&self) -> Option<&[T]> {
+        (**self).estimate()
     }
 }
 

@@ -24,6 +24,16 @@ pub trait Estimator {
     }
 }
 
+/// Forwards to the boxed estimator (a scenario's, chosen at run time).
+impl<E: Estimator + ?Sized> Estimator for Box<E> {
+    fn update(&mut self, y: &[f64], u_prev: f64) -> &[f64] {
+        (**self).update(y, u_prev)
+    }
+    fn reset(&mut self, x0: &[f64]) {
+        (**self).reset(x0);
+    }
+}
+
 /// The linear estimator x̂⁻_k = Φ x̂_{k−1} + Γ u_{k−1},
 /// x̂_k = x̂⁻_k + L (y_k − C x̂⁻_k − D u_{k−1}) with a fixed gain L (n × p); a NaN reading
 /// contributes no innovation. At k = 0, x̂⁻₀ is the initial estimate.

@@ -130,6 +130,24 @@ impl LqrLaw {
     /// The default input weight (1/u_max², u_max = 3 ft·lb, the paper's peak torque).
     pub const DEFAULT_R: f64 = 1.0 / 9.0;
 
+    /// The default state weights for an arm of `modes` modes: those of
+    /// [`LqrLaw::DEFAULT_Q`] by kind of state (1e6 on θ, 1.1e5 on each δᵢ, 1e4 on θ̇, 1.1e3 on
+    /// each δ̇ᵢ), in the state order; for two modes exactly [`LqrLaw::DEFAULT_Q`].
+    ///
+    /// ```
+    /// use flexarm_estimate::LqrLaw;
+    /// assert_eq!(LqrLaw::default_q(2), LqrLaw::DEFAULT_Q.to_vec());
+    /// assert_eq!(LqrLaw::default_q(1), vec![1e6, 1.1e5, 1e4, 1.1e3]);
+    /// ```
+    pub fn default_q(modes: usize) -> Vec<f64> {
+        let [theta, delta, _, theta_dot, delta_dot, _] = Self::DEFAULT_Q;
+        let mut q = vec![theta];
+        q.extend(std::iter::repeat_n(delta, modes));
+        q.push(theta_dot);
+        q.extend(std::iter::repeat_n(delta_dot, modes));
+        q
+    }
+
     /// The law on `arm` (for J) with the gain of `lqr`.
     ///
     /// # Panics

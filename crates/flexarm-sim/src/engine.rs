@@ -42,6 +42,7 @@ pub struct SimulationBuilder<'a, T: Scalar> {
     sensor: Option<&'a mut dyn Sensor<T>>,
     observers: Vec<&'a mut dyn Observer<T>>,
     torque_noise: Option<(f64, u64)>,
+    record_measurements: bool,
 }
 
 impl<'a, T: Scalar> SimulationBuilder<'a, T> {
@@ -61,6 +62,7 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
             sensor: None,
             observers: Vec::new(),
             torque_noise: None,
+            record_measurements: false,
         }
     }
 
@@ -99,6 +101,13 @@ impl<'a, T: Scalar> SimulationBuilder<'a, T> {
     /// (its σ_w, [`flexarm_estimate::Kalman`]). Default: none.
     pub fn torque_noise(mut self, std: f64, seed: u64) -> Self {
         self.torque_noise = Some((std, seed));
+        self
+    }
+    /// Records what the controller was given, y_k, in [`crate::Record::measurement`] (the
+    /// `y_1 … y_p` columns of `trajectory.csv`): for a sensor of a rig's readings, whose
+    /// output is not the state. Default: not recorded (the state is).
+    pub fn record_measurements(mut self) -> Self {
+        self.record_measurements = true;
         self
     }
     /// Adds an observer, called at every sample instant, in the order added.
@@ -230,6 +239,8 @@ struct Engine<'a, T: Scalar> {
     truncation: Option<ModalTruncation>,
     /// The torque disturbance of [`SimulationBuilder::torque_noise`].
     disturbance: Option<GaussianNoise>,
+    /// The size of what the controller is given.
+    measured: usize,
 }
 
 impl<'a, T: Scalar> Engine<'a, T> {
@@ -375,13 +386,14 @@ impl<'a, T: Scalar> Engine<'a, T> {
             eta,
             truncation,
             disturbance,
+            measured,
         })
     }
 
     /// The sample of state x at t with reference r and torque u (measurement `y`).
     #[allow(clippy::too_many_arguments)]
     fn sample<'s>(
-        &self,
+        &'s self,
         k: usize,
         t: f64,
         x: &'s [T],
@@ -410,6 +422,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
             t,
             state: x,
             measurement: y,
+            estimate: self.b.controller.estimate(),
             reference: r,
             output,
             torque: u,
@@ -427,10 +440,17 @@ impl<'a, T: Scalar> Engine<'a, T> {
         let ts = settings.sample_time;
         let every = settings.record_every;
         let budget = settings.rhs_budget(n);
+        self.b.controller.reset();
         let layout = Layout {
             state_dim: n,
             modes: self.arm.as_ref().map(|a| a.m),
             torque_applied: self.b.plant.transforms_torque() || self.disturbance.is_some(),
+            measurement_dim: if self.b.record_measurements {
+                self.measured
+            } else {
+                0
+            },
+            estimate_dim: self.b.controller.estimate().map_or(0, <[T]>::len),
         };
         let mut sim = Simulation {
             record: Record::new(layout, periods / every + 2),
@@ -451,7 +471,6 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 x0
             }
         };
-        self.b.controller.reset();
         let mut own_sensor = self.truncation;
         let mut identity = ();
         let sensor: &mut dyn Sensor<T> = match self.b.sensor.take() {

@@ -32,7 +32,8 @@ use std::collections::VecDeque;
 /// The readings of a rig's sensors ([`Measurement`]) taken from the plant's state: y_k, one
 /// entry per measurement, each the reading of [`Measurement::read`] on the plant's arm model
 /// (its own modes: the sensor sees every mode the plant has) plus white Gaussian noise of its
-/// `noise_std` (seeded: SplitMix64 uniforms, Box–Muller), an encoder's then quantized to its
+/// `noise_std` (seeded, one stream per measurement: SplitMix64 uniforms, Box–Muller, so that
+/// adding a sensor leaves the others' noise as it was), an encoder's then quantized to its
 /// step q = 2π/counts (y = q·round(θ/q)). A measurement read every k-th sample (`every`) is
 /// NaN in between; one `delay_samples` late gives at t_k the reading taken at t_{k−d} (the
 /// first reading until then). The tip accelerometer reads the torque acting before t_k
@@ -41,8 +42,8 @@ use std::collections::VecDeque;
 pub struct MeasurementSensor {
     arm: FlexibleArm<f64>,
     measurements: Vec<Measurement>,
-    /// Unit normal draws (σ = 1), scaled per measurement.
-    noise: GaussianNoise,
+    /// Unit normal draws (σ = 1), one stream per measurement, scaled by its σ.
+    noise: Vec<GaussianNoise>,
     /// The rows of the readings linear in the state (all but the accelerometer's): the reading
     /// is row · x, without evaluating a mode shape per sample.
     rows: Vec<Option<Vec<f64>>>,
@@ -51,7 +52,8 @@ pub struct MeasurementSensor {
 }
 
 impl MeasurementSensor {
-    /// The sensor of `measurements` on the plant's arm model `arm`, its noise from `seed`.
+    /// The sensor of `measurements` on the plant's arm model `arm`, measurement i's noise from
+    /// the seed `seed + i` ([`MeasurementSensor::with_seeds`]).
     ///
     /// # Errors
     /// [`SimError::Estimate`] for a measurement that does not fit the arm
@@ -61,6 +63,31 @@ impl MeasurementSensor {
         measurements: &[Measurement],
         seed: u64,
     ) -> Result<Self, SimError> {
+        let seeds: Vec<u64> = (0..measurements.len() as u64)
+            .map(|i| seed.wrapping_add(i))
+            .collect();
+        Self::with_seeds(arm, measurements, &seeds)
+    }
+
+    /// The sensor of `measurements` on the plant's arm model `arm`, measurement i's noise
+    /// drawn from a stream of seed `seeds[i]` (a scenario's `measurement.noise_seed`).
+    ///
+    /// # Errors
+    /// [`SimError::Estimate`] for a measurement that does not fit the arm
+    /// ([`Measurement::validate`]); [`SimError::InvalidSetting`] (`noise_seed`, the number of
+    /// seeds) unless there is one seed per measurement.
+    pub fn with_seeds(
+        arm: &FlexibleArm<f64>,
+        measurements: &[Measurement],
+        seeds: &[u64],
+    ) -> Result<Self, SimError> {
+        if seeds.len() != measurements.len() {
+            return Err(SimError::InvalidSetting {
+                name: "noise_seed",
+                value: seeds.len() as f64,
+                reason: "needs one seed per measurement",
+            });
+        }
         let linear = arm.linearize(0.0)?;
         let mut rows = Vec::with_capacity(measurements.len());
         for m in measurements {
@@ -74,7 +101,10 @@ impl MeasurementSensor {
         Ok(Self {
             arm: arm.clone(),
             measurements: measurements.to_vec(),
-            noise: GaussianNoise::new(vec![1.0], seed)?,
+            noise: seeds
+                .iter()
+                .map(|&s| GaussianNoise::new(vec![1.0], s))
+                .collect::<Result<_, _>>()?,
             rows,
             k: 0,
             lines: vec![VecDeque::new(); measurements.len()],
@@ -102,7 +132,7 @@ impl Sensor<f64> for MeasurementSensor {
                         "a reading that is not linear (the accelerometer's) evaluates no mode shape",
                     ),
                 };
-                m.quantize(clean + m.noise_std * self.noise.normal())
+                m.quantize(clean + m.noise_std * self.noise[i].normal())
             } else {
                 f64::NAN
             };
@@ -122,7 +152,9 @@ impl Sensor<f64> for MeasurementSensor {
     }
 
     fn reset(&mut self) {
-        Sensor::<f64>::reset(&mut self.noise);
+        for noise in &mut self.noise {
+            Sensor::<f64>::reset(noise);
+        }
         self.k = 0;
         for l in &mut self.lines {
             l.clear();
@@ -195,5 +227,8 @@ impl<E: Estimator, C: Controller<f64>> Controller<f64> for Estimated<E, C> {
     }
     fn output_eta(&self) -> f64 {
         self.law.output_eta()
+    }
+    fn estimate(&self) -> Option<&[f64]> {
+        Some(&self.estimate)
     }
 }

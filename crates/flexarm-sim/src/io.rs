@@ -44,15 +44,42 @@ pub fn csv_header(r: &Record) -> String {
             let _ = write!(out, ",x_{i}");
         }
     }
+    for i in 1..=r.layout.measurement_dim {
+        let _ = write!(out, ",y_{i}");
+    }
+    let e = r.layout.estimate_dim;
+    if e > 0 && e % 2 == 0 {
+        for name in state_names(e / 2 - 1) {
+            let _ = write!(out, ",{name}_hat");
+        }
+    } else {
+        for i in 1..=e {
+            let _ = write!(out, ",x_{i}_hat");
+        }
+    }
     out
+}
+
+/// The names of the states (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m) of an m-mode arm as in the CSV:
+/// `theta`, `delta_1` …, `theta_dot`, `delta_dot_1` ….
+pub fn state_names(m: usize) -> Vec<String> {
+    let mut v = vec!["theta".to_string()];
+    v.extend((1..=m).map(|i| format!("delta_{i}")));
+    v.push("theta_dot".into());
+    v.extend((1..=m).map(|i| format!("delta_dot_{i}")));
+    v
 }
 
 /// The CSV text of a record: a header row, then one row per sample. For an arm plant the
 /// columns are `t,theta,theta_dot,theta_ref,output,output_ref,tip_x,tip_x_ref,tip_deflection,
 /// torque[,torque_applied],delta_1..delta_m,delta_dot_1..delta_dot_m[,extra_1..]` (angles in
 /// rad, the further states of wrapped plants as `extra_i`); for another plant
-/// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. Numbers are in shortest round-trip
-/// form ([`push_shortest`]), so the file reproduces the record exactly.
+/// `t,output,output_ref,torque[,torque_applied],x_1..x_n`. A run that records its
+/// measurements ([`crate::SimulationBuilder::record_measurements`]) appends `y_1..y_p` (NaN for
+/// a reading not taken at that sample), and one with a state estimate appends
+/// `theta_hat,delta_hat_1..delta_hat_m,theta_dot_hat,delta_dot_hat_1..delta_dot_hat_m` (the
+/// controller's m). Numbers are in shortest round-trip form ([`push_shortest`]), so the file
+/// reproduces the record exactly.
 pub fn record_csv(r: &Record) -> String {
     let mut out = csv_header(r);
     out.push('\n');
@@ -124,6 +151,11 @@ fn push_csv_rows(out: &mut String, r: &Record, rows: std::ops::Range<usize>, col
                 col(v);
             }
         }
+        let y = r.measurement_at(k).unwrap_or(&[]);
+        let e = r.estimate_at(k).unwrap_or(&[]);
+        for &v in y.iter().chain(e) {
+            col(v);
+        }
         out.push('\n');
     }
 }
@@ -146,7 +178,8 @@ fn json_number(x: Option<f64>) -> serde_json::Value {
 /// [`Simulation::termination`]: `diverged` and `divergence_time` for a diverged run;
 /// `solver_failed` for a failed integrator and for an exhausted budget (then `stop_reason` is the
 /// whole message of [`Termination::BudgetExceeded`]); `stop_reason` for those three;
-/// `stopped_early` for a run an observer stopped.
+/// `stopped_early` for a run an observer stopped; for a run with a state estimate,
+/// `estimation_error` ([`crate::EstimationErrors`]: `states`, `rms`, `max`).
 pub fn summary_json(sim: &Simulation) -> serde_json::Value {
     let m = sim.metrics();
     let t = &sim.termination;
@@ -174,6 +207,13 @@ pub fn summary_json(sim: &Simulation) -> serde_json::Value {
     if let Some(v) = v.as_object_mut() {
         for name in Metrics::<f64>::NAMES {
             v.insert(name.into(), json_number(m.get(name).flatten().copied()));
+        }
+        if let Some(e) = crate::EstimationErrors::of(&sim.record) {
+            let numbers = |x: &[f64]| x.iter().map(|v| json_number(Some(*v))).collect::<Vec<_>>();
+            v.insert(
+                "estimation_error".into(),
+                serde_json::json!({ "states": e.states, "rms": numbers(&e.rms), "max": numbers(&e.max) }),
+            );
         }
     }
     v

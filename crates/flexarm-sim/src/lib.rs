@@ -43,7 +43,7 @@ pub use integrator::dop853::Dop853;
 pub use integrator::dopri5::Dopri5;
 pub use integrator::rk4::Rk4;
 pub use integrator::{Held, Integrator, Segment, Stats};
-pub use metrics::{Metrics, Peak};
+pub use metrics::{EstimationErrors, Metrics, Peak};
 pub use observer::{Flow, Observer};
 pub use record::{Layout, Record};
 pub use sample::{ArmSample, Sample};

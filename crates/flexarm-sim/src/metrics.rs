@@ -197,3 +197,57 @@ impl<V> Metrics<V> {
         })
     }
 }
+
+/// The errors of a recorded state estimate, state by state: for each entry j of
+/// x̂ = (θ̂, δ̂₁ … δ̂_m, θ̂̇, δ̂̇₁ … δ̂̇_m) (the controller's m modes) and the plant's matching
+/// state x_j (its first m modes when it has more), e_k = x̂_{k,j} − x_{k,j} over the recorded
+/// samples: `rms` = √(Σ e_k² / N) and `max` = max |e_k|. Serialized as `summary.json`'s
+/// `estimation_error` object.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EstimationErrors {
+    /// The state names, `theta`, `delta_1` …, `theta_dot`, `delta_dot_1` … (as the CSV's
+    /// `*_hat` columns without the suffix).
+    pub states: Vec<String>,
+    /// The RMS error of each state (rad, length, rad/s, length/s).
+    pub rms: Vec<f64>,
+    /// The largest absolute error of each state.
+    pub max: Vec<f64>,
+}
+
+impl EstimationErrors {
+    /// The estimation errors of a record with an estimate ([`crate::Layout::estimate_dim`] > 0)
+    /// of an arm plant; `None` otherwise, or when the estimate has more modes than the plant.
+    pub fn of(r: &Record) -> Option<Self> {
+        let e = r.layout.estimate_dim;
+        let mm = r.layout.modes?;
+        if e < 2 || e % 2 != 0 || e / 2 - 1 > mm {
+            return None;
+        }
+        let m = e / 2 - 1;
+        // Where entry j of the estimate is in the plant's state.
+        let index = |j: usize| if j <= m { j } else { mm + 1 + (j - m - 1) };
+        let states = crate::io::state_names(m);
+        let n = r.len();
+        let mut rms = vec![0.0; e];
+        let mut max = vec![0.0_f64; e];
+        for k in 0..n {
+            let (Some(x), Some(xh)) = (r.state_at(k), r.estimate_at(k)) else {
+                continue;
+            };
+            for j in 0..e {
+                let d = xh[j] - x[index(j)];
+                rms[j] += d * d;
+                // NaN propagates (a diverged estimate has no finite error).
+                max[j] = if d.is_nan() {
+                    f64::NAN
+                } else {
+                    max[j].max(d.abs())
+                };
+            }
+        }
+        for v in &mut rms {
+            *v = (*v / n.max(1) as f64).sqrt();
+        }
+        Some(Self { states, rms, max })
+    }
+}

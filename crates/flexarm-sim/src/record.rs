@@ -15,6 +15,12 @@ pub struct Layout {
     /// Whether the plant may apply another torque than commanded (then `torque_applied` is
     /// recorded).
     pub torque_applied: bool,
+    /// The number p of measured values recorded per sample (the sensor's output y_k, when the
+    /// run is asked to record it: [`crate::SimulationBuilder::record_measurements`]); 0: none.
+    pub measurement_dim: usize,
+    /// The size of the state estimate recorded per sample (2m + 2 of the controller's model,
+    /// for a law with an [`flexarm_control::Controller::estimate`]); 0: none.
+    pub estimate_dim: usize,
 }
 
 impl Layout {
@@ -24,6 +30,8 @@ impl Layout {
             state_dim: 2 * modes + 2,
             modes: Some(modes),
             torque_applied: false,
+            measurement_dim: 0,
+            estimate_dim: 0,
         }
     }
     /// States beyond the arm's (e.g. an actuator torque).
@@ -63,6 +71,10 @@ pub struct Record<T = f64> {
     pub torque: Vec<T>,
     /// The torque the plant received (when [`Layout::torque_applied`]).
     pub torque_applied: Vec<T>,
+    /// The measured values y_k, [`Layout::measurement_dim`] entries per sample (sample-major).
+    pub measurement: Vec<T>,
+    /// The state estimate x̂_k, [`Layout::estimate_dim`] entries per sample (sample-major).
+    pub estimate: Vec<T>,
 }
 
 impl<T: Scalar> Record<T> {
@@ -88,14 +100,17 @@ impl<T: Scalar> Record<T> {
             tip_deflection: arm(is_arm),
             torque: v(samples),
             torque_applied: arm(layout.torque_applied),
+            measurement: Vec::with_capacity(samples.saturating_mul(layout.measurement_dim)),
+            estimate: Vec::with_capacity(samples.saturating_mul(layout.estimate_dim)),
         }
     }
 
     /// Appends one sample.
     ///
     /// # Panics
-    /// If the sample's state does not have [`Layout::state_dim`] entries, or an arm record gets
-    /// a sample without its [`crate::ArmSample`].
+    /// If the sample's state does not have [`Layout::state_dim`] entries, an arm record gets
+    /// a sample without its [`crate::ArmSample`], or a record of measurements or estimates gets
+    /// a sample whose measurement or estimate has another size than its layout's.
     #[track_caller]
     pub fn push(&mut self, s: &Sample<'_, T>) {
         let l = self.layout;
@@ -124,6 +139,27 @@ impl<T: Scalar> Record<T> {
             self.tip_x.push(a.tip_x);
             self.tip_x_ref.push(a.tip_x_ref);
             self.tip_deflection.push(a.tip_deflection);
+        }
+        if l.measurement_dim > 0 {
+            assert_eq!(
+                s.measurement.len(),
+                l.measurement_dim,
+                "sample measurement has {} entries, the record's layout {}",
+                s.measurement.len(),
+                l.measurement_dim
+            );
+            self.measurement.extend_from_slice(s.measurement);
+        }
+        if l.estimate_dim > 0 {
+            let e = s.estimate.unwrap_or(&[]);
+            assert_eq!(
+                e.len(),
+                l.estimate_dim,
+                "sample estimate has {} entries, the record's layout {}",
+                e.len(),
+                l.estimate_dim
+            );
+            self.estimate.extend_from_slice(e);
         }
     }
 
@@ -161,6 +197,18 @@ impl<T: Scalar> Record<T> {
             }
         })
     }
+    /// The measured values y_k at sample k (empty when none are recorded), or `None` out of
+    /// range.
+    pub fn measurement_at(&self, k: usize) -> Option<&[T]> {
+        let p = self.layout.measurement_dim;
+        (k < self.len()).then(|| &self.measurement[k * p..(k + 1) * p])
+    }
+    /// The state estimate x̂_k at sample k (empty when none is recorded), or `None` out of
+    /// range.
+    pub fn estimate_at(&self, k: usize) -> Option<&[T]> {
+        let e = self.layout.estimate_dim;
+        (k < self.len()).then(|| &self.estimate[k * e..(k + 1) * e])
+    }
     /// The states beyond the arm's at sample k (all states for a non-arm plant).
     pub fn extra_at(&self, k: usize) -> Option<&[T]> {
         let skip = self.layout.modes.map_or(0, |m| 2 * m + 2);
@@ -185,6 +233,8 @@ impl<T: Scalar> Record<T> {
             tip_deflection: f(&self.tip_deflection),
             torque: f(&self.torque),
             torque_applied: f(&self.torque_applied),
+            measurement: f(&self.measurement),
+            estimate: f(&self.estimate),
         }
     }
 }

@@ -27,6 +27,9 @@ pub struct Sample<'a, T> {
     pub state: &'a [T],
     /// What the controller was given (after the sensors).
     pub measurement: &'a [T],
+    /// The state estimate x̂_k the controller used ([`flexarm_control::Controller::estimate`]),
+    /// for a law run from an estimator.
+    pub estimate: Option<&'a [T]>,
     /// The reference (y_d, ẏ_d, ÿ_d) at t_k.
     pub reference: Reference<T>,
     /// The recorded output: y(η) = θ + w(η)/η for an arm (rad), x₀ for other plants.

@@ -210,6 +210,16 @@ impl Scenario {
                 ),
             });
         }
+        if self.estimation.is_some() || self.torque_noise.is_some() {
+            return Err(SimError::Refused {
+                reason: format!(
+                    "{}: sensitivities are computed without [[measurement]], [estimator] and \
+                     plant.torque_noise_std (noise and quantization are not differentiable); \
+                     remove them",
+                    self.path
+                ),
+            });
+        }
         let nominal = FlexibleArm::<f64>::new(&self.nominal)?;
         let design = nominal.map(cast::<T>);
         let mut law = self.generic_law_on(&design)?;

@@ -3,7 +3,8 @@
 //! scenario ([`Scenario::run`], a sweep's, the differentiated runs of
 //! [`Scenario::sensitivity`]) and its validation ([`Scenario::from_toml`]) builds them here.
 
-use super::{ControllerKind, LaterClock, Scenario};
+use super::{ControllerKind, EstimatorKind, LaterClock, Scenario};
+use crate::feedback::{Estimated, MeasurementSensor};
 use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
 use crate::SimError;
 use flexarm_control::{
@@ -12,6 +13,9 @@ use flexarm_control::{
 use flexarm_dynamics::modes::ModeShapes;
 use flexarm_dynamics::wrappers::{FirstOrderActuator, HubFriction, TorqueSaturation};
 use flexarm_dynamics::{FlexibleArm, Plant, Scalar};
+use flexarm_estimate::{
+    Ekf, Estimator, Kalman, Lqr, LqrLaw, Luenberger, Measurement, SampledModel,
+};
 
 impl Scenario {
     /// The controller's model and the plant's arm model (in the controller's shapes, extended
@@ -172,9 +176,137 @@ impl Scenario {
         if let Some(law) = self.stable_inversion_on(model) {
             let law = law?;
             let start = law.start_time();
-            return Ok((Box::new(LaterClock { law, offset: start }), start));
+            let law = self.estimated(model, Box::new(LaterClock { law, offset: start }))?;
+            return Ok((law, start));
         }
-        self.causal_controller_on(model).map(|c| (c, 0.0))
+        let law = self.causal_controller_on(model)?;
+        Ok((self.estimated(model, law)?, 0.0))
+    }
+
+    /// `law` as the scenario runs it: from the estimate of its `[estimator]` (on the
+    /// controller's `model`, starting at the controller's view of the initial state), or
+    /// `law` itself without one.
+    pub(super) fn estimated(
+        &self,
+        model: &FlexibleArm<f64>,
+        law: Box<dyn Controller<f64> + Send>,
+    ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
+        Ok(match self.estimator_on(model)? {
+            Some(estimator) => Box::new(Estimated::new(
+                estimator,
+                law,
+                self.controller_initial_state(model.modes()),
+            )),
+            None => law,
+        })
+    }
+
+    /// The initial state as a law of `m` ≤ the plant's modes sees it:
+    /// (θ₀, δ₀[..m], θ̇₀, δ̇₀[..m]).
+    fn controller_initial_state(&self, m: usize) -> Vec<f64> {
+        let mm = self.plant_arm.modes();
+        let x0 = &self.initial_state;
+        let mut x = Vec::with_capacity(2 * m + 2);
+        x.extend_from_slice(&x0[..m + 1]);
+        x.extend_from_slice(&x0[mm + 1..mm + 2 + m]);
+        x
+    }
+
+    /// The estimator of `[estimator]` on the controller's `model`, reading the scenario's
+    /// `[[measurement]]` every `simulation.sample_time` (None without one).
+    ///
+    /// # Errors
+    /// [`SimError::Estimate`] when the estimator cannot be designed (a reading that does not
+    /// fit the arm, a Riccati equation without a stabilizing solution: a state the readings
+    /// do not see, e.g. θ without an encoder or a tip-angle sensor).
+    pub fn estimator_on(
+        &self,
+        model: &FlexibleArm<f64>,
+    ) -> Result<Option<Box<dyn Estimator + Send>>, SimError> {
+        let Some(e) = &self.estimation else {
+            return Ok(None);
+        };
+        let ts = self.settings.sample_time;
+        let sampled = || SampledModel::new(model, &e.measurements, ts);
+        Ok(Some(match e.estimator {
+            EstimatorKind::Kalman { process_noise } => {
+                Box::new(Kalman::new(sampled()?, process_noise)?)
+            }
+            EstimatorKind::Ekf { process_noise } => {
+                Box::new(Ekf::new(model, &e.measurements, ts, process_noise)?)
+            }
+            EstimatorKind::Luenberger { radius } => Box::new(Luenberger::new(&sampled()?, radius)?),
+        }))
+    }
+
+    /// The steady-state Kalman filter of the scenario's `[[measurement]]` on the controller's
+    /// model, with σ_w of its `[estimator]` ([`super::DEFAULT_PROCESS_NOISE`] for a Luenberger
+    /// observer, which has none): what `flexarm design kalman` prints.
+    ///
+    /// # Errors
+    /// [`SimError::Refused`] for a scenario without `[[measurement]]`; [`SimError::Dynamics`]
+    /// when the model cannot be built; [`SimError::Estimate`] when the filter cannot be
+    /// designed.
+    pub fn kalman_design(&self) -> Result<Kalman, SimError> {
+        let Some(e) = &self.estimation else {
+            return Err(SimError::Refused {
+                reason: format!(
+                    "{}: a Kalman filter needs the scenario's readings: add [[measurement]] entries and an [estimator] table",
+                    self.path
+                ),
+            });
+        };
+        let process_noise = match e.estimator {
+            EstimatorKind::Kalman { process_noise } | EstimatorKind::Ekf { process_noise } => {
+                process_noise
+            }
+            EstimatorKind::Luenberger { .. } => super::DEFAULT_PROCESS_NOISE,
+        };
+        let model = FlexibleArm::<f64>::new(&self.nominal)?;
+        let sampled = SampledModel::new(&model, &e.measurements, self.settings.sample_time)?;
+        Ok(Kalman::new(sampled, process_noise)?)
+    }
+
+    /// The LQR design of the scenario on the controller's model: the sampled model (Φ, Γ; its
+    /// readings those of `[[measurement]]`, or the encoder alone without them) and the
+    /// regulator of the `[controller]` weights ([`LqrLaw::default_q`] and
+    /// [`LqrLaw::DEFAULT_R`] for a law that is not `lqr`): what `flexarm design lqr` prints.
+    ///
+    /// # Errors
+    /// [`SimError::Dynamics`] when the model cannot be built; [`SimError::Estimate`] when the
+    /// regulator cannot be designed.
+    pub fn lqr_design(&self) -> Result<(SampledModel, Lqr), SimError> {
+        let model = FlexibleArm::<f64>::new(&self.nominal)?;
+        self.lqr_on(&model)
+    }
+
+    fn lqr_on(&self, model: &FlexibleArm<f64>) -> Result<(SampledModel, Lqr), SimError> {
+        let readings = match &self.estimation {
+            Some(e) => e.measurements.clone(),
+            None => vec![Measurement::encoder(None)],
+        };
+        let sampled = SampledModel::new(model, &readings, self.settings.sample_time)?;
+        let (q, r) = match &self.lqr {
+            Some(w) => (w.q.clone(), w.r),
+            None => (LqrLaw::default_q(model.modes()), LqrLaw::DEFAULT_R),
+        };
+        let lqr = Lqr::new(&sampled, &q, r)?;
+        Ok((sampled, lqr))
+    }
+
+    /// The sensor of `[[measurement]]` on the plant's arm model `plant` (every mode it has),
+    /// None without one.
+    ///
+    /// # Errors
+    /// Those of [`MeasurementSensor::with_seeds`].
+    pub fn measurement_sensor(
+        &self,
+        plant: &FlexibleArm<f64>,
+    ) -> Result<Option<MeasurementSensor>, SimError> {
+        self.estimation
+            .as_ref()
+            .map(|e| MeasurementSensor::with_seeds(plant, &e.measurements, &e.noise_seeds))
+            .transpose()
     }
 
     fn causal_controller_on(
@@ -199,6 +331,10 @@ impl Scenario {
             )?)),
             ControllerKind::StableInversion { .. } => {
                 unreachable!("stable inversion is built by timed_controller_on")
+            }
+            ControllerKind::Lqr => {
+                let (_, lqr) = self.lqr_on(model)?;
+                Ok(Box::new(LqrLaw::new(model, &lqr)))
             }
             _ => self.generic_law_on(model),
         }

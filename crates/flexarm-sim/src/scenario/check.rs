@@ -29,6 +29,20 @@ impl Scenario {
             err
         })?;
         solver_work(ctx, &self.settings, &plant, table, self.initial_state.len())?;
+        self.measurement_sensor(&plant)
+            .map_err(|e| ctx.invalid("measurement", "(its entries)", e))?;
+        self.estimator_on(&model).map_err(|e| {
+            let kind = match self.estimation.as_ref().map(|e| e.estimator) {
+                Some(super::EstimatorKind::Luenberger { .. }) => "luenberger",
+                Some(super::EstimatorKind::Ekf { .. }) => "ekf",
+                _ => "kalman",
+            };
+            ctx.invalid(
+                "estimator.kind",
+                format!("{kind:?}"),
+                format!("cannot be designed for these [[measurement]] entries: {e}"),
+            )
+        })?;
         self.plant_on(plant)
             .map_err(|e| ctx.invalid("plant", "(its wrappers)", e))?;
         self.sensor_chain()
@@ -59,6 +73,13 @@ impl Scenario {
                 ),
                 SimError::Control(e @ ControlError::UnstableGenerator { .. }) => {
                     ctx.invalid("controller.kind", "\"joint-inversion-open-loop\"", e)
+                }
+                SimError::Estimate(e) if self.controller_kind == super::ControllerKind::Lqr => {
+                    ctx.invalid(
+                        "controller.q, controller.r",
+                        "(the weights)",
+                        format!("the LQR design fails: {e}"),
+                    )
                 }
                 other => ctx.invalid("controller", "(its design)", other),
             });

@@ -78,6 +78,8 @@ pub(crate) struct PlantTable {
     pub hub_coulomb_friction: Option<f64>,
     pub hub_friction_velocity: Option<f64>,
     pub actuator_time_constant: Option<f64>,
+    pub torque_noise_std: Option<f64>,
+    pub torque_noise_seed: Option<i64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
@@ -104,6 +106,8 @@ pub(crate) struct ControllerTable {
     pub allow_unstable: Option<bool>,
     pub preactuation: Option<f64>,
     pub postactuation: Option<f64>,
+    pub q: Option<Vec<f64>>,
+    pub r: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
@@ -147,6 +151,28 @@ pub(crate) struct SensorTable {
     pub delay_samples: Option<i64>,
 }
 
+/// One `[[measurement]]` entry: a reading of a rig's sensor.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct MeasurementTable {
+    pub kind: Option<String>,
+    pub noise_std: Option<f64>,
+    pub noise_seed: Option<i64>,
+    pub delay_samples: Option<i64>,
+    pub every: Option<i64>,
+    pub counts_per_rev: Option<i64>,
+    pub position: Option<f64>,
+}
+
+/// The `[estimator]` table.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EstimatorTable {
+    pub kind: Option<String>,
+    pub process_noise: Option<f64>,
+    pub radius: Option<f64>,
+}
+
 /// The `[sweep]` table of a sweep file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -170,6 +196,8 @@ pub(crate) struct ScenarioFile {
     pub simulation: Option<SimulationTable>,
     pub initial: Option<InitialTable>,
     pub sensor: Option<SensorTable>,
+    pub measurement: Option<Vec<MeasurementTable>>,
+    pub estimator: Option<EstimatorTable>,
     pub sweep: Option<SweepTable>,
 }
 

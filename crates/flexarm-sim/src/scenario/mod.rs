@@ -23,10 +23,12 @@
 
 mod build;
 mod check;
+mod estimation;
 mod file;
 mod parse;
 mod shaping;
 
+pub use estimation::{DEFAULT_OBSERVER_RADIUS, DEFAULT_PROCESS_NOISE};
 pub use file::{
     parse_arm, read, read_arm, read_bytes, read_text, shorten, ArmTable, MAX_DATA_BYTES,
     MAX_INPUT_BYTES, MAX_TABLE_MODES,
@@ -38,6 +40,7 @@ use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, RestToRest, StableInversion, Trajectory,
 };
 use flexarm_dynamics::{Arm, FlexibleArm};
+use flexarm_estimate::Measurement;
 use std::path::Path;
 
 /// The error of building a model of the `[arm]` of file `path`, naming the `arm.*` keys to blame
@@ -125,6 +128,9 @@ pub enum ControllerKind {
         /// The output point.
         eta: f64,
     },
+    /// `lqr`: u_k = J ÿ_d − K_lqr (x_k − x_d,k) ([`flexarm_estimate::LqrLaw`]), its weights in
+    /// [`Scenario::lqr`].
+    Lqr,
     /// `stable-inversion` at η (non-causal: the run starts at −t_pre).
     StableInversion {
         /// The output point.
@@ -146,6 +152,7 @@ impl ControllerKind {
             ControllerKind::JointInversion => "joint-inversion",
             ControllerKind::JointInversionOpenLoop => "joint-inversion-open-loop",
             ControllerKind::PointInversion { .. } => "point-inversion",
+            ControllerKind::Lqr => "lqr",
             ControllerKind::StableInversion { .. } => "stable-inversion",
         }
     }
@@ -201,6 +208,48 @@ pub struct SensorOptions {
     pub delay_samples: usize,
 }
 
+/// The weights of the LQR law (`[controller] kind = "lqr"`): x_kᵀ diag(q) x_k + r u_k².
+#[derive(Debug, Clone, PartialEq)]
+pub struct LqrWeights {
+    /// The state weights, 2m + 2 entries in the state order (θ, δ, θ̇, δ̇).
+    pub q: Vec<f64>,
+    /// The torque weight r (> 0).
+    pub r: f64,
+}
+
+/// The estimator of `[estimator]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum EstimatorKind {
+    /// `kalman`: the steady-state Kalman filter ([`flexarm_estimate::Kalman`]) with σ_w.
+    Kalman {
+        /// σ_w (ft·lb), `estimator.process_noise`.
+        process_noise: f64,
+    },
+    /// `ekf`: the extended Kalman filter ([`flexarm_estimate::Ekf`]) with σ_w.
+    Ekf {
+        /// σ_w (ft·lb).
+        process_noise: f64,
+    },
+    /// `luenberger`: the observer of [`flexarm_estimate::Luenberger`].
+    Luenberger {
+        /// The error eigenvalues' bound ρ, `estimator.radius`.
+        radius: f64,
+    },
+}
+
+/// Output feedback: the readings of `[[measurement]]` (taken from the plant, every mode it has)
+/// and the estimator of `[estimator]` (on the controller's model) whose x̂ the law reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimation {
+    /// The readings, in the order of the entries (the CSV's `y_1 … y_p`).
+    pub measurements: Vec<Measurement>,
+    /// The seed of each reading's noise (`measurement.noise_seed`, default its index).
+    pub noise_seeds: Vec<u64>,
+    /// The estimator.
+    pub estimator: EstimatorKind,
+}
+
 /// A validated scenario: the controller's model, the plant, the reference, the law, the sensor
 /// and the settings, ready to [`Scenario::run`].
 #[derive(Debug, Clone, PartialEq)]
@@ -216,6 +265,12 @@ pub struct Scenario {
     pub plant_options: PlantOptions,
     /// The sensor.
     pub sensor: SensorOptions,
+    /// Output feedback (`[[measurement]]` and `[estimator]`), if any.
+    pub estimation: Option<Estimation>,
+    /// The torque disturbance w_k ~ N(0, σ²) of `[plant] torque_noise_std` and its seed.
+    pub torque_noise: Option<(f64, u64)>,
+    /// The LQR weights (for [`ControllerKind::Lqr`] only).
+    pub lqr: Option<LqrWeights>,
     /// The law.
     pub controller_kind: ControllerKind,
     /// Gains.
@@ -318,14 +373,10 @@ impl Scenario {
         law: StableInversion,
         observers: &mut [&mut dyn Observer<f64>],
     ) -> Result<Simulation, SimError> {
-        let (_, arm) = self.models()?;
+        let (model, arm) = self.models()?;
         let start = law.start_time();
-        self.run_with(
-            arm,
-            Box::new(LaterClock { law, offset: start }),
-            start,
-            observers,
-        )
+        let law = self.estimated(&model, Box::new(LaterClock { law, offset: start }))?;
+        self.run_with(arm, law, start, observers)
     }
 
     /// Runs the plant model `arm` under `controller`, whose clock starts at `start` (s).
@@ -336,6 +387,7 @@ impl Scenario {
         start: f64,
         observers: &mut [&mut dyn Observer<f64>],
     ) -> Result<Simulation, SimError> {
+        let mut readings = self.measurement_sensor(&arm)?;
         let plant = self.plant_on(arm)?;
         let mut sensor = self.sensor_chain()?;
         // A non-causal law starts at `start` < 0: the simulator's clock runs from 0, the
@@ -349,8 +401,13 @@ impl Scenario {
         let mut b = Simulation::builder(plant.as_ref(), controller.as_mut(), &shifted)
             .initial_state(&self.initial_state)
             .settings(settings);
-        if !sensor.is_empty() {
+        if let Some(readings) = readings.as_mut() {
+            b = b.sensor(readings).record_measurements();
+        } else if !sensor.is_empty() {
             b = b.sensor(&mut sensor);
+        }
+        if let Some((std, seed)) = self.torque_noise {
+            b = b.torque_noise(std, seed);
         }
         for o in observers.iter_mut() {
             b = b.observer(&mut **o);
@@ -388,6 +445,9 @@ impl<L: Controller<f64>> Controller<f64> for LaterClock<L> {
     }
     fn output_eta(&self) -> f64 {
         self.law.output_eta()
+    }
+    fn estimate(&self) -> Option<&[f64]> {
+        self.law.estimate()
     }
 }
 

@@ -25,6 +25,12 @@ impl Scenario {
             ));
         }
         let (plant_arm, plant_options) = apply_plant(ctx, &nominal, file.plant.as_ref())?;
+        let lengths = [
+            nominal.beam().parameters().length,
+            plant_arm.beam().parameters().length,
+        ];
+        let estimation = super::estimation::estimation(ctx, &file, lengths)?;
+        let torque_noise = super::estimation::torque_noise(ctx, file.plant.as_ref())?;
         let t = file.trajectory.unwrap_or_default();
         let start = t.start_deg.unwrap_or(0.0);
         let end = t.end_deg.unwrap_or(90.0);
@@ -91,6 +97,7 @@ impl Scenario {
             "pd-feedforward" => ControllerKind::PdFeedforward,
             "joint-inversion" => ControllerKind::JointInversion,
             "joint-inversion-open-loop" => ControllerKind::JointInversionOpenLoop,
+            "lqr" => ControllerKind::Lqr,
             "point-inversion" => {
                 let eta = c.eta.ok_or_else(|| {
                     ctx.invalid(
@@ -129,7 +136,7 @@ impl Scenario {
                 return Err(ctx.invalid(
                     "controller.kind",
                     format!("{other:?}"),
-                    "expected \"none\", \"pd\", \"pd-feedforward\", \"joint-inversion\", \"joint-inversion-open-loop\", \"point-inversion\" or \"stable-inversion\"",
+                    "expected \"none\", \"pd\", \"pd-feedforward\", \"joint-inversion\", \"joint-inversion-open-loop\", \"point-inversion\", \"stable-inversion\" or \"lqr\"",
                 ))
             }
         };
@@ -156,6 +163,12 @@ impl Scenario {
                 return Err(ctx.invalid(key, v, "only for kind = \"stable-inversion\""));
             }
         }
+        let lqr = super::estimation::lqr_weights(
+            ctx,
+            &c,
+            controller_kind == ControllerKind::Lqr,
+            &nominal,
+        )?;
         let shaper = super::shaping::shaper(ctx, &t, &nominal, &controller_kind, gains)?;
         let trajectory = super::shaping::apply(trajectory, shaper);
         let settings = simulation_settings(ctx, file.simulation.unwrap_or_default())?;
@@ -165,6 +178,7 @@ impl Scenario {
             initial_state.push(0.0);
         }
         let sensor = sensor_options(ctx, &file.sensor, nominal.modes())?;
+
         settings
             .validate_for(initial_state.len())
             .map_err(|e| setting_error(ctx, &settings, e))?;
@@ -174,6 +188,9 @@ impl Scenario {
             plant_arm,
             plant_options,
             sensor,
+            estimation,
+            torque_noise,
+            lqr,
             controller_kind,
             gains,
             options,

@@ -125,6 +125,10 @@ fn vibration(
             Ok(a.complex_eigenvalues().iter().copied().collect())
         }
         ControllerKind::None => Err("no law to shape for (controller kind \"none\")".into()),
+        ControllerKind::Lqr => Err(
+            "no shaper design for kind \"lqr\" (its closed loop is set by the weights q and r)"
+                .into(),
+        ),
     }
 }
 

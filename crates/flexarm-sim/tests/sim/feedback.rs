@@ -397,11 +397,14 @@ fn from_estimates<C: flexarm_control::Controller<f64>>(
 
 #[test]
 fn point_and_stable_inversion_from_estimates() {
-    // What estimation (a 4096-count encoder, the gauge at 0.1 ft) costs the point laws. Point
-    // inversion at η = 0.9 ft: max |y − y_d| 4.3e-4° from the state, 0.014° from the filter;
-    // the tip-x error over [T + 1, T + 2] 0.0144 ft and 0.0199 ft. Stable inversion of the tip:
-    // 9.8e-5° and 0.029°; its residual 1.4e-6 ft becomes 1.7e-3 ft, the floor that the
-    // encoder's half count sets at the tip, L q/2 = 3.1e-3 ft.
+    // What estimation (a 4096-count encoder, the gauge at 0.1 ft) costs the point laws, over
+    // nine noise seeds (0-7 and this test's 11). Point inversion at η = 0.9 ft: max |y − y_d|
+    // 4.3e-4° from the state, 0.0116-0.0157° from the filter; the tip-x error over
+    // [T + 1, T + 2] 0.0144 ft from the state, 0.0119-0.0189 ft from the filter (the law's
+    // own residual dominates). Stable inversion of the tip: 9.8e-5° and 0.023-0.058°; its
+    // residual 1.4e-6 ft becomes 1.1e-3-4.0e-3 ft, of the order of the encoder's half count
+    // at the tip, L q/2 = 3.1e-3 ft (not a bound: the filter averages counts, and the noise
+    // moves it either way).
     use flexarm_control::{PointInversion, StableInversion, StableOptions};
     let arm = arm();
     let g = Gains::de_luca_siciliano_1989();
@@ -422,12 +425,13 @@ fn point_and_stable_inversion_from_estimates() {
         p0.1 < 1e-3 && p1.1 > 10.0 * p0.1 && p1.1 < 0.05,
         "{p0:?} {p1:?}"
     );
-    assert!(p1.2 > p0.2 && p1.2 < 1.6 * p0.2, "{p0:?} {p1:?}");
+    assert!((p1.2 - p0.2).abs() < 0.6 * p0.2, "{p0:?} {p1:?}");
     let (s0, s1) = (stable(false), stable(true));
+    eprintln!("{p0:?} {p1:?} {s0:?} {s1:?}");
     assert!(s0.0 && s1.0);
-    assert!(s0.1 < 1e-3 && s1.1 < 0.05, "{s0:?} {s1:?}");
+    assert!(s0.1 < 1e-3 && s1.1 < 0.1, "{s0:?} {s1:?}");
     assert!(
-        s0.2 < 1e-5 && s1.2 > 100.0 * s0.2 && s1.2 < floor,
+        s0.2 < 1e-5 && s1.2 > 100.0 * s0.2 && s1.2 < 2.0 * floor,
         "{s0:?} {s1:?}"
     );
 }

@@ -95,8 +95,8 @@ fn bad_scenarios_name_the_key_and_value() {
             &["controller.eta"],
         ),
         (
-            "[controller]\nkind = \"lqr\"\n",
-            &["controller.kind", "lqr"],
+            "[controller]\nkind = \"lqg\"\n",
+            &["controller.kind", "lqg"],
         ),
         ("[controller]\nkp = -1.0\n", &["controller.kp", "-1"]),
         (
