@@ -18,7 +18,20 @@ struct Law {
     shaper: Option<&'static str>,
 }
 
-const LAWS: [Law; 8] = [
+/// The readings of the two estimated laws (`scenarios/joint_inversion_estimated.toml`): a
+/// hub encoder and a strain gauge 0.1 ft from the hub, through a steady-state Kalman filter.
+macro_rules! readings {
+    ($counts:literal) => {
+        concat!(
+            "\n[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = ",
+            $counts,
+            "\n[[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n",
+            "[estimator]\nkind = \"kalman\"\nprocess_noise = 0.1"
+        )
+    };
+}
+
+const LAWS: [Law; 10] = [
     Law {
         name: "PD",
         controller: "kind = \"pd\"",
@@ -58,6 +71,16 @@ const LAWS: [Law; 8] = [
         name: "joint inversion, ZVD-shaped",
         controller: "kind = \"joint-inversion\"",
         shaper: Some("zvd"),
+    },
+    Law {
+        name: "joint inversion from a Kalman filter (encoder 4096, gauge)",
+        controller: concat!("kind = \"joint-inversion\"", readings!(4096)),
+        shaper: None,
+    },
+    Law {
+        name: "LQG (Kalman, encoder 16384, gauge)",
+        controller: concat!("kind = \"lqr\"", readings!(16384)),
+        shaper: None,
     },
 ];
 

@@ -10,6 +10,7 @@
 pub mod beyond;
 pub mod compare;
 pub mod exit;
+pub mod measurements;
 pub mod outdir;
 pub mod paper;
 pub mod progress;

@@ -149,6 +149,9 @@ pub struct Reproduction {
     /// The stability maps of the report (undamped plant, plant with modal damping
     /// [`crate::beyond::MAP_DAMPING`]), or why they could not be computed.
     pub stability_maps: Result<(StabilityMap, StabilityMap), String>,
+    /// The runs of the section "From measurements" ([`crate::measurements`]), or why they
+    /// could not be run.
+    pub measurements: Result<Vec<crate::measurements::Row>, String>,
 }
 
 impl Reproduction {
@@ -157,8 +160,9 @@ impl Reproduction {
         let arm = Arm::de_luca_siciliano_1989()?;
         let model = FlexibleArm::<f64>::new(&arm)?;
         // The stability maps (about 15 ms) on a second thread while the runs go.
-        let (runs, stability_maps) = std::thread::scope(|scope| {
+        let (runs, stability_maps, measurements) = std::thread::scope(|scope| {
             let maps = scope.spawn(|| crate::beyond::stability_maps(&model));
+            let measured = scope.spawn(crate::measurements::rows);
             let mut runs = Vec::new();
             for (name, _) in SCENARIOS {
                 let run = run_scenario(name)?;
@@ -168,7 +172,10 @@ impl Reproduction {
             let maps = maps
                 .join()
                 .unwrap_or_else(|_| Err("the stability-map thread panicked".into()));
-            Ok::<_, Box<dyn Error>>((runs, maps))
+            let measured = measured
+                .join()
+                .unwrap_or_else(|_| Err("the thread of the estimated runs panicked".into()));
+            Ok::<_, Box<dyn Error>>((runs, maps, measured))
         })?;
         let gamma_zeros = model.gamma_zeros()?;
         let four = FlexibleArm::<f64>::new(&arm.with_modes(4))?;
@@ -179,6 +186,7 @@ impl Reproduction {
             model,
             gamma_zeros,
             stability_maps,
+            measurements,
         })
     }
 
@@ -597,6 +605,7 @@ impl Reproduction {
         };
         s.push_str(&crate::beyond::section(self.model.arm(), p09, maps));
         let _ = writeln!(s, "\n## Beyond the paper's laws\n\n`flexarm compare --out DIR` runs every law of this report and the two the paper could not have — stable (non-causal) inversion of the tip angle, which tracks y(L) although the tip is non-minimum phase, and ZVD input shaping of the reference — on this move for plant payload scales 0.7, 1.0 and 1.3 (controller on the nominal model), and writes the table `compare.md` (with `compare.csv`, `compare.svg`): max tip error during the move, residual tip vibration, max tip-angle error, peak torque and the length of the move, each measured by its run.");
+        s.push_str(&crate::measurements::section(&self.measurements));
         let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
         s
     }

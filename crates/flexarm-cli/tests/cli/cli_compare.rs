@@ -10,7 +10,7 @@ fn compare_writes_every_law_and_meets_the_targets() {
     let d = dir.to_str().unwrap();
     let (code, out, err) = flexarm(&["compare", "--out", d]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("24 runs"), "{out}");
+    assert!(out.contains("30 runs"), "{out}");
     let md = std::fs::read_to_string(dir.join("compare.md")).unwrap();
     assert!(md.contains("| stable inversion, tip | 1 |"), "{md}");
     let svg = std::fs::read_to_string(dir.join("compare.svg")).unwrap();
@@ -35,7 +35,7 @@ fn compare_writes_every_law_and_meets_the_targets() {
             (law.to_string(), v)
         })
         .collect();
-    assert_eq!(rows.len(), 24);
+    assert_eq!(rows.len(), 30);
     let get = |law: &str, scale: f64| {
         rows.iter()
             .find(|(l, v)| l == law && v[0] == scale)
@@ -61,6 +61,22 @@ fn compare_writes_every_law_and_meets_the_targets() {
         );
         // The shaped move is longer by one period of the first clamped-mass mode (0.467 s).
         assert!((shaped[5] - plain[5] - 0.467).abs() < 2e-3, "{shaped:?}");
+    }
+    // The laws from measurements: the estimated joint inversion's tip error during the move
+    // within 10 % of the full-state law's (0.0778 against 0.0773 ft), neither estimated law
+    // diverging at any payload.
+    let k = get(
+        "joint inversion from a Kalman filter (encoder 4096, gauge)",
+        1.0,
+    );
+    assert!((k[1] - j[1]).abs() <= 0.1 * j[1], "{k:?} vs {j:?}");
+    for scale in [0.7, 1.0, 1.3] {
+        for law in [
+            "joint inversion from a Kalman filter (encoder 4096, gauge)",
+            "LQG (Kalman, encoder 16384, gauge)",
+        ] {
+            assert_eq!(get(law, scale)[6], 0.0, "{law} x{scale}");
+        }
     }
     // A second run into the same directory needs --force.
     let (code, _, err) = flexarm(&["compare", "--out", d]);

@@ -99,10 +99,27 @@ fn joint_inversion_from_a_kalman_filter_tracks_as_from_the_state() {
     }
 }
 
+/// max |δ₃| of a six-mode plant's run over [t0, t1) (s).
+fn third_mode_peak(sim: &Simulation, t0: f64, t1: f64) -> f64 {
+    (0..sim.record.len())
+        .filter(|&k| sim.record.t[k] >= t0 && sim.record.t[k] < t1)
+        .map(|k| sim.record.delta_at(k).unwrap()[2].abs())
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn observation_spillover_of_four_unmodelled_modes_stays_bounded() {
+fn observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it(
+) {
     // A plant of six modes (the controller's two and four more, in the same basis) read by
-    // the same sensors: the strain gauge sees the unmodelled modes most (∝ φᵢ'').
+    // the same sensors: the strain gauge sees the unmodelled modes most (∝ φᵢ''). With the
+    // two-mode Kalman filter and the gauge at 0.1 ft the loop is unstable in the third mode:
+    // max |δ₃| over [9, 10] s is 2.9e-3 ft against 1.6e-5 ft over [3, 4] s (about ×2.4 a
+    // second, σ ≈ 0.87 1/s), though the run stays within 0.05° of joint error for these 10 s
+    // (a test of boundedness over 10 s passes it; the same loop from a scenario file diverges
+    // at 18.3 s). With the
+    // gauge at 1.0 ft the third mode decays (2.2e-6 → 1.1e-6 ft), and it does not grow with
+    // the gauge at 0.1 ft when the filter models all six modes and the law reads its first
+    // two (3.2e-6 → 2.9e-6 ft).
     let arm = arm();
     let a = Arm::de_luca_siciliano_1989().unwrap();
     let plant = FlexibleArm::new(&a.with_modes(6)).unwrap();
@@ -110,47 +127,73 @@ fn observation_spillover_of_four_unmodelled_modes_stays_bounded() {
         duration: 10.0,
         ..Default::default()
     };
-    let mut full = law(&arm);
-    let base = Simulation::builder(&plant, &mut full, &Cycloidal::de_luca_siciliano_1989())
-        .settings(settings)
-        .run()
-        .unwrap()
-        .metrics();
-    for (label, gauge) in [("gauge at 0.1 ft", 0.1), ("gauge at 1.0 ft", 1.0)] {
-        let s = [
+    let sensors = |gauge: f64| {
+        [
             Measurement::encoder(Some(4096)),
             Measurement::strain(gauge).noise_std(1e-4),
-        ];
-        let model = SampledModel::new(&arm, &s, 1e-3).unwrap();
-        let kalman = Kalman::new(model, PROCESS_NOISE).unwrap();
-        let sim = from_readings(&plant, &s, kalman, law(&arm), settings);
-        let m = sim.metrics();
+        ]
+    };
+    let growth =
+        |sim: &Simulation| third_mode_peak(sim, 9.0, 10.0) / third_mode_peak(sim, 3.0, 4.0);
+    let two_mode = |gauge: f64| {
+        let s = sensors(gauge);
+        let kalman =
+            Kalman::new(SampledModel::new(&arm, &s, 1e-3).unwrap(), PROCESS_NOISE).unwrap();
+        from_readings(&plant, &s, kalman, law(&arm), settings)
+    };
+    let near = two_mode(0.1);
+    let far = two_mode(1.0);
+    // The filter on the plant's six modes; the law gets (θ, δ₁, δ₂, θ̇, δ̇₁, δ̇₂) of its estimate.
+    let six = {
+        let s = sensors(0.1);
+        let kalman =
+            Kalman::new(SampledModel::new(&plant, &s, 1e-3).unwrap(), PROCESS_NOISE).unwrap();
+        let mut inner = law(&arm);
+        let two_of_six = move |t: f64, x: &[f64], r: &flexarm_control::Reference<f64>| {
+            let x2 = [x[0], x[1], x[2], x[7], x[8], x[9]];
+            inner.torque(t, &x2, r)
+        };
+        let mut sensor = MeasurementSensor::new(&plant, &s, 11).unwrap();
+        let mut c = Estimated::new(kalman, two_of_six, vec![0.0; 14]);
+        Simulation::builder(&plant, &mut c, &Cycloidal::de_luca_siciliano_1989())
+            .sensor(&mut sensor)
+            .settings(settings)
+            .run()
+            .unwrap()
+    };
+    for (label, sim) in [
+        ("gauge at 0.1 ft", &near),
+        ("gauge at 1.0 ft", &far),
+        ("six-mode filter", &six),
+    ] {
         eprintln!(
-            "{label}: joint {} deg, residual deflection {:?} (full state: {}, {:?})",
-            m.max_joint_error_deg,
-            m.max_tip_deflection_after,
-            base.max_joint_error_deg,
-            base.max_tip_deflection_after
+            "{label}: max |delta_3| {:.2e} over [3, 4] s, {:.2e} over [9, 10] s; joint {:.4} deg",
+            third_mode_peak(sim, 3.0, 4.0),
+            third_mode_peak(sim, 9.0, 10.0),
+            sim.metrics().max_joint_error_deg
         );
         assert!(
             sim.termination.is_completed(),
             "{label}: {:?}",
             sim.termination
         );
-        assert!(
-            m.max_joint_error_deg <= 0.1,
-            "{label}: {}",
-            m.max_joint_error_deg
-        );
-        let (w, w0) = (
-            m.max_tip_deflection_after.unwrap(),
-            base.max_tip_deflection_after.unwrap(),
-        );
-        assert!(
-            w <= 1.5 * w0,
-            "{label}: residual deflection {w} against {w0} from the state"
-        );
+        assert!(sim.metrics().max_joint_error_deg <= 0.1, "{label}");
     }
+    assert!(
+        growth(&near) > 20.0,
+        "gauge at 0.1 ft: growth {}",
+        growth(&near)
+    );
+    assert!(
+        growth(&far) < 1.0,
+        "gauge at 1.0 ft: growth {}",
+        growth(&far)
+    );
+    assert!(
+        growth(&six) < 1.0,
+        "six-mode filter: growth {}",
+        growth(&six)
+    );
 }
 
 /// The LQG run of the paper's move: the default LQR weights, a Kalman filter (σ_w = 0.1
