@@ -136,17 +136,33 @@ pub fn solve_dare(
         .lu()
         .solve(&b.transpose())
         .ok_or(EstimateError::NotPositiveDefinite { what: "r" })?;
-    let (x, iterations) = doubling(a.clone(), symmetric(b * r_inv_bt), symmetric(q.clone()), n)?;
-    let btx = b.transpose() * &x;
-    let gain_lhs = r + &btx * b;
-    let k = gain_lhs
-        .lu()
-        .solve(&(&btx * a))
-        .ok_or(EstimateError::NoStabilizingSolution {
-            reason: "R + BᵀXB is singular".into(),
-        })?;
-    let res = a.transpose() * &x * a - &x - a.transpose() * &x * b * &k + q;
-    let residual = res.norm() / x.norm().max(q.norm()).max(1e-300);
+    let (mut x, iterations) =
+        doubling(a.clone(), symmetric(b * r_inv_bt), symmetric(q.clone()), n)?;
+    let (mut k, mut res) = dare_gain_and_residual(a, b, q, r, &x)?;
+    let mut residual = res.norm() / x.norm().max(q.norm()).max(1e-300);
+    // The doubling's last iterate carries the rounding of its inverses; on models with many
+    // modes (a condition number of W_k near 1e8) that leaves residuals of 1e-9 to 1e-8. Up to
+    // three Newton steps refine it (Hewer 1971; Lancaster & Rodman, *Algebraic Riccati
+    // Equations*, 1995, §16.2): Δ solves the Stein equation Δ − A_cᵀ Δ A_c = Res(X) with
+    // A_c = A − BK, by Smith's doubling, and X + Δ is kept while it lowers the residual.
+    for _ in 0..3 {
+        if residual <= 1e-12 {
+            break;
+        }
+        let a_c = a - b * &k;
+        let Some(delta) = stein(&a_c, &res) else {
+            break;
+        };
+        let x_new = symmetric(&x + delta);
+        let Ok((k_new, res_new)) = dare_gain_and_residual(a, b, q, r, &x_new) else {
+            break;
+        };
+        let residual_new = res_new.norm() / x_new.norm().max(q.norm()).max(1e-300);
+        if !(residual_new < residual) {
+            break;
+        }
+        (x, k, res, residual) = (x_new, k_new, res_new, residual_new);
+    }
     if residual.is_nan() || residual > 1e-9 {
         return Err(EstimateError::NoStabilizingSolution {
             reason: format!("the doubling's result leaves a relative residual of {residual:.3e}"),
@@ -170,6 +186,46 @@ pub fn solve_dare(
         residual,
         iterations,
     })
+}
+
+/// K = (R + BᵀXB)⁻¹BᵀXA and the residual AᵀXA − X − AᵀXBK + Q of the DARE at X.
+fn dare_gain_and_residual(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), EstimateError> {
+    let btx = b.transpose() * x;
+    let gain_lhs = r + &btx * b;
+    let k = gain_lhs
+        .lu()
+        .solve(&(&btx * a))
+        .ok_or(EstimateError::NoStabilizingSolution {
+            reason: "R + BᵀXB is singular".into(),
+        })?;
+    let res = a.transpose() * x * a - x - a.transpose() * x * b * &k + q;
+    Ok((k, symmetric(res)))
+}
+
+/// The solution Δ = Σₖ (A_cᵀ)ᵏ E A_cᵏ of the Stein equation Δ − A_cᵀ Δ A_c = E for a Schur-stable
+/// A_c, by Smith's doubling (S ← S + MᵀSM, M ← M², at most 60 times, until M vanishes); `None`
+/// when A_c is not stable enough for it to converge.
+fn stein(a_c: &DMatrix<f64>, e: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let mut s = e.clone();
+    let mut m = a_c.clone();
+    for _ in 0..60 {
+        s = &s + m.transpose() * &s * &m;
+        m = &m * &m;
+        let size = m.norm();
+        if !size.is_finite() {
+            return None;
+        }
+        if size < 1e-16 {
+            return Some(symmetric(s));
+        }
+    }
+    None
 }
 
 /// The doubling iteration of [`solve_dare`] from (A₀, G₀, H₀): returns lim H_k.

@@ -179,3 +179,43 @@ fn equations_without_a_stabilizing_solution_and_bad_inputs_are_refused() {
     .unwrap_err();
     assert!(matches!(e, EstimateError::NonFinite { what: "a" }), "{e}");
 }
+
+#[test]
+fn the_filter_equation_of_a_six_mode_arm_is_solved_to_1e_10() {
+    // The Kalman filter's equation for the paper's arm with six modes, read by an encoder and
+    // a strain gauge 1.0 ft from the hub (a 14-state model whose fastest mode is 25 times the
+    // first): the doubling alone left a relative residual of 9.5e-9 here; its Newton
+    // refinement must reach 1e-10, and the Riccati difference equation iterated by brute
+    // force from Q must reach about the same P, with a larger residual.
+    use flexarm_dynamics::{Arm, FlexibleArm};
+    use flexarm_estimate::{Kalman, Measurement, SampledModel};
+    let arm =
+        FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(6)).unwrap();
+    let sensors = [
+        Measurement::encoder(Some(4096)),
+        Measurement::strain(1.0).noise_std(1e-4),
+    ];
+    let kf = Kalman::new(SampledModel::new(&arm, &sensors, 1e-3).unwrap(), 0.1).unwrap();
+    let m = kf.model();
+    let (phi, c) = (&m.phi, &m.c);
+    let (q, r) = (kf.process_covariance(), kf.measurement_covariance());
+    let p = kf.prior_covariance();
+    let residual = dare_residual(&phi.transpose(), &c.transpose(), q, r, p);
+    assert!(residual < 1e-10, "residual {residual:e}");
+    // P_{k+1} = Φ P_k Φᵀ − Φ P_k Cᵀ (C P_k Cᵀ + R)⁻¹ C P_k Φᵀ + Q.
+    let mut x = q.clone();
+    for _ in 0..40_000 {
+        let s = c * &x * c.transpose() + r;
+        let g = s.lu().solve(&(c * &x * phi.transpose())).unwrap();
+        let next = phi * &x * phi.transpose() - phi * &x * c.transpose() * g + q;
+        x = (&next + next.transpose()) * 0.5;
+    }
+    // The iteration's fixed point is only as good as its rounding lets it be: its residual
+    // (5e-9) is above the solver's, and it differs from the solver's P in the entries of the
+    // sixth mode, which the readings barely see (1.2 % of δ₆'s variance, 1.8e-4 of ‖P‖). SciPy's
+    // solve_discrete_are on the same matrices agrees with the solver to 1.4e-11.
+    let diff = (&x - p).norm() / p.norm();
+    let brute = dare_residual(&phi.transpose(), &c.transpose(), q, r, &x);
+    assert!(diff < 1e-3, "{diff:e} from the difference equation");
+    assert!(brute > residual, "{brute:e} <= {residual:e}");
+}
