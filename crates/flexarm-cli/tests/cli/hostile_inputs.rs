@@ -114,8 +114,11 @@ enum Domain {
     Bool,
     /// Not allowed at all (`plant.modes`, `plant.mode_basis`).
     Forbidden,
-    /// A fraction in the open interval (0, 1) (`trajectory.shaper_vtol`).
+    /// A fraction in the open interval (0, 1) (`trajectory.shaper_vtol`; `estimator.radius`,
+    /// in (0, 1]).
     Fraction,
+    /// A position on the link, in [0, L) (`measurement.position`).
+    Position,
 }
 
 use Domain::*;
@@ -181,6 +184,10 @@ fn expect_for(domain: Domain, value: &str) -> Expect {
             "1e-300" => Either,
             _ => Invalid,
         },
+        Position => match value {
+            "0" | "1e-300" => Valid,
+            _ => Invalid,
+        },
         SweepBound => Either,
         SmallInt { lo } => match value {
             "0" if lo == 0 => Either,
@@ -205,10 +212,12 @@ fn integer_key(domain: Domain) -> bool {
 
 type Tables = BTreeMap<&'static str, Vec<(&'static str, String)>>;
 
+/// The TOML text of `tables`; a table named `[name]` or `[name]2` is an entry of the array of
+/// tables `[[name]]` (the first and the second).
 fn render(tables: &Tables) -> String {
     let mut s = String::new();
     for (table, keys) in tables {
-        s.push_str(&format!("[{table}]\n"));
+        s.push_str(&format!("[{}]\n", table.trim_end_matches('2')));
         for (k, v) in keys {
             s.push_str(&format!("{k} = {v}\n"));
         }
@@ -260,6 +269,18 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("plant", "hub_coulomb_friction", NonNegative),
     ("plant", "hub_friction_velocity", Positive),
     ("plant", "actuator_time_constant", Positive),
+    ("plant", "torque_noise_std", NonNegative),
+    ("plant", "torque_noise_seed", AnyUnsigned),
+    ("[measurement]", "kind", Enum),
+    ("[measurement]", "noise_std", NonNegative),
+    ("[measurement]", "noise_seed", AnyUnsigned),
+    ("[measurement]", "counts_per_rev", SmallInt { lo: 1 }),
+    ("[measurement]", "position", Position),
+    ("[measurement]", "delay_samples", SmallInt { lo: 0 }),
+    ("[measurement]", "every", SmallInt { lo: 1 }),
+    ("estimator", "kind", Enum),
+    ("estimator", "process_noise", Positive),
+    ("estimator", "radius", Fraction),
     ("initial", "theta", Finite),
     ("initial", "theta_dot", Finite),
     ("sensor", "encoder_counts_per_rev", SmallInt { lo: 1 }),
@@ -280,6 +301,8 @@ const SCENARIO_KEYS: &[(&str, &str, Domain)] = &[
     ("controller", "eta", Eta),
     ("controller", "compensate_damping", Bool),
     ("controller", "allow_unstable", Bool),
+    ("controller", "q", Enum),
+    ("controller", "r", Positive),
     ("simulation", "duration", PositiveWork),
     ("simulation", "sample_time", PositiveWork),
     ("simulation", "solver", Enum),
@@ -324,7 +347,35 @@ fn scenario_base(table: &str, key: &str) -> Tables {
         ("simulation", "substeps") => pairs.push(("simulation", "solver", "\"rk4\"")),
         ("plant", "hub_friction_velocity") => pairs.push(("plant", "hub_viscous_friction", "0.01")),
         ("sensor", "noise_seed") => pairs.push(("sensor", "noise_std", "1e-6")),
+        ("plant", "torque_noise_seed") => pairs.push(("plant", "torque_noise_std", "0.01")),
+        ("controller", "q" | "r") => pairs.push(("controller", "kind", "\"lqr\"")),
         _ => {}
+    }
+    // Output feedback: two readings (the first is the entry under test, measurement[0]) and
+    // an estimator.
+    if table == "[measurement]" || table == "estimator" {
+        let encoder = [("kind", "\"encoder\""), ("counts_per_rev", "4096")];
+        let gauge = [
+            ("kind", "\"strain\""),
+            ("position", "0.1"),
+            ("noise_std", "1e-4"),
+        ];
+        let (first, second) = if key == "position" {
+            (&gauge[..], &encoder[..])
+        } else {
+            (&encoder[..], &gauge[..])
+        };
+        pairs.extend(first.iter().map(|(k, v)| ("[measurement]", *k, *v)));
+        pairs.extend(second.iter().map(|(k, v)| ("[measurement]2", *k, *v)));
+        pairs.push((
+            "estimator",
+            "kind",
+            if key == "radius" {
+                "\"luenberger\""
+            } else {
+                "\"kalman\""
+            },
+        ));
     }
     t(&pairs)
 }
@@ -376,7 +427,11 @@ fn value_cases(
             cmd,
             input: Input::Text(render(&tables)),
             expect: expect_for(domain, label),
-            needle: Some(format!("{table}.{key}")),
+            needle: Some(match table.strip_prefix('[') {
+                // An entry of an array of tables is named with its index.
+                Some(array) => format!("{}[0].{key}", array.trim_end_matches(']')),
+                None => format!("{table}.{key}"),
+            }),
         });
     }
 }

@@ -7,6 +7,7 @@ mod cli_analysis;
 mod cli_animate;
 mod cli_compare;
 mod cli_compose;
+mod cli_design;
 mod cli_identify;
 mod cli_plot;
 mod cli_progress;

@@ -32,15 +32,33 @@ impl Scenario {
         self.measurement_sensor(&plant)
             .map_err(|e| ctx.invalid("measurement", "(its entries)", e))?;
         self.estimator_on(&model).map_err(|e| {
-            let kind = match self.estimation.as_ref().map(|e| e.estimator) {
-                Some(super::EstimatorKind::Luenberger { .. }) => "luenberger",
-                Some(super::EstimatorKind::Ekf { .. }) => "ekf",
-                _ => "kalman",
+            use super::EstimatorKind::{Ekf, Kalman, Luenberger};
+            let (key, value) = match self.estimation.as_ref().map(|e| e.estimator) {
+                Some(Luenberger { radius }) => (
+                    "estimator.kind, estimator.radius",
+                    format!("\"luenberger\", {radius}"),
+                ),
+                Some(Ekf { process_noise }) => (
+                    "estimator.kind, estimator.process_noise",
+                    format!("\"ekf\", {process_noise}"),
+                ),
+                Some(Kalman { process_noise }) => (
+                    "estimator.kind, estimator.process_noise",
+                    format!("\"kalman\", {process_noise}"),
+                ),
+                _ => ("estimator", "(its keys)".to_string()),
             };
+            // The design rests on the readings' variances too: name them.
+            let mut key = key.to_string();
+            let mut value = value;
+            for (i, m) in self.estimation.iter().flat_map(|e| e.measurements.iter().enumerate()) {
+                key.push_str(&format!(", measurement[{i}].noise_std"));
+                value.push_str(&format!(", {}", m.noise_std));
+            }
             ctx.invalid(
-                "estimator.kind",
-                format!("{kind:?}"),
-                format!("cannot be designed for these [[measurement]] entries: {e}"),
+                &key,
+                value,
+                format!("the estimator cannot be designed for these [[measurement]] entries (is every state seen? θ needs an encoder or a tip-angle sensor): {e}"),
             )
         })?;
         self.plant_on(plant)

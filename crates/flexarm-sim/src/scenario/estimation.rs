@@ -15,6 +15,9 @@ pub const DEFAULT_PROCESS_NOISE: f64 = 0.1;
 /// dynamics inside |λ| ≤ 0.99 (at 1 kHz an error decaying at least as e^(−10 t)).
 pub const DEFAULT_OBSERVER_RADIUS: f64 = 0.99;
 
+/// The largest `measurement.noise_std` (its square must be a finite variance).
+pub const MAX_NOISE_STD: f64 = 1e100;
+
 /// The `[[measurement]]` entries and the `[estimator]` of `file`, checked against the arms
 /// (`lengths`: the controller's and the plant's L; a gauge must lie on both).
 pub(crate) fn estimation(
@@ -125,13 +128,23 @@ fn measurement(
     lengths: [f64; 2],
 ) -> Result<(Measurement, u64), ScenarioError> {
     let key = |k: &str| format!("measurement[{i}].{k}");
-    let name = t.kind.as_deref().ok_or_else(|| {
-        ctx.invalid(
+    const KINDS: &str =
+        "\"encoder\", \"tachometer\", \"strain\", \"tip-accelerometer\" or \"tip-angle\"";
+    let name = t
+        .kind
+        .as_deref()
+        .ok_or_else(|| ctx.invalid(&key("kind"), "(missing)", format!("required: {KINDS}")))?;
+    // The kind first: the other keys' checks depend on it.
+    if !matches!(
+        name,
+        "encoder" | "tachometer" | "strain" | "tip-accelerometer" | "tip-angle"
+    ) {
+        return Err(ctx.invalid(
             &key("kind"),
-            "(missing)",
-            "required: \"encoder\", \"tachometer\", \"strain\", \"tip-accelerometer\" or \"tip-angle\"",
-        )
-    })?;
+            format!("{name:?}"),
+            format!("expected {KINDS}"),
+        ));
+    }
     if let (Some(c), false) = (t.counts_per_rev, name == "encoder") {
         return Err(ctx.invalid(&key("counts_per_rev"), c, "only for kind = \"encoder\""));
     }
@@ -160,24 +173,27 @@ fn measurement(
                 return Err(ctx.invalid(
                     &key("position"),
                     x,
-                    format!("must lie in [0, L) = [0, {l}) (on the controller's and the plant's link)"),
+                    format!(
+                        "must lie in [0, L) = [0, {l}) (on the controller's and the plant's link)"
+                    ),
                 ));
             }
             MeasurementKind::Strain { position: x }
         }
         "tip-accelerometer" => MeasurementKind::TipAccelerometer,
-        "tip-angle" => MeasurementKind::TipAngle,
-        other => {
-            return Err(ctx.invalid(
-                &key("kind"),
-                format!("{other:?}"),
-                "expected \"encoder\", \"tachometer\", \"strain\", \"tip-accelerometer\" or \"tip-angle\"",
-            ))
-        }
+        _ => MeasurementKind::TipAngle,
     };
     let mut m = Measurement::new(kind);
     if let Some(s) = t.noise_std {
         m.noise_std = finite_non_negative(ctx, &key("noise_std"), s)?;
+        // Its square is the filter's R: it must be finite too.
+        if s > MAX_NOISE_STD {
+            return Err(ctx.invalid(
+                &key("noise_std"),
+                s,
+                format!("must be at most {MAX_NOISE_STD:e} (its square is the filter's measurement variance)"),
+            ));
+        }
     }
     if let Some(d) = t.delay_samples {
         m.delay_samples =

@@ -7,6 +7,7 @@ mod csv;
 mod decimal;
 mod dopri;
 mod engine;
+mod estimated_scenarios;
 mod exponential;
 mod feedback;
 mod integrator;
