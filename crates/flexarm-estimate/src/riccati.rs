@@ -158,7 +158,7 @@ pub fn solve_dare(
             break;
         };
         let residual_new = res_new.norm() / x_new.norm().max(q.norm()).max(1e-300);
-        if !(residual_new < residual) {
+        if residual_new.is_nan() || residual_new >= residual {
             break;
         }
         (x, k, res, residual) = (x_new, k_new, res_new, residual_new);
