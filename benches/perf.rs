@@ -183,6 +183,10 @@ fn estimation(c: &mut Criterion) {
     g.bench_function("ekf", |b| {
         b.iter(|| ekf.update(black_box(&y), black_box(0.3))[0])
     });
+    let x0 = nalgebra::DVector::from_column_slice(&state(2));
+    g.bench_function("ekf_transition", |b| {
+        b.iter(|| ekf.transition(black_box(&x0), black_box(0.3)).0[0])
+    });
     g.finish();
     let traj = Cycloidal::de_luca_siciliano_1989();
     let law = || {

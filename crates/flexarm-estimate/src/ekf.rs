@@ -3,7 +3,7 @@
 use crate::kalman::{filter_gain, joseph};
 use crate::{EstimateError, Estimator, Kalman, Measurement, SampledModel};
 use flexarm_dynamics::{FlexibleArm, Plant};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use num_dual::{Derivative, Dual64, DualSVec64};
 
 /// h·ω_max of one RK4 step of the prediction: at 0.2 the step's relative error in the fastest
@@ -28,7 +28,10 @@ const MAX_STEP_OMEGA: f64 = 0.2;
 ///   positive).
 ///
 /// The first sample starts from the initial estimate of [`Estimator::reset`] with the
-/// steady-state covariance of the linear filter ([`Kalman::prior_covariance`]).
+/// steady-state covariance of the linear filter ([`Kalman::prior_covariance`]). For the
+/// two-mode arm (n = 6) the update runs in fixed-size matrices and processes the readings one
+/// at a time, each with its innovation linearized at x̂⁻_k (R is diagonal, so x̂_k and P_k are
+/// the batch update's above).
 ///
 /// ```
 /// use flexarm_dynamics::{Arm, FlexibleArm};
@@ -125,7 +128,7 @@ impl Ekf {
         plant: &FlexibleArm<T>,
         x: &mut [T],
         (u, h, substeps): (T, T, usize),
-        k: &mut [Vec<T>; 4],
+        k: &mut [&mut [T]; 4],
         tmp: &mut [T],
     ) {
         let n = x.len();
@@ -133,19 +136,19 @@ impl Ekf {
         let six = two * (two + T::one());
         let t = T::zero();
         for _ in 0..substeps {
-            plant.rhs(t, x, u, &mut k[0]);
+            plant.rhs(t, x, u, k[0]);
             for i in 0..n {
                 tmp[i] = x[i] + h / two * k[0][i];
             }
-            plant.rhs(t, tmp, u, &mut k[1]);
+            plant.rhs(t, tmp, u, k[1]);
             for i in 0..n {
                 tmp[i] = x[i] + h / two * k[1][i];
             }
-            plant.rhs(t, tmp, u, &mut k[2]);
+            plant.rhs(t, tmp, u, k[2]);
             for i in 0..n {
                 tmp[i] = x[i] + h * k[2][i];
             }
-            plant.rhs(t, tmp, u, &mut k[3]);
+            plant.rhs(t, tmp, u, k[3]);
             for i in 0..n {
                 x[i] += h / six * (k[0][i] + two * (k[1][i] + k[2][i]) + k[3][i]);
             }
@@ -166,14 +169,25 @@ impl Ekf {
     ) -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
         let n = x.len();
         if let (Some(model), 6) = (&self.seven, n) {
-            return Self::transition_in_one_pass(model, x, u, self.sample_time, self.substeps);
+            let (value, a, g) = Self::transition_in_one_pass(
+                model,
+                &SVector::<f64, 6>::from_column_slice(x.as_slice()),
+                u,
+                self.sample_time,
+                self.substeps,
+            );
+            return (
+                DVector::from_column_slice(value.as_slice()),
+                DMatrix::from_column_slice(6, 6, a.as_slice()),
+                DVector::from_column_slice(g.as_slice()),
+            );
         }
         let h = Dual64::from(self.sample_time / self.substeps as f64);
         let mut a = DMatrix::zeros(n, n);
         let mut g = DVector::zeros(n);
         let mut value = DVector::zeros(n);
         let zero = Dual64::from(0.0);
-        let mut k = [vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]];
+        let mut stages = vec![zero; 4 * n];
         let mut tmp = vec![zero; n];
         let mut xd = vec![zero; n];
         for j in 0..=n {
@@ -186,11 +200,14 @@ impl Ekf {
             } else {
                 ud.eps = 1.0;
             }
+            let (k0, rest) = stages.split_at_mut(n);
+            let (k1, rest) = rest.split_at_mut(n);
+            let (k2, k3) = rest.split_at_mut(n);
             Self::step(
                 &self.dual,
                 &mut xd,
                 (ud, h, self.substeps),
-                &mut k,
+                &mut [k0, k1, k2, k3],
                 &mut tmp,
             );
             for i in 0..n {
@@ -205,41 +222,113 @@ impl Ekf {
         (value, a, g)
     }
 
-    /// [`Ekf::transition`] for n + 1 = N: every direction in one RK4 pass of a vector dual
-    /// (slot j < n seeds x_j, slot n seeds u). The same numbers as the pass per direction
-    /// (each slot's derivative is computed as alone).
-    fn transition_in_one_pass<const N: usize>(
-        model: &FlexibleArm<DualSVec64<N>>,
-        x: &DVector<f64>,
+    /// [`Ekf::transition`] for the two-mode arm (n = 6): every direction in one RK4 pass of a
+    /// vector dual of 7 slots (slot j < 6 seeds x_j, slot 6 seeds u), on the stack. The same
+    /// numbers as the pass per direction (each slot's derivative is computed as alone).
+    fn transition_in_one_pass(
+        model: &FlexibleArm<DualSVec64<7>>,
+        x: &SVector<f64, 6>,
         u: f64,
         sample_time: f64,
         substeps: usize,
-    ) -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
-        let n = N - 1;
+    ) -> (SVector<f64, 6>, SMatrix<f64, 6, 6>, SVector<f64, 6>) {
         let seed = |j: usize| {
-            let mut eps = nalgebra::SVector::<f64, N>::zeros();
+            let mut eps = SVector::<f64, 7>::zeros();
             eps[j] = 1.0;
             Derivative::some(eps)
         };
-        let mut xd: Vec<DualSVec64<N>> = (0..n).map(|j| DualSVec64::new(x[j], seed(j))).collect();
-        let ud = DualSVec64::new(u, seed(n));
-        let zero = DualSVec64::<N>::from_re(0.0);
-        let mut k = [vec![zero; n], vec![zero; n], vec![zero; n], vec![zero; n]];
-        let mut tmp = vec![zero; n];
-        let h = DualSVec64::<N>::from_re(sample_time / substeps as f64);
-        Self::step(model, &mut xd, (ud, h, substeps), &mut k, &mut tmp);
-        let mut a = DMatrix::zeros(n, n);
-        let mut g = DVector::zeros(n);
-        let mut value = DVector::zeros(n);
-        for i in 0..n {
-            let e = xd[i].eps.unwrap_generic(nalgebra::Const::<N>, nalgebra::U1);
-            for j in 0..n {
+        let mut xd: [DualSVec64<7>; 6] = std::array::from_fn(|j| DualSVec64::new(x[j], seed(j)));
+        let ud = DualSVec64::new(u, seed(6));
+        let zero = DualSVec64::<7>::from_re(0.0);
+        let mut k = [[zero; 6]; 4];
+        let mut tmp = [zero; 6];
+        let h = DualSVec64::<7>::from_re(sample_time / substeps as f64);
+        let [k0, k1, k2, k3] = &mut k;
+        Self::step(
+            model,
+            &mut xd,
+            (ud, h, substeps),
+            &mut [k0, k1, k2, k3],
+            &mut tmp,
+        );
+        let mut a = SMatrix::<f64, 6, 6>::zeros();
+        let mut g = SVector::<f64, 6>::zeros();
+        let mut value = SVector::<f64, 6>::zeros();
+        for i in 0..6 {
+            let e = xd[i].eps.unwrap_generic(nalgebra::Const::<7>, nalgebra::U1);
+            for j in 0..6 {
                 a[(i, j)] = e[j];
             }
-            g[i] = e[n];
+            g[i] = e[6];
             value[i] = xd[i].re;
         }
         (value, a, g)
+    }
+
+    /// ∂h/∂x of reading `i` at `x` under u_{k−1} = `u_prev` and its innovation y_i − h(x): the
+    /// constant row of a reading linear in x (no mode shape evaluated per sample), or, for the
+    /// accelerometer, the value from the f64 model and its row by one dual pass per state
+    /// (exact).
+    fn reading_row(&self, i: usize, x: &[f64], y: f64, u_prev: f64) -> (DVector<f64>, f64) {
+        if let Some(row) = &self.rows[i] {
+            let value: f64 = row.iter().zip(x).map(|(r, v)| r * v).sum();
+            return (row.clone(), y - value);
+        }
+        let meas = self.measurements[i];
+        let value = meas
+            .read(&self.arm, x, u_prev)
+            .expect("a reading that is not linear (the accelerometer's) evaluates no mode shape");
+        let n = x.len();
+        let mut row = DVector::zeros(n);
+        let mut xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from(v)).collect();
+        for j in 0..n {
+            if j > 0 {
+                xd[j - 1].eps = 0.0;
+            }
+            xd[j].eps = 1.0;
+            row[j] = meas
+                .read(&self.dual, &xd, Dual64::from(u_prev))
+                .expect(
+                    "a reading that is not linear (the accelerometer's) evaluates no mode shape",
+                )
+                .eps;
+        }
+        (row, y - value)
+    }
+
+    /// [`Estimator::update`] of the two-mode arm in fixed-size (stack) matrices: the prediction
+    /// of [`Ekf::transition_in_one_pass`], then the readings present processed one at a time
+    /// (R is diagonal, so the scalar updates, each with its innovation linearized at the prior,
+    /// x̂ and P equal the batch update's): with h the reading's row, ν = y − h(x̂⁻) − h (x̂ − x̂⁻),
+    /// s = h P hᵀ + r, K = P hᵀ / s, x̂ += K ν, P = (I − K h) P (I − K h)ᵀ + r K Kᵀ.
+    fn update_two_modes(&mut self, y: &[f64], u_prev: f64) {
+        let Some(model) = &self.seven else {
+            return;
+        };
+        let mut p = SMatrix::<f64, 6, 6>::from_column_slice(self.p.as_slice());
+        let mut x = SVector::<f64, 6>::from_column_slice(self.x.as_slice());
+        if self.started {
+            let (next, a, g) =
+                Self::transition_in_one_pass(model, &x, u_prev, self.sample_time, self.substeps);
+            p = a * p * a.transpose()
+                + g * g.transpose() * (self.process_noise * self.process_noise);
+            x = next;
+        }
+        self.started = true;
+        let prior = x;
+        for i in (0..y.len()).filter(|&i| !y[i].is_nan()) {
+            let (row, innovation) = self.reading_row(i, prior.as_slice(), y[i], u_prev);
+            let h = SVector::<f64, 6>::from_column_slice(row.as_slice());
+            let nu = innovation - h.dot(&(x - prior));
+            let ph = p * h;
+            let s = h.dot(&ph) + self.r[i];
+            let k = ph / s;
+            x += k * nu;
+            let i_kh = SMatrix::<f64, 6, 6>::identity() - k * h.transpose();
+            p = i_kh * p * i_kh.transpose() + k * k.transpose() * self.r[i];
+        }
+        self.p.copy_from_slice(p.as_slice());
+        self.x.copy_from_slice(x.as_slice());
     }
 }
 
@@ -257,6 +346,10 @@ impl Estimator for Ekf {
             y.len()
         );
         let n = self.x.len();
+        if self.seven.is_some() && n == 6 {
+            self.update_two_modes(y, u_prev);
+            return self.x.as_slice();
+        }
         if self.started {
             let (x, a, g) = self.transition(&self.x, u_prev);
             let q = &g * g.transpose() * (self.process_noise * self.process_noise);
@@ -272,30 +365,9 @@ impl Estimator for Ekf {
         let mut hm = DMatrix::zeros(present.len(), n);
         let mut innovation = DVector::zeros(present.len());
         for (r, &i) in present.iter().enumerate() {
-            let meas = self.measurements[i];
-            // A reading linear in x is its row times x (exactly; no mode shape evaluated per
-            // sample). The accelerometer's: the value from the f64 model, its row by one dual
-            // pass per state (exact).
-            if let Some(row) = &self.rows[i] {
-                innovation[r] = y[i] - row.dot(&self.x);
-                hm.row_mut(r).copy_from(&row.transpose());
-                continue;
-            }
-            let value = meas.read(&self.arm, self.x.as_slice(), u_prev).expect(
-                "a reading that is not linear (the accelerometer's) evaluates no mode shape",
-            );
-            innovation[r] = y[i] - value;
-            let mut xd: Vec<Dual64> = self.x.iter().map(|&v| Dual64::from(v)).collect();
-            for j in 0..n {
-                if j > 0 {
-                    xd[j - 1].eps = 0.0;
-                }
-                xd[j].eps = 1.0;
-                hm[(r, j)] = meas
-                    .read(&self.dual, &xd, Dual64::from(u_prev))
-                    .expect("a reading that is not linear (the accelerometer's) evaluates no mode shape")
-                    .eps;
-            }
+            let (row, nu) = self.reading_row(i, self.x.as_slice(), y[i], u_prev);
+            innovation[r] = nu;
+            hm.row_mut(r).copy_from(&row.transpose());
         }
         let r = DMatrix::from_diagonal(&DVector::from_iterator(
             present.len(),

@@ -112,3 +112,75 @@ fn near_rest_it_estimates_as_the_linear_filter_does() {
     }
     assert!(worst < 1e-3, "{worst}");
 }
+
+#[test]
+fn an_update_is_the_textbook_batch_update() {
+    // Two modes (readings processed one at a time in fixed-size matrices) and three (the batch
+    // update in dynamic matrices), against the batch EKF written out here: P⁻ = A P Aᵀ +
+    // σ_w² g gᵀ, S = H P⁻ Hᵀ + R, K = P⁻ Hᵀ S⁻¹, x̂ = x̂⁻ + K (y − H x̂⁻),
+    // P = (I − K H) P⁻ (I − K H)ᵀ + K R Kᵀ, for linear readings (H = C of the sampled model).
+    use nalgebra::DMatrix;
+    for modes in [2, 3] {
+        let a = Arm::de_luca_siciliano_1989().unwrap();
+        let arm = FlexibleArm::new(&a.with_modes(modes)).unwrap();
+        let n = 2 * modes + 2;
+        let sigma_w = 0.2;
+        let sensors = [
+            Measurement::encoder(Some(4096)),
+            Measurement::strain(0.3).noise_std(1e-4),
+            Measurement::tachometer().noise_std(1e-3),
+        ];
+        let model = SampledModel::new(&arm, &sensors, 1e-3).unwrap();
+        let c = model.c.clone();
+        let p0 = Kalman::new(model, sigma_w)
+            .unwrap()
+            .prior_covariance()
+            .clone();
+        let r = DMatrix::from_diagonal(&DVector::from_iterator(
+            3,
+            sensors.iter().map(Measurement::variance),
+        ));
+        let batch = |x_minus: &DVector<f64>, p_minus: &DMatrix<f64>, y: &[f64]| {
+            let s = &c * p_minus * c.transpose() + &r;
+            let k = p_minus * c.transpose() * s.try_inverse().unwrap();
+            let x = x_minus + &k * (DVector::from_column_slice(y) - &c * x_minus);
+            let i_kh = DMatrix::identity(n, n) - &k * &c;
+            let p = &i_kh * p_minus * i_kh.transpose() + &k * &r * k.transpose();
+            (x, p)
+        };
+        let close = |a: &[f64], b: &[f64]| {
+            let d: f64 = a
+                .iter()
+                .zip(b)
+                .map(|(u, v)| (u - v).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            d <= 1e-12 * b.iter().map(|v| v * v).sum::<f64>().sqrt()
+        };
+        let mut ekf = Ekf::new(&arm, &sensors, 1e-3, sigma_w).unwrap();
+        let mut x0 = DVector::zeros(n);
+        x0[0] = 0.3;
+        x0[1] = 0.01;
+        x0[modes + 1] = 0.5;
+        ekf.reset(x0.as_slice());
+        // The first update corrects the initial estimate, without a prediction.
+        let y1 = [0.3001, 0.002, 0.49];
+        let x1 = DVector::from_column_slice(ekf.update(&y1, 0.0));
+        let p1 = ekf.covariance().clone();
+        let (bx1, bp1) = batch(&x0, &p0, &y1);
+        assert!(close(x1.as_slice(), bx1.as_slice()), "{modes} modes: x1");
+        assert!(close(p1.as_slice(), bp1.as_slice()), "{modes} modes: P1");
+        // The second predicts over one sample under u = 1.5 ft·lb, then corrects.
+        let u = 1.5;
+        let (x_minus, a_map, g) = ekf.transition(&x1, u);
+        let p_minus = &a_map * &p1 * a_map.transpose() + &g * g.transpose() * (sigma_w * sigma_w);
+        let y2 = [0.3012, 0.004, 0.52];
+        let x2 = DVector::from_column_slice(ekf.update(&y2, u));
+        let (bx2, bp2) = batch(&x_minus, &p_minus, &y2);
+        assert!(close(x2.as_slice(), bx2.as_slice()), "{modes} modes: x2");
+        assert!(
+            close(ekf.covariance().as_slice(), bp2.as_slice()),
+            "{modes} modes: P2"
+        );
+    }
+}
