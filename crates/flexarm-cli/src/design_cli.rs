@@ -92,15 +92,8 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
                 "estimator_eigenvalues".into(),
                 pairs(k.estimator_eigenvalues().iter().map(|z| (z.re, z.im))),
             );
-            if a.json {
-                let text = serde_json::to_string_pretty(&Value::Object(out))?;
-                say!("{text}");
-            } else {
-                let radius = k
-                    .estimator_eigenvalues()
-                    .iter()
-                    .map(|z| z.norm())
-                    .fold(0.0, f64::max);
+            if !a.json {
+                let radius = largest_modulus(&out["estimator_eigenvalues"]);
                 say!(
                     "{label}: steady-state Kalman filter, {n} states, {p} readings ({}), T_s = {} s, sigma_w = {} ft·lb",
                     m.measurements.iter().map(|x| x.name()).collect::<Vec<_>>().join(", "),
@@ -132,15 +125,8 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
                 "closed_loop_eigenvalues".into(),
                 pairs(lqr.closed_loop_eigenvalues().iter().map(|z| (z.re, z.im))),
             );
-            if a.json {
-                let text = serde_json::to_string_pretty(&Value::Object(out))?;
-                say!("{text}");
-            } else {
-                let radius = lqr
-                    .closed_loop_eigenvalues()
-                    .iter()
-                    .map(|z| z.norm())
-                    .fold(0.0, f64::max);
+            if !a.json {
+                let radius = largest_modulus(&out["closed_loop_eigenvalues"]);
                 say!(
                     "{label}: discrete LQR, {n} states, T_s = {} s, r = {}",
                     m.sample_time,
@@ -153,5 +139,19 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
             }
         }
     }
+    if a.json {
+        let text = serde_json::to_string_pretty(&Value::Object(out))?;
+        say!("{text}");
+    }
     Ok(())
+}
+
+/// The largest |λ| of eigenvalues printed as [re, im] pairs.
+fn largest_modulus(pairs: &Value) -> f64 {
+    pairs
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|z| Some(z[0].as_f64()?.hypot(z[1].as_f64()?)))
+        .fold(0.0, f64::max)
 }

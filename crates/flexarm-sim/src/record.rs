@@ -140,26 +140,29 @@ impl<T: Scalar> Record<T> {
             self.tip_x_ref.push(a.tip_x_ref);
             self.tip_deflection.push(a.tip_deflection);
         }
-        if l.measurement_dim > 0 {
-            assert_eq!(
-                s.measurement.len(),
+        for (what, column, values, size) in [
+            (
+                "measurement",
+                &mut self.measurement,
+                s.measurement,
                 l.measurement_dim,
-                "sample measurement has {} entries, the record's layout {}",
-                s.measurement.len(),
-                l.measurement_dim
-            );
-            self.measurement.extend_from_slice(s.measurement);
-        }
-        if l.estimate_dim > 0 {
-            let e = s.estimate.unwrap_or(&[]);
-            assert_eq!(
-                e.len(),
+            ),
+            (
+                "estimate",
+                &mut self.estimate,
+                s.estimate.unwrap_or(&[]),
                 l.estimate_dim,
-                "sample estimate has {} entries, the record's layout {}",
-                e.len(),
-                l.estimate_dim
-            );
-            self.estimate.extend_from_slice(e);
+            ),
+        ] {
+            if size > 0 {
+                assert_eq!(
+                    values.len(),
+                    size,
+                    "sample {what} has {} entries, the record's layout {size}",
+                    values.len()
+                );
+                column.extend_from_slice(values);
+            }
         }
     }
 
