@@ -15,7 +15,13 @@ use std::fmt::Write as _;
 
 /// The readings of the estimated runs: a 4096-count encoder and a strain gauge 0.1 ft from the
 /// hub (as `scenarios/joint_inversion_estimated.toml`).
-const READINGS: &str = "[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = 4096\n[[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n";
+const READINGS: &str = concat!(
+    "[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = 4096\n",
+    "[[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n"
+);
+
+/// The strain gauge of [`READINGS`] alone.
+const GAUGE: &str = "[[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n";
 
 /// One run of the section: its label, what it reads and its scenario text; with
 /// `filter_on_plant`, the Kalman filter models every mode of the plant (library code: a
@@ -166,11 +172,78 @@ fn run_filter_on_plant(s: &Scenario) -> Result<Simulation, String> {
 /// σ_w of the section's filters (ft·lb).
 const PROCESS_NOISE: f64 = 0.1;
 
+/// The filter's consistency in one 20 s run: var(x̂_j − x_j) over t ≥ 5 s against the predicted
+/// diag((I − K C) P)_j, state by state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Consistency {
+    /// How the encoder reads θ.
+    pub encoder: &'static str,
+    /// The ratios, in the state order.
+    pub ratios: Vec<f64>,
+}
+
+/// Everything the section runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    /// The table's runs.
+    pub rows: Vec<Row>,
+    /// The consistency runs (a quantized encoder, and white noise of the same variance).
+    pub consistency: Vec<Consistency>,
+}
+
+/// The consistency run: the closed-loop joint inversion from the Kalman filter on the paper's
+/// move, 20 s, the plant's torque noise equal to the filter's process noise, the readings'
+/// noise as declared; `encoder` is the encoder's keys.
+fn consistency(encoder: &'static str, keys: &str) -> Result<Consistency, String> {
+    let toml = format!(
+        "[controller]\nkind = \"joint-inversion\"\n[plant]\ntorque_noise_std = {PROCESS_NOISE:?}\ntorque_noise_seed = 4\n[simulation]\nduration = 20.0\n[[measurement]]\nkind = \"encoder\"\n{keys}\n{GAUGE}[estimator]\nkind = \"kalman\"\nprocess_noise = {PROCESS_NOISE:?}\n"
+    );
+    let s = Scenario::from_toml(&toml, "consistency").map_err(|e| e.to_string())?;
+    let sim = s.run().map_err(|e| e.to_string())?;
+    let kf = s.kalman_design().map_err(|e| e.to_string())?;
+    let m = kf.model();
+    let n = m.state_dim();
+    let prior = kf.prior_covariance();
+    let posterior = prior - kf.gain() * &m.c * prior;
+    let r = &sim.record;
+    let ks: Vec<usize> = (0..r.len()).filter(|&k| r.t[k] >= 5.0).collect();
+    let ratios = (0..n)
+        .map(|j| {
+            let var = ks
+                .iter()
+                .filter_map(|&k| Some((r.estimate_at(k)?[j] - r.state_at(k)?[j]).powi(2)))
+                .sum::<f64>()
+                / ks.len().max(1) as f64;
+            var / posterior[(j, j)]
+        })
+        .collect();
+    Ok(Consistency { encoder, ratios })
+}
+
+/// Runs every case and the consistency runs (in parallel).
+///
+/// # Errors
+/// The first scenario that cannot be built or run (a bug: the texts are fixed).
+pub fn measure() -> Result<Measured, String> {
+    let step = std::f64::consts::TAU / 4096.0;
+    let white = format!("noise_std = {:?}", step / 12f64.sqrt());
+    let (rows, consistency) = rayon::join(rows, || {
+        Ok::<_, String>(vec![
+            consistency("4096 counts (quantized)", "counts_per_rev = 4096")?,
+            consistency("white noise of the same variance, σ = q/√12", &white)?,
+        ])
+    });
+    Ok(Measured {
+        rows: rows?,
+        consistency: consistency?,
+    })
+}
+
 /// Runs every case (in parallel).
 ///
 /// # Errors
 /// The first scenario that cannot be built or run (a bug: the texts are fixed).
-pub fn rows() -> Result<Vec<Row>, String> {
+fn rows() -> Result<Vec<Row>, String> {
     use rayon::prelude::*;
     cases()
         .par_iter()
@@ -226,11 +299,11 @@ fn curvature_ratio(x: f64) -> f64 {
 }
 
 /// The section of REPORT.md.
-pub fn section(rows: &Result<Vec<Row>, String>) -> String {
+pub fn section(measured: &Result<Measured, String>) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "\n## From measurements\n");
-    let rows = match rows {
-        Ok(r) => r,
+    let (rows, checks) = match measured {
+        Ok(m) => (&m.rows, &m.consistency),
         Err(e) => {
             let _ = writeln!(s, "The runs of this section failed: {e}");
             return s;
@@ -332,6 +405,24 @@ pub fn section(rows: &Result<Vec<Row>, String>) -> String {
             let growth = |r: &Row| r.third_mode.map_or(f64::NAN, |[a, b]| b / a);
             let _ = writeln!(s, "\nWith the gauge at 0.1 ft the loop is unstable in the unmodelled third mode: max |δ₃| grows ×{:.0} from [3, 4] s to [9, 10] s (e^(σt), σ ≈ {:.2} 1/s) from the noise's level, unseen in the first seconds: over a 10 s run the joint error stays below 0.1° (the test `observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it` checks this and the growth), so a bounded-for-10-s check passes a loop that has {}. Moving the gauge to 1.0 ft cures it (×{:.2}), though the gauge sees the third mode there as much (φ₃''/φ₁'' = {:+.1} at 0.1 ft, {:+.1} at 1.0 ft): what changes is the sign with which the two-mode filter feeds the third mode back through the law, a matter of the loop's phase, which a gauge position can fix or break. A filter that models all six modes while the law reads its first two also cures it (×{:.2}, gauge at 0.1 ft). A low-pass prefilter on the gauge below the third mode (40.8 Hz for the clamped-mass basis) is the classical third cure; it is not run here.",
                 growth(near), growth(near).ln() / 6.0, near.outcome, growth(far), curvature_ratio(0.1), curvature_ratio(1.0), growth(six),
+            );
+        }
+    }
+    if !checks.is_empty() {
+        let _ = writeln!(s, "\nIs the filter consistent? The closed-loop joint inversion from the Kalman filter, 20 s, the plant disturbed by the torque noise the filter assumes (σ_w = {PROCESS_NOISE} ft·lb), the readings' noise as declared: the variance of each estimation error over t ≥ 5 s against the filter's prediction diag((I − K C) P).\n");
+        let _ = writeln!(s, "| encoder | θ | δ₁ | δ₂ | θ̇ | δ̇₁ | δ̇₂ |");
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+        for c in checks {
+            let cells: Vec<String> = c.ratios.iter().map(|r| format!("{r:.3}")).collect();
+            let _ = writeln!(s, "| {} | {} |", c.encoder, cells.join(" | "));
+        }
+        if let [quantized, white] = &checks[..] {
+            let _ = writeln!(s, "\nWith white noise the filter predicts its errors within {:.0} % in every state, on the moving non-linear arm. With the quantized encoder it underestimates the error of θ {:.0}-fold (θ̇ {:.1}-fold): quantization is not white noise. Between counts the encoder's error is a slowly varying function of θ, up to q/2, which the filter, taking R = q²/12 as white, believes it averages away over many samples; the deflection estimates, which rest on the gauge, stay consistent ({:.2}, {:.2}). A filter that must be consistent in θ needs a finer encoder, dither, or the quantization error as a state.",
+                100.0 * white.ratios.iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max),
+                quantized.ratios[0],
+                quantized.ratios[3],
+                quantized.ratios[1],
+                quantized.ratios[2],
             );
         }
     }

@@ -151,7 +151,7 @@ pub struct Reproduction {
     pub stability_maps: Result<(StabilityMap, StabilityMap), String>,
     /// The runs of the section "From measurements" ([`crate::measurements`]), or why they
     /// could not be run.
-    pub measurements: Result<Vec<crate::measurements::Row>, String>,
+    pub measurements: Result<crate::measurements::Measured, String>,
 }
 
 impl Reproduction {
@@ -162,7 +162,7 @@ impl Reproduction {
         // The stability maps (about 15 ms) on a second thread while the runs go.
         let (runs, stability_maps, measurements) = std::thread::scope(|scope| {
             let maps = scope.spawn(|| crate::beyond::stability_maps(&model));
-            let measured = scope.spawn(crate::measurements::rows);
+            let measured = scope.spawn(crate::measurements::measure);
             let mut runs = Vec::new();
             for (name, _) in SCENARIOS {
                 let run = run_scenario(name)?;

@@ -298,3 +298,59 @@ fn the_lqr_law_and_its_design_come_from_the_scenario() {
     let first_deflection = sim.record.delta_at(0).unwrap()[0];
     assert_eq!(first_deflection, 0.01);
 }
+
+/// var(x̂_j − x_j) over t ≥ 5 s of a 20 s scenario run against diag((I − K C) P)_j.
+fn consistency_ratios(toml: &str) -> Vec<f64> {
+    let s = Scenario::from_toml(toml, "consistency").unwrap();
+    let sim = s.run().unwrap();
+    assert!(sim.termination.is_completed());
+    let kf = s.kalman_design().unwrap();
+    let m = kf.model();
+    let n = m.state_dim();
+    let posterior = (DMatrix::identity(n, n) - kf.gain() * &m.c) * kf.prior_covariance();
+    let r = &sim.record;
+    let ks: Vec<usize> = (0..r.len()).filter(|&k| r.t[k] >= 5.0).collect();
+    (0..n)
+        .map(|j| {
+            ks.iter()
+                .map(|&k| (r.estimate_at(k).unwrap()[j] - r.state_at(k).unwrap()[j]).powi(2))
+                .sum::<f64>()
+                / ks.len() as f64
+                / posterior[(j, j)]
+        })
+        .collect()
+}
+
+#[test]
+fn on_the_moving_arm_the_filter_is_consistent_with_white_noise_but_not_with_quantization() {
+    // The closed-loop joint inversion from the Kalman filter on the paper's move, 20 s, the
+    // plant's torque noise equal to the filter's process noise (0.1 ft·lb), a gauge at 0.1 ft.
+    // An encoder read with white noise of σ = q/√12 (q = 2π/4096): every error's variance
+    // within 15 % of the prediction (measured: within 4 %). The same encoder quantized to 4096
+    // counts, which the filter models with the same variance q²/12: θ's error is some 100 times
+    // the prediction (measured 126), because the quantization error is not white but a slowly
+    // varying function of θ; the deflections, read by the gauge, stay within 15 %.
+    let scenario = |encoder: &str| {
+        format!(
+            "[controller]\nkind = \"joint-inversion\"\n[plant]\ntorque_noise_std = 0.1\n\
+             torque_noise_seed = 4\n[simulation]\nduration = 20.0\n\
+             [[measurement]]\nkind = \"encoder\"\n{encoder}\n\
+             [[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n\
+             [estimator]\nkind = \"kalman\"\nprocess_noise = 0.1\n"
+        )
+    };
+    let q = std::f64::consts::TAU / 4096.0;
+    let white = consistency_ratios(&scenario(&format!("noise_std = {:?}", q / 12f64.sqrt())));
+    for (j, r) in white.iter().enumerate() {
+        assert!((r - 1.0).abs() < 0.15, "white noise, state {j}: {r}");
+    }
+    let quantized = consistency_ratios(&scenario("counts_per_rev = 4096"));
+    assert!(quantized[0] > 20.0, "quantized, theta: {}", quantized[0]);
+    for j in [1, 2, 4, 5] {
+        assert!(
+            (quantized[j] - 1.0).abs() < 0.15,
+            "quantized, state {j}: {}",
+            quantized[j]
+        );
+    }
+}
