@@ -189,6 +189,56 @@ pub struct Measured {
     pub rows: Vec<Row>,
     /// The consistency runs (a quantized encoder, and white noise of the same variance).
     pub consistency: Vec<Consistency>,
+    /// The closed-loop joint inversion on plants of other payloads, from the state and from
+    /// the Kalman filter on the nominal model.
+    pub robustness: Vec<Robustness>,
+}
+
+/// The plant payload scales of the robustness runs.
+pub const PAYLOAD_SCALES: [f64; 6] = [0.5, 0.75, 1.25, 1.5, 1.75, 2.0];
+
+/// One payload scale of the robustness table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robustness {
+    /// The plant's payload scale (the controller and the filter keep the nominal payload).
+    pub payload_scale: f64,
+    /// σ_w of the filter (ft·lb).
+    pub process_noise: f64,
+    /// From the state: max joint error (deg) and the outcome.
+    pub state: (f64, String),
+    /// From the filter: max joint error (deg), peak torque (ft·lb) and the outcome.
+    pub kalman: (f64, f64, String),
+}
+
+/// `completed`, or how a run stopped.
+fn outcome_of(t: &Termination) -> String {
+    match t {
+        Termination::Completed => "completed".to_string(),
+        Termination::Diverged { time, .. } => format!("diverged at {time:.2} s"),
+        t => format!("stopped at {:.2} s", t.time().unwrap_or(f64::NAN)),
+    }
+}
+
+/// The robustness runs at `scale` with the filter's σ_w = `process_noise`.
+fn robustness(scale: f64, process_noise: f64) -> Result<Robustness, String> {
+    let run = |extra: &str| -> Result<(Metrics, String), String> {
+        let toml = format!(
+            "[plant]\npayload_scale = {scale:?}\n[controller]\nkind = \"joint-inversion\"\n{extra}"
+        );
+        let s = Scenario::from_toml(&toml, "robustness").map_err(|e| e.to_string())?;
+        let sim = s.run().map_err(|e| e.to_string())?;
+        Ok((sim.metrics(), outcome_of(&sim.termination)))
+    };
+    let (m0, o0) = run("")?;
+    let (m1, o1) = run(&format!(
+        "{READINGS}[estimator]\nkind = \"kalman\"\nprocess_noise = {process_noise:?}\n"
+    ))?;
+    Ok(Robustness {
+        payload_scale: scale,
+        process_noise,
+        state: (m0.max_joint_error_deg, o0),
+        kalman: (m1.max_joint_error_deg, m1.max_abs_torque, o1),
+    })
 }
 
 /// The consistency run: the closed-loop joint inversion from the Kalman filter on the paper's
@@ -227,15 +277,31 @@ fn consistency(encoder: &'static str, keys: &str) -> Result<Consistency, String>
 pub fn measure() -> Result<Measured, String> {
     let step = std::f64::consts::TAU / 4096.0;
     let white = format!("noise_std = {:?}", step / 12f64.sqrt());
-    let (rows, consistency) = rayon::join(rows, || {
-        Ok::<_, String>(vec![
-            consistency("4096 counts (quantized)", "counts_per_rev = 4096")?,
-            consistency("white noise of the same variance, σ = q/√12", &white)?,
-        ])
+    let (rows, (consistency, robust)) = rayon::join(rows, || {
+        rayon::join(
+            || {
+                Ok::<_, String>(vec![
+                    consistency("4096 counts (quantized)", "counts_per_rev = 4096")?,
+                    consistency("white noise of the same variance, σ = q/√12", &white)?,
+                ])
+            },
+            || {
+                use rayon::prelude::*;
+                PAYLOAD_SCALES
+                    .iter()
+                    .map(|&s| (s, PROCESS_NOISE))
+                    .chain([(1.75, 10.0)])
+                    .collect::<Vec<_>>()
+                    .par_iter()
+                    .map(|&(s, w)| robustness(s, w))
+                    .collect::<Result<Vec<_>, String>>()
+            },
+        )
     });
     Ok(Measured {
         rows: rows?,
         consistency: consistency?,
+        robustness: robust?,
     })
 }
 
@@ -302,8 +368,8 @@ fn curvature_ratio(x: f64) -> f64 {
 pub fn section(measured: &Result<Measured, String>) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "\n## From measurements\n");
-    let (rows, checks) = match measured {
-        Ok(m) => (&m.rows, &m.consistency),
+    let (rows, checks, robust) = match measured {
+        Ok(m) => (&m.rows, &m.consistency, &m.robustness),
         Err(e) => {
             let _ = writeln!(s, "The runs of this section failed: {e}");
             return s;
@@ -407,6 +473,33 @@ pub fn section(measured: &Result<Measured, String>) -> String {
                 growth(near), growth(near).ln() / 6.0, near.outcome, growth(far), curvature_ratio(0.1), curvature_ratio(1.0), growth(six),
             );
         }
+    }
+    if !robust.is_empty() {
+        let _ = writeln!(s, "\nRobustness to the payload: the closed-loop joint inversion on plants whose payload (M_L, J_L) is scaled, the controller and the filter keeping the nominal model (the paper's Figs 10–11 run the double load from the state).\n");
+        let _ = writeln!(s, "| payload scale | filter σ_w [ft·lb] | from the state: max joint error [deg] | outcome | from the Kalman filter: max joint error [deg] | peak abs u [ft·lb] | outcome |");
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+        for r in robust {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2e} | {} | {:.4} | {:.3} | {} |",
+                r.payload_scale,
+                r.process_noise,
+                r.state.0,
+                r.state.1,
+                r.kalman.0,
+                r.kalman.1,
+                r.kalman.2
+            );
+        }
+        let worst_state = robust.iter().map(|r| r.state.0).fold(0.0, f64::max);
+        let first_bad = robust
+            .iter()
+            .filter(|r| r.process_noise == PROCESS_NOISE && r.kalman.2 != "completed")
+            .map(|r| r.payload_scale)
+            .reduce(f64::min);
+        let _ = writeln!(s, "\nFrom the state the law is indifferent to the payload (at most {worst_state:.1e}° from 0.5 to 2 times it): it measures δ and cancels what the payload does to it. From the filter it is not: the filter's model carries the nominal payload, so its estimate is wrong in a way its covariance does not know, and the inversion feeds that error back through the model's coupling; the joint error grows to a third of a degree at ±25 % and the loop {} (peak torques of hundreds to thousands of ft·lb before). A filter that trusts its readings more (σ_w = 10 ft·lb) does not save it. Output feedback has no guaranteed margins (Doyle, *Guaranteed margins for LQG regulators*, IEEE TAC 1978); a payload-robust estimated inversion needs the payload estimated too (an augmented state or `flexarm identify`), or a law that does not invert the model.",
+            first_bad.map_or("stays bounded at every scale run".to_string(), |s| format!("does not complete from {s} times the payload on")),
+        );
     }
     if !checks.is_empty() {
         let _ = writeln!(s, "\nIs the filter consistent? The closed-loop joint inversion from the Kalman filter, 20 s, the plant disturbed by the torque noise the filter assumes (σ_w = {PROCESS_NOISE} ft·lb), the readings' noise as declared: the variance of each estimation error over t ≥ 5 s against the filter's prediction diag((I − K C) P).\n");

@@ -354,3 +354,45 @@ fn on_the_moving_arm_the_filter_is_consistent_with_white_noise_but_not_with_quan
         );
     }
 }
+
+#[test]
+fn the_estimated_joint_inversion_loses_the_full_state_laws_robustness_to_the_payload() {
+    // From the state the closed-loop joint inversion tracks a plant of twice the payload
+    // within 1.3e-4° (the paper's double load); from the Kalman filter on the nominal model
+    // (a 4096-count encoder, the gauge at 0.1 ft) the same plant diverges (at 3.3 s), and a
+    // quarter more payload already costs a third of a degree (0.31° against 0.044° nominal).
+    let run = |scale: f64, estimated: bool| {
+        let readings = if estimated {
+            "[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = 4096\n\
+             [[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n\
+             [estimator]\nkind = \"kalman\"\n"
+        } else {
+            ""
+        };
+        let toml = format!(
+            "[plant]\npayload_scale = {scale:?}\n[controller]\nkind = \"joint-inversion\"\n{readings}"
+        );
+        Scenario::from_toml(&toml, "robustness")
+            .unwrap()
+            .run()
+            .unwrap()
+    };
+    let full = run(2.0, false);
+    assert!(full.termination.is_completed());
+    assert!(full.metrics().max_joint_error_deg < 1e-3);
+    let estimated = run(2.0, true);
+    assert!(
+        matches!(
+            estimated.termination,
+            flexarm_sim::Termination::Diverged { .. }
+        ),
+        "{:?}",
+        estimated.termination
+    );
+    let (nominal, heavier) = (run(1.0, true), run(1.25, true));
+    let (e0, e1) = (
+        nominal.metrics().max_joint_error_deg,
+        heavier.metrics().max_joint_error_deg,
+    );
+    assert!(e0 < 0.1 && e1 > 3.0 * e0, "{e0} -> {e1}");
+}
