@@ -176,44 +176,46 @@ fn open_loop_torque_at_a_nan_time_is_nan_not_a_panic() {
 
 /// δ_d(t_end) of the generator δ̈ = −B₂₂⁻¹[B₁₂θ̈_d − M_Lθ̇_d²(Φ_eᵀδ)Φ_e + Kδ] (no damping
 /// compensation) by fixed-step classical RK4 with step `h`, using the dense B₂₂ inverted by LU
-/// — independent of the generator's Dopri5, its structured B₂₂ solve and its step control.
+/// — independent of the generator's Dopri5, its structured B₂₂ solve and its step control. For
+/// the two-mode arm, in fixed-size matrices (six million steps for 300 s: on the heap they
+/// took ten seconds of the test suite).
 fn rk4_generator(model: &FlexibleArm<f64>, t_end: f64, h: f64) -> (Vec<f64>, f64) {
-    let m = model.modes();
+    use nalgebra::{SMatrix, SVector};
+    assert_eq!(
+        model.modes(),
+        2,
+        "the reference integrator is written for two modes"
+    );
     let traj = Cycloidal::de_luca_siciliano_1989();
     let b22_inv: DMatrix<f64> = model.b22().clone().lu().try_inverse().unwrap();
-    let b12 = model.b12().clone();
-    let k = model.stiffness().clone();
-    let phi = model.tip_values().clone();
+    let b22_inv = SMatrix::<f64, 2, 2>::from_column_slice(b22_inv.as_slice());
+    let b12 = SVector::<f64, 2>::from_column_slice(model.b12().as_slice());
+    let k = SVector::<f64, 2>::from_column_slice(model.stiffness().as_slice());
+    let phi = SVector::<f64, 2>::from_column_slice(model.tip_values().as_slice());
     let ml = model.arm().beam().payload_mass();
-    let rhs = |t: f64, z: &DVector<f64>| -> DVector<f64> {
+    let rhs = |t: f64, z: &SVector<f64, 4>| -> SVector<f64, 4> {
         let r: Reference<f64> = traj.sample(t);
-        let delta = z.rows(0, m);
+        let delta = SVector::<f64, 2>::new(z[0], z[1]);
         let w = phi.dot(&delta);
-        let force = &b12 * r.y_ddot - &phi * (ml * r.y_dot * r.y_dot * w)
-            + k.component_mul(&delta.into_owned());
-        let acc = -(&b22_inv * force);
-        let mut dz = DVector::zeros(2 * m);
-        for i in 0..m {
-            dz[i] = z[m + i];
-            dz[m + i] = acc[i];
-        }
-        dz
+        let force = b12 * r.y_ddot - phi * (ml * r.y_dot * r.y_dot * w) + k.component_mul(&delta);
+        let acc = -(b22_inv * force);
+        SVector::<f64, 4>::new(z[2], z[3], acc[0], acc[1])
     };
     let steps = (t_end / h).round() as usize;
-    let mut z = DVector::zeros(2 * m);
+    let mut z = SVector::<f64, 4>::zeros();
     let mut scale = 0.0f64;
     for s in 0..steps {
         let t = s as f64 * h;
         let k1 = rhs(t, &z);
-        let k2 = rhs(t + 0.5 * h, &(&z + &k1 * (0.5 * h)));
-        let k3 = rhs(t + 0.5 * h, &(&z + &k2 * (0.5 * h)));
-        let k4 = rhs(t + h, &(&z + &k3 * h));
+        let k2 = rhs(t + 0.5 * h, &(z + k1 * (0.5 * h)));
+        let k3 = rhs(t + 0.5 * h, &(z + k2 * (0.5 * h)));
+        let k4 = rhs(t + h, &(z + k3 * h));
         z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         if t > t_end - 1.0 {
-            scale = scale.max(z.rows(0, m).amax());
+            scale = scale.max(z[0].abs().max(z[1].abs()));
         }
     }
-    (z.rows(0, m).iter().copied().collect(), scale)
+    (vec![z[0], z[1]], scale)
 }
 
 #[test]
