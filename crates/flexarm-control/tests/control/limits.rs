@@ -8,7 +8,7 @@ use flexarm_control::{
     JointInversion, Pd, PointInversion, Reference, Trajectory,
 };
 use flexarm_dynamics::{Arm, FlexibleArm};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 fn model() -> FlexibleArm<f64> {
     FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap()
