@@ -135,14 +135,16 @@ impl Ekf {
         let two = T::one() + T::one();
         let six = two * (two + T::one());
         let t = T::zero();
+        // Once per call: a division of dual numbers is costly, and its value is the same.
+        let (half, sixth) = (h / two, h / six);
         for _ in 0..substeps {
             plant.rhs(t, x, u, k[0]);
             for i in 0..n {
-                tmp[i] = x[i] + h / two * k[0][i];
+                tmp[i] = x[i] + half * k[0][i];
             }
             plant.rhs(t, tmp, u, k[1]);
             for i in 0..n {
-                tmp[i] = x[i] + h / two * k[1][i];
+                tmp[i] = x[i] + half * k[1][i];
             }
             plant.rhs(t, tmp, u, k[2]);
             for i in 0..n {
@@ -150,7 +152,7 @@ impl Ekf {
             }
             plant.rhs(t, tmp, u, k[3]);
             for i in 0..n {
-                x[i] += h / six * (k[0][i] + two * (k[1][i] + k[2][i]) + k[3][i]);
+                x[i] += sixth * (k[0][i] + two * (k[1][i] + k[2][i]) + k[3][i]);
             }
         }
     }
@@ -317,8 +319,16 @@ impl Ekf {
         self.started = true;
         let prior = x;
         for i in (0..y.len()).filter(|&i| !y[i].is_nan()) {
-            let (row, innovation) = self.reading_row(i, prior.as_slice(), y[i], u_prev);
-            let h = SVector::<f64, 6>::from_column_slice(row.as_slice());
+            let (h, innovation) = match &self.rows[i] {
+                Some(row) => {
+                    let h = SVector::<f64, 6>::from_column_slice(row.as_slice());
+                    (h, y[i] - h.dot(&prior))
+                }
+                None => {
+                    let (row, nu) = self.reading_row(i, prior.as_slice(), y[i], u_prev);
+                    (SVector::<f64, 6>::from_column_slice(row.as_slice()), nu)
+                }
+            };
             let nu = innovation - h.dot(&(x - prior));
             let ph = p * h;
             let s = h.dot(&ph) + self.r[i];
