@@ -247,6 +247,23 @@ impl Scenario {
     /// [`SimError::Refused`] for a scenario without `[[measurement]]`; [`SimError::Dynamics`]
     /// when the model cannot be built; [`SimError::Estimate`] when the filter cannot be
     /// designed.
+    ///
+    /// ```
+    /// use flexarm_sim::Scenario;
+    /// let s = Scenario::from_toml(
+    ///     "[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = 4096\n\
+    ///      [[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n\
+    ///      [estimator]\nkind = \"kalman\"\n",
+    ///     "estimated",
+    /// )?;
+    /// let kf = s.kalman_design()?;
+    /// assert_eq!(kf.gain().shape(), (6, 2)); // (θ, δ₁, δ₂, θ̇, δ̇₁, δ̇₂) from two readings
+    /// assert!(kf.estimator_eigenvalues().iter().all(|l| l.norm() < 1.0));
+    /// // The run records the readings and the estimate, and summary.json its errors.
+    /// let sim = s.run()?;
+    /// assert_eq!((sim.record.layout.measurement_dim, sim.record.layout.estimate_dim), (2, 6));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn kalman_design(&self) -> Result<Kalman, SimError> {
         let Some(e) = &self.estimation else {
             return Err(SimError::Refused {
