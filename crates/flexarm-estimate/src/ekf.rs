@@ -302,7 +302,8 @@ impl Ekf {
     /// of [`Ekf::transition_in_one_pass`], then the readings present processed one at a time
     /// (R is diagonal, so the scalar updates, each with its innovation linearized at the prior,
     /// x̂ and P equal the batch update's): with h the reading's row, ν = y − h(x̂⁻) − h (x̂ − x̂⁻),
-    /// s = h P hᵀ + r, K = P hᵀ / s, x̂ += K ν, P = (I − K h) P (I − K h)ᵀ + r K Kᵀ.
+    /// s = h P hᵀ + r, K = P hᵀ / s, x̂ += K ν, P = (I − K h) P (I − K h)ᵀ + r K Kᵀ (expanded,
+    /// in O(n²)).
     fn update_two_modes(&mut self, y: &[f64], u_prev: f64) {
         let Some(model) = &self.seven else {
             return;
@@ -312,8 +313,16 @@ impl Ekf {
         if self.started {
             let (next, a, g) =
                 Self::transition_in_one_pass(model, &x, u_prev, self.sample_time, self.substeps);
-            p = a * p * a.transpose()
-                + g * g.transpose() * (self.process_noise * self.process_noise);
+            // A P Aᵀ + σ_w² g gᵀ, its upper triangle from A P and mirrored (exactly symmetric).
+            let ap = a * p;
+            let w2 = self.process_noise * self.process_noise;
+            for c in 0..6 {
+                for r in 0..=c {
+                    let e = ap.row(r).dot(&a.row(c)) + w2 * g[r] * g[c];
+                    p[(r, c)] = e;
+                    p[(c, r)] = e;
+                }
+            }
             x = next;
         }
         self.started = true;
@@ -334,8 +343,16 @@ impl Ekf {
             let s = h.dot(&ph) + self.r[i];
             let k = ph / s;
             x += k * nu;
-            let i_kh = SMatrix::<f64, 6, 6>::identity() - k * h.transpose();
-            p = i_kh * p * i_kh.transpose() + k * k.transpose() * self.r[i];
+            // Joseph's form (I − K h) P (I − K h)ᵀ + r K Kᵀ, expanded (an identity for any
+            // gain K): P − K vᵀ − v Kᵀ + s K Kᵀ with v = P hᵀ, in O(n²), the upper triangle
+            // mirrored so that P stays exactly symmetric.
+            for c in 0..6 {
+                for r in 0..=c {
+                    let e = p[(r, c)] - k[r] * ph[c] - ph[r] * k[c] + s * k[r] * k[c];
+                    p[(r, c)] = e;
+                    p[(c, r)] = e;
+                }
+            }
         }
         self.p.copy_from_slice(p.as_slice());
         self.x.copy_from_slice(x.as_slice());
