@@ -139,14 +139,21 @@ fn third_mode_peak(r: &flexarm::sim::Record, t0: f64, t1: f64) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// The run of `c`'s scenario with the Kalman filter on the plant's model: the law gets the
-/// estimate's θ, first m modes, θ̇ and first m rates.
+/// The run of scenario `s` with its Kalman filter on the plant's model (every plant mode)
+/// instead of the controller's: the law gets the estimate's θ, first m modes, θ̇ and first m
+/// rates. Otherwise as [`Scenario::run`]: the plant with its wrappers, its initial state, its
+/// torque noise, the readings' noise seeds and the estimator's σ_w.
 fn run_filter_on_plant(s: &Scenario) -> Result<Simulation, String> {
     let e = s.estimation.as_ref().ok_or("no [[measurement]]")?;
+    let process_noise = match e.estimator {
+        flexarm::sim::scenario::EstimatorKind::Kalman { process_noise }
+        | flexarm::sim::scenario::EstimatorKind::Ekf { process_noise } => process_noise,
+        _ => return Err("the filter on the plant is a Kalman filter".into()),
+    };
     let (model, plant) = s.models().map_err(|e| e.to_string())?;
     let sampled = SampledModel::new(&plant, &e.measurements, s.settings.sample_time)
         .map_err(|e| e.to_string())?;
-    let kalman = Kalman::new(sampled, PROCESS_NOISE).map_err(|e| e.to_string())?;
+    let kalman = Kalman::new(sampled, process_noise).map_err(|e| e.to_string())?;
     let mut law =
         JointInversion::closed_loop(&model, s.gains, s.options).map_err(|e| e.to_string())?;
     let (m, mm) = (model.modes(), plant.modes());
@@ -160,13 +167,20 @@ fn run_filter_on_plant(s: &Scenario) -> Result<Simulation, String> {
     };
     let mut sensor = MeasurementSensor::with_seeds(&plant, &e.measurements, &e.noise_seeds)
         .map_err(|e| e.to_string())?;
-    let mut c = Estimated::new(kalman, &mut first_modes, s.initial_state.clone());
-    Simulation::builder(&plant, &mut c, &s.trajectory)
+    // The filter starts at the arm's part of the initial state (a wrapper's extra states,
+    // an actuator's torque, are not estimated).
+    let x0_arm = s.initial_state[..plant.state_dim()].to_vec();
+    let wrapped = s.plant_on(plant).map_err(|e| e.to_string())?;
+    let mut c = Estimated::new(kalman, &mut first_modes, x0_arm);
+    let mut b = Simulation::builder(wrapped.as_ref(), &mut c, &s.trajectory)
         .sensor(&mut sensor)
         .record_measurements()
-        .settings(s.settings)
-        .run()
-        .map_err(|e| e.to_string())
+        .initial_state(&s.initial_state)
+        .settings(s.settings);
+    if let Some((std, seed)) = s.torque_noise {
+        b = b.torque_noise(std, seed);
+    }
+    b.run().map_err(|e| e.to_string())
 }
 
 /// σ_w of the section's filters (ft·lb).

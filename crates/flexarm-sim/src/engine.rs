@@ -562,14 +562,14 @@ impl<'a, T: Scalar> Engine<'a, T> {
                 // Keep the offending state as the last sample when it is still finite, with
                 // the torque the controller would apply there.
                 if x.iter().all(|v| v.is_finite()) {
-                    self.record_last(&mut sim, sensor, (k + 1, t1), &x, u, &mut y);
+                    self.record_last(&mut sim, sensor, (k + 1, t1), &x, u_plant, &mut y);
                 }
                 sim.termination = Termination::Diverged { time: t1, reason };
                 break;
             }
             if evals.get() > budget {
                 // The state reached at t1 belongs in the partial record.
-                self.record_last(&mut sim, sensor, (k + 1, t1), &x, u, &mut y);
+                self.record_last(&mut sim, sensor, (k + 1, t1), &x, u_plant, &mut y);
                 sim.termination = Termination::BudgetExceeded {
                     time: t1,
                     limit: budget,
@@ -583,7 +583,9 @@ impl<'a, T: Scalar> Engine<'a, T> {
     }
 
     /// Records the state x reached at t (sample k) with the torque the controller would apply
-    /// there: the last sample of a run that stops before its end.
+    /// there: the last sample of a run that stops before its end. `held` is what the plant
+    /// received over the sample before (the command, disturbed if the run has a torque noise),
+    /// which a sensor with a torque feedthrough reads.
     fn record_last(
         &mut self,
         sim: &mut Simulation<T>,

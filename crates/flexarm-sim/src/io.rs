@@ -49,8 +49,8 @@ pub fn csv_header(r: &Record) -> String {
     }
     let e = r.layout.estimate_dim;
     if e > 0 && e % 2 == 0 {
-        for name in state_names(e / 2 - 1) {
-            let _ = write!(out, ",{name}_hat");
+        for name in estimate_names(e / 2 - 1) {
+            let _ = write!(out, ",{name}");
         }
     } else {
         for i in 1..=e {
@@ -58,6 +58,16 @@ pub fn csv_header(r: &Record) -> String {
         }
     }
     out
+}
+
+/// The CSV names of the estimate of an m-mode arm's state: `theta_hat`, `delta_hat_1` …,
+/// `theta_dot_hat`, `delta_dot_hat_1` … (the state's name with `_hat` before its index).
+pub fn estimate_names(m: usize) -> Vec<String> {
+    let mut v = vec!["theta_hat".to_string()];
+    v.extend((1..=m).map(|i| format!("delta_hat_{i}")));
+    v.push("theta_dot_hat".into());
+    v.extend((1..=m).map(|i| format!("delta_dot_hat_{i}")));
+    v
 }
 
 /// The names of the states (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m) of an m-mode arm as in the CSV:

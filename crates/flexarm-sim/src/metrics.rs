@@ -205,8 +205,8 @@ impl<V> Metrics<V> {
 /// `estimation_error` object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EstimationErrors {
-    /// The state names, `theta`, `delta_1` …, `theta_dot`, `delta_dot_1` … (as the CSV's
-    /// `*_hat` columns without the suffix).
+    /// The state names, `theta`, `delta_1` …, `theta_dot`, `delta_dot_1` … (the CSV's state
+    /// columns; the estimate's are `theta_hat`, `delta_hat_1` …).
     pub states: Vec<String>,
     /// The RMS error of each state (rad, length, rad/s, length/s).
     pub rms: Vec<f64>,
@@ -237,8 +237,9 @@ impl EstimationErrors {
             for j in 0..e {
                 let d = xh[j] - x[index(j)];
                 rms[j] += d * d;
-                // NaN propagates (a diverged estimate has no finite error).
-                max[j] = if d.is_nan() {
+                // NaN propagates and stays (a diverged estimate has no finite error; f64::max
+                // would drop it at the next finite sample).
+                max[j] = if d.is_nan() || max[j].is_nan() {
                     f64::NAN
                 } else {
                     max[j].max(d.abs())

@@ -5,8 +5,10 @@ use crate::observer::{Flow, Observer};
 use crate::sample::Sample;
 use flexarm_dynamics::{to_f64, Scalar};
 
-/// How the state of the recorded plant is laid out.
+/// How the state of the recorded plant is laid out. Build one with [`Layout::arm`] and set
+/// the fields that differ (the struct may gain fields).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct Layout {
     /// The plant's number of states n.
     pub state_dim: usize,

@@ -91,7 +91,10 @@ impl Scenario {
         }
     }
 
-    /// A fresh controller for this scenario, on the controller's model.
+    /// A fresh controller for this scenario, on the controller's model. With `[[measurement]]`
+    /// and an `[estimator]` it is the law run from the estimator ([`Estimated`]): its `torque`
+    /// then reads the readings y_k (one entry per measurement, as [`MeasurementSensor`] gives
+    /// them), not the state.
     ///
     /// # Errors
     ///

@@ -72,7 +72,7 @@ fn a_scenarios_readings_are_the_plants_and_its_estimates_are_recorded() {
     // The CSV carries the readings and the estimate; summary.json's errors are theirs.
     let csv = trajectory_csv(&sim);
     assert!(csv.lines().next().unwrap().ends_with(
-        ",y_1,y_2,theta_hat,delta_1_hat,delta_2_hat,theta_dot_hat,delta_dot_1_hat,delta_dot_2_hat"
+        ",y_1,y_2,theta_hat,delta_hat_1,delta_hat_2,theta_dot_hat,delta_dot_hat_1,delta_dot_hat_2"
     ));
     let c = columns(&csv);
     let summary = summary_json(&sim);
@@ -85,9 +85,17 @@ fn a_scenarios_readings_are_the_plants_and_its_estimates_are_recorded() {
         "delta_dot_1",
         "delta_dot_2",
     ];
+    let hats = [
+        "theta_hat",
+        "delta_hat_1",
+        "delta_hat_2",
+        "theta_dot_hat",
+        "delta_dot_hat_1",
+        "delta_dot_hat_2",
+    ];
     for (j, name) in names.iter().enumerate() {
         assert_eq!(e["states"][j], *name);
-        let err: Vec<f64> = c[&format!("{name}_hat")]
+        let err: Vec<f64> = c[hats[j]]
             .iter()
             .zip(&c[*name])
             .map(|(a, b)| a - b)

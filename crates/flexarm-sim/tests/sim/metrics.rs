@@ -88,3 +88,43 @@ fn names_are_the_serialized_keys_and_get_reads_each() {
     }
     assert_eq!(m.get("residual_vibration"), None);
 }
+
+#[test]
+fn estimation_errors_are_rms_and_max_per_state_and_keep_a_nan() {
+    // A one-mode arm under a one-mode estimate: four samples of (θ, δ, θ̇, δ̇) and their
+    // estimates, errors chosen by hand (θ: 1, −1, 1, −1 → RMS 1, max 1; δ: 0, 0, 0, 2 → RMS 1,
+    // max 2; θ̇: 3 at one sample → RMS 1.5; δ̇: NaN at the second sample, then finite: NaN).
+    let mut layout = Layout::arm(1);
+    layout.estimate_dim = 4;
+    let mut r = record([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+    r.layout = layout;
+    r.state = vec![0.0; 16];
+    r.estimate = vec![
+        1.0,
+        0.0,
+        3.0,
+        0.0, //
+        -1.0,
+        0.0,
+        0.0,
+        f64::NAN, //
+        1.0,
+        0.0,
+        0.0,
+        0.5, //
+        -1.0,
+        2.0,
+        0.0,
+        0.5,
+    ];
+    let e = flexarm_sim::EstimationErrors::of(&r).unwrap();
+    assert_eq!(e.states, ["theta", "delta_1", "theta_dot", "delta_dot_1"]);
+    assert_eq!(&e.rms[..3], &[1.0, 1.0, 1.5]);
+    assert_eq!(&e.max[..3], &[1.0, 2.0, 3.0]);
+    assert!(e.rms[3].is_nan() && e.max[3].is_nan(), "{e:?}");
+    // Without an estimate there are none.
+    assert!(
+        flexarm_sim::EstimationErrors::of(&record([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]))
+            .is_none()
+    );
+}
