@@ -128,13 +128,9 @@ fn a_scenarios_kalman_filter_is_consistent_with_its_plants_torque_noise() {
         [[measurement]]\nkind = \"encoder\"\nnoise_std = 1e-6\n\
         [[measurement]]\nkind = \"strain\"\nposition = 0.2\nnoise_std = 1e-6\n\
         [estimator]\nkind = \"kalman\"\nprocess_noise = 0.5\n";
-    let s = Scenario::from_toml(toml, "consistency").unwrap();
-    let sim = s.run().unwrap();
-    assert!(sim.termination.is_completed());
-    let kf = s.kalman_design().unwrap();
+    let (sim, kf, posterior) = run_with_posterior(toml);
     let m = kf.model();
     let n = m.state_dim();
-    let posterior = (DMatrix::identity(n, n) - kf.gain() * &m.c) * kf.prior_covariance();
     let r = &sim.record;
     let burn = 5_000;
     let samples = r.len() - burn;
@@ -307,15 +303,28 @@ fn the_lqr_law_and_its_design_come_from_the_scenario() {
     assert_eq!(first_deflection, 0.01);
 }
 
-/// var(x̂_j − x_j) over t ≥ 5 s of a 20 s scenario run against diag((I − K C) P)_j.
-fn consistency_ratios(toml: &str) -> Vec<f64> {
+/// The completed run of scenario `toml`, its Kalman design and the predicted a-posteriori
+/// covariance (I − K C) P.
+fn run_with_posterior(
+    toml: &str,
+) -> (
+    flexarm_sim::Simulation,
+    flexarm_estimate::Kalman,
+    DMatrix<f64>,
+) {
     let s = Scenario::from_toml(toml, "consistency").unwrap();
     let sim = s.run().unwrap();
     assert!(sim.termination.is_completed());
     let kf = s.kalman_design().unwrap();
-    let m = kf.model();
-    let n = m.state_dim();
-    let posterior = (DMatrix::identity(n, n) - kf.gain() * &m.c) * kf.prior_covariance();
+    let n = kf.model().state_dim();
+    let posterior = (DMatrix::identity(n, n) - kf.gain() * &kf.model().c) * kf.prior_covariance();
+    (sim, kf, posterior)
+}
+
+/// var(x̂_j − x_j) over t ≥ 5 s of a 20 s scenario run against diag((I − K C) P)_j.
+fn consistency_ratios(toml: &str) -> Vec<f64> {
+    let (sim, kf, posterior) = run_with_posterior(toml);
+    let n = kf.model().state_dim();
     let r = &sim.record;
     let ks: Vec<usize> = (0..r.len()).filter(|&k| r.t[k] >= 5.0).collect();
     (0..n)
