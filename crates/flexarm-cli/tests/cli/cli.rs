@@ -318,6 +318,33 @@ fn paper_writes_all_figures_and_the_report() {
         "{report}"
     );
     assert!(dir.join("runs/point_inversion_2p0/summary.json").exists());
+    // "From measurements": the table's numbers (max joint error, max tip-x error, residual
+    // over [T + 1, T + 2]) of the joint inversion from the state and from the Kalman filter,
+    // and of LQG: the targets of output feedback.
+    assert!(report.contains("\n## From measurements\n"), "{report}");
+    let row = |law: &str, reads: &str| -> Vec<f64> {
+        let start = format!("| {law} | {reads} | completed |");
+        let line = report
+            .lines()
+            .find(|l| l.starts_with(&start))
+            .unwrap_or_else(|| panic!("no row {start}"));
+        line[start.len()..]
+            .split('|')
+            .take(4)
+            .map(|c| c.trim().parse().unwrap())
+            .collect()
+    };
+    let (full, kalman, lqg) = (
+        row("joint inversion", "state"),
+        row("joint inversion", "Kalman"),
+        row("LQG (16384 counts)", "Kalman"),
+    );
+    assert!(kalman[0] <= 0.1, "joint error from the filter {kalman:?}");
+    assert!(
+        (kalman[1] - full[1]).abs() <= 0.1 * full[1],
+        "{kalman:?} vs {full:?}"
+    );
+    assert!(lqg[2] <= 2e-3, "LQG residual {lqg:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
