@@ -31,7 +31,8 @@ const MAX_STEP_OMEGA: f64 = 0.2;
 /// steady-state covariance of the linear filter ([`Kalman::prior_covariance`]). For the
 /// two-mode arm (n = 6) the update runs in fixed-size matrices and processes the readings one
 /// at a time, each with its innovation linearized at x̂⁻_k (R is diagonal, so x̂_k and P_k are
-/// the batch update's above).
+/// the batch update's above), and the prediction's Jacobian takes one pass of a 6-slot vector
+/// dual (the column of θ is e₀: the horizontal arm's dynamics do not depend on θ).
 ///
 /// ```
 /// use flexarm_dynamics::{Arm, FlexibleArm};
@@ -48,9 +49,11 @@ const MAX_STEP_OMEGA: f64 = 0.2;
 pub struct Ekf {
     arm: FlexibleArm<f64>,
     dual: FlexibleArm<Dual64>,
-    /// The model in a vector dual of n + 1 slots for the arm of two modes (the paper's), whose
-    /// one-sample Jacobian then takes one pass instead of n + 1.
-    seven: Option<FlexibleArm<DualSVec64<7>>>,
+    /// The model in a vector dual of n slots for the arm of two modes (the paper's), whose
+    /// one-sample Jacobian then takes one pass instead of n + 1: a slot for each state but θ
+    /// (the horizontal arm's dynamics do not depend on θ, so ∂F/∂θ = e₀; checked at
+    /// construction) and one for u.
+    one_pass: Option<FlexibleArm<DualSVec64<6>>>,
     measurements: Vec<Measurement>,
     sample_time: f64,
     substeps: usize,
@@ -95,7 +98,7 @@ impl Ekf {
         Ok(Self {
             arm: arm.clone(),
             dual,
-            seven: (n == 6).then(|| arm.map(DualSVec64::<7>::from_re)),
+            one_pass: (n == 6 && ignores_theta(arm)).then(|| arm.map(DualSVec64::<6>::from_re)),
             measurements: measurements.to_vec(),
             sample_time,
             substeps,
@@ -170,7 +173,7 @@ impl Ekf {
         u: f64,
     ) -> (DVector<f64>, DMatrix<f64>, DVector<f64>) {
         let n = x.len();
-        if let (Some(model), 6) = (&self.seven, n) {
+        if let (Some(model), 6) = (&self.one_pass, n) {
             let (value, a, g) = Self::transition_in_one_pass(
                 model,
                 &SVector::<f64, 6>::from_column_slice(x.as_slice()),
@@ -225,26 +228,34 @@ impl Ekf {
     }
 
     /// [`Ekf::transition`] for the two-mode arm (n = 6): every direction in one RK4 pass of a
-    /// vector dual of 7 slots (slot j < 6 seeds x_j, slot 6 seeds u), on the stack. The same
-    /// numbers as the pass per direction (each slot's derivative is computed as alone).
+    /// vector dual of 6 slots (slot j − 1 seeds x_j for j = 1 … 5, slot 5 seeds u), on the
+    /// stack; the column of θ is e₀, exactly, for a model whose dynamics ignore θ
+    /// ([`ignores_theta`]). The same numbers as the pass per direction (each slot's derivative
+    /// is computed as alone).
     fn transition_in_one_pass(
-        model: &FlexibleArm<DualSVec64<7>>,
+        model: &FlexibleArm<DualSVec64<6>>,
         x: &SVector<f64, 6>,
         u: f64,
         sample_time: f64,
         substeps: usize,
     ) -> (SVector<f64, 6>, SMatrix<f64, 6, 6>, SVector<f64, 6>) {
         let seed = |j: usize| {
-            let mut eps = SVector::<f64, 7>::zeros();
+            let mut eps = SVector::<f64, 6>::zeros();
             eps[j] = 1.0;
             Derivative::some(eps)
         };
-        let mut xd: [DualSVec64<7>; 6] = std::array::from_fn(|j| DualSVec64::new(x[j], seed(j)));
-        let ud = DualSVec64::new(u, seed(6));
-        let zero = DualSVec64::<7>::from_re(0.0);
+        let mut xd: [DualSVec64<6>; 6] = std::array::from_fn(|j| {
+            if j == 0 {
+                DualSVec64::from_re(x[0])
+            } else {
+                DualSVec64::new(x[j], seed(j - 1))
+            }
+        });
+        let ud = DualSVec64::new(u, seed(5));
+        let zero = DualSVec64::<6>::from_re(0.0);
         let mut k = [[zero; 6]; 4];
         let mut tmp = [zero; 6];
-        let h = DualSVec64::<7>::from_re(sample_time / substeps as f64);
+        let h = DualSVec64::<6>::from_re(sample_time / substeps as f64);
         let [k0, k1, k2, k3] = &mut k;
         Self::step(
             model,
@@ -256,12 +267,13 @@ impl Ekf {
         let mut a = SMatrix::<f64, 6, 6>::zeros();
         let mut g = SVector::<f64, 6>::zeros();
         let mut value = SVector::<f64, 6>::zeros();
+        a[(0, 0)] = 1.0;
         for i in 0..6 {
-            let e = xd[i].eps.unwrap_generic(nalgebra::Const::<7>, nalgebra::U1);
-            for j in 0..6 {
-                a[(i, j)] = e[j];
+            let e = xd[i].eps.unwrap_generic(nalgebra::Const::<6>, nalgebra::U1);
+            for j in 1..6 {
+                a[(i, j)] = e[j - 1];
             }
-            g[i] = e[6];
+            g[i] = e[5];
             value[i] = xd[i].re;
         }
         (value, a, g)
@@ -305,7 +317,7 @@ impl Ekf {
     /// s = h P hᵀ + r, K = P hᵀ / s, x̂ += K ν, P = (I − K h) P (I − K h)ᵀ + r K Kᵀ (expanded,
     /// in O(n²)).
     fn update_two_modes(&mut self, y: &[f64], u_prev: f64) {
-        let Some(model) = &self.seven else {
+        let Some(model) = &self.one_pass else {
             return;
         };
         let mut p = SMatrix::<f64, 6, 6>::from_column_slice(self.p.as_slice());
@@ -359,6 +371,20 @@ impl Ekf {
     }
 }
 
+/// Whether `arm`'s right-hand side does not depend on θ (the arm in a horizontal plane, the
+/// paper's: no gravity), checked on a state away from rest: then the one-sample map commutes
+/// with a shift of θ, F(x + c e₀) = F(x) + c e₀, and its Jacobian's column of θ is e₀.
+fn ignores_theta(arm: &FlexibleArm<f64>) -> bool {
+    let n = arm.state_dim();
+    let x: Vec<f64> = (0..n).map(|i| 0.01 * (i as f64 + 1.0)).collect();
+    let mut shifted = x.clone();
+    shifted[0] += 1.0;
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    arm.rhs(0.0, &x, 0.7, &mut a);
+    arm.rhs(0.0, &shifted, 0.7, &mut b);
+    a == b
+}
+
 impl Estimator for Ekf {
     /// # Panics
     /// If `y` does not have one entry per measurement (never on a numerical failure: the
@@ -373,7 +399,7 @@ impl Estimator for Ekf {
             y.len()
         );
         let n = self.x.len();
-        if self.seven.is_some() && n == 6 {
+        if self.one_pass.is_some() && n == 6 {
             self.update_two_modes(y, u_prev);
             return self.x.as_slice();
         }
