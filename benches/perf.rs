@@ -5,11 +5,11 @@
 // criterion_group! and criterion_main! generate undocumented items.
 #![allow(missing_docs)]
 
-use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
 use flexarm::control::{Controller, Cycloidal, Gains, InversionOptions, JointInversion, Reference};
 use flexarm::dynamics::{Arm, FlexibleArm, Plant};
-use flexarm::modes::{identify, Beam, ModalQuantities, ModalTargets, ModeBasis, ModeShapes};
-use flexarm::sim::{simulate, Settings, Solver};
+use flexarm::modes::{Beam, ModalQuantities, ModalTargets, ModeBasis, ModeShapes, identify};
+use flexarm::sim::{Settings, Solver, simulate};
 
 fn model(m: usize) -> FlexibleArm<f64> {
     FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap().with_modes(m)).unwrap()
@@ -164,8 +164,8 @@ fn identification(c: &mut Criterion) {
 /// closed-loop joint inversion run from the EKF's estimate against the full-state run.
 fn estimation(c: &mut Criterion) {
     use flexarm::estimate::{Ekf, Estimator, Kalman, Measurement, SampledModel};
-    use flexarm::sim::feedback::{Estimated, MeasurementSensor};
     use flexarm::sim::Simulation;
+    use flexarm::sim::feedback::{Estimated, MeasurementSensor};
     let arm = model(2);
     let sensors = [
         Measurement::encoder(Some(4096)),

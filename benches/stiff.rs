@@ -497,7 +497,9 @@ fn fmt_time(s: f64) -> String {
 
 fn loop_table(modes: &[usize]) {
     println!("\n## Closed-loop joint inversion, 4 s, 1 ms hold, 2-mode controller");
-    println!("| plant m | solver | wall (best of N) | RHS evals | Jacobians | LU | steps | max θ err (rad) | max tip-x err (ft) |");
+    println!(
+        "| plant m | solver | wall (best of N) | RHS evals | Jacobians | LU | steps | max θ err (rad) | max tip-x err (ft) |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     for &m in modes {
         let case = Case::new(m);
@@ -672,7 +674,9 @@ fn oscillator_table() {
         .into_iter()
         .fold(0.0, f64::max);
     println!("\n## Numerical damping of y'' = -ω² y, y(0) = 1, 4 s in 1 ms periods");
-    println!("| ω (rad/s) | solver | wall | RHS evals | Jacobians | LU | steps | E(4 s)/E(0) − 1 | ζ_num |");
+    println!(
+        "| ω (rad/s) | solver | wall | RHS evals | Jacobians | LU | steps | E(4 s)/E(0) − 1 | ζ_num |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     for (omega, what) in [(omega_50, "ω_50"), (1e4, "1e4")] {
         let mut contenders = vec![Contender::Project(Solver::Dopri5 {

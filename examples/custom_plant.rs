@@ -6,7 +6,7 @@
 use flexarm::control::{Cycloidal, Gains, InversionOptions, JointInversion};
 use flexarm::dynamics::wrappers::{HubFriction, TorqueSaturation};
 use flexarm::dynamics::{Arm, FlexibleArm};
-use flexarm::sim::{io, Simulation};
+use flexarm::sim::{Simulation, io};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;

@@ -10,8 +10,8 @@
 use flexarm::control::{Cycloidal, Gains, InversionOptions, JointInversion};
 use flexarm::dynamics::{Arm, FlexibleArm};
 use flexarm::estimate::{Ekf, Kalman, Measurement, SampledModel};
-use flexarm::sim::feedback::{Estimated, MeasurementSensor};
 use flexarm::sim::Simulation;
+use flexarm::sim::feedback::{Estimated, MeasurementSensor};
 use std::time::Instant;
 fn main() {
     let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap();

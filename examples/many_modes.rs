@@ -78,7 +78,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "exponential (3 nodes)",
     ];
     let mut times: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
-    println!("| m | solver | time per simulated s | RHS evaluations | max θ error (rad) | max tip-x error (ft) |");
+    println!(
+        "| m | solver | time per simulated s | RHS evaluations | max θ error (rad) | max tip-x error (ft) |"
+    );
     println!("| --- | --- | --- | --- | --- | --- |");
     for &m in &modes {
         let plant = FlexibleArm::<f64>::new(&base.with_modes(m))?;

@@ -7,8 +7,8 @@
 use flexarm::control::{Cycloidal, Gains, InversionOptions, JointInversion};
 use flexarm::dynamics::{Arm, FlexibleArm};
 use flexarm::estimate::{Ekf, Kalman, Lqr, LqrLaw, Measurement, SampledModel};
-use flexarm::sim::feedback::{Estimated, MeasurementSensor};
 use flexarm::sim::Simulation;
+use flexarm::sim::feedback::{Estimated, MeasurementSensor};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;

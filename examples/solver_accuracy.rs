@@ -6,7 +6,7 @@
 
 use flexarm::control::{Cycloidal, Gains, InversionOptions, JointInversion};
 use flexarm::dynamics::{Arm, FlexibleArm};
-use flexarm::sim::{simulate, Settings, Simulation, Solver};
+use flexarm::sim::{Settings, Simulation, Solver, simulate};
 
 fn run(plant: &FlexibleArm<f64>, solver: Solver) -> Result<Simulation, Box<dyn std::error::Error>> {
     let mut law = JointInversion::closed_loop(

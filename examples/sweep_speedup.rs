@@ -26,6 +26,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (t1, rows1) = time(1)?;
     let (tn, rows_n) = time(cores)?;
     assert_eq!(rows1, rows_n, "results differ between thread counts");
-    println!("1000 runs (1 s, RK4, 1 ms sampling): 1 thread {t1:.3} s, {cores} threads {tn:.3} s, speed-up {:.2}x (best of 3)", t1 / tn);
+    println!(
+        "1000 runs (1 s, RK4, 1 ms sampling): 1 thread {t1:.3} s, {cores} threads {tn:.3} s, speed-up {:.2}x (best of 3)",
+        t1 / tn
+    );
     Ok(())
 }

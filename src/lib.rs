@@ -52,7 +52,7 @@ pub mod prelude {
     pub use flexarm_dynamics::wrappers::{HubFriction, TorqueSaturation};
     pub use flexarm_dynamics::{Arm, ArmState, FlexibleArm, Plant, PlantWrapper, Scalar};
     pub use flexarm_sim::{
-        simulate, Flow, Integrator, Metrics, Observer, Sample, Scenario, Sensor, Settings,
-        SimError, Simulation, Solver, Sweep, Termination,
+        Flow, Integrator, Metrics, Observer, Sample, Scenario, Sensor, Settings, SimError,
+        Simulation, Solver, Sweep, Termination, simulate,
     };
 }

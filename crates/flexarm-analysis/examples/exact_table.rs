@@ -28,7 +28,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let c = (b.flexural_rigidity() / b.mass_per_length()).sqrt();
     let asym = 2.0 * std::f64::consts::PI.powi(2) * c;
     println!();
-    println!("| eta (ft) | smallest real zero sigma (1/s) | sigma eta^2 / (2 pi^2 sqrt(EI/rhoA)) | smallest imaginary zero omega (rad/s) |");
+    println!(
+        "| eta (ft) | smallest real zero sigma (1/s) | sigma eta^2 / (2 pi^2 sqrt(EI/rhoA)) | smallest imaginary zero omega (rad/s) |"
+    );
     println!("|---|---|---|---|");
     for eta in [0.5, 0.9, 1.885, 3.64, 4.0] {
         let z = arm.zeros(Output::Point(eta), 3.0 * asym / (eta * eta))?;

@@ -30,8 +30,8 @@
 //! The law is evaluated as a function of (t, x, r) only: laws with internal state (the
 //! open-loop δ generator) are linearized with that state frozen.
 
-use crate::sampled::{dominant, eigenvalues, gain_at, zero_order_hold};
 use crate::AnalysisError;
+use crate::sampled::{dominant, eigenvalues, gain_at, zero_order_hold};
 use flexarm_control::{Controller, Trajectory};
 use flexarm_dynamics::Plant;
 use nalgebra::{DMatrix, DVector};
@@ -68,7 +68,7 @@ impl Along {
             .times
             .iter()
             .zip(&self.growth_rates)
-            .filter(|(&t, _)| t >= t0 && t < t1)
+            .filter(|&(&t, _)| t >= t0 && t < t1)
             .fold((0.0, 0usize), |(s, c), (_, &g)| (s + g, c + 1));
         sum / count as f64
     }

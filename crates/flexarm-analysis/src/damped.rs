@@ -21,8 +21,8 @@
 //! with ω ≤ R and real pairs with σ ≤ R/√(1 − cR) contribute (their roots have |s| = ω, and
 //! the stable real root of a pair has |s| ≤ R exactly for σ ≤ R/√(1 − cR)).
 
-use crate::exact::{ExactArm, Output};
 use crate::AnalysisError;
+use crate::exact::{ExactArm, Output};
 use nalgebra::Complex;
 
 type C = Complex<f64>;

@@ -88,7 +88,9 @@ pub enum AnalysisError {
     Control(#[from] ControlError),
     /// The sampled model has no relative degree 1: CΓ vanishes to round-off, so the inversion
     /// on the sampled model is not defined.
-    #[error("C Gamma = {c_gamma} vanishes for T_s = {sample_time} s: the sampled output has no relative degree 1")]
+    #[error(
+        "C Gamma = {c_gamma} vanishes for T_s = {sample_time} s: the sampled output has no relative degree 1"
+    )]
     RelativeDegree {
         /// The sample time.
         sample_time: f64,
@@ -102,7 +104,9 @@ pub enum AnalysisError {
         value: f64,
     },
     /// An axis scan (poles or zeros of the conservative link) asked of a damped link.
-    #[error("the axis scan for {what} assumes the undamped link (Kelvin-Voigt c = {kelvin_voigt} s); use damped_{what}")]
+    #[error(
+        "the axis scan for {what} assumes the undamped link (Kelvin-Voigt c = {kelvin_voigt} s); use damped_{what}"
+    )]
     Damped {
         /// `poles` or `zeros`.
         what: &'static str,

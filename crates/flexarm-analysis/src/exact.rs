@@ -2,7 +2,7 @@
 //! for the derivation).
 
 use crate::AnalysisError;
-use flexarm_modes::{find_root_bracketed, frequency_equation_scaled, Beam};
+use flexarm_modes::{Beam, find_root_bracketed, frequency_equation_scaled};
 use nalgebra::{Complex, Matrix4, Vector4};
 
 type C = Complex<f64>;

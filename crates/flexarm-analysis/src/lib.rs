@@ -134,6 +134,6 @@ pub mod response;
 pub mod sampled;
 
 pub use error::AnalysisError;
-pub use exact::{ExactArm, Output, Zeros, SCAN_STEP, SERIES_FORM_MAX_LAMBDA};
-pub use map::{sampled_zeros, StabilityMap};
-pub use sampled::{zero_order_hold, SampledLoop};
+pub use exact::{ExactArm, Output, SCAN_STEP, SERIES_FORM_MAX_LAMBDA, Zeros};
+pub use map::{StabilityMap, sampled_zeros};
+pub use sampled::{SampledLoop, zero_order_hold};

@@ -48,8 +48,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::sampled::{dominant, eigenvalues, feedback_gain, zero_order_hold, GAIN_STEP};
 use crate::AnalysisError;
+use crate::sampled::{GAIN_STEP, dominant, eigenvalues, feedback_gain, zero_order_hold};
 use flexarm_control::{Controller, Gains, InversionOptions, JointInversion, PointInversion};
 use flexarm_dynamics::FlexibleArm;
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
@@ -204,7 +204,7 @@ impl StabilityMap {
         self.etas
             .iter()
             .zip(&self.continuous)
-            .find(|(_, &re)| re > 1e-9)
+            .find(|&(_, &re)| re > 1e-9)
             .map(|(&eta, _)| eta)
     }
 

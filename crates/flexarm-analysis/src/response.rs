@@ -80,11 +80,7 @@ pub fn modal_transfer(model: &LinearModel, s: Complex<f64>) -> Result<Complex<f6
     let n = model.a.nrows();
     let m = DMatrix::from_fn(n, n, |i, j| {
         let a = Complex::new(model.a[(i, j)], 0.0);
-        if i == j {
-            s - a
-        } else {
-            -a
-        }
+        if i == j { s - a } else { -a }
     });
     let b = DVector::from_fn(n, |i, _| Complex::new(model.b[i], 0.0));
     let x = m

@@ -1,7 +1,7 @@
 //! The analysis commands of `flexarm`: `stability`, `zeros` and `bode` (moved out of main.rs,
 //! which keeps the argument parsing and the simulation commands).
 
-use super::{arm_keys, arm_label, describe, in_file, load_arm, AnyResult, MAX_ANALYSIS_MODES};
+use super::{AnyResult, MAX_ANALYSIS_MODES, arm_keys, arm_label, describe, in_file, load_arm};
 use flexarm::dynamics::{Arm, DynamicsError, FlexibleArm};
 use flexarm_cli::outdir::{OutputDir, Policy};
 use flexarm_plot::bode;

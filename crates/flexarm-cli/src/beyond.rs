@@ -3,7 +3,7 @@
 //! sampled (1 ms zero-order hold) loops, and the paper's η = 0.9 ft run extended beyond its 4 s
 //! horizon. Every number is computed by this run.
 
-use flexarm::analysis::{sampled_zeros, ExactArm, Output, SampledLoop, StabilityMap};
+use flexarm::analysis::{ExactArm, Output, SampledLoop, StabilityMap, sampled_zeros};
 use flexarm::control::{Controller, Gains, InversionOptions, JointInversion, Pd, PointInversion};
 use flexarm::dynamics::{Arm, FlexibleArm};
 use flexarm::sim::{Scenario, Termination};
@@ -90,7 +90,10 @@ pub fn section(
     );
     match ExactArm::new(*arm.beam(), arm.hub_inertia()) {
         Ok(exact) => {
-            let _ = writeln!(s, "| η [ft] | smallest real zero σ of the exact y(η) [1/s] | highest mode of the 2-mode model [rad/s] | real zero of the 2-mode model [1/s] |");
+            let _ = writeln!(
+                s,
+                "| η [ft] | smallest real zero σ of the exact y(η) [1/s] | highest mode of the 2-mode model [rad/s] | real zero of the 2-mode model [1/s] |"
+            );
             let _ = writeln!(s, "| --- | --- | --- | --- |");
             let two = nominal.as_ref().ok();
             let top = two.map(FlexibleArm::fastest_mode_frequency);
@@ -133,7 +136,10 @@ pub fn section(
         s,
         "That stability statement is also a continuous-time one. Linearized at rest and discretized exactly with the 1 ms zero-order hold (`flexarm stability --sample-time 0.001`, `flexarm_analysis::SampledLoop`), the paper's loops give:\n"
     );
-    let _ = writeln!(s, "| law | spectral radius of the sampled loop | growth rate σ [1/s] | dominant mode [Hz] | max Re of the continuous loop [1/s] |");
+    let _ = writeln!(
+        s,
+        "| law | spectral radius of the sampled loop | growth rate σ [1/s] | dominant mode [Hz] | max Re of the continuous loop [1/s] |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
     match &nominal {
         Ok(model) => {
@@ -280,9 +286,14 @@ fn map_paragraphs(s: &mut String, arm: &Arm, maps: Result<(&StabilityMap, &Stabi
         etas[etas.len() - 1],
         times[0] * 1e3,
         times[times.len() - 1] * 1e3,
-        undamped.eta_star().map_or("none".into(), |e| format!("{e:.3}")),
+        undamped
+            .eta_star()
+            .map_or("none".into(), |e| format!("{e:.3}")),
     );
-    let _ = writeln!(s, "| sample time [ms] | plant c = {MAP_DAMPING}: stable for η up to [ft] | σ at η = 0.9 ft, c = {MAP_DAMPING} [1/s] | σ at η = 0.9 ft, undamped [1/s] |");
+    let _ = writeln!(
+        s,
+        "| sample time [ms] | plant c = {MAP_DAMPING}: stable for η up to [ft] | σ at η = 0.9 ft, c = {MAP_DAMPING} [1/s] | σ at η = 0.9 ft, undamped [1/s] |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- |");
     let e09 = nearest(etas, 0.9);
     for ts in [1e-4, 1e-3, 1e-2] {
@@ -303,7 +314,10 @@ fn map_paragraphs(s: &mut String, arm: &Arm, maps: Result<(&StabilityMap, &Stabi
         s,
         "\nDesigning the inversion on the sampled model instead (tracking y(η) exactly at the samples, u_k = (CΓ)⁻¹(y_d,k+1 − CΦx_k)) makes the zeros of the sampled model closed-loop poles (`flexarm_analysis::sampled_zeros`):\n"
     );
-    let _ = writeln!(s, "| plant at η = 0.9 ft, T_s = 1 ms | largest modulus ρ of the sampled zeros | the zero nearest −1 | growth rate ln ρ / T_s [1/s] |");
+    let _ = writeln!(
+        s,
+        "| plant at η = 0.9 ft, T_s = 1 ms | largest modulus ρ of the sampled zeros | the zero nearest −1 | growth rate ln ρ / T_s [1/s] |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- |");
     for (name, c) in [("undamped", 0.0), ("modal damping c = 0.02", MAP_DAMPING)] {
         let row = arm
@@ -368,7 +382,10 @@ fn damped_zero_table(s: &mut String, arm: &Arm) {
         s,
         "\nStructural damping does not change this. With Kelvin–Voigt damping c = {KELVIN_VOIGT} s in the exact beam (`flexarm zeros --exact --kelvin-voigt`; proportional to the stiffness, so each undamped zero pair ±σ becomes the roots of s² − cσ²s − σ² = 0), the real pair splits but keeps a zero in the right half plane:\n"
     );
-    let _ = writeln!(s, "| η [ft] | right-half-plane zero [1/s] | left-half-plane zero [1/s] | undamped pair ±σ [1/s] |");
+    let _ = writeln!(
+        s,
+        "| η [ft] | right-half-plane zero [1/s] | left-half-plane zero [1/s] | undamped pair ±σ [1/s] |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- |");
     let undamped = exact.with_kelvin_voigt(0.0);
     for eta in [0.5, 0.9, arm.beam().length()] {

@@ -201,8 +201,14 @@ fn row(name: &str, scale: f64, sim: &Simulation, end: f64, tip: f64) -> Row {
 pub fn markdown(rows: &[Row], arm_label: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Every law on the paper's move ({arm_label})\n");
-    let _ = writeln!(s, "The paper's 90° cycloidal move in 2 s, 1 ms zero-order hold, Dopri5; the controller on the nominal model, the plant's payload scaled. Each run goes on {AFTER} s after its reference ends (shaping included). Produced by `flexarm compare`; every number is measured by the run.\n");
-    let _ = writeln!(s, "| law | payload scale | max tip-x error during the move [ft] | residual tip vibration [ft] | max abs(y(L) − y_d) [deg] | peak abs(u) [ft·lb] | move duration [s] | diverged |");
+    let _ = writeln!(
+        s,
+        "The paper's 90° cycloidal move in 2 s, 1 ms zero-order hold, Dopri5; the controller on the nominal model, the plant's payload scaled. Each run goes on {AFTER} s after its reference ends (shaping included). Produced by `flexarm compare`; every number is measured by the run.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| law | payload scale | max tip-x error during the move [ft] | residual tip vibration [ft] | max abs(y(L) − y_d) [deg] | peak abs(u) [ft·lb] | move duration [s] | diverged |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
     for r in rows {
         let _ = writeln!(
@@ -218,13 +224,18 @@ pub fn markdown(rows: &[Row], arm_label: &str) -> String {
             if r.diverged { "yes" } else { "no" }
         );
     }
-    let _ = writeln!(s, "\nResidual tip vibration: max abs(tip-x error) over the {AFTER} s after the reference ends. y(L) = θ + w(L)/L is the tip angle, y_d the reference. The move duration runs from the first sample (−t_pre for stable inversion, whose pre-actuation starts before the motion) to the end of the shaped reference, plus stable inversion's post-actuation (as long as its pre-actuation). Where each method breaks: stable inversion needs the whole future of y_d (and a pre-actuation window); shapers lengthen the move by one period of each shaped mode; point inversion beyond η* and every sampled inversion of an undamped arm grow slowly (REPORT.md, \"What the paper's analysis misses\"). The last two laws run from a Kalman filter on the nominal model, reading an encoder and a strain gauge (REPORT.md, \"From measurements\"): the filter's model is as wrong as the controller's when the payload changes, and LQG, which trades joint tracking during the move for damping, is still settling during the first of the {AFTER} s counted here (its residual over the second is in the report).");
+    let _ = writeln!(
+        s,
+        "\nResidual tip vibration: max abs(tip-x error) over the {AFTER} s after the reference ends. y(L) = θ + w(L)/L is the tip angle, y_d the reference. The move duration runs from the first sample (−t_pre for stable inversion, whose pre-actuation starts before the motion) to the end of the shaped reference, plus stable inversion's post-actuation (as long as its pre-actuation). Where each method breaks: stable inversion needs the whole future of y_d (and a pre-actuation window); shapers lengthen the move by one period of each shaped mode; point inversion beyond η* and every sampled inversion of an undamped arm grow slowly (REPORT.md, \"What the paper's analysis misses\"). The last two laws run from a Kalman filter on the nominal model, reading an encoder and a strain gauge (REPORT.md, \"From measurements\"): the filter's model is as wrong as the controller's when the payload changes, and LQG, which trades joint tracking during the move for damping, is still settling during the first of the {AFTER} s counted here (its residual over the second is in the report)."
+    );
     s
 }
 
 /// `compare.csv`.
 pub fn csv(rows: &[Row]) -> String {
-    let mut s = String::from("law,payload_scale,max_tip_error,residual_tip_vibration,max_tip_angle_error_deg,peak_torque,move_duration,diverged\n");
+    let mut s = String::from(
+        "law,payload_scale,max_tip_error,residual_tip_vibration,max_tip_angle_error_deg,peak_torque,move_duration,diverged\n",
+    );
     for r in rows {
         let _ = writeln!(
             s,

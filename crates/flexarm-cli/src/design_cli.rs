@@ -1,10 +1,10 @@
 //! `flexarm design kalman|lqr SCENARIO`: the steady-state Kalman filter and the LQR gain of a
 //! scenario, with the matrices they come from (for a check with another library).
 
-use super::{in_file, AnyResult};
+use super::{AnyResult, in_file};
 use flexarm::estimate::SampledModel;
 use flexarm::sim::Scenario;
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 use std::path::PathBuf;
 
 /// What to design.
@@ -96,7 +96,11 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
                 let radius = largest_modulus(&out["estimator_eigenvalues"]);
                 say!(
                     "{label}: steady-state Kalman filter, {n} states, {p} readings ({}), T_s = {} s, sigma_w = {} ft·lb",
-                    m.measurements.iter().map(|x| x.name()).collect::<Vec<_>>().join(", "),
+                    m.measurements
+                        .iter()
+                        .map(|x| x.name())
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     m.sample_time,
                     k.process_noise()
                 );

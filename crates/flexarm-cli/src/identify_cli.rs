@@ -1,7 +1,7 @@
 //! `flexarm identify` (arm parameters from a recorded response) and `flexarm record` (a
 //! record, optionally noisy, from a run's trajectory.csv).
 
-use super::{arm_label, in_file, load_arm, AnyResult};
+use super::{AnyResult, arm_label, in_file, load_arm};
 use flexarm::dynamics::Parameter;
 use flexarm::identify::{
     ArmResiduals, LevenbergMarquardt, NotIdentifiable, Record, Summary, UncertaintyOptions,

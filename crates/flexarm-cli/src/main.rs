@@ -259,7 +259,9 @@ enum SweepAction {
 fn main() -> ExitCode {
     install_panic_hook();
     if let Err(e) = flexarm_cli::outdir::install_signal_handler() {
-        eprintln!("flexarm: warning: cannot install the signal handler ({e}); an interrupt may leave temporary output behind");
+        eprintln!(
+            "flexarm: warning: cannot install the signal handler ({e}); an interrupt may leave temporary output behind"
+        );
     }
     // Usage errors exit with clap's code 2 here.
     let cli = Cli::parse();
@@ -496,7 +498,11 @@ fn run_sweep(
         path.display(),
         rows.len(),
         start.elapsed().as_secs_f64(),
-        if shard.is_some() { "sweep.csv and shard.json" } else { "sweep.csv and sweep.svg" },
+        if shard.is_some() {
+            "sweep.csv and shard.json"
+        } else {
+            "sweep.csv and sweep.svg"
+        },
         out.display()
     );
     let code = exit::sweep(&rows);

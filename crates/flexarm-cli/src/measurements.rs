@@ -391,8 +391,14 @@ pub fn section(measured: &Result<Measured, String>) -> String {
     };
     let q_deg = 360.0 / 4096.0;
     let floor = 4.0 * std::f64::consts::PI / 4096.0;
-    let _ = writeln!(s, "Every law above reads the state (θ, δ, θ̇, δ̇); no laboratory measures modal coordinates. Here the laws run from a 4096-count hub encoder (1024 lines, ×4 quadrature) and one strain gauge 0.1 ft from the hub (curvature noise 10⁻⁴ 1/ft), both read every 1 ms sample, through an estimator on the controller's two-mode model: the steady-state Kalman filter (linearized at rest, zero-order hold, σ_w = {PROCESS_NOISE} ft·lb), the EKF on the non-linear model, or a Luenberger observer with every error eigenvalue inside |λ| ≤ 0.99. LQR is u = J ÿ_d − K (x̂ − x_d) with Bryson's-rule weights, LQG the same from the Kalman filter. \"Residual\" is the max tip-x error over [T + 1 s, T + 2 s]; the RMS estimation errors are of θ and δ₁ over the run. Scenario files: `scenarios/joint_inversion_estimated.toml`, `scenarios/lqg.toml`; the design matrices: `flexarm design kalman|lqr SCENARIO --json`.\n");
-    let _ = writeln!(s, "| law | reads | outcome | max joint error [deg] | max tip-x error [ft] | residual [ft] | max abs u [ft lb] | RMS θ̂ − θ [rad] | RMS δ̂₁ − δ₁ [ft] |");
+    let _ = writeln!(
+        s,
+        "Every law above reads the state (θ, δ, θ̇, δ̇); no laboratory measures modal coordinates. Here the laws run from a 4096-count hub encoder (1024 lines, ×4 quadrature) and one strain gauge 0.1 ft from the hub (curvature noise 10⁻⁴ 1/ft), both read every 1 ms sample, through an estimator on the controller's two-mode model: the steady-state Kalman filter (linearized at rest, zero-order hold, σ_w = {PROCESS_NOISE} ft·lb), the EKF on the non-linear model, or a Luenberger observer with every error eigenvalue inside |λ| ≤ 0.99. LQR is u = J ÿ_d − K (x̂ − x_d) with Bryson's-rule weights, LQG the same from the Kalman filter. \"Residual\" is the max tip-x error over [T + 1 s, T + 2 s]; the RMS estimation errors are of θ and δ₁ over the run. Scenario files: `scenarios/joint_inversion_estimated.toml`, `scenarios/lqg.toml`; the design matrices: `flexarm design kalman|lqr SCENARIO --json`.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| law | reads | outcome | max joint error [deg] | max tip-x error [ft] | residual [ft] | max abs u [ft lb] | RMS θ̂ − θ [rad] | RMS δ̂₁ − δ₁ [ft] |"
+    );
     let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for r in rows.iter().filter(|r| r.third_mode.is_none()) {
         let m = &r.metrics;
@@ -426,13 +432,18 @@ pub fn section(measured: &Result<Measured, String>) -> String {
             .iter()
             .map(|r| (tip(r) - tip(full)).abs() / tip(full))
             .fold(0.0, f64::max);
-        let _ = writeln!(s, "\nThe closed-loop joint inversion needs δ and δ̇, which the paper takes as measured. From the Kalman filter's estimate its joint error grows from {:.1e}° to {:.4}° (EKF {:.4}°, Luenberger {:.4}°), about half the encoder's step, q/2 = {:.4}°: the quantization sets it, not the law. The tip follows as from the state ({:.4}, {:.4} and {:.4} ft against {:.4} ft, within {:.1} %): this law's tip error is the link's own vibration, which the estimate reproduces. The EKF's gain over the linear filter is nil on this move ({:.4}° against {:.4}°): the model's non-linearity (centrifugal stiffening θ̇², Coriolis coupling) is small at these speeds.",
+        let _ = writeln!(
+            s,
+            "\nThe closed-loop joint inversion needs δ and δ̇, which the paper takes as measured. From the Kalman filter's estimate its joint error grows from {:.1e}° to {:.4}° (EKF {:.4}°, Luenberger {:.4}°), about half the encoder's step, q/2 = {:.4}°: the quantization sets it, not the law. The tip follows as from the state ({:.4}, {:.4} and {:.4} ft against {:.4} ft, within {:.1} %): this law's tip error is the link's own vibration, which the estimate reproduces. The EKF's gain over the linear filter is nil on this move ({:.4}° against {:.4}°): the model's non-linearity (centrifugal stiffening θ̇², Coriolis coupling) is small at these speeds.",
             full.metrics.max_joint_error_deg,
             k.metrics.max_joint_error_deg,
             e.metrics.max_joint_error_deg,
             l.metrics.max_joint_error_deg,
             q_deg / 2.0,
-            tip(k), tip(e), tip(l), tip(full),
+            tip(k),
+            tip(e),
+            tip(l),
+            tip(full),
             100.0 * spread,
             e.metrics.max_joint_error_deg,
             k.metrics.max_joint_error_deg,
@@ -444,11 +455,18 @@ pub fn section(measured: &Result<Measured, String>) -> String {
         get("stable inversion, tip", "state"),
         get("stable inversion, tip", "Kalman"),
     ) {
-        let _ = writeln!(s, "\nWhere estimation breaks the point laws. Point inversion at η = 0.9 ft inverts the output through the model's coupling, so the estimate's error reaches the torque amplified: its output error grows from {:.1e}° to {:.4}° and its peak torque from {:.2} to {:.2} ft·lb, while its residual ({:.2e} ft from the state, {:.2e} ft from the filter) is its own vibration. Stable inversion of the tip cancels the vibration only on the exact state: its residual {:.1e} ft from the state becomes {:.1e} ft from the filter, of the order of the encoder's half count seen at the tip, L·q/2 = {:.1e} ft (in nine noise seeds of the test `point_and_stable_inversion_from_estimates`, 1.1e-3 to 4.0e-3 ft). Its feedforward survives estimation, its precision does not: it needs a finer encoder or a tip sensor.",
-            p0.metrics.max_output_error_deg, p1.metrics.max_output_error_deg,
-            p0.metrics.max_abs_torque, p1.metrics.max_abs_torque,
-            p0.residual, p1.residual,
-            s0.residual, s1.residual, floor,
+        let _ = writeln!(
+            s,
+            "\nWhere estimation breaks the point laws. Point inversion at η = 0.9 ft inverts the output through the model's coupling, so the estimate's error reaches the torque amplified: its output error grows from {:.1e}° to {:.4}° and its peak torque from {:.2} to {:.2} ft·lb, while its residual ({:.2e} ft from the state, {:.2e} ft from the filter) is its own vibration. Stable inversion of the tip cancels the vibration only on the exact state: its residual {:.1e} ft from the state becomes {:.1e} ft from the filter, of the order of the encoder's half count seen at the tip, L·q/2 = {:.1e} ft (in nine noise seeds of the test `point_and_stable_inversion_from_estimates`, 1.1e-3 to 4.0e-3 ft). Its feedforward survives estimation, its precision does not: it needs a finer encoder or a tip sensor.",
+            p0.metrics.max_output_error_deg,
+            p1.metrics.max_output_error_deg,
+            p0.metrics.max_abs_torque,
+            p1.metrics.max_abs_torque,
+            p0.residual,
+            p1.residual,
+            s0.residual,
+            s1.residual,
+            floor,
         );
     }
     if let (Some(lqr), Some(g4), Some(g16), Some(ji)) = (
@@ -457,14 +475,27 @@ pub fn section(measured: &Result<Measured, String>) -> String {
         get("LQG (16384 counts)", "Kalman"),
         get("joint inversion", "Kalman"),
     ) {
-        let _ = writeln!(s, "\nLQG damps the link that the paper's laws leave vibrating: with a 16384-count encoder its residual is {:.2e} ft (LQR on the state {:.2e} ft), against {:.2e} ft for the estimated joint inversion, at the price of a joint error of {:.2}° during the move (the weights trade tracking for damping). With 4096 counts its residual is {:.2e} ft: the encoder's floor L·q/2 = {:.1e} ft, which is why `scenarios/lqg.toml` reads 16384.",
-            g16.residual, lqr.residual, ji.residual, g16.metrics.max_joint_error_deg, g4.residual, floor,
+        let _ = writeln!(
+            s,
+            "\nLQG damps the link that the paper's laws leave vibrating: with a 16384-count encoder its residual is {:.2e} ft (LQR on the state {:.2e} ft), against {:.2e} ft for the estimated joint inversion, at the price of a joint error of {:.2}° during the move (the weights trade tracking for damping). With 4096 counts its residual is {:.2e} ft: the encoder's floor L·q/2 = {:.1e} ft, which is why `scenarios/lqg.toml` reads 16384.",
+            g16.residual,
+            lqr.residual,
+            ji.residual,
+            g16.metrics.max_joint_error_deg,
+            g4.residual,
+            floor,
         );
     }
     let spill: Vec<&Row> = rows.iter().filter(|r| r.third_mode.is_some()).collect();
     if !spill.is_empty() {
-        let _ = writeln!(s, "\nObservation spillover: the law and its two-mode estimator on a plant of six modes (the controller's basis extended), {SPILLOVER_DURATION} s runs. The strain gauge reads every mode, the high ones most (its curvature weighs mode i with φᵢ'', which grows like βᵢ²), and the filter takes what it reads of the third mode for the first two.\n");
-        let _ = writeln!(s, "| reads | outcome | max abs δ₃ over [3, 4] s [ft] | over [9, 10] s [ft] | residual [ft] | max joint error [deg] |");
+        let _ = writeln!(
+            s,
+            "\nObservation spillover: the law and its two-mode estimator on a plant of six modes (the controller's basis extended), {SPILLOVER_DURATION} s runs. The strain gauge reads every mode, the high ones most (its curvature weighs mode i with φᵢ'', which grows like βᵢ²), and the filter takes what it reads of the third mode for the first two.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| reads | outcome | max abs δ₃ over [3, 4] s [ft] | over [9, 10] s [ft] | residual [ft] | max joint error [deg] |"
+        );
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
         for r in &spill {
             let [a, b] = r.third_mode.unwrap_or([f64::NAN; 2]);
@@ -483,14 +514,28 @@ pub fn section(measured: &Result<Measured, String>) -> String {
             ),
         ) {
             let growth = |r: &Row| r.third_mode.map_or(f64::NAN, |[a, b]| b / a);
-            let _ = writeln!(s, "\nWith the gauge at 0.1 ft the loop is unstable in the unmodelled third mode: max |δ₃| grows ×{:.0} from [3, 4] s to [9, 10] s (e^(σt), σ ≈ {:.2} 1/s) from the noise's level, unseen in the first seconds: over a 10 s run the joint error stays below 0.1° (the test `observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it` checks this and the growth), so a bounded-for-10-s check passes a loop that has {}. Moving the gauge to 1.0 ft cures it (×{:.2}), though the gauge sees the third mode there as much (φ₃''/φ₁'' = {:+.1} at 0.1 ft, {:+.1} at 1.0 ft): what changes is the sign with which the two-mode filter feeds the third mode back through the law, a matter of the loop's phase, which a gauge position can fix or break. A filter that models all six modes while the law reads its first two also cures it (×{:.2}, gauge at 0.1 ft). A low-pass prefilter on the gauge below the third mode (40.8 Hz for the clamped-mass basis) is the classical third cure; it is not run here.",
-                growth(near), growth(near).ln() / 6.0, near.outcome, growth(far), curvature_ratio(0.1), curvature_ratio(1.0), growth(six),
+            let _ = writeln!(
+                s,
+                "\nWith the gauge at 0.1 ft the loop is unstable in the unmodelled third mode: max |δ₃| grows ×{:.0} from [3, 4] s to [9, 10] s (e^(σt), σ ≈ {:.2} 1/s) from the noise's level, unseen in the first seconds: over a 10 s run the joint error stays below 0.1° (the test `observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it` checks this and the growth), so a bounded-for-10-s check passes a loop that has {}. Moving the gauge to 1.0 ft cures it (×{:.2}), though the gauge sees the third mode there as much (φ₃''/φ₁'' = {:+.1} at 0.1 ft, {:+.1} at 1.0 ft): what changes is the sign with which the two-mode filter feeds the third mode back through the law, a matter of the loop's phase, which a gauge position can fix or break. A filter that models all six modes while the law reads its first two also cures it (×{:.2}, gauge at 0.1 ft). A low-pass prefilter on the gauge below the third mode (40.8 Hz for the clamped-mass basis) is the classical third cure; it is not run here.",
+                growth(near),
+                growth(near).ln() / 6.0,
+                near.outcome,
+                growth(far),
+                curvature_ratio(0.1),
+                curvature_ratio(1.0),
+                growth(six),
             );
         }
     }
     if !robust.is_empty() {
-        let _ = writeln!(s, "\nRobustness to the payload: the closed-loop joint inversion on plants whose payload (M_L, J_L) is scaled, the controller and the filter keeping the nominal model (the paper's Figs 10–11 run the double load from the state).\n");
-        let _ = writeln!(s, "| payload scale | filter σ_w [ft·lb] | from the state: max joint error [deg] | outcome | from the Kalman filter: max joint error [deg] | peak abs u [ft·lb] | outcome |");
+        let _ = writeln!(
+            s,
+            "\nRobustness to the payload: the closed-loop joint inversion on plants whose payload (M_L, J_L) is scaled, the controller and the filter keeping the nominal model (the paper's Figs 10–11 run the double load from the state).\n"
+        );
+        let _ = writeln!(
+            s,
+            "| payload scale | filter σ_w [ft·lb] | from the state: max joint error [deg] | outcome | from the Kalman filter: max joint error [deg] | peak abs u [ft·lb] | outcome |"
+        );
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
         for r in robust {
             let _ = writeln!(
@@ -511,12 +556,19 @@ pub fn section(measured: &Result<Measured, String>) -> String {
             .filter(|r| r.process_noise == PROCESS_NOISE && r.kalman.2 != "completed")
             .map(|r| r.payload_scale)
             .reduce(f64::min);
-        let _ = writeln!(s, "\nFrom the state the law is indifferent to the payload (at most {worst_state:.1e}° from 0.5 to 2 times it): it measures δ and cancels what the payload does to it. From the filter it is not: the filter's model carries the nominal payload, so its estimate is wrong in a way its covariance does not know, and the inversion feeds that error back through the model's coupling; the joint error grows to a third of a degree at ±25 % and the loop {} (peak torques of hundreds to thousands of ft·lb before). A filter that trusts its readings more (σ_w = 10 ft·lb) does not save it. Output feedback has no guaranteed margins (Doyle, *Guaranteed margins for LQG regulators*, IEEE TAC 1978); a payload-robust estimated inversion needs the payload estimated too (an augmented state or `flexarm identify`), or a law that does not invert the model.",
-            first_bad.map_or("stays bounded at every scale run".to_string(), |s| format!("does not complete from {s} times the payload on")),
+        let _ = writeln!(
+            s,
+            "\nFrom the state the law is indifferent to the payload (at most {worst_state:.1e}° from 0.5 to 2 times it): it measures δ and cancels what the payload does to it. From the filter it is not: the filter's model carries the nominal payload, so its estimate is wrong in a way its covariance does not know, and the inversion feeds that error back through the model's coupling; the joint error grows to a third of a degree at ±25 % and the loop {} (peak torques of hundreds to thousands of ft·lb before). A filter that trusts its readings more (σ_w = 10 ft·lb) does not save it. Output feedback has no guaranteed margins (Doyle, *Guaranteed margins for LQG regulators*, IEEE TAC 1978); a payload-robust estimated inversion needs the payload estimated too (an augmented state or `flexarm identify`), or a law that does not invert the model.",
+            first_bad.map_or("stays bounded at every scale run".to_string(), |s| format!(
+                "does not complete from {s} times the payload on"
+            )),
         );
     }
     if !checks.is_empty() {
-        let _ = writeln!(s, "\nIs the filter consistent? The closed-loop joint inversion from the Kalman filter, 20 s, the plant disturbed by the torque noise the filter assumes (σ_w = {PROCESS_NOISE} ft·lb), the readings' noise as declared: the variance of each estimation error over t ≥ 5 s against the filter's prediction diag((I − K C) P).\n");
+        let _ = writeln!(
+            s,
+            "\nIs the filter consistent? The closed-loop joint inversion from the Kalman filter, 20 s, the plant disturbed by the torque noise the filter assumes (σ_w = {PROCESS_NOISE} ft·lb), the readings' noise as declared: the variance of each estimation error over t ≥ 5 s against the filter's prediction diag((I − K C) P).\n"
+        );
         let _ = writeln!(s, "| encoder | θ | δ₁ | δ₂ | θ̇ | δ̇₁ | δ̇₂ |");
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
         for c in checks {
@@ -524,8 +576,15 @@ pub fn section(measured: &Result<Measured, String>) -> String {
             let _ = writeln!(s, "| {} | {} |", c.encoder, cells.join(" | "));
         }
         if let [quantized, white] = &checks[..] {
-            let _ = writeln!(s, "\nWith white noise the filter predicts its errors within {:.0} % in every state, on the moving non-linear arm. With the quantized encoder it underestimates the error of θ {:.0}-fold (θ̇ {:.1}-fold): quantization is not white noise. Between counts the encoder's error is a slowly varying function of θ, up to q/2, which the filter, taking R = q²/12 as white, believes it averages away over many samples; the deflection estimates, which rest on the gauge, stay consistent ({:.2}, {:.2}). A filter that must be consistent in θ needs a finer encoder, dither, or the quantization error as a state.",
-                100.0 * white.ratios.iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max),
+            let _ = writeln!(
+                s,
+                "\nWith white noise the filter predicts its errors within {:.0} % in every state, on the moving non-linear arm. With the quantized encoder it underestimates the error of θ {:.0}-fold (θ̇ {:.1}-fold): quantization is not white noise. Between counts the encoder's error is a slowly varying function of θ, up to q/2, which the filter, taking R = q²/12 as white, believes it averages away over many samples; the deflection estimates, which rest on the gauge, stay consistent ({:.2}, {:.2}). A filter that must be consistent in θ needs a finer encoder, dither, or the quantization error as a state.",
+                100.0
+                    * white
+                        .ratios
+                        .iter()
+                        .map(|r| (r - 1.0).abs())
+                        .fold(0.0, f64::max),
                 quantized.ratios[0],
                 quantized.ratios[3],
                 quantized.ratios[1],

@@ -88,7 +88,10 @@ pub enum OutputDirError {
     },
 }
 
-fn io_error(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> OutputDirError {
+fn io_error(
+    action: &'static str,
+    path: &Path,
+) -> impl FnOnce(std::io::Error) -> OutputDirError + use<> {
     let path = path.to_path_buf();
     move |source| OutputDirError::Io {
         action,
@@ -244,7 +247,7 @@ impl OutputDir {
         };
         match state(&target)? {
             State::NonEmpty if policy == Policy::Refuse => {
-                return Err(OutputDirError::NotEmpty { path: requested })
+                return Err(OutputDirError::NotEmpty { path: requested });
             }
             State::Missing => {}
             State::Empty | State::NonEmpty => {
@@ -269,7 +272,7 @@ impl OutputDir {
                 return Err(OutputDirError::Unusable {
                     path: requested,
                     reason: "it names no directory that can be created or replaced",
-                })
+                });
             }
         };
         let parent = match target.parent() {

@@ -285,40 +285,131 @@ impl Reproduction {
             .angular_acceleration_distribution(1.0, &etas)
             .unwrap_or_default();
         vec![
-            fig(3, "PD control (joint error)", je2, one(joint("pd", 100.0), "PD")),
-            fig(4, "PD control (x-component of end-point error)", te2, one(tip("pd"), "PD")),
-            fig(5, "PD control with acceleration feedforward (joint error)", je3, one(joint("pd_feedforward", 1000.0), "PD + feedforward")),
-            fig(6, "Closed-loop inversion control (joint error)", je3, one(joint("joint_inversion", 1000.0), "u_CL,PD")),
-            fig(7, "Closed-loop inversion control (input torque)", tq, one(torque("joint_inversion"), "u_CL,PD")),
-            fig(8, "Closed-loop inversion control with double load (joint error)", je3, one(joint("joint_inversion_double_load", 1000.0), "double load")),
-            fig(9, "Closed-loop inversion control, double load (x-component of end-point error)", te2, one(tip("joint_inversion_double_load"), "double load")),
-            fig(10, "Open-loop inversion control (joint error)", je3, one(joint("joint_inversion_open_loop", 1000.0), "u_OL,PD")),
-            fig(11, "Closed-loop inversion control with double load and F > 0 (joint error)", je3, one(joint("joint_inversion_double_load_damped", 1000.0), "double load, F > 0")),
-            fig(12, "Closed-loop inversion control with double load and F > 0 (x-comp. of end-point error)", te2, one(tip("joint_inversion_double_load_damped"), "double load, F > 0")),
+            fig(
+                3,
+                "PD control (joint error)",
+                je2,
+                one(joint("pd", 100.0), "PD"),
+            ),
+            fig(
+                4,
+                "PD control (x-component of end-point error)",
+                te2,
+                one(tip("pd"), "PD"),
+            ),
+            fig(
+                5,
+                "PD control with acceleration feedforward (joint error)",
+                je3,
+                one(joint("pd_feedforward", 1000.0), "PD + feedforward"),
+            ),
+            fig(
+                6,
+                "Closed-loop inversion control (joint error)",
+                je3,
+                one(joint("joint_inversion", 1000.0), "u_CL,PD"),
+            ),
+            fig(
+                7,
+                "Closed-loop inversion control (input torque)",
+                tq,
+                one(torque("joint_inversion"), "u_CL,PD"),
+            ),
+            fig(
+                8,
+                "Closed-loop inversion control with double load (joint error)",
+                je3,
+                one(joint("joint_inversion_double_load", 1000.0), "double load"),
+            ),
+            fig(
+                9,
+                "Closed-loop inversion control, double load (x-component of end-point error)",
+                te2,
+                one(tip("joint_inversion_double_load"), "double load"),
+            ),
+            fig(
+                10,
+                "Open-loop inversion control (joint error)",
+                je3,
+                one(joint("joint_inversion_open_loop", 1000.0), "u_OL,PD"),
+            ),
+            fig(
+                11,
+                "Closed-loop inversion control with double load and F > 0 (joint error)",
+                je3,
+                one(
+                    joint("joint_inversion_double_load_damped", 1000.0),
+                    "double load, F > 0",
+                ),
+            ),
+            fig(
+                12,
+                "Closed-loop inversion control with double load and F > 0 (x-comp. of end-point error)",
+                te2,
+                one(
+                    tip("joint_inversion_double_load_damped"),
+                    "double load, F > 0",
+                ),
+            ),
             Figure {
                 file: "fig13.svg".into(),
                 title: "Figure 13. First and second assumed mode shapes".into(),
                 x_label: "position along the link eta [ft]".into(),
                 y_label: "phi_i(eta/L) [-]".into(),
                 series: vec![
-                    Series { name: "mode 1".into(), points: mode(0) },
-                    Series { name: "mode 2".into(), points: mode(1) },
+                    Series {
+                        name: "mode 1".into(),
+                        points: mode(0),
+                    },
+                    Series {
+                        name: "mode 2".into(),
+                        points: mode(1),
+                    },
                 ],
                 x_range: None,
             },
             Figure {
                 file: "fig14.svg".into(),
-                title: "Figure 14. Angular acceleration of the points along the arm at t = 0".into(),
+                title: "Figure 14. Angular acceleration of the points along the arm at t = 0"
+                    .into(),
                 x_label: "position along the link eta [ft]".into(),
                 y_label: "angular acceleration per unit torque [rad/s^2 per ft lb]".into(),
-                series: one(etas.iter().copied().zip(accel).collect(), "torque applied at rest"),
+                series: one(
+                    etas.iter().copied().zip(accel).collect(),
+                    "torque applied at rest",
+                ),
                 x_range: None,
             },
-            fig(15, "Closed-loop inversion for a point along the arm, eta = 0.9 ft (angular-output error)", "angular-output error [10^-3 deg]", one(output("point_inversion_0p9", 1000.0), "eta = 0.9 ft")),
-            fig(16, "Closed-loop inversion for a point along the arm, eta = 0.9 ft (x-comp. of end-point error)", te2, one(tip("point_inversion_0p9"), "eta = 0.9 ft")),
-            fig(17, "Closed-loop inversion for a point along the arm, eta = 0.9 ft (input torque)", tq, one(torque("point_inversion_0p9"), "eta = 0.9 ft")),
-            fig(18, "Instability of point inversion, eta = 2.0 ft (angular-output error, first 0.1 s)", "angular-output error [deg]", one(output("point_inversion_2p0", 1.0), "eta = 2.0 ft")),
-            fig(19, "Instability of point inversion, eta = 2.0 ft (input torque, first 0.1 s)", tq, one(torque("point_inversion_2p0"), "eta = 2.0 ft")),
+            fig(
+                15,
+                "Closed-loop inversion for a point along the arm, eta = 0.9 ft (angular-output error)",
+                "angular-output error [10^-3 deg]",
+                one(output("point_inversion_0p9", 1000.0), "eta = 0.9 ft"),
+            ),
+            fig(
+                16,
+                "Closed-loop inversion for a point along the arm, eta = 0.9 ft (x-comp. of end-point error)",
+                te2,
+                one(tip("point_inversion_0p9"), "eta = 0.9 ft"),
+            ),
+            fig(
+                17,
+                "Closed-loop inversion for a point along the arm, eta = 0.9 ft (input torque)",
+                tq,
+                one(torque("point_inversion_0p9"), "eta = 0.9 ft"),
+            ),
+            fig(
+                18,
+                "Instability of point inversion, eta = 2.0 ft (angular-output error, first 0.1 s)",
+                "angular-output error [deg]",
+                one(output("point_inversion_2p0", 1.0), "eta = 2.0 ft"),
+            ),
+            fig(
+                19,
+                "Instability of point inversion, eta = 2.0 ft (input torque, first 0.1 s)",
+                tq,
+                one(torque("point_inversion_2p0"), "eta = 2.0 ft"),
+            ),
         ]
     }
 
@@ -544,7 +635,10 @@ impl Reproduction {
         let p = id.beam.parameters();
         let mut s = String::new();
         let _ = writeln!(s, "# Reproduction of De Luca & Siciliano (1989), §5\n");
-        let _ = writeln!(s, "Generated by `cargo run --release -- paper`. Every number below is measured by this run.\n");
+        let _ = writeln!(
+            s,
+            "Generated by `cargo run --release -- paper`. Every number below is measured by this run.\n"
+        );
         let _ = writeln!(s, "## Model\n");
         let _ = writeln!(
             s,
@@ -568,7 +662,10 @@ impl Reproduction {
             );
         }
         let _ = writeln!(s, "\n## Runs\n");
-        let _ = writeln!(s, "| scenario | outcome | max joint error [deg] | max output error [deg] | max x-error [ft] | x-error after T [ft] | max abs u [ft lb] | samples | RHS evaluations |");
+        let _ = writeln!(
+            s,
+            "| scenario | outcome | max joint error [deg] | max output error [deg] | max x-error [ft] | x-error after T [ft] | max abs u [ft lb] | samples | RHS evaluations |"
+        );
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         for r in &self.runs {
             let m = r.metrics();
@@ -604,9 +701,15 @@ impl Reproduction {
             Err(e) => Err(e.as_str()),
         };
         s.push_str(&crate::beyond::section(self.model.arm(), p09, maps));
-        let _ = writeln!(s, "\n## Beyond the paper's laws\n\n`flexarm compare --out DIR` runs every law of this report and the two the paper could not have — stable (non-causal) inversion of the tip angle, which tracks y(L) although the tip is non-minimum phase, and ZVD input shaping of the reference — on this move for plant payload scales 0.7, 1.0 and 1.3 (controller on the nominal model), and writes the table `compare.md` (with `compare.csv`, `compare.svg`): max tip error during the move, residual tip vibration, max tip-angle error, peak torque and the length of the move, each measured by its run.");
+        let _ = writeln!(
+            s,
+            "\n## Beyond the paper's laws\n\n`flexarm compare --out DIR` runs every law of this report and the two the paper could not have — stable (non-causal) inversion of the tip angle, which tracks y(L) although the tip is non-minimum phase, and ZVD input shaping of the reference — on this move for plant payload scales 0.7, 1.0 and 1.3 (controller on the nominal model), and writes the table `compare.md` (with `compare.csv`, `compare.svg`): max tip error during the move, residual tip vibration, max tip-angle error, peak torque and the length of the move, each measured by its run."
+        );
         s.push_str(&crate::measurements::section(&self.measurements));
-        let _ = writeln!(s, "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`.");
+        let _ = writeln!(
+            s,
+            "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`."
+        );
         s
     }
 

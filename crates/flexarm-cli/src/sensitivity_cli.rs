@@ -1,7 +1,7 @@
 //! `flexarm sensitivity`: derivatives of a scenario's metrics with respect to the plant's
 //! physical parameters (forward-mode dual numbers through the run).
 
-use super::{in_file, AnyResult};
+use super::{AnyResult, in_file};
 use flexarm::sim::{Scenario, Solver};
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! Sharded sweeps: `flexarm sweep SWEEP.toml --shard I/N` and `flexarm sweep merge DIR...`,
 //! and the sweep figure both the whole and the merged sweep draw (so they are identical).
 
-use super::{in_file, AnyResult};
+use super::{AnyResult, in_file};
 use flexarm_cli::outdir::{OutputDir, Policy};
 use flexarm_plot::figures::{Figure, Series};
 use std::path::{Path, PathBuf};

@@ -25,7 +25,9 @@ pub enum ControlError {
         length: f64,
     },
     /// Inversion for y(η) at or beyond η* has unstable zero dynamics (paper §4).
-    #[error("inversion for eta = {eta} is unstable: eta is at or beyond eta* = {eta_star} (first zero of Gamma); ask for an unstable design explicitly to proceed")]
+    #[error(
+        "inversion for eta = {eta} is unstable: eta is at or beyond eta* = {eta_star} (first zero of Gamma); ask for an unstable design explicitly to proceed"
+    )]
     UnstableDesign {
         /// The requested η.
         eta: f64,

@@ -254,9 +254,9 @@ impl<T: Scalar> Controller<T> for JointInversion<T> {
                 let a = r.y_ddot + self.gains.feedback(e, e_dot);
                 self.core.torque(a, x[m + 1], &x[1..m + 1], &x[m + 2..])
             }
-            Some(gen) => {
+            Some(generator) => {
                 let (d, dd) = &mut self.buffers;
-                gen.sample_into(t, d, dd);
+                generator.sample_into(t, d, dd);
                 let ff = self.core.torque(r.y_ddot, r.y_dot, d, dd);
                 ff + self.gains.feedback(e, e_dot) * self.core.inv_d11(d)
             }

@@ -1,6 +1,6 @@
 //! Zero dynamics (paper §3.2, §4), linearization about rest and transmission zeros (f64).
 
-use crate::{cast, to_f64, DynamicsError, FlexibleArm, Scalar};
+use crate::{DynamicsError, FlexibleArm, Scalar, cast, to_f64};
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
 /// Stability verdict for a set of eigenvalues.

@@ -45,4 +45,4 @@ pub use output::LinkPoint;
 pub use plant::{ArmKinematics, ArmState};
 pub use plant::{Plant, PlantWrapper};
 
-pub use flexarm_modes::{cast, to_f64, Scalar};
+pub use flexarm_modes::{Scalar, cast, to_f64};

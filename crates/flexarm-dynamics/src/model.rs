@@ -1,7 +1,7 @@
 //! The non-linear m-mode model of §2 of the paper:
 //! B(δ) [θ̈; δ̈] + [n₁; n₂] + [0; Kδ + Fδ̇] = [u; 0].
 
-use crate::{to_f64, Arm, ArmParameters, DynamicsError, Scalar};
+use crate::{Arm, ArmParameters, DynamicsError, Scalar, to_f64};
 use flexarm_modes::{ModeBasis, ModeShapes};
 use nalgebra::{DMatrix, DVector};
 

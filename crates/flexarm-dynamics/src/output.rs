@@ -1,7 +1,7 @@
 //! The link-point output y(η) of §4 of the paper, Γ(η), its zeros and η*.
 
 use crate::model::c;
-use crate::{to_f64, DynamicsError, FlexibleArm, Scalar};
+use crate::{DynamicsError, FlexibleArm, Scalar, to_f64};
 use flexarm_modes::find_root_bracketed;
 use nalgebra::DVector;
 

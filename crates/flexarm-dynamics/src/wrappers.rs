@@ -19,7 +19,7 @@
 //! ```
 
 use crate::arm::non_negative;
-use crate::{cast, to_f64, DynamicsError, FlexibleArm, Plant, PlantWrapper, Scalar};
+use crate::{DynamicsError, FlexibleArm, Plant, PlantWrapper, Scalar, cast, to_f64};
 use std::cell::Cell;
 
 fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {

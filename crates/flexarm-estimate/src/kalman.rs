@@ -1,7 +1,7 @@
 //! The [`Estimator`] trait and the linear estimators on a [`SampledModel`]: the steady-state
 //! Kalman filter ([`Kalman`]) and a fixed-gain Luenberger observer ([`Luenberger`]).
 
-use crate::{solve_dare, EstimateError, SampledModel};
+use crate::{EstimateError, SampledModel, solve_dare};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// A state estimator run once per sample: from the measurements y_k (taken at t_k) and the

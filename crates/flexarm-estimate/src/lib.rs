@@ -44,8 +44,8 @@ mod sampled;
 
 pub use ekf::Ekf;
 pub use error::EstimateError;
-pub use kalman::{normalized_autocorrelation, Estimator, Kalman, Luenberger};
+pub use kalman::{Estimator, Kalman, Luenberger, normalized_autocorrelation};
 pub use lqr::{Lqr, LqrLaw};
 pub use measurement::{Measurement, MeasurementKind};
-pub use riccati::{solve_care, solve_dare, Care, Dare};
+pub use riccati::{Care, Dare, solve_care, solve_dare};
 pub use sampled::SampledModel;

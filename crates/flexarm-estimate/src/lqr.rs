@@ -1,7 +1,7 @@
 //! The discrete linear-quadratic regulator on a [`SampledModel`], and the tracking law built on
 //! it ([`LqrLaw`]).
 
-use crate::{solve_dare, EstimateError, SampledModel};
+use crate::{EstimateError, SampledModel, solve_dare};
 use flexarm_control::{Controller, Reference};
 use flexarm_dynamics::FlexibleArm;
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};

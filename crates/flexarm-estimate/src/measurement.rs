@@ -6,7 +6,7 @@
 //! the torque (the accelerometer's) reads the torque held over the sample before, u_{k−1}.
 
 use crate::EstimateError;
-use flexarm_dynamics::{cast, to_f64, FlexibleArm, LinearModel, Scalar};
+use flexarm_dynamics::{FlexibleArm, LinearModel, Scalar, cast, to_f64};
 use nalgebra::{DVector, RowDVector};
 
 /// The quantity a sensor reads.

@@ -177,7 +177,9 @@ pub fn solve_dare(
         .fold(0.0, f64::max);
     if radius.is_nan() || radius >= 1.0 - 1e-12 {
         return Err(EstimateError::NoStabilizingSolution {
-            reason: format!("the closed loop A − BK keeps an eigenvalue of modulus {radius} (a mode on or outside the unit circle that the input cannot reach or the weights do not see)"),
+            reason: format!(
+                "the closed loop A − BK keeps an eigenvalue of modulus {radius} (a mode on or outside the unit circle that the input cannot reach or the weights do not see)"
+            ),
         });
     }
     Ok(Dare {

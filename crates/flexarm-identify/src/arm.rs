@@ -2,10 +2,10 @@
 //! candidate arm, its simulated θ and w(L) against the recorded ones, with the exact Jacobian
 //! from dual numbers (one forward-mode pass per fitted parameter).
 
-use crate::{estimate_noise_std, Evaluation, IdentifyError, LeastSquares, Record};
+use crate::{Evaluation, IdentifyError, LeastSquares, Record, estimate_noise_std};
 use flexarm_control::{Controller, Reference};
 use flexarm_dynamics::modes::ModeBasis;
-use flexarm_dynamics::{cast, Arm, ArmParameters, FlexibleArm, Parameter, Scalar};
+use flexarm_dynamics::{Arm, ArmParameters, FlexibleArm, Parameter, Scalar, cast};
 use flexarm_sim::{Settings, Simulation, Solver};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;

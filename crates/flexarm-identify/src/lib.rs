@@ -78,9 +78,9 @@ pub use lm::{Fit, LevenbergMarquardt, Termination, Tolerances};
 pub use multistart::{MultiStart, SAME_COST, SAME_PARAMETER};
 pub use noise::{estimate_noise_std, rms};
 pub use problem::{Evaluation, FiniteDifferences, LeastSquares};
-pub use record::{Record, MIN_ROWS, TIME_UNIFORMITY};
+pub use record::{MIN_ROWS, Record, TIME_UNIFORMITY};
 pub use stats::{
-    NotIdentifiable, Uncertainty, UncertaintyOptions, Variance, DEFAULT_MAX_RELATIVE_STD,
-    DEFAULT_RANK_TOLERANCE, LOADING_TOLERANCE,
+    DEFAULT_MAX_RELATIVE_STD, DEFAULT_RANK_TOLERANCE, LOADING_TOLERANCE, NotIdentifiable,
+    Uncertainty, UncertaintyOptions, Variance,
 };
 pub use summary::{ParameterSummary, Summary};

@@ -267,7 +267,7 @@ impl LevenbergMarquardt {
                 return Err(IdentifyError::StartFailed {
                     start: p,
                     source: Box::new(source),
-                })
+                });
             }
         };
         let mut cost = 0.5 * r.norm_squared();

@@ -3,7 +3,7 @@
 
 use crate::IdentifyError;
 use csv::{ByteRecord, ReaderBuilder, Trim};
-use flexarm_sim::scenario::{read_bytes, ScenarioError, MAX_DATA_BYTES};
+use flexarm_sim::scenario::{MAX_DATA_BYTES, ScenarioError, read_bytes};
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! Sets of mode shapes (a modal basis) and their dimensionless modal integrals.
 
 use crate::error::non_finite;
-use crate::{frequency_roots, lift_root, to_f64, Beam, ModeShape, ModesError, Scalar, ShapeValues};
+use crate::{Beam, ModeShape, ModesError, Scalar, ShapeValues, frequency_roots, lift_root, to_f64};
 use std::fmt;
 use std::str::FromStr;
 

@@ -1,7 +1,7 @@
 //! The clamped-mass frequency equation of §2 of the paper and its roots β_1 < β_2 < ….
 
-use crate::error::non_finite;
 use crate::ModesError;
+use crate::error::non_finite;
 use std::f64::consts::PI;
 
 /// The largest basis the eigenproblem accepts: [`frequency_roots`], [`crate::ModeShapes`] and

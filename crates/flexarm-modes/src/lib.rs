@@ -41,12 +41,12 @@ pub use basis::{ModeBasis, ModeShapes, UnknownBasis};
 pub use beam::{Beam, BeamParameters};
 pub use error::ModesError;
 pub use frequency::{
-    find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots, MAX_MODES,
+    MAX_MODES, find_root_bracketed, frequency_equation, frequency_equation_scaled, frequency_roots,
 };
-pub use identify::{identify, Candidate, Identification, ModalTargets};
+pub use identify::{Candidate, Identification, ModalTargets, identify};
 pub use lift::{frequency_equation_beta_derivative, lift_root};
 pub use modal::ModalQuantities;
-pub use shape::{ModeShape, ShapeValues, EXPONENTIAL_FORM_MIN_BETA};
+pub use shape::{EXPONENTIAL_FORM_MIN_BETA, ModeShape, ShapeValues};
 
 /// The one scalar bound of the workspace: any real field that is `Copy` (f32, f64, num-dual's
 /// dual numbers, …). Blanket-implemented; re-exported by `flexarm-dynamics`.

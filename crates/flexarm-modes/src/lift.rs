@@ -2,7 +2,7 @@
 //! theorem, so that dual numbers carry dβ/d(M, J).
 
 use crate::frequency::BetaTerms;
-use crate::{cast, to_f64, Scalar};
+use crate::{Scalar, cast, to_f64};
 
 /// The four terms t = (sech β + cos β, sin β − cos β tanh β, sin β + cos β tanh β,
 /// sech β − cos β) of the frequency equation divided by cosh β — those of the root search

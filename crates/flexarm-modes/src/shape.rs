@@ -16,7 +16,7 @@
 //! φ''(1) = Jβ⁴ φ'(1) and φ'''(1) = −Mβ⁴ φ(1), written as the 2 × 2 system Q(β)·c = 0.
 
 use crate::error::non_finite;
-use crate::{cast, to_f64, ModesError, Scalar};
+use crate::{ModesError, Scalar, cast, to_f64};
 
 /// β below which the Krylov–Duncan series form is used (see the module docs).
 pub const EXPONENTIAL_FORM_MIN_BETA: f64 = 2.0;

@@ -2,7 +2,7 @@
 //! torque, for m-mode linearizations (flexarm-dynamics) and the exact beam (flexarm-analysis),
 //! as CSV and SVG.
 
-use flexarm_analysis::response::{frequency_response, modal_transfer, ResponsePoint};
+use flexarm_analysis::response::{ResponsePoint, frequency_response, modal_transfer};
 use flexarm_analysis::{ExactArm, Output};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use plotters::prelude::*;

@@ -3,7 +3,7 @@
 
 use crate::integrator::{Held, Integrator, Segment};
 use crate::observer::{Flow, Observer};
-use crate::record::{tip_x_ref, Layout};
+use crate::record::{Layout, tip_x_ref};
 use crate::sample::{ArmSample, Sample};
 use crate::sensor::{GaussianNoise, ModalTruncation, Sensor};
 use crate::{
@@ -11,7 +11,7 @@ use crate::{
     Termination,
 };
 use flexarm_control::{Controller, Trajectory};
-use flexarm_dynamics::{cast, to_f64, FlexibleArm, Plant, Scalar};
+use flexarm_dynamics::{FlexibleArm, Plant, Scalar, cast, to_f64};
 use nalgebra::RowDVector;
 use std::cell::{Cell, RefCell};
 
@@ -374,7 +374,7 @@ impl<'a, T: Scalar> Engine<'a, T> {
                     name: "torque_noise_std",
                     value: std,
                     reason: "must be finite and >= 0",
-                })
+                });
             }
             Some((std, seed)) => Some(GaussianNoise::new(vec![std], seed)?),
             None => None,

@@ -2,8 +2,8 @@
 
 use crate::{ScenarioError, Termination};
 use flexarm_control::ControlError;
-use flexarm_dynamics::modes::ModesError;
 use flexarm_dynamics::DynamicsError;
+use flexarm_dynamics::modes::ModesError;
 
 /// Everything that can go wrong when setting up a simulation (a run that starts always ends
 /// with a [`Termination`], not an error), or an analysis that needs a complete run.
@@ -44,7 +44,9 @@ pub enum SimError {
     },
     /// The controller was designed for another state size than the plant (or its sensor)
     /// gives it, or an initial state has the wrong length.
-    #[error("controller or initial state expects a state of {controller} entries, the plant (after its sensor) has {plant}")]
+    #[error(
+        "controller or initial state expects a state of {controller} entries, the plant (after its sensor) has {plant}"
+    )]
     DimensionMismatch {
         /// The controller's 2m + 2.
         controller: usize,

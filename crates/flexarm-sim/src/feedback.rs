@@ -22,8 +22,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::sensor::{GaussianNoise, Sensor};
 use crate::SimError;
+use crate::sensor::{GaussianNoise, Sensor};
 use flexarm_control::{Controller, Reference};
 use flexarm_dynamics::FlexibleArm;
 use flexarm_estimate::{Estimator, Measurement};

@@ -2,7 +2,7 @@
 //! `summary.json`, `sweep.csv`, `flexarm sensitivity`, `flexarm compare` and `flexarm paper`.
 
 use crate::record::Record;
-use flexarm_dynamics::{cast, to_f64, Scalar};
+use flexarm_dynamics::{Scalar, cast, to_f64};
 use serde::Serialize;
 
 /// Samples at most this far (s) past the end T of the reference count as "during" it: the

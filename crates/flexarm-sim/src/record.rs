@@ -3,7 +3,7 @@
 
 use crate::observer::{Flow, Observer};
 use crate::sample::Sample;
-use flexarm_dynamics::{to_f64, Scalar};
+use flexarm_dynamics::{Scalar, to_f64};
 
 /// How the state of the recorded plant is laid out. Build one with [`Layout::arm`] and set
 /// the fields that differ (the struct may gain fields).

@@ -4,7 +4,7 @@
 use crate::scenario::Scenario;
 use crate::{Metrics, SimError, Simulation, Solver};
 use flexarm_control::{Reference, Trajectory};
-use flexarm_dynamics::{cast, to_f64, ArmParameters, FlexibleArm, Parameter, Scalar};
+use flexarm_dynamics::{ArmParameters, FlexibleArm, Parameter, Scalar, cast, to_f64};
 use nalgebra::{Const, U1};
 use num_dual::DualSVec64;
 

@@ -14,7 +14,7 @@
 //! ```
 
 use crate::SimError;
-use flexarm_dynamics::{cast, Scalar};
+use flexarm_dynamics::{Scalar, cast};
 use std::collections::VecDeque;
 
 /// A measurement map from the plant state x(t_k) to what the controller sees. One required
@@ -229,11 +229,7 @@ impl GaussianNoise {
             self.std.get(channel).copied().unwrap_or(0.0)
         };
         let n = self.normal();
-        if s > 0.0 {
-            v + cast::<T>(s * n)
-        } else {
-            v
-        }
+        if s > 0.0 { v + cast::<T>(s * n) } else { v }
     }
 }
 

@@ -22,8 +22,8 @@ use crate::scenario::{ControllerKind, Ctx, ScenarioError, ScenarioFile, SweepTab
 use crate::{Metrics, Scenario, SimError, Simulation, Termination};
 use flexarm_control::Gains;
 use flexarm_control::{Controller, Trajectory};
-use flexarm_dynamics::modes::{Beam, BeamParameters};
 use flexarm_dynamics::Plant;
+use flexarm_dynamics::modes::{Beam, BeamParameters};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -185,7 +185,7 @@ impl Sweep {
                     "sweep.parameter",
                     format!("{other:?}"),
                     "expected \"eta\", \"payload_scale\", \"modal_damping\", \"kp\" or \"kv\"",
-                ))
+                ));
             }
         };
         if parameter == SweepParameter::Eta
@@ -257,7 +257,7 @@ impl Sweep {
                     "sweep.draws",
                     format!("{other:?}"),
                     "expected \"grid\" or \"random\"",
-                ))
+                ));
             }
         };
         let metric = sweep.metric.unwrap_or_else(|| "max_tip_x_error".into());

@@ -9,7 +9,7 @@ use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PointInversion,
 };
 use flexarm_dynamics::{Arm, FlexibleArm};
-use flexarm_sim::{simulate, Settings, Solver};
+use flexarm_sim::{Settings, Solver, simulate};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

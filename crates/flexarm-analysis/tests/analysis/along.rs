@@ -2,8 +2,8 @@
 //! linearization, along the paper's η = 0.9 ft run against the growth of the distance of two
 //! simulated runs of the nonlinear plant a small perturbation apart.
 
-use flexarm_analysis::along::AlongTrajectory;
 use flexarm_analysis::SampledLoop;
+use flexarm_analysis::along::AlongTrajectory;
 use flexarm_control::{Cycloidal, Gains, InversionOptions, PointInversion, Reference, Trajectory};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::{Settings, Simulation, Solver};
@@ -125,7 +125,9 @@ fn along_the_paper_run_the_frozen_growth_rate_matches_two_simulated_runs() -> R 
     let measured = (peak(k12) / peak(k4)).ln() / (nominal.record.t[k12] - nominal.record.t[k4]);
     let predicted = along.mean_growth_rate(nominal.record.t[k4], nominal.record.t[k12]);
     let during = along.mean_growth_rate(0.0, 2.0);
-    eprintln!("frozen-time mean sigma {predicted} over 3..8 s ({during} during the motion); two runs {measured}");
+    eprintln!(
+        "frozen-time mean sigma {predicted} over 3..8 s ({during} during the motion); two runs {measured}"
+    );
     // Measured: 1.09160 (frozen) against 1.09122 1/s (two runs); during the 2 s motion 1.09166.
     assert!(
         (predicted - measured).abs() < 0.005 * measured,

@@ -3,7 +3,7 @@
 use crate::common::winding;
 use flexarm_analysis::{AnalysisError, ExactArm, Output};
 use flexarm_modes::{
-    find_root_bracketed, frequency_equation, frequency_roots, Beam, BeamParameters,
+    Beam, BeamParameters, find_root_bracketed, frequency_equation, frequency_roots,
 };
 use nalgebra::Complex;
 

@@ -2,7 +2,7 @@
 //! an inversion designed on it), against closed forms, a direct simulation of that inversion
 //! and the continuous-time limit.
 
-use flexarm_analysis::{sampled_zeros, zero_order_hold, SampledLoop, StabilityMap};
+use flexarm_analysis::{SampledLoop, StabilityMap, sampled_zeros, zero_order_hold};
 use flexarm_control::{Gains, InversionOptions, PointInversion};
 use flexarm_dynamics::{Arm, FlexibleArm};
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
@@ -237,16 +237,20 @@ fn a_damped_plant_is_stable_over_part_of_the_map() -> R {
 #[test]
 fn bad_input_is_an_error() -> R {
     let arm = benchmark()?;
-    assert!(StabilityMap::builder(&arm)
-        .etas(vec![5.0])
-        .sample_times(vec![1e-3])
-        .compute()
-        .is_err());
-    assert!(StabilityMap::builder(&arm)
-        .etas(vec![0.5])
-        .sample_times(vec![0.0])
-        .compute()
-        .is_err());
+    assert!(
+        StabilityMap::builder(&arm)
+            .etas(vec![5.0])
+            .sample_times(vec![1e-3])
+            .compute()
+            .is_err()
+    );
+    assert!(
+        StabilityMap::builder(&arm)
+            .etas(vec![0.5])
+            .sample_times(vec![0.0])
+            .compute()
+            .is_err()
+    );
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b = DVector::from_vec(vec![1.0, 0.0]);
     let c = RowDVector::from_vec(vec![0.0, 1.0]); // CΓ = 0

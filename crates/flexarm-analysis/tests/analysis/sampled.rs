@@ -1,7 +1,7 @@
 //! Sampled-data stability of the linearized closed loops: the zero-order-hold discretization
 //! against its series, the gain against a second step, the growth rate against a simulation.
 
-use flexarm_analysis::{zero_order_hold, SampledLoop};
+use flexarm_analysis::{SampledLoop, zero_order_hold};
 use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, Pd, PointInversion,
 };
@@ -56,7 +56,9 @@ fn zero_order_hold_matches_its_series() -> R {
     let (p0, g0) = residuals(t0)?;
     let p3 = (a * a * a).norm() * t0.powi(3) / 6.0;
     let g3 = (a * a * b).norm() * t0.powi(3) / 6.0;
-    eprintln!("T = {t0}: |dPhi| = {p0:.3e} (A^3T^3/6: {p3:.3e}), |dGamma| = {g0:.3e} (A^2BT^3/6: {g3:.3e})");
+    eprintln!(
+        "T = {t0}: |dPhi| = {p0:.3e} (A^3T^3/6: {p3:.3e}), |dGamma| = {g0:.3e} (A^2BT^3/6: {g3:.3e})"
+    );
     assert!((p0 / p3 - 1.0).abs() < 0.05, "{p0} vs {p3}");
     assert!((g0 / g3 - 1.0).abs() < 0.05, "{g0} vs {g3}");
     for t in [1e-4, 5e-5, 2.5e-5] {

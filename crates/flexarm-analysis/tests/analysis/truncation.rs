@@ -134,7 +134,7 @@ fn phase_is_unwrapped_continuously() {
     })
     .unwrap();
     assert!((r[0].phase_deg + 1.0314).abs() < 1e-3, "{:?}", r[0]); // −3 atan(0.006/0.9999)
-                                                                   // −540° + 3 atan(60/9999) at ω = 100.
+    // −540° + 3 atan(60/9999) at ω = 100.
     assert!(
         (r.last().unwrap().phase_deg + 538.9686).abs() < 1e-3,
         "{:?}",

@@ -111,7 +111,7 @@ fn animation_page_renders_in_headless_chromium() {
     let link = |v: &[[u8; 4]]| {
         v.iter()
             .enumerate()
-            .filter(|(_, &p)| is_link(p))
+            .filter(|&(_, &p)| is_link(p))
             .map(|(i, _)| i)
             .collect::<std::collections::HashSet<usize>>()
     };

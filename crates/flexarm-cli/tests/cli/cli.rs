@@ -106,10 +106,22 @@ fn cantilever_file_matches_literature() {
 #[test]
 fn bad_arm_files_name_the_key() {
     let cases: &[(&str, &[&str])] = &[
-        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nlenght = 1.0\n", &["lenght"]),
-        ("[arm]\nlength = 2.0\nflexural_rigidity = 50.0\n", &["mass_per_length"]),
-        ("[arm]\nlength = \"long\"\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n", &["length"]),
-        ("[arm]\nlength = -2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n", &["arm.length", "-2"]),
+        (
+            "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nlenght = 1.0\n",
+            &["lenght"],
+        ),
+        (
+            "[arm]\nlength = 2.0\nflexural_rigidity = 50.0\n",
+            &["mass_per_length"],
+        ),
+        (
+            "[arm]\nlength = \"long\"\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n",
+            &["length"],
+        ),
+        (
+            "[arm]\nlength = -2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\n",
+            &["arm.length", "-2"],
+        ),
         (
             "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\npayload_mass = -1.0\n",
             &["arm.payload_mass", "-1"],
@@ -118,8 +130,14 @@ fn bad_arm_files_name_the_key() {
             "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nmode_basis = \"free\"\n",
             &["arm.mode_basis", "free"],
         ),
-        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nmodes = -3\n", &["arm.modes", "-3"]),
-        ("[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nhub_inertia = nan\n", &["arm.hub_inertia"]),
+        (
+            "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nmodes = -3\n",
+            &["arm.modes", "-3"],
+        ),
+        (
+            "[arm]\nlength = 2.0\nmass_per_length = 3.0\nflexural_rigidity = 50.0\nhub_inertia = nan\n",
+            &["arm.hub_inertia"],
+        ),
         ("[arms]\nlength = 2.0\n", &["arms"]),
     ];
     for (body, needles) in cases {
@@ -182,13 +200,17 @@ fn stability_of_the_benchmark_arm() {
 
 #[test]
 fn stability_of_a_rigid_arm_file_and_bad_files() {
-    let file = arm_file("[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = 0.5\nmodes = 0\n");
+    let file = arm_file(
+        "[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = 0.5\nmodes = 0\n",
+    );
     let (code, out, err) = flexarm(&["stability", "--arm", file.path(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["eta_star"].is_null());
     assert_eq!(v["gamma_zeros"].as_array().unwrap().len(), 0);
-    let bad = arm_file("[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = -0.5\n");
+    let bad = arm_file(
+        "[arm]\nlength = 1.0\nmass_per_length = 1.0\nflexural_rigidity = 10.0\nhub_inertia = -0.5\n",
+    );
     let (code, _, err) = flexarm(&["stability", "--arm", bad.path()]);
     assert_ne!(code, 0);
     assert!(
@@ -253,7 +275,9 @@ fn run_writes_trajectory_and_summary() {
 
 #[test]
 fn diverged_run_still_writes_both_files_and_exits_3() {
-    let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 2.0\nallow_unstable = true\n[simulation]\nduration = 0.1\n");
+    let file = arm_file(
+        "[controller]\nkind = \"point-inversion\"\neta = 2.0\nallow_unstable = true\n[simulation]\nduration = 0.1\n",
+    );
     let dir = temp_dir("run-diverged");
     let (code, _, err) = flexarm(&["run", file.path(), "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 3, "{err}");
@@ -350,7 +374,9 @@ fn paper_writes_all_figures_and_the_report() {
 
 #[test]
 fn sweep_writes_csv_and_svg() {
-    let file = arm_file("[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.3\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.5\nto = 2.0\ncount = 4\n");
+    let file = arm_file(
+        "[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.3\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.5\nto = 2.0\ncount = 4\n",
+    );
     let dir = temp_dir("sweep");
     let (code, out, err) = flexarm(&[
         "sweep",

@@ -21,7 +21,9 @@ fn bode_writes_the_documented_columns() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("omega,m2_magnitude_db,m2_phase_deg,m16_magnitude_db,m16_phase_deg,exact_magnitude_db,exact_phase_deg")
+        Some(
+            "omega,m2_magnitude_db,m2_phase_deg,m16_magnitude_db,m16_phase_deg,exact_magnitude_db,exact_phase_deg"
+        )
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())

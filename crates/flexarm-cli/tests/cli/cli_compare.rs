@@ -19,7 +19,9 @@ fn compare_writes_every_law_and_meets_the_targets() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("law,payload_scale,max_tip_error,residual_tip_vibration,max_tip_angle_error_deg,peak_torque,move_duration,diverged")
+        Some(
+            "law,payload_scale,max_tip_error,residual_tip_vibration,max_tip_angle_error_deg,peak_torque,move_duration,diverged"
+        )
     );
     let rows: Vec<(String, Vec<f64>)> = lines
         .map(|l| {

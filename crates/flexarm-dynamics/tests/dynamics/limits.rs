@@ -3,7 +3,7 @@
 //! keys — never NaN, ∞ or a panic.
 
 use flexarm_dynamics::modes::{Beam, BeamParameters, ModeBasis, ModeShapes, ModesError};
-use flexarm_dynamics::{Arm, DynamicsError, FlexibleArm, Scalar, MAX_MODEL_MODES};
+use flexarm_dynamics::{Arm, DynamicsError, FlexibleArm, MAX_MODEL_MODES, Scalar};
 
 const KEYS: [&str; 7] = [
     "length",

@@ -186,10 +186,11 @@ fn benchmark_arm_is_minimum_phase_exactly_below_eta_star() {
     let zd = model.zero_dynamics(0.0).unwrap();
     assert_eq!(zd.stability, Stability::MarginallyStable);
     let w1 = (model.stiffness()[0] / model.b22()[(0, 0)]).sqrt();
-    assert!(zd
-        .eigenvalues
-        .iter()
-        .any(|z| (z.im - w1).abs() < 1e-9 * w1 && z.re.abs() < 1e-9 * w1));
+    assert!(
+        zd.eigenvalues
+            .iter()
+            .any(|z| (z.im - w1).abs() < 1e-9 * w1 && z.re.abs() < 1e-9 * w1)
+    );
     // With damping the joint zero dynamics become asymptotically stable (§3.2).
     let damped = FlexibleArm::<f64>::new(
         &Arm::de_luca_siciliano_1989()

@@ -12,7 +12,7 @@
 
 use flexarm_dynamics::modes::ModeBasis;
 use flexarm_dynamics::nalgebra;
-use flexarm_dynamics::{to_f64, Arm, ArmParameters, FlexibleArm, Parameter};
+use flexarm_dynamics::{Arm, ArmParameters, FlexibleArm, Parameter, to_f64};
 use num_dual::Dual64;
 use proptest::prelude::*;
 

@@ -1,7 +1,7 @@
 //! Block identities of the inertia and its inverse, structured vs dense paths, for f32, f64 and
 //! dual numbers (one macro), over random arms.
 
-use crate::common::{arm_draw, state, ArmDraw};
+use crate::common::{ArmDraw, arm_draw, state};
 use flexarm_dynamics::{FlexibleArm, Scalar};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
@@ -193,8 +193,8 @@ proptest! {
 
 #[test]
 fn b22_is_diagonal_only_in_the_arms_own_clamped_mass_basis() {
-    use flexarm_dynamics::modes::ModeBasis;
     use flexarm_dynamics::Arm;
+    use flexarm_dynamics::modes::ModeBasis;
     let arm = Arm::de_luca_siciliano_1989().unwrap().with_modes(6);
     let own = FlexibleArm::<f64>::new(&arm).unwrap();
     let free = FlexibleArm::<f64>::new(&arm.with_basis(ModeBasis::ClampedFree)).unwrap();

@@ -2,8 +2,8 @@
 //! scripts/riccati_fixtures.py), a brute-force iteration of the Riccati difference equation,
 //! closed forms and their own equations.
 
-use flexarm_estimate::{solve_care, solve_dare, EstimateError};
-use nalgebra::{dmatrix, DMatrix};
+use flexarm_estimate::{EstimateError, solve_care, solve_dare};
+use nalgebra::{DMatrix, dmatrix};
 
 fn matrix(v: &serde_json::Value) -> DMatrix<f64> {
     let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();

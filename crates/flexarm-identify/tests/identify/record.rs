@@ -1,7 +1,7 @@
 //! Records: CSV round trips, the errors (each naming file, line and column), noise and the
 //! noise estimate, and that no input makes the parser panic.
 
-use flexarm_identify::{estimate_noise_std, rms, IdentifyError, Record};
+use flexarm_identify::{IdentifyError, Record, estimate_noise_std, rms};
 use proptest::prelude::*;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -74,9 +74,18 @@ fn errors_name_the_file_line_and_column() {
     let cases: &[(&str, &[&str])] = &[
         (
             "t,theta\n0,0\n1,1\n2,2\n",
-            &["arm.csv: line 1: missing column `torque`", "the header has `t`, `theta`"],
+            &[
+                "arm.csv: line 1: missing column `torque`",
+                "the header has `t`, `theta`",
+            ],
         ),
-        ("", &["arm.csv: line 1: missing column `t`", "the file has no header"]),
+        (
+            "",
+            &[
+                "arm.csv: line 1: missing column `t`",
+                "the file has no header",
+            ],
+        ),
         (
             "t,torque,theta\n0,1,0\n1,1,x1\n2,1,2\n",
             &["arm.csv: line 3, column `theta`: `x1` is not a number"],
@@ -107,11 +116,16 @@ fn errors_name_the_file_line_and_column() {
         ),
         (
             "t,torque,theta\n0,1,0\n1,1,1\n1,1,2\n",
-            &["arm.csv: line 4, column `t`: t = 1 (row 2) does not increase from the previous row's t = 1"],
+            &[
+                "arm.csv: line 4, column `t`: t = 1 (row 2) does not increase from the previous row's t = 1",
+            ],
         ),
         (
             "t,torque,theta\n0,1,0\n0.001,1,1\n0.002,1,2\n0.0030001,1,2\n0.004,1,2\n",
-            &["arm.csv: line 5, column `t`: the step into row 3 (t = 0.0030001)", "must be uniformly sampled"],
+            &[
+                "arm.csv: line 5, column `t`: the step into row 3 (t = 0.0030001)",
+                "must be uniformly sampled",
+            ],
         ),
         (
             "t,torque,theta,t\n0,1,0,0\n1,1,1,1\n2,1,2,2\n",
@@ -151,11 +165,12 @@ fn errors_name_the_file_line_and_column() {
     // Validating a record built by hand names the line it would have in its CSV.
     let mut r = sample_record(5, false);
     r.t[3] = r.t[2];
-    assert!(r
-        .validate()
-        .unwrap_err()
-        .to_string()
-        .starts_with("record: line 5, column `t`: t ="));
+    assert!(
+        r.validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("record: line 5, column `t`: t =")
+    );
     r.t.pop();
     assert!(matches!(
         r.validate(),

@@ -2,7 +2,7 @@
 //! closed forms, boundary conditions, node counts and eigenvalue interlacing.
 
 use flexarm_modes::quadrature::{gauss_legendre_rule, panels_for_beta};
-use flexarm_modes::{frequency_equation_scaled, frequency_roots, ModeShapes, ShapeValues};
+use flexarm_modes::{ModeShapes, ShapeValues, frequency_equation_scaled, frequency_roots};
 use proptest::prelude::*;
 
 /// Composite Gauss–Legendre nodes and weights on [0, 1] fine enough for modes up to `beta`.

@@ -1,8 +1,8 @@
 //! Parameter identification and beam validation.
 
 use flexarm_modes::{
-    identify, Beam, BeamParameters, Identification, ModalQuantities, ModalTargets, ModeBasis,
-    ModesError,
+    Beam, BeamParameters, Identification, ModalQuantities, ModalTargets, ModeBasis, ModesError,
+    identify,
 };
 use proptest::prelude::*;
 

@@ -1,7 +1,7 @@
 //! The roots and shapes lifted to dual numbers against central differences of the f64 code.
 
 use flexarm_modes::{
-    frequency_equation, frequency_equation_beta_derivative, frequency_roots, ModeShapes,
+    ModeShapes, frequency_equation, frequency_equation_beta_derivative, frequency_roots,
 };
 use num_dual::Dual64;
 use proptest::prelude::*;

@@ -3,8 +3,8 @@
 //! `[arm]` keys to blame — never NaN, ∞ or a panic.
 
 use flexarm_modes::{
-    frequency_roots, Beam, BeamParameters, ModalQuantities, ModeBasis, ModeShape, ModeShapes,
-    ModesError, MAX_MODES,
+    Beam, BeamParameters, MAX_MODES, ModalQuantities, ModeBasis, ModeShape, ModeShapes, ModesError,
+    frequency_roots,
 };
 
 const KEYS: [&str; 5] = [

@@ -6,7 +6,7 @@
 
 #![allow(clippy::excessive_precision)] // mpmath reference values, printed to 17 digits
 
-use flexarm_modes::{frequency_equation, frequency_equation_scaled, frequency_roots, ModeShapes};
+use flexarm_modes::{ModeShapes, frequency_equation, frequency_equation_scaled, frequency_roots};
 use std::f64::consts::PI;
 
 fn rel(a: f64, b: f64) -> f64 {

@@ -29,7 +29,7 @@ pub(crate) mod modal;
 use crate::integrator::{Held, Integrator, Segment, Stats};
 use crate::{SimError, Solver};
 use collocation::{basis_integrals, gauss_nodes, lagrange_coefficients, rigid_integrals};
-use flexarm_dynamics::{cast, to_f64, FlexibleArm, Scalar};
+use flexarm_dynamics::{FlexibleArm, Scalar, cast, to_f64};
 use modal::ModalForm;
 use nalgebra::Complex;
 

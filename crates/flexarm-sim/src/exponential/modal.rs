@@ -17,7 +17,7 @@
 //! an O(m) product with z. The eigenproblem is solved on the energy-scaled matrix
 //! S A S⁻¹ (δ scaled by √k_i, δ̇ by √(M_r)_ii), whose entries are O(ω) instead of O(ω²).
 
-use flexarm_dynamics::{to_f64, FlexibleArm, Scalar};
+use flexarm_dynamics::{FlexibleArm, Scalar, to_f64};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;

@@ -2,7 +2,7 @@
 
 use super::{Held, Integrator, Segment, Stats};
 use crate::{SimError, Solver};
-use flexarm_dynamics::{cast, to_f64, Scalar};
+use flexarm_dynamics::{Scalar, cast, to_f64};
 use nalgebra::DVector;
 use ode_solvers::{OutputType, System};
 use std::cell::RefCell;

@@ -2,7 +2,7 @@
 
 use super::{Held, Integrator, Segment, Stats};
 use crate::{SimError, Solver};
-use flexarm_dynamics::{cast, to_f64, Scalar};
+use flexarm_dynamics::{Scalar, cast, to_f64};
 
 /// The Dormand–Prince 5(4) coefficients of ode_solvers 0.6.2's `Dopri5` (copied from its
 /// `butcher_tableau::dopri54`, which is private to the crate): the stage matrix (row s gives

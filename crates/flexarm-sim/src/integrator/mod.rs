@@ -13,7 +13,7 @@ pub(crate) mod dopri5;
 pub(crate) mod rk4;
 
 use crate::Solver;
-use flexarm_dynamics::{cast, to_f64, Plant, Scalar};
+use flexarm_dynamics::{Plant, Scalar, cast, to_f64};
 use std::cell::{Cell, RefCell};
 
 /// Counters of work done by a run.

@@ -3,7 +3,7 @@
 
 use super::{Held, Integrator, Segment, Stats};
 use crate::{SimError, Solver};
-use flexarm_dynamics::{cast, Scalar};
+use flexarm_dynamics::{Scalar, cast};
 
 /// Classical RK4 with `substeps` equal steps of T_s/substeps per hold interval ([`Solver::Rk4`]);
 /// a piece of an interval (split at a plant breakpoint) takes equal steps of about that size.

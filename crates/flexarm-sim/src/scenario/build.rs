@@ -4,9 +4,9 @@
 //! [`Scenario::sensitivity`]) and its validation ([`Scenario::from_toml`]) builds them here.
 
 use super::{ControllerKind, EstimatorKind, LaterClock, Scenario};
+use crate::SimError;
 use crate::feedback::{Estimated, MeasurementSensor};
 use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
-use crate::SimError;
 use flexarm_control::{
     Controller, JointInversion, Pd, PdFeedforward, PointInversion, StableInversion, StableOptions,
 };
@@ -416,7 +416,7 @@ impl Scenario {
                         self.path,
                         other.as_str()
                     ),
-                })
+                });
             }
         })
     }

@@ -2,7 +2,7 @@
 //! the LQR weights of `[controller]` and the torque disturbance of `[plant]` (every key in the
 //! README, "Output feedback").
 
-use super::file::{finite_non_negative, ControllerTable, MeasurementTable, PlantTable};
+use super::file::{ControllerTable, MeasurementTable, PlantTable, finite_non_negative};
 use super::{Ctx, Estimation, EstimatorKind, LqrWeights, ScenarioError, ScenarioFile};
 use flexarm_dynamics::Arm;
 use flexarm_estimate::{LqrLaw, Measurement, MeasurementKind};
@@ -95,7 +95,7 @@ pub(crate) fn estimation(
                 "estimator.kind",
                 format!("{other:?}"),
                 "expected \"kalman\", \"ekf\" or \"luenberger\"",
-            ))
+            ));
         }
     };
     let mut measurements = Vec::with_capacity(tables.len());

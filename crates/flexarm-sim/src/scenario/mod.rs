@@ -30,8 +30,8 @@ mod shaping;
 
 pub use estimation::{DEFAULT_OBSERVER_RADIUS, DEFAULT_PROCESS_NOISE};
 pub use file::{
-    parse_arm, read, read_arm, read_bytes, read_text, shorten, ArmTable, MAX_DATA_BYTES,
-    MAX_INPUT_BYTES, MAX_TABLE_MODES,
+    ArmTable, MAX_DATA_BYTES, MAX_INPUT_BYTES, MAX_TABLE_MODES, parse_arm, read, read_arm,
+    read_bytes, read_text, shorten,
 };
 pub(crate) use file::{Ctx, ScenarioFile, SweepTable};
 

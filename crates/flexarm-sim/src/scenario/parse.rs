@@ -1,15 +1,15 @@
 //! Validation of a parsed scenario file: every value is checked and every error names its
 //! `table.key`.
 
-use super::file::{finite_non_negative, NoiseStd, PlantTable, SimulationTable};
+use super::file::{NoiseStd, PlantTable, SimulationTable, finite_non_negative};
 use super::{
-    ControllerKind, Ctx, PlantOptions, Scenario, ScenarioError, ScenarioFile, ScenarioTrajectory,
-    SensorOptions, MAX_SIMULATION_MODES,
+    ControllerKind, Ctx, MAX_SIMULATION_MODES, PlantOptions, Scenario, ScenarioError, ScenarioFile,
+    ScenarioTrajectory, SensorOptions,
 };
 use crate::{SimError, Solver};
 use flexarm_control::{ControlError, Cycloidal, Gains, InversionOptions, RestToRest};
-use flexarm_dynamics::modes::{Beam, BeamParameters};
 use flexarm_dynamics::Arm;
+use flexarm_dynamics::modes::{Beam, BeamParameters};
 
 impl Scenario {
     pub(crate) fn from_file(file: ScenarioFile, ctx: &Ctx<'_>) -> Result<Self, ScenarioError> {
@@ -74,7 +74,7 @@ impl Scenario {
                     "trajectory.kind",
                     format!("{other:?}"),
                     "expected \"cycloidal\" or \"polynomial\"",
-                ))
+                ));
             }
         };
         let c = file.controller.unwrap_or_default();
@@ -520,7 +520,7 @@ fn simulation_settings(
                 "simulation.solver",
                 format!("{other:?}"),
                 "expected \"auto\", \"dopri5\", \"dop853\", \"rk4\" or \"exponential\"",
-            ))
+            ));
         }
     };
     let record_every = match s.record_every {

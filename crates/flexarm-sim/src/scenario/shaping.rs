@@ -44,7 +44,7 @@ pub(super) fn shaper(
                 "trajectory.shaper",
                 format!("{other:?}"),
                 "expected \"zv\", \"zvd\" or \"ei\"",
-            ))
+            ));
         }
     };
     if let (Some(v), false) = (t.shaper_vtol, matches!(shaper_kind, ShaperKind::Ei { .. })) {

@@ -3,7 +3,7 @@
 //! tolerance-proportional accuracy on a held-torque linear oscillator, other scalar types.
 
 use flexarm_control::{Controller, Reference};
-use flexarm_dynamics::{cast, Plant, Scalar};
+use flexarm_dynamics::{Plant, Scalar, cast};
 use flexarm_sim::{Settings, Simulation, Solver};
 
 /// The paper's 4 s closed-loop run.

@@ -4,7 +4,7 @@ use flexarm_control::{
     Controller, Cycloidal, Gains, InversionOptions, JointInversion, PointInversion, Reference,
 };
 use flexarm_dynamics::{Arm, FlexibleArm};
-use flexarm_sim::{simulate, Settings, SimError, Solver, Termination};
+use flexarm_sim::{Settings, SimError, Solver, Termination, simulate};
 
 use crate::common::{benchmark, closed_loop_run};
 
@@ -204,11 +204,7 @@ fn non_finite_torque_stops_the_run() {
     struct Bad;
     impl Controller<f64> for Bad {
         fn torque(&mut self, t: f64, _x: &[f64], _r: &Reference<f64>) -> f64 {
-            if t > 0.0105 {
-                f64::NAN
-            } else {
-                1.0
-            }
+            if t > 0.0105 { f64::NAN } else { 1.0 }
         }
     }
     let plant = benchmark();

@@ -5,8 +5,8 @@
 
 use flexarm_dynamics::ArmKinematics;
 use flexarm_estimate::normalized_autocorrelation;
-use flexarm_sim::io::{summary_json, trajectory_csv};
 use flexarm_sim::Scenario;
+use flexarm_sim::io::{summary_json, trajectory_csv};
 use nalgebra::{DMatrix, DVector};
 
 /// The columns of a CSV text by name.
@@ -202,11 +202,15 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
             &["`measurement[1].position`", "missing"],
         ),
         (
-            format!("{encoder}[[measurement]]\nkind = \"strain\"\nposition = 4.0\nnoise_std = 1e-4\n{kalman}"),
+            format!(
+                "{encoder}[[measurement]]\nkind = \"strain\"\nposition = 4.0\nnoise_std = 1e-4\n{kalman}"
+            ),
             &["`measurement[1].position` = 4", "[0, 4)"],
         ),
         (
-            format!("{encoder}[[measurement]]\nkind = \"tachometer\"\ncounts_per_rev = 8\n{kalman}"),
+            format!(
+                "{encoder}[[measurement]]\nkind = \"tachometer\"\ncounts_per_rev = 8\n{kalman}"
+            ),
             &["`measurement[1].counts_per_rev` = 8", "encoder"],
         ),
         (
@@ -214,7 +218,9 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
             &["`measurement[1].noise_std` = 0", "Kalman"],
         ),
         (
-            format!("{encoder}[[measurement]]\nkind = \"tip-angle\"\nnoise_std = 1e-3\nevery = 0\n{kalman}"),
+            format!(
+                "{encoder}[[measurement]]\nkind = \"tip-angle\"\nnoise_std = 1e-3\nevery = 0\n{kalman}"
+            ),
             &["`measurement[1].every` = 0"],
         ),
         (
@@ -235,7 +241,10 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
         ),
         (
             format!("{gauge}{kalman}"),
-            &["`estimator.kind, estimator.process_noise, measurement[0].noise_std`", "encoder"],
+            &[
+                "`estimator.kind, estimator.process_noise, measurement[0].noise_std`",
+                "encoder",
+            ],
         ),
         (
             "[controller]\nkind = \"lqr\"\nq = [1.0, 2.0, 3.0]\n".to_string(),

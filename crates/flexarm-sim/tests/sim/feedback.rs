@@ -108,8 +108,8 @@ fn third_mode_peak(sim: &Simulation, t0: f64, t1: f64) -> f64 {
 }
 
 #[test]
-fn observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it(
-) {
+fn observation_spillover_destabilizes_the_third_mode_unless_the_gauge_moves_or_the_estimator_models_it()
+ {
     // A plant of six modes (the controller's two and four more, in the same basis) read by
     // the same sensors: the strain gauge sees the unmodelled modes most (∝ φᵢ''). With the
     // two-mode Kalman filter and the gauge at 0.1 ft the loop is unstable in the third mode:

@@ -3,7 +3,7 @@
 
 use flexarm_control::{Cycloidal, Gains, Pd};
 use flexarm_dynamics::{Arm, FlexibleArm};
-use flexarm_sim::scenario::{read, ScenarioError, MAX_INPUT_BYTES};
+use flexarm_sim::scenario::{MAX_INPUT_BYTES, ScenarioError, read};
 use flexarm_sim::settings::{MAX_RECORDED_VALUES, MAX_SAMPLES};
 use flexarm_sim::{Scenario, Settings, SimError, Simulation, Solver, Sweep, Termination};
 use std::time::Instant;
@@ -78,7 +78,9 @@ fn scenario_budget_errors_name_the_key_and_the_limit() {
         e.contains("simulation.substeps") && e.contains("max_rhs_evaluations"),
         "{e}"
     );
-    let e = err_of("[simulation]\nduration = 1000\nsample_time = 1e-4\n[arm]\nlength = 4.0\nmass_per_length = 0.005\nflexural_rigidity = 28.0\nmodes = 400\n");
+    let e = err_of(
+        "[simulation]\nduration = 1000\nsample_time = 1e-4\n[arm]\nlength = 4.0\nmass_per_length = 0.005\nflexural_rigidity = 28.0\nmodes = 400\n",
+    );
     assert!(e.contains("simulation.record_every"), "{e}");
     let e = err_of(
         "[arm]\nlength = 4.0\nmass_per_length = 0.005\nflexural_rigidity = 28.0\nmodes = 100000\n",
@@ -135,10 +137,12 @@ fn the_work_budget_stops_a_run_with_its_partial_trajectory() {
         other => panic!("{other:?}"),
     }
     assert!(partial.termination.is_failure());
-    assert!(partial
-        .termination
-        .to_string()
-        .contains("max_rhs_evaluations"));
+    assert!(
+        partial
+            .termination
+            .to_string()
+            .contains("max_rhs_evaluations")
+    );
 }
 
 #[test]

@@ -171,7 +171,9 @@ fn below_eta_star_it_is_the_causal_point_inversion() {
         ddelta = ddelta.max((da - db).abs());
         peak_delta = peak_delta.max(db.abs());
     }
-    eprintln!("eta = 0.9: max |dtheta| {dtheta:.3e} rad, max |d delta_1| {ddelta:.3e} of {peak_delta:.3e}");
+    eprintln!(
+        "eta = 0.9: max |dtheta| {dtheta:.3e} rad, max |d delta_1| {ddelta:.3e} of {peak_delta:.3e}"
+    );
     // Measured 9.5e-5 rad and 2.2e-4 of 3.6e-2 (0.6 %).
     assert!(dtheta < 3e-4, "{dtheta}");
     assert!(ddelta < 2e-2 * peak_delta, "{ddelta} vs {peak_delta}");

@@ -1,6 +1,6 @@
 //! Parameter sweeps: deterministic across thread counts, diverged runs are rows.
 
-use flexarm_sim::sweep::{sweep_csv, METRICS};
+use flexarm_sim::sweep::{METRICS, sweep_csv};
 use flexarm_sim::{Sweep, SweepParameter};
 
 const ETA: &str = "[controller]\nkind = \"point-inversion\"\neta = 0.5\nallow_unstable = true\n[simulation]\nduration = 0.5\nsolver = \"rk4\"\n[sweep]\nparameter = \"eta\"\nfrom = 0.2\nto = 2.0\ncount = 10\n";
