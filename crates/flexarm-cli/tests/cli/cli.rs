@@ -308,11 +308,10 @@ fn bad_scenario_exits_non_zero_naming_the_key() {
     assert!(!dir.exists(), "no output for a rejected scenario");
 }
 
-#[test]
-fn paper_writes_all_figures_and_the_report() {
-    let dir = temp_dir("paper");
-    let (code, out, err) = flexarm(&["paper", "--out", dir.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+/// What `flexarm paper --out DIR` must have written into `dir` (its stdout `out`, its stderr
+/// `err`); run by `cli_reliability::paper_twice_into_the_same_directory`, which runs the
+/// command (one run of it serves both tests).
+pub(crate) fn check_paper_output(dir: &std::path::Path, out: &str, err: &str) {
     assert!(out.contains("REPORT.md"), "{out}");
     // One progress line per scenario on stderr.
     assert_eq!(err.lines().count(), 9, "{err}");
@@ -369,7 +368,6 @@ fn paper_writes_all_figures_and_the_report() {
         "{kalman:?} vs {full:?}"
     );
     assert!(lqg[2] <= 2e-3, "LQG residual {lqg:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

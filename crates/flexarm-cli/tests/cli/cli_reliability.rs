@@ -527,6 +527,8 @@ fn paper_twice_into_the_same_directory() {
     let out = t.join("paper-output");
     let o = flexarm(&["paper", "--out", s(&out)]);
     assert_eq!(o.code, Some(0), "{}", o.stderr);
+    // Every figure, the report and its numbers.
+    crate::cli::check_paper_output(&out, &o.stdout, &o.stderr);
     let first = names(&out);
     assert!(first.contains(&"REPORT.md".to_string()), "{first:?}");
     std::fs::write(out.join("stale.txt"), "from before").unwrap();
