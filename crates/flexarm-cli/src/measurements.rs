@@ -10,6 +10,7 @@
 use flexarm::control::{Controller, JointInversion, Reference};
 use flexarm::estimate::{Kalman, SampledModel};
 use flexarm::sim::feedback::{Estimated, MeasurementSensor};
+use flexarm::sim::sensor::{ModalTruncation, Sensor};
 use flexarm::sim::{EstimationErrors, Metrics, Scenario, Simulation, Termination};
 use std::fmt::Write as _;
 
@@ -156,13 +157,11 @@ fn run_filter_on_plant(s: &Scenario) -> Result<Simulation, String> {
     let kalman = Kalman::new(sampled, process_noise).map_err(|e| e.to_string())?;
     let mut law =
         JointInversion::closed_loop(&model, s.gains, s.options).map_err(|e| e.to_string())?;
-    let (m, mm) = (model.modes(), plant.modes());
+    let mut truncation =
+        ModalTruncation::new(plant.modes(), model.modes()).map_err(|e| e.to_string())?;
+    let mut x_law = Vec::new();
     let mut first_modes = move |t: f64, x: &[f64], r: &Reference<f64>| {
-        let x_law: Vec<f64> = x[..m + 1]
-            .iter()
-            .chain(&x[mm + 1..mm + 2 + m])
-            .copied()
-            .collect();
+        Sensor::<f64>::measure(&mut truncation, t, x, &mut x_law);
         law.torque(t, &x_law, r)
     };
     let mut sensor = MeasurementSensor::with_seeds(&plant, &e.measurements, &e.noise_seeds)
@@ -224,12 +223,12 @@ pub struct Robustness {
     pub kalman: (f64, f64, String),
 }
 
-/// `completed`, or how a run stopped.
-fn outcome_of(t: &Termination) -> String {
+/// `completed`, or how a run stopped, its time with `digits` decimals.
+fn outcome_of(t: &Termination, digits: usize) -> String {
     match t {
         Termination::Completed => "completed".to_string(),
-        Termination::Diverged { time, .. } => format!("diverged at {time:.2} s"),
-        t => format!("stopped at {:.2} s", t.time().unwrap_or(f64::NAN)),
+        Termination::Diverged { time, .. } => format!("diverged at {time:.digits$} s"),
+        t => format!("stopped at {:.digits$} s", t.time().unwrap_or(f64::NAN)),
     }
 }
 
@@ -241,7 +240,7 @@ fn robustness(scale: f64, process_noise: f64) -> Result<Robustness, String> {
         );
         let s = Scenario::from_toml(&toml, "robustness").map_err(|e| e.to_string())?;
         let sim = s.run().map_err(|e| e.to_string())?;
-        Ok((sim.metrics(), outcome_of(&sim.termination)))
+        Ok((sim.metrics(), outcome_of(&sim.termination, 2)))
     };
     let (m0, o0) = run("")?;
     let (m1, o1) = run(&format!(
@@ -336,15 +335,10 @@ fn rows() -> Result<Vec<Row>, String> {
             };
             let end = flexarm::control::Trajectory::duration(&s.trajectory).unwrap_or(2.0);
             let r = &sim.record;
-            let outcome = match &sim.termination {
-                Termination::Completed => "completed".to_string(),
-                Termination::Diverged { time, .. } => format!("diverged at {time:.1} s"),
-                t => format!("stopped at {:.1} s", t.time().unwrap_or(f64::NAN)),
-            };
             Ok(Row {
                 law: c.law,
                 from: c.from,
-                outcome,
+                outcome: outcome_of(&sim.termination, 1),
                 metrics: sim.metrics(),
                 residual: r.tip_x_error_in(end + 1.0, end + 2.0).unwrap_or(f64::NAN),
                 errors: EstimationErrors::of(r),

@@ -6,7 +6,9 @@
 use super::{ControllerKind, EstimatorKind, LaterClock, Scenario};
 use crate::SimError;
 use crate::feedback::{Estimated, MeasurementSensor};
-use crate::sensor::{Delay, EncoderQuantization, GaussianNoise, ModalTruncation, SensorChain};
+use crate::sensor::{
+    Delay, EncoderQuantization, GaussianNoise, ModalTruncation, Sensor, SensorChain,
+};
 use flexarm_control::{
     Controller, JointInversion, Pd, PdFeedforward, PointInversion, StableInversion, StableOptions,
 };
@@ -118,7 +120,8 @@ impl Scenario {
     }
 
     /// Checks that the scenario's law can be built on `model`, as [`Scenario::controller_on`]
-    /// would, without the precomputation of stable inversion ([`StableInversion::check`]).
+    /// would, without the precomputation of stable inversion ([`StableInversion::check`]) and
+    /// without its estimator (which [`Scenario::check_buildable`] designs once, before).
     pub(crate) fn check_controller(&self, model: &FlexibleArm<f64>) -> Result<(), SimError> {
         if let ControllerKind::StableInversion {
             eta,
@@ -134,7 +137,7 @@ impl Scenario {
             return StableInversion::check(model, eta, &self.trajectory, &options)
                 .map_err(SimError::from);
         }
-        self.controller_on(model).map(|_| ())
+        self.causal_controller_on(model).map(|_| ())
     }
 
     /// The stable-inversion law of this scenario on `model` (None for the other laws).
@@ -195,24 +198,15 @@ impl Scenario {
         law: Box<dyn Controller<f64> + Send>,
     ) -> Result<Box<dyn Controller<f64> + Send>, SimError> {
         Ok(match self.estimator_on(model)? {
-            Some(estimator) => Box::new(Estimated::new(
-                estimator,
-                law,
-                self.controller_initial_state(model.modes()),
-            )),
+            Some(estimator) => {
+                // The initial state as the law sees it: (θ₀, δ₀, θ̇₀, δ̇₀) in its m modes.
+                let mut x0 = Vec::new();
+                let mut truncation = ModalTruncation::new(self.plant_arm.modes(), model.modes())?;
+                Sensor::<f64>::measure(&mut truncation, 0.0, &self.initial_state, &mut x0);
+                Box::new(Estimated::new(estimator, law, x0))
+            }
             None => law,
         })
-    }
-
-    /// The initial state as a law of `m` ≤ the plant's modes sees it:
-    /// (θ₀, δ₀[..m], θ̇₀, δ̇₀[..m]).
-    fn controller_initial_state(&self, m: usize) -> Vec<f64> {
-        let mm = self.plant_arm.modes();
-        let x0 = &self.initial_state;
-        let mut x = Vec::with_capacity(2 * m + 2);
-        x.extend_from_slice(&x0[..m + 1]);
-        x.extend_from_slice(&x0[mm + 1..mm + 2 + m]);
-        x
     }
 
     /// The estimator of `[estimator]` on the controller's `model`, reading the scenario's
