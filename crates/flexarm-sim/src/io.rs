@@ -63,20 +63,21 @@ pub fn csv_header(r: &Record) -> String {
 /// The CSV names of the estimate of an m-mode arm's state: `theta_hat`, `delta_hat_1` …,
 /// `theta_dot_hat`, `delta_dot_hat_1` … (the state's name with `_hat` before its index).
 pub fn estimate_names(m: usize) -> Vec<String> {
-    let mut v = vec!["theta_hat".to_string()];
-    v.extend((1..=m).map(|i| format!("delta_hat_{i}")));
-    v.push("theta_dot_hat".into());
-    v.extend((1..=m).map(|i| format!("delta_dot_hat_{i}")));
-    v
+    arm_state_names(m, "_hat")
 }
 
 /// The names of the states (θ, δ₁ … δ_m, θ̇, δ̇₁ … δ̇_m) of an m-mode arm as in the CSV:
 /// `theta`, `delta_1` …, `theta_dot`, `delta_dot_1` ….
 pub fn state_names(m: usize) -> Vec<String> {
-    let mut v = vec!["theta".to_string()];
-    v.extend((1..=m).map(|i| format!("delta_{i}")));
-    v.push("theta_dot".into());
-    v.extend((1..=m).map(|i| format!("delta_dot_{i}")));
+    arm_state_names(m, "")
+}
+
+/// `theta{mark}`, `delta{mark}_1` …, `theta_dot{mark}`, `delta_dot{mark}_1` ….
+fn arm_state_names(m: usize, mark: &str) -> Vec<String> {
+    let mut v = vec![format!("theta{mark}")];
+    v.extend((1..=m).map(|i| format!("delta{mark}_{i}")));
+    v.push(format!("theta_dot{mark}"));
+    v.extend((1..=m).map(|i| format!("delta_dot{mark}_{i}")));
     v
 }
 

@@ -135,22 +135,6 @@ fn measurement(
         .as_deref()
         .ok_or_else(|| ctx.invalid(&key("kind"), "(missing)", format!("required: {KINDS}")))?;
     // The kind first: the other keys' checks depend on it.
-    if !matches!(
-        name,
-        "encoder" | "tachometer" | "strain" | "tip-accelerometer" | "tip-angle"
-    ) {
-        return Err(ctx.invalid(
-            &key("kind"),
-            format!("{name:?}"),
-            format!("expected {KINDS}"),
-        ));
-    }
-    if let (Some(c), false) = (t.counts_per_rev, name == "encoder") {
-        return Err(ctx.invalid(&key("counts_per_rev"), c, "only for kind = \"encoder\""));
-    }
-    if let (Some(x), false) = (t.position, name == "strain") {
-        return Err(ctx.invalid(&key("position"), x, "only for kind = \"strain\""));
-    }
     let kind = match name {
         "encoder" => MeasurementKind::Encoder {
             counts_per_rev: t
@@ -181,8 +165,21 @@ fn measurement(
             MeasurementKind::Strain { position: x }
         }
         "tip-accelerometer" => MeasurementKind::TipAccelerometer,
-        _ => MeasurementKind::TipAngle,
+        "tip-angle" => MeasurementKind::TipAngle,
+        other => {
+            return Err(ctx.invalid(
+                &key("kind"),
+                format!("{other:?}"),
+                format!("expected {KINDS}"),
+            ));
+        }
     };
+    if let (Some(c), false) = (t.counts_per_rev, name == "encoder") {
+        return Err(ctx.invalid(&key("counts_per_rev"), c, "only for kind = \"encoder\""));
+    }
+    if let (Some(x), false) = (t.position, name == "strain") {
+        return Err(ctx.invalid(&key("position"), x, "only for kind = \"strain\""));
+    }
     let mut m = Measurement::new(kind);
     if let Some(s) = t.noise_std {
         m.noise_std = finite_non_negative(ctx, &key("noise_std"), s)?;

@@ -4,7 +4,6 @@
 //! consistent with the torque noise its plant is given.
 
 use flexarm_dynamics::ArmKinematics;
-use flexarm_estimate::normalized_autocorrelation;
 use flexarm_sim::Scenario;
 use flexarm_sim::io::{summary_json, trajectory_csv};
 use nalgebra::{DMatrix, DVector};
@@ -157,16 +156,7 @@ fn a_scenarios_kalman_filter_is_consistent_with_its_plants_torque_noise() {
             nu.push(y[i] - (m.c.row(i) * &prior)[0] - m.d[i] * u);
         }
     }
-    let bound = 3.0 / (samples as f64).sqrt();
-    for (i, nu) in innovations.iter().enumerate() {
-        for lag in 1..=10 {
-            let rho = normalized_autocorrelation(nu, lag);
-            assert!(
-                rho.abs() < bound,
-                "reading {i}, lag {lag}: {rho} (bound {bound})"
-            );
-        }
-    }
+    crate::common::assert_white(&innovations, samples);
 }
 
 /// The error of `text`, which must be refused.

@@ -333,16 +333,7 @@ fn in_the_loop_the_filter_is_consistent_with_the_disturbance_it_assumes() {
         let ratio = sq[i] / count / predicted[(i, i)];
         assert!((ratio - 1.0).abs() < 0.15, "state {i}: ratio {ratio}");
     }
-    let bound = 3.0 / count.sqrt();
-    for (i, e) in innovations.iter().enumerate() {
-        for lag in 1..=10 {
-            let r = flexarm_estimate::normalized_autocorrelation(e, lag);
-            assert!(
-                r.abs() < bound,
-                "innovation {i}, lag {lag}: {r} beyond {bound}"
-            );
-        }
-    }
+    crate::common::assert_white(&innovations, seen.len() - burn);
 }
 
 #[test]

@@ -30,3 +30,19 @@ pub fn closed_loop_run(solver: Solver, duration: f64) -> Simulation {
         .run()
         .unwrap()
 }
+
+/// Asserts that each innovation sequence is white: its normalized autocorrelation at lags
+/// 1 … 10 within ±3/√N, N = `samples`.
+#[track_caller]
+pub fn assert_white(innovations: &[Vec<f64>], samples: usize) {
+    let bound = 3.0 / (samples as f64).sqrt();
+    for (i, nu) in innovations.iter().enumerate() {
+        for lag in 1..=10 {
+            let rho = flexarm_estimate::normalized_autocorrelation(nu, lag);
+            assert!(
+                rho.abs() < bound,
+                "innovation {i}, lag {lag}: {rho} beyond {bound}"
+            );
+        }
+    }
+}
