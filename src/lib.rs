@@ -8,8 +8,8 @@
 //! [`control`] (trajectories and laws), [`sim`] (sampled-data simulation, scenario files,
 //! sweeps), [`analysis`] (the exact beam's transfer functions, poles, zeros and frequency
 //! responses, and the sampled-data stability of the linearized closed loops), [`estimate`]
-//! (measurement models, Riccati equations, Kalman filter, LQR) and [`identify`] (parameter
-//! identification from records). [`prelude`] holds the types the examples name.
+//! (measurement models, Riccati equations, Kalman filter, LQR), [`identify`] (parameter
+//! identification from records) and [`chain`] (planar chains of flexible links). [`prelude`] holds the types the examples name.
 //!
 //! ```
 //! use flexarm::prelude::*;
@@ -31,6 +31,7 @@
 pub struct ReadmeDoctests;
 
 pub use flexarm_analysis as analysis;
+pub use flexarm_chain as chain;
 pub use flexarm_control as control;
 pub use flexarm_dynamics as dynamics;
 pub use flexarm_estimate as estimate;

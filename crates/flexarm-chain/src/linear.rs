@@ -1,0 +1,155 @@
+//! The chain linearized about a state: state-space matrices and natural frequencies.
+
+use crate::{Chain, ChainError, FlexibleChain};
+use nalgebra::{DMatrix, SymmetricEigen};
+use num_dual::Dual64;
+
+/// ẋ ≈ A (x − x₀) + B_u (τ − τ₀) + f(x₀, τ₀): the Jacobians of [`FlexibleChain::rhs`] at
+/// (x₀, τ₀), exact (forward-mode dual numbers through the whole right-hand side, gravity and
+/// velocity terms included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// ∂f/∂x, 2N × 2N.
+    pub a: DMatrix<f64>,
+    /// ∂f/∂τ, 2N × n.
+    pub b: DMatrix<f64>,
+}
+
+/// The Jacobians of the chain's right-hand side at the state `x0` (2N entries) and joint
+/// torques `tau0` (n entries).
+///
+/// # Errors
+/// [`ChainError::DimensionMismatch`] for wrong lengths, [`ChainError::NotPositiveDefinite`] if
+/// B(q₀) is not positive definite, and those of [`FlexibleChain::new`].
+///
+/// ```
+/// use flexarm_chain::{Chain, linearize};
+/// let chain = Chain::two_link_benchmark()?;
+/// let lin = linearize(&chain, &[0.0; 12], &[0.0; 2])?;
+/// // Joint 1's torque accelerates joint 1 at rest: ∂θ̈₁/∂τ₁ > 0.
+/// assert!(lin.b[(6, 0)] > 0.0);
+/// # Ok::<(), flexarm_chain::ChainError>(())
+/// ```
+pub fn linearize(chain: &Chain, x0: &[f64], tau0: &[f64]) -> Result<Linearization, ChainError> {
+    let model = FlexibleChain::<Dual64>::new(chain)?;
+    let (ns, nu) = (model.state_dim(), model.links());
+    for (what, v, len) in [("x", x0, ns), ("tau", tau0, nu)] {
+        if v.len() != len {
+            return Err(ChainError::DimensionMismatch {
+                what,
+                expected: len,
+                got: v.len(),
+            });
+        }
+    }
+    let mut a = DMatrix::zeros(ns, ns);
+    let mut b = DMatrix::zeros(ns, nu);
+    let mut dx = vec![Dual64::from(0.0); ns];
+    for col in 0..ns + nu {
+        let x: Vec<Dual64> = x0
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Dual64::new(v, f64::from(u8::from(i == col))))
+            .collect();
+        let tau: Vec<Dual64> = tau0
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Dual64::new(v, f64::from(u8::from(ns + i == col))))
+            .collect();
+        let (q, qd) = x.split_at(model.dof());
+        let qdd = model.accelerations(q, qd, &tau)?;
+        dx[..model.dof()].copy_from_slice(qd);
+        dx[model.dof()..].copy_from_slice(qdd.as_slice());
+        for (row, d) in dx.iter().enumerate() {
+            if col < ns {
+                a[(row, col)] = d.eps;
+            } else {
+                b[(row, col - ns)] = d.eps;
+            }
+        }
+    }
+    Ok(Linearization { a, b })
+}
+
+/// Natural frequencies (Hz) of the chain at rest in the configuration with joint angles θ and
+/// no deflection, without gravity: the undamped elastic chain's own vibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frequencies {
+    /// Joints locked (θ fixed): the roots of det(K − ω² B_δδ(q₀)) = 0, Σm_i of them,
+    /// increasing.
+    pub locked_hz: Vec<f64>,
+    /// Joints torque-free: det(diag(0, K) − ω² B(q₀)) = 0 without its n rigid-body zeros,
+    /// Σm_i of them, increasing.
+    pub free_hz: Vec<f64>,
+}
+
+/// The eigenvalues λ of K v = λ B v (B symmetric positive definite) by the Cholesky reduction
+/// L⁻¹ K L⁻ᵀ, increasing.
+fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    let l = b
+        .clone()
+        .cholesky()
+        .ok_or(ChainError::NotPositiveDefinite)?
+        .l();
+    let li_k = l
+        .solve_lower_triangular(k)
+        .ok_or(ChainError::NotPositiveDefinite)?;
+    let c = l
+        .solve_lower_triangular(&li_k.transpose())
+        .ok_or(ChainError::NotPositiveDefinite)?;
+    let c = (&c + c.transpose()) * 0.5;
+    let mut ev: Vec<f64> = SymmetricEigen::new(c).eigenvalues.iter().copied().collect();
+    ev.sort_by(f64::total_cmp);
+    Ok(ev)
+}
+
+fn hz(lambda: f64) -> f64 {
+    lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
+}
+
+/// The locked and free natural frequencies at the joint angles `theta` (rad, n entries),
+/// δ = 0 ([`Frequencies`]).
+///
+/// # Errors
+/// [`ChainError::DimensionMismatch`] unless `theta` has n entries, those of
+/// [`FlexibleChain::new`], [`ChainError::NotPositiveDefinite`].
+///
+/// ```
+/// use flexarm_chain::{Chain, natural_frequencies};
+/// let f = natural_frequencies(&Chain::two_link_benchmark()?, &[0.0, 0.0])?;
+/// assert_eq!(f.locked_hz.len(), 4);
+/// // Freeing the joints raises every frequency (the joints' constraint is removed).
+/// assert!(f.free_hz[0] > f.locked_hz[0]);
+/// # Ok::<(), flexarm_chain::ChainError>(())
+/// ```
+pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, ChainError> {
+    let model = FlexibleChain::<f64>::new(&chain.with_gravity(0.0)?)?;
+    let n = model.links();
+    if theta.len() != n {
+        return Err(ChainError::DimensionMismatch {
+            what: "theta",
+            expected: n,
+            got: theta.len(),
+        });
+    }
+    let dof = model.dof();
+    let mut q = vec![0.0; dof];
+    q[..n].copy_from_slice(theta);
+    let b = model.inertia(&q)?;
+    let mut k = DMatrix::zeros(dof, dof);
+    for (i, l) in model.links.iter().enumerate() {
+        for (j, &kj) in model.stiffness(i).iter().enumerate() {
+            k[(l.offset + j, l.offset + j)] = kj;
+        }
+    }
+    let flex = dof - n;
+    let locked = generalized_eigenvalues(
+        &k.view((n, n), (flex, flex)).into_owned(),
+        &b.view((n, n), (flex, flex)).into_owned(),
+    )?;
+    let free = generalized_eigenvalues(&k, &b)?;
+    Ok(Frequencies {
+        locked_hz: locked.into_iter().map(hz).collect(),
+        free_hz: free.into_iter().skip(n).map(hz).collect(),
+    })
+}

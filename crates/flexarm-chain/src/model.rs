@@ -1,0 +1,538 @@
+//! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
+
+use crate::{Chain, ChainError};
+use flexarm_modes::{Scalar, cast};
+use nalgebra::{DMatrix, DVector};
+
+/// The constants of one link in the model's scalar type.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkTerms<T> {
+    pub length: T,
+    /// ρA l.
+    pub mass: T,
+    /// ∫ρA x dx = ρA l²/2.
+    pub first: T,
+    /// ∫ρA x² dx = ρA l³/3.
+    pub second: T,
+    /// ∫ρA φ_j dx = ρA l ∫φ_j dξ.
+    pub sigma0: Vec<T>,
+    /// ∫ρA x φ_j dx = ρA l² ∫ξφ_j dξ (the paper's σ_j).
+    pub sigma1: Vec<T>,
+    /// ∫ρA φ_jφ_k dx, row-major m × m.
+    pub mass_phi: Vec<T>,
+    /// φ_j(l).
+    pub tip_value: Vec<T>,
+    /// dφ_j/dx at l (physical slope: φ'_je/l).
+    pub tip_slope: Vec<T>,
+    /// k_j = EI/l³ ∫(φ_j'')² dξ.
+    pub stiffness: Vec<T>,
+    /// f_j = c √k_j.
+    pub damping: Vec<T>,
+    pub hub_inertia: T,
+    pub hub_mass: T,
+    /// Index of δ_{i,1} in q.
+    pub offset: usize,
+    /// The f64 shapes, for deflections along the link.
+    pub shapes: flexarm_modes::ModeShapes,
+}
+
+/// The assumed-mode model of a planar chain of n flexible links, generic over the scalar (f64,
+/// dual numbers, …), after De Luca & Siciliano (1991).
+///
+/// **Coordinates.** q = (θ₁ … θ_n, δ₁ … δ_n) with δ_i link i's m_i modal amplitudes; the state
+/// is x = (q, q̇), 2N entries, N = n + Σm_i. For n = 1 this is the one-link arm's
+/// (θ, δ, θ̇, δ̇).
+///
+/// **Kinematics.** Link i's frame turns by α_i = Σ_{k≤i} θ_k + Σ_{k<i} w_k'(l_k) (the E_k
+/// rotation of link k's tip slope), so α is linear in q. A point at abscissa x of link i is
+/// p = r_i + x e(α_i) + w_i(x) n(α_i), e = (cos, sin), n = (−sin, cos), w_i = Σφ_{ij}δ_{ij}; the
+/// next joint is r_{i+1} = r_i + l_i e(α_i) + w_i(l_i) n(α_i), r₁ = 0, and r_{n+1} is the tip.
+///
+/// **Kinetic energy.** T = Σ_i [½Jh_i α̇_i² + ½mh_i|ṙ_i|² + ½∫ρA_i(|ṗ|² − α̇_i² w_i²)dx] +
+/// ½m_p|ṙ_{n+1}|² + ½J_p(α̇_n + ẇ_n'(l_n))². Every body is taken exactly in these kinematics
+/// except for one term: like the one-link model of De Luca & Siciliano (1989, §2), whose b₁₁
+/// keeps the payload's M_L(Φ_eᵀδ)² but not the link's own ρA∫w²dx, each link's own
+/// ½α̇_i²∫ρA_i w_i² dx (second order in its own deflection) is omitted. Everything a link
+/// carries (the hubs, the links beyond, the payload) enters like the paper's payload. A
+/// one-link chain is therefore the project's one-link model term by term. So
+/// B(q) = Σ_bodies ∫ JᵀJ dm − Σ_i (∫ρA_i w_i²dx) a_i a_iᵀ, a_i = ∂α_i/∂q.
+///
+/// **Equations.** Lagrange's equations of T − U − ½δᵀKδ with the Rayleigh damping ½δ̇ᵀFδ̇:
+/// B(q)q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U = Sτ, where c = Σ_bodies ∫Jᵀ(J̇q̇)dm corrected for the
+/// omitted term (so c = Ḃq̇ − ½∇_q(q̇ᵀBq̇), the Christoffel terms of B: energy is conserved
+/// without damping and torque), U = g Σ m y the gravity potential (exact in the kinematics),
+/// and Sτ puts joint torque τ_i on θ_i (the virtual work of τ_i is τ_i δθ_i, θ_i being the
+/// rotor's angle relative to the previous link's tip frame).
+///
+/// Every term is computed in one sweep from the base to the tip, carrying r_i, its Jacobian
+/// and its velocity-product acceleration (O(N²) for B, O(N) per link otherwise).
+#[derive(Debug, Clone)]
+pub struct FlexibleChain<T: Scalar> {
+    chain: Chain,
+    pub(crate) links: Vec<LinkTerms<T>>,
+    pub(crate) dof: usize,
+    payload_mass: T,
+    payload_inertia: T,
+    gravity: T,
+}
+
+/// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
+#[derive(Debug, Clone)]
+pub struct ChainTerms<T: Scalar> {
+    /// B(q), N × N, symmetric positive definite.
+    pub inertia: DMatrix<T>,
+    /// h = c(q, q̇) + Kδ + Fδ̇ + ∇U(q), N entries: B q̈ + h = Sτ.
+    pub bias: DVector<T>,
+}
+
+/// Running quantities of the sweep from the base: frame angle and rate, a = ∂α/∂q, the joint
+/// position's Jacobian rows and velocity-product acceleration.
+struct Sweep<T> {
+    alpha: T,
+    alpha_dot: T,
+    a: Vec<T>,
+    jx: Vec<T>,
+    jy: Vec<T>,
+    rx: T,
+    ry: T,
+    /// The part of r̈ that does not depend on q̈.
+    bx: T,
+    by: T,
+}
+
+fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
+    a.iter().zip(b).fold(T::zero(), |s, (&x, &y)| s + x * y)
+}
+
+impl<T: Scalar> FlexibleChain<T> {
+    /// The model of `chain`: every link's modes ([`Chain::link_shapes`]) and modal integrals
+    /// are computed in f64 and converted to `T`.
+    ///
+    /// ∫φ dξ = (φ'''(1) − φ'''(0))/β⁴ (the beam equation φ'''' = β⁴φ integrated once) and the
+    /// other integrals are those of the modes crate ([`flexarm_modes::ModeShapes`]).
+    ///
+    /// # Errors
+    /// [`ChainError::Modes`] for a link whose eigenproblem fails.
+    ///
+    /// ```
+    /// use flexarm_chain::{Chain, FlexibleChain};
+    /// let model = FlexibleChain::<f64>::new(&Chain::two_link_benchmark()?)?;
+    /// assert_eq!(model.state_dim(), 12);
+    /// # Ok::<(), flexarm_chain::ChainError>(())
+    /// ```
+    pub fn new(chain: &Chain) -> Result<Self, ChainError> {
+        let mut links = Vec::with_capacity(chain.len());
+        for (i, l) in chain.links().iter().enumerate() {
+            let shapes = chain.link_shapes(i)?;
+            let q = chain.link_modes(i)?;
+            let (len, rho) = (l.length(), l.mass_per_length());
+            let m = l.modes();
+            let mut mass_phi = vec![0.0; m * m];
+            for j in 0..m {
+                for k in 0..m {
+                    mass_phi[j * m + k] = rho * len * shapes.mass_integral(j, k);
+                }
+            }
+            let sigma0: Vec<f64> = shapes
+                .shapes()
+                .iter()
+                .map(|s| {
+                    let (t, r) = (s.tip(), s.root());
+                    rho * len * (t.shear - r.shear) / s.beta().powi(4)
+                })
+                .collect();
+            let cv = |v: &[f64]| v.iter().map(|&x| cast::<T>(x)).collect::<Vec<T>>();
+            links.push(LinkTerms {
+                length: cast(len),
+                mass: cast(rho * len),
+                first: cast(rho * len * len / 2.0),
+                second: cast(rho * len.powi(3) / 3.0),
+                sigma0: cv(&sigma0),
+                sigma1: cv(&q.sigma),
+                mass_phi: cv(&mass_phi),
+                tip_value: cv(&q.tip_value),
+                tip_slope: cv(&q.tip_slope.iter().map(|s| s / len).collect::<Vec<_>>()),
+                stiffness: cv(&q.stiffness),
+                damping: cv(&q
+                    .stiffness
+                    .iter()
+                    .map(|k| l.modal_damping() * k.sqrt())
+                    .collect::<Vec<_>>()),
+                hub_inertia: cast(l.hub_inertia()),
+                hub_mass: cast(l.hub_mass()),
+                offset: chain.delta_offset(i),
+                shapes,
+            });
+        }
+        Ok(Self {
+            chain: chain.clone(),
+            links,
+            dof: chain.dof(),
+            payload_mass: cast(chain.payload().mass),
+            payload_inertia: cast(chain.payload().inertia),
+            gravity: cast(chain.gravity()),
+        })
+    }
+
+    /// The chain.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+    /// N = n + Σm_i.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// 2N.
+    pub fn state_dim(&self) -> usize {
+        2 * self.dof
+    }
+    /// Number of links (and joint torques) n.
+    pub fn links(&self) -> usize {
+        self.links.len()
+    }
+    /// The modal stiffnesses k_{i,j} of link i.
+    ///
+    /// # Panics
+    /// If `i` is not below [`FlexibleChain::links`].
+    #[track_caller]
+    pub fn stiffness(&self, i: usize) -> &[T] {
+        &self.links[i].stiffness
+    }
+
+    #[track_caller]
+    fn check_len(&self, what: &'static str, v: &[T]) -> Result<(), ChainError> {
+        if v.len() == self.dof {
+            Ok(())
+        } else {
+            Err(ChainError::DimensionMismatch {
+                what,
+                expected: self.dof,
+                got: v.len(),
+            })
+        }
+    }
+
+    /// B(q) and h(q, q̇) (see the type's docs): the equations are B q̈ + h = Sτ.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q` and `qdot` have N entries.
+    pub fn terms(&self, q: &[T], qdot: &[T]) -> Result<ChainTerms<T>, ChainError> {
+        self.check_len("q", q)?;
+        self.check_len("qdot", qdot)?;
+        let n = self.dof;
+        let mut b = DMatrix::zeros(n, n);
+        let mut h = DVector::zeros(n);
+        self.sweep(q, qdot, Some(&mut b), &mut h);
+        Ok(ChainTerms {
+            inertia: b,
+            bias: h,
+        })
+    }
+
+    /// B(q) alone.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q` has N entries.
+    pub fn inertia(&self, q: &[T]) -> Result<DMatrix<T>, ChainError> {
+        let zero = vec![T::zero(); self.dof];
+        Ok(self.terms(q, &zero)?.inertia)
+    }
+
+    /// The generalized accelerations q̈ = B(q)⁻¹(Sτ − h(q, q̇)) for joint torques τ (n entries).
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] for wrong lengths, [`ChainError::NotPositiveDefinite`]
+    /// if the Cholesky factorization of B fails.
+    pub fn accelerations(&self, q: &[T], qdot: &[T], tau: &[T]) -> Result<DVector<T>, ChainError> {
+        if tau.len() != self.links.len() {
+            return Err(ChainError::DimensionMismatch {
+                what: "tau",
+                expected: self.links.len(),
+                got: tau.len(),
+            });
+        }
+        let ChainTerms { inertia, mut bias } = self.terms(q, qdot)?;
+        bias.neg_mut();
+        for (b, &t) in bias.iter_mut().zip(tau) {
+            *b += t;
+        }
+        let chol = inertia.cholesky().ok_or(ChainError::NotPositiveDefinite)?;
+        Ok(chol.solve(&bias))
+    }
+
+    /// ẋ = (q̇, q̈) for the state x = (q, q̇) and joint torques τ (n entries). A state at which
+    /// B is not positive definite (far outside the small-deflection range) gives NaN
+    /// accelerations, which the simulator reports as a divergence.
+    ///
+    /// # Panics
+    /// If `x` or `dx` does not have 2N entries or `tau` n entries.
+    #[track_caller]
+    pub fn rhs(&self, x: &[T], tau: &[T], dx: &mut [T]) {
+        let n = self.dof;
+        assert!(
+            x.len() == 2 * n && dx.len() == 2 * n && tau.len() == self.links.len(),
+            "state {} / derivative {} / torques {} entries, expected {} / {} / {}",
+            x.len(),
+            dx.len(),
+            tau.len(),
+            2 * n,
+            2 * n,
+            self.links.len()
+        );
+        let (q, qd) = x.split_at(n);
+        dx[..n].copy_from_slice(qd);
+        match self.accelerations(q, qd, tau) {
+            Ok(a) => dx[n..].copy_from_slice(a.as_slice()),
+            Err(_) => dx[n..].fill(cast(f64::NAN)),
+        }
+    }
+
+    /// The total energy ½q̇ᵀB(q)q̇ + ½δᵀKδ + U(q) (U = g Σ m y).
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `x` has 2N entries.
+    pub fn energy(&self, x: &[T]) -> Result<T, ChainError> {
+        if x.len() != 2 * self.dof {
+            return Err(ChainError::DimensionMismatch {
+                what: "x",
+                expected: 2 * self.dof,
+                got: x.len(),
+            });
+        }
+        let (q, qd) = x.split_at(self.dof);
+        let b = self.inertia(q)?;
+        let v = DVector::from_column_slice(qd);
+        let kinetic = (v.transpose() * &b * &v)[(0, 0)] * cast::<T>(0.5);
+        let mut elastic = T::zero();
+        for l in &self.links {
+            for (j, &k) in l.stiffness.iter().enumerate() {
+                elastic += k * q[l.offset + j] * q[l.offset + j];
+            }
+        }
+        Ok(kinetic + elastic * cast::<T>(0.5) + self.potential(q))
+    }
+
+    /// The gravity potential U(q) = g Σ m y of hubs, links and payload.
+    fn potential(&self, q: &[T]) -> T {
+        let g = self.gravity;
+        let (mut alpha, mut ry) = (T::zero(), T::zero());
+        let mut u = T::zero();
+        for (i, l) in self.links.iter().enumerate() {
+            alpha += q[i];
+            let (s, c) = alpha.sin_cos();
+            let d = &q[l.offset..l.offset + l.tip_value.len()];
+            u += l.hub_mass * ry;
+            u += l.mass * ry + l.first * s + dot(&l.sigma0, d) * c;
+            ry += l.length * s + dot(&l.tip_value, d) * c;
+            alpha += dot(&l.tip_slope, d);
+        }
+        u += self.payload_mass * ry;
+        u * g
+    }
+
+    /// The joint positions r₁ = 0, r₂, …, r_n and the tip r_{n+1} in the base frame (length
+    /// units), n + 1 points.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q` has N entries.
+    pub fn joint_positions(&self, q: &[T]) -> Result<Vec<[T; 2]>, ChainError> {
+        self.check_len("q", q)?;
+        let (mut alpha, mut r) = (T::zero(), [T::zero(); 2]);
+        let mut out = vec![r];
+        for (i, l) in self.links.iter().enumerate() {
+            alpha += q[i];
+            let (s, c) = alpha.sin_cos();
+            let d = dot(&l.tip_value, &q[l.offset..l.offset + l.tip_value.len()]);
+            r = [r[0] + l.length * c - d * s, r[1] + l.length * s + d * c];
+            out.push(r);
+            alpha += dot(&l.tip_slope, &q[l.offset..l.offset + l.tip_value.len()]);
+        }
+        Ok(out)
+    }
+
+    /// Link i's deflection w_i(x) = Σ_j φ_{ij}(x/l_i) δ_{ij} at abscissa x ∈ [0, l_i] (length
+    /// units), in the link's own frame.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q` has N entries or for `i` out of range,
+    /// [`ChainError::InvalidParameter`] (key `x`) for x outside [0, l_i].
+    pub fn deflection(&self, i: usize, x: f64, q: &[T]) -> Result<T, ChainError> {
+        self.check_len("q", q)?;
+        let l = self.links.get(i).ok_or(ChainError::DimensionMismatch {
+            what: "link index",
+            expected: self.links.len(),
+            got: i,
+        })?;
+        let len = flexarm_modes::to_f64(l.length);
+        if !(0.0..=len).contains(&x) {
+            return Err(ChainError::InvalidParameter {
+                key: "x".into(),
+                value: x,
+                reason: "must lie on the link, in [0, l]",
+            });
+        }
+        let m = l.tip_value.len();
+        let mut w = T::zero();
+        for (s, &d) in l.shapes.shapes().iter().zip(&q[l.offset..l.offset + m]) {
+            w += cast::<T>(s.value(x / len).map_err(|_| ChainError::InvalidParameter {
+                key: "x".into(),
+                value: x,
+                reason: "must lie on the link, in [0, l]",
+            })?) * d;
+        }
+        Ok(w)
+    }
+
+    /// The tip position r_{n+1} (length units).
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q` has N entries.
+    pub fn tip_position(&self, q: &[T]) -> Result<[T; 2], ChainError> {
+        let points = self.joint_positions(q)?;
+        Ok(points[points.len() - 1])
+    }
+
+    /// The one sweep from the base: adds B (when asked) and h into the zeroed outputs.
+    fn sweep(&self, q: &[T], qd: &[T], mut b: Option<&mut DMatrix<T>>, h: &mut DVector<T>) {
+        let n = self.dof;
+        let zero = T::zero();
+        let two: T = cast(2.0);
+        let g = self.gravity;
+        let mut s = Sweep {
+            alpha: zero,
+            alpha_dot: zero,
+            a: vec![zero; n],
+            jx: vec![zero; n],
+            jy: vec![zero; n],
+            rx: zero,
+            ry: zero,
+            bx: zero,
+            by: zero,
+        };
+        for (i, l) in self.links.iter().enumerate() {
+            let m = l.tip_value.len();
+            let (off, end) = (l.offset, l.offset + m);
+            let (dl, ddl) = (&q[off..end], &qd[off..end]);
+            s.a[i] += T::one();
+            s.alpha += q[i];
+            s.alpha_dot += qd[i];
+            let (sn, cs) = s.alpha.sin_cos();
+            let (ex, ey, nx, ny) = (cs, sn, -sn, cs);
+            let ad = s.alpha_dot;
+            // Hub i: its rotor turns with the link's frame; its mass sits at r_i.
+            if let Some(b) = b.as_deref_mut() {
+                add_outer(b, l.hub_inertia, &s.a, &s.a);
+            }
+            if l.hub_mass != zero {
+                point_mass(b.as_deref_mut(), h, l.hub_mass, &s, g);
+            }
+            // The link's mass as if at r_i, then the terms of its extent and deflection.
+            point_mass(b.as_deref_mut(), h, l.mass, &s, g);
+            let ws = dot(&l.sigma0, dl);
+            let wsd = dot(&l.sigma0, ddl);
+            // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
+            let (px, py) = (l.first * nx - ws * ex, l.first * ny - ws * ey);
+            if let Some(b) = b.as_deref_mut() {
+                // v = J_rᵀ p, u = J_rᵀ n.
+                let v: Vec<T> = (0..n).map(|j| s.jx[j] * px + s.jy[j] * py).collect();
+                let u: Vec<T> = (0..n).map(|j| s.jx[j] * nx + s.jy[j] * ny).collect();
+                add_sym(b, T::one(), &v, &s.a);
+                for k in 0..m {
+                    for j in 0..n {
+                        let x = u[j] * l.sigma0[k] + s.a[j] * l.sigma1[k];
+                        b[(j, off + k)] += x;
+                        b[(off + k, j)] += x;
+                    }
+                    for k2 in 0..m {
+                        b[(off + k, off + k2)] += l.mass_phi[k * m + k2];
+                    }
+                }
+                add_outer(b, l.second, &s.a, &s.a);
+            }
+            // Velocity-product terms: the distributed part of ∫Jᵀ(J̇q̇) dm (the link's own
+            // α̇²∫ρA w² terms cancel against the omitted energy term, see the type's docs).
+            let fx = -ad * ad * (l.first * ex + ws * nx) - two * ad * wsd * ex;
+            let fy = -ad * ad * (l.first * ey + ws * ny) - two * ad * wsd * ey;
+            let moment = px * s.bx + py * s.by;
+            let normal = nx * s.bx + ny * s.by;
+            for j in 0..n {
+                h[j] += s.jx[j] * fx + s.jy[j] * fy + s.a[j] * (moment + g * py);
+            }
+            for k in 0..m {
+                h[off + k] += l.sigma0[k] * (normal + g * ny)
+                    + l.stiffness[k] * dl[k]
+                    + l.damping[k] * ddl[k];
+            }
+            // Advance to r_{i+1} = r_i + l e + w(l) n.
+            let d = dot(&l.tip_value, dl);
+            let dd = dot(&l.tip_value, ddl);
+            let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
+            for j in 0..n {
+                let aj = s.a[j];
+                s.jx[j] += qx * aj;
+                s.jy[j] += qy * aj;
+            }
+            for k in 0..m {
+                s.jx[off + k] += nx * l.tip_value[k];
+                s.jy[off + k] += ny * l.tip_value[k];
+            }
+            s.bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
+            s.by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
+            s.rx += l.length * ex + d * nx;
+            s.ry += l.length * ey + d * ny;
+            // The next frame turns with this link's tip slope.
+            for k in 0..m {
+                s.a[off + k] += l.tip_slope[k];
+            }
+            s.alpha += dot(&l.tip_slope, dl);
+            s.alpha_dot += dot(&l.tip_slope, ddl);
+        }
+        // The payload: its mass at the tip, its inertia turning with the tip's frame.
+        if let Some(b) = b.as_deref_mut() {
+            add_outer(b, self.payload_inertia, &s.a, &s.a);
+        }
+        point_mass(b, h, self.payload_mass, &s, g);
+    }
+}
+
+/// B += c·u vᵀ.
+fn add_outer<T: Scalar>(b: &mut DMatrix<T>, c: T, u: &[T], v: &[T]) {
+    if c == T::zero() {
+        return;
+    }
+    for (k, &vk) in v.iter().enumerate() {
+        if vk == T::zero() {
+            continue;
+        }
+        let cv = c * vk;
+        for (j, &uj) in u.iter().enumerate() {
+            b[(j, k)] += uj * cv;
+        }
+    }
+}
+
+/// B += c·(u vᵀ + v uᵀ).
+fn add_sym<T: Scalar>(b: &mut DMatrix<T>, c: T, u: &[T], v: &[T]) {
+    add_outer(b, c, u, v);
+    add_outer(b, c, v, u);
+}
+
+/// A point mass at the sweep's current joint r_i: B += m J_rᵀJ_r, h += m J_rᵀ(r̈_b + g ŷ).
+fn point_mass<T: Scalar>(
+    b: Option<&mut DMatrix<T>>,
+    h: &mut DVector<T>,
+    mass: T,
+    s: &Sweep<T>,
+    g: T,
+) {
+    if mass == T::zero() {
+        return;
+    }
+    if let Some(b) = b {
+        add_outer(b, mass, &s.jx, &s.jx);
+        add_outer(b, mass, &s.jy, &s.jy);
+    }
+    for j in 0..h.len() {
+        h[j] += mass * (s.jx[j] * s.bx + s.jy[j] * (s.by + g));
+    }
+}

@@ -1,0 +1,107 @@
+//! Energy: conserved by the undamped, unforced chain; balanced by the joint power and the
+//! modal damping otherwise.
+
+use crate::common::three_links;
+use flexarm_chain::{Chain, FlexibleChain, Link};
+use nalgebra::DVector;
+use ode_solvers::{Dop853, System};
+
+/// The chain under constant joint torques, with the work done by the torques minus the
+/// damping's dissipation appended as the last state.
+struct Balance<'a> {
+    model: &'a FlexibleChain<f64>,
+    tau: Vec<f64>,
+}
+
+impl System<f64, DVector<f64>> for Balance<'_> {
+    fn system(&self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let ns = self.model.state_dim();
+        let (x, dx) = (&y.as_slice()[..ns], &mut dy.as_mut_slice()[..ns]);
+        self.model.rhs(x, &self.tau, dx);
+        let dof = self.model.dof();
+        let n = self.model.links();
+        let mut p: f64 = (0..n).map(|i| self.tau[i] * x[dof + i]).sum();
+        let c = self.model.chain().links();
+        for (i, link) in c.iter().enumerate() {
+            let off = self.model.chain().delta_offset(i);
+            for (j, k) in self.model.stiffness(i).iter().enumerate() {
+                let v = x[dof + off + j];
+                p -= link.modal_damping() * k.sqrt() * v * v;
+            }
+        }
+        dy[ns] = p;
+    }
+}
+
+/// Integrates 10 s from `x0` with Dop853 at rtol = atol = 1e-13 and returns the largest
+/// |E(t) − E(0) − W(t)| / max|E| over the accepted steps, W the work term.
+fn balance_error(chain: &Chain, x0: &[f64], tau: &[f64]) -> f64 {
+    let model = FlexibleChain::<f64>::new(chain).unwrap();
+    let mut y0: Vec<f64> = x0.to_vec();
+    y0.push(0.0);
+    let sys = Balance {
+        model: &model,
+        tau: tau.to_vec(),
+    };
+    // dx = 0: the solution at every accepted step (ode_solvers' dense output at the
+    // interval's end is not reliable).
+    let mut s = Dop853::new(sys, 0.0, 10.0, 0.0, DVector::from_vec(y0), 1e-13, 1e-13);
+    s.integrate().expect("integration");
+    let e0 = model.energy(x0).unwrap();
+    let ns = model.state_dim();
+    let mut worst = 0.0f64;
+    let mut scale = e0.abs();
+    for y in s.y_out() {
+        let e = model.energy(&y.as_slice()[..ns]).unwrap();
+        scale = scale.max(e.abs());
+        worst = worst.max((e - e0 - y[ns]).abs());
+    }
+    worst / scale
+}
+
+/// A state with every coordinate moving: joints turning, every mode deflected.
+fn moving_state(model_dof: usize, n: usize) -> Vec<f64> {
+    let mut x = vec![0.0; 2 * model_dof];
+    for i in 0..n {
+        x[i] = 0.3 * (i as f64 + 1.0);
+        x[model_dof + i] = 1.0 - 0.4 * i as f64;
+    }
+    for j in n..model_dof {
+        x[j] = 2e-3 / (j - n + 1) as f64;
+        x[model_dof + j] = -0.05 / (j - n + 1) as f64;
+    }
+    x
+}
+
+#[test]
+fn the_undamped_unforced_chain_conserves_energy_to_1e_9_over_10_s() {
+    for chain in [
+        Chain::two_link_benchmark().unwrap(),
+        Chain::two_link_benchmark()
+            .unwrap()
+            .with_gravity(9.81)
+            .unwrap(),
+        three_links(9.81),
+    ] {
+        let dof = chain.dof();
+        let x0 = moving_state(dof, chain.len());
+        let err = balance_error(&chain, &x0, &vec![0.0; chain.len()]);
+        assert!(err < 1e-9, "{} links: energy drift {err:e}", chain.len());
+    }
+}
+
+#[test]
+fn with_torques_and_damping_the_energy_changes_by_the_work_done() {
+    let benchmark = Chain::two_link_benchmark().unwrap();
+    let damped = |l: &Link| l.with_modal_damping(0.3);
+    let chain = benchmark
+        .with_link(0, damped(&benchmark.links()[0]))
+        .unwrap()
+        .with_link(1, damped(&benchmark.links()[1]))
+        .unwrap()
+        .with_gravity(9.81)
+        .unwrap();
+    let x0 = moving_state(chain.dof(), 2);
+    let err = balance_error(&chain, &x0, &[0.4, -0.1]);
+    assert!(err < 1e-9, "power balance error {err:e}");
+}

@@ -1,0 +1,237 @@
+//! Natural frequencies against an independent model: a finite-element model of the two
+//! inextensible Euler–Bernoulli beams (Hermite cubic elements) with the hub masses and
+//! inertias and the payload, joints locked or free.
+
+use flexarm_chain::{Chain, Link, natural_frequencies};
+use nalgebra::{DMatrix, SymmetricEigen};
+
+/// The element matrices of a Hermite cubic beam element of length h in (v₁, φ₁, v₂, φ₂).
+fn element(h: f64, ei: f64, rho: f64) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+    let k = ei / h.powi(3);
+    let stiff = [
+        [12.0 * k, 6.0 * h * k, -12.0 * k, 6.0 * h * k],
+        [6.0 * h * k, 4.0 * h * h * k, -6.0 * h * k, 2.0 * h * h * k],
+        [-12.0 * k, -6.0 * h * k, 12.0 * k, -6.0 * h * k],
+        [6.0 * h * k, 2.0 * h * h * k, -6.0 * h * k, 4.0 * h * h * k],
+    ];
+    let m = rho * h / 420.0;
+    let mass = [
+        [156.0 * m, 22.0 * h * m, 54.0 * m, -13.0 * h * m],
+        [
+            22.0 * h * m,
+            4.0 * h * h * m,
+            13.0 * h * m,
+            -3.0 * h * h * m,
+        ],
+        [54.0 * m, 13.0 * h * m, 156.0 * m, -22.0 * h * m],
+        [
+            -13.0 * h * m,
+            -3.0 * h * h * m,
+            -22.0 * h * m,
+            4.0 * h * h * m,
+        ],
+    ];
+    (stiff, mass)
+}
+
+/// The lowest `count` natural frequencies (Hz) of the two-link chain at elbow angle `theta2`
+/// by finite elements (`ne` elements per link), joints locked or free, without gravity.
+///
+/// Coordinates: link 1's transverse displacements and rotations at its nodes (the base node
+/// clamped when joint 1 is locked, pinned with its rotation carrying Jh₁ when free); link 2's
+/// at its nodes, its first node's transverse displacement being link 1's tip displacement
+/// projected on link 2's normal (cos θ₂ times it) and its whole length translating along its
+/// axis by sin θ₂ times it (both links inextensible); link 2's first rotation is link 1's tip
+/// rotation when joint 2 is locked and its own (carrying Jh₂) when free.
+fn fe_frequencies(chain: &Chain, theta2: f64, ne: usize, locked: bool, count: usize) -> Vec<f64> {
+    let [a, b] = [chain.links()[0], chain.links()[1]];
+    let p = chain.payload();
+    // Reduced coordinates: link 1 nodes 0..=ne (v, φ) minus the clamp; link 2 nodes.
+    let mut index = Vec::new(); // (link, node, dof) -> reduced index, built below
+    let mut n = 0;
+    let mut id1 = vec![[usize::MAX; 2]; ne + 1];
+    for (node, ids) in id1.iter_mut().enumerate() {
+        if node == 0 {
+            if !locked {
+                ids[1] = n; // base rotation
+                n += 1;
+            }
+            continue;
+        }
+        *ids = [n, n + 1];
+        n += 2;
+    }
+    let mut id2 = vec![[usize::MAX; 2]; ne + 1];
+    for (node, ids) in id2.iter_mut().enumerate() {
+        if node == 0 {
+            ids[0] = usize::MAX; // dependent on link 1's tip
+            ids[1] = if locked { id1[ne][1] } else { n };
+            if !locked {
+                n += 1;
+            }
+            continue;
+        }
+        *ids = [n, n + 1];
+        n += 2;
+    }
+    index.push(n);
+    let tip1 = id1[ne][0];
+    let (c2, s2) = (theta2.cos(), theta2.sin());
+    let mut kk = DMatrix::<f64>::zeros(n, n);
+    let mut mm = DMatrix::<f64>::zeros(n, n);
+    // Each local dof of an element as a combination of reduced coordinates.
+    let local = |ids: &[[usize; 2]], node: usize, d: usize, second: bool| -> Vec<(usize, f64)> {
+        let i = ids[node][d];
+        if second && node == 0 && d == 0 {
+            vec![(tip1, c2)]
+        } else if i == usize::MAX {
+            vec![]
+        } else {
+            vec![(i, 1.0)]
+        }
+    };
+    for (link, ids, second) in [(a, &id1, false), (b, &id2, true)] {
+        let h = link.length() / ne as f64;
+        let (ke, me) = element(h, link.flexural_rigidity(), link.mass_per_length());
+        for e in 0..ne {
+            let dofs = [
+                local(ids, e, 0, second),
+                local(ids, e, 1, second),
+                local(ids, e + 1, 0, second),
+                local(ids, e + 1, 1, second),
+            ];
+            for r in 0..4 {
+                for c in 0..4 {
+                    for &(i, wi) in &dofs[r] {
+                        for &(j, wj) in &dofs[c] {
+                            kk[(i, j)] += wi * wj * ke[r][c];
+                            mm[(i, j)] += wi * wj * me[r][c];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Lumped bodies: link 2 and the payload translating along link 2's axis, the elbow hub's
+    // mass, the rotors, the payload.
+    mm[(tip1, tip1)] += b.hub_mass() + s2 * s2 * (b.mass() + p.mass);
+    if !locked {
+        mm[(id1[0][1], id1[0][1])] += a.hub_inertia();
+    }
+    mm[(id2[0][1], id2[0][1])] += b.hub_inertia();
+    mm[(id2[ne][0], id2[ne][0])] += p.mass;
+    mm[(id2[ne][1], id2[ne][1])] += p.inertia;
+    // The lowest frequencies of a fine mesh are ill-conditioned in K v = λ M v (the mesh's
+    // highest eigenvalue is 1e11 times the lowest), so solve M v = μ (K + M) v instead: the
+    // wanted λ = 1/μ − 1 are its largest μ, accurate to rounding.
+    let l = (&kk + &mm).cholesky().expect("K + M > 0").l();
+    let x = l.solve_lower_triangular(&mm).unwrap();
+    let c = l.solve_lower_triangular(&x.transpose()).unwrap();
+    let mut ev: Vec<f64> = SymmetricEigen::new((&c + c.transpose()) * 0.5)
+        .eigenvalues
+        .iter()
+        .map(|mu| 1.0 / mu - 1.0)
+        .collect();
+    ev.sort_by(f64::total_cmp);
+    let skip = if locked { 0 } else { 2 };
+    ev.iter()
+        .skip(skip)
+        .take(count)
+        .map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+        .collect()
+}
+
+fn with_modes(chain: &Chain, m: usize) -> Chain {
+    let [a, b] = [chain.links()[0], chain.links()[1]];
+    chain
+        .with_link(0, a.with_modes(m))
+        .unwrap()
+        .with_link(1, b.with_modes(m))
+        .unwrap()
+}
+
+#[test]
+fn the_finite_element_model_converges() {
+    // The reference itself: 40 and 80 elements agree to 1e-7 on the lowest four (measured 6e-8
+    // at most, the fourth free frequency); the Hermite element's eigenvalues converge as h⁴, so
+    // the 80-element error is about 1/15 of that difference, 4e-9 or less.
+    let chain = Chain::two_link_benchmark().unwrap();
+    for locked in [true, false] {
+        let coarse = fe_frequencies(&chain, 0.7, 40, locked, 4);
+        let fine = fe_frequencies(&chain, 0.7, 80, locked, 4);
+        for (c, f) in coarse.iter().zip(&fine) {
+            assert!((c / f - 1.0).abs() < 1e-7, "locked = {locked}: {c} vs {f}");
+        }
+    }
+}
+
+#[test]
+fn locked_and_free_frequencies_converge_to_the_finite_element_models_at_every_elbow_angle() {
+    // The assumed-mode model is a Rayleigh–Ritz approximation: from above (to the reference's
+    // 4e-9), and converging as modes are added. Measured relative errors on the lowest four
+    // against 80 elements, over the four elbow angles: two modes per link, locked within 7.2e-5,
+    // free within 1.1e-4 for the first three but 0.324 for the fourth (two clamped-mass modes
+    // per link cannot represent the fourth free mode); four modes, 7.5e-7 locked and 8.8e-5
+    // free; eight modes, 1.2e-8 locked and 2.8e-7 free.
+    let benchmark = Chain::two_link_benchmark().unwrap();
+    for theta2 in [0.0, 0.7, std::f64::consts::FRAC_PI_2, 2.5] {
+        for locked in [true, false] {
+            let fe = fe_frequencies(&benchmark, theta2, 80, locked, 4);
+            let mut previous = f64::INFINITY;
+            for m in [2, 4, 8] {
+                let f = natural_frequencies(&with_modes(&benchmark, m), &[0.3, theta2]).unwrap();
+                let ours = if locked { &f.locked_hz } else { &f.free_hz };
+                let mut worst = 0.0f64;
+                for (o, e) in ours.iter().zip(&fe) {
+                    assert!(o / e > 1.0 - 1e-8, "Rayleigh–Ritz bound: {o} below {e}");
+                    worst = worst.max(o / e - 1.0);
+                }
+                assert!(
+                    worst <= previous,
+                    "θ₂ = {theta2}, locked = {locked}, m = {m}: error {worst:e} grew from {previous:e}"
+                );
+                previous = worst;
+                let bound = match (m, locked) {
+                    (2, true) => 1e-4,
+                    (2, false) => 0.4,
+                    (4, true) => 1e-6,
+                    (4, false) => 1e-4,
+                    _ => {
+                        if locked {
+                            2e-8
+                        } else {
+                            5e-7
+                        }
+                    }
+                };
+                assert!(
+                    worst < bound,
+                    "θ₂ = {theta2}, locked = {locked}, m = {m}: {ours:?} vs {fe:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn each_links_modes_carry_everything_beyond_it() {
+    // Link 1 carries hub 2 (1 kg, 0.1 kg m²), link 2 (0.1 kg, 0.2·0.5³/3 about the elbow) and
+    // the payload (0.1 kg at 0.5 m, 0.0005 kg m²); link 2 the payload alone.
+    let chain = Chain::two_link_benchmark().unwrap();
+    let (m1, j1) = chain.tip_load(0);
+    assert!((m1 - 1.2).abs() < 1e-15);
+    assert!((j1 - (0.1 + 0.2 * 0.125 / 3.0 + 0.1 * 0.25 + 0.0005)).abs() < 1e-15);
+    assert_eq!(chain.tip_load(1), (0.1, 0.0005));
+    // Link 2's clamped-mass frequencies are those of a clamped beam with the payload: by
+    // finite elements (a one-link chain's locked frequencies are exactly its link's problem).
+    let link2 = Chain::builder()
+        .link(Link::new(0.5, 0.2, 1.0).with_modes(2))
+        .payload(chain.payload())
+        .build()
+        .unwrap();
+    let q = chain.link_modes(1).unwrap();
+    let ours = natural_frequencies(&link2, &[0.0]).unwrap().locked_hz;
+    for (a, b) in q.frequency_hz.iter().zip(&ours) {
+        assert!((a / b - 1.0).abs() < 1e-12, "{a} vs {b}");
+    }
+}
