@@ -38,6 +38,7 @@ macro_rules! say {
 }
 
 mod analysis_cli;
+mod chain_cli;
 mod design_cli;
 mod identify_cli;
 mod sensitivity_cli;
@@ -710,6 +711,13 @@ fn describe(arm: &Arm, id: &Option<Identification>, path: &Option<PathBuf>) {
 
 fn run_modes(path: Option<PathBuf>, modes: Option<u64>, json: bool) -> AnyResult<()> {
     let label = arm_label(&path);
+    if let Some(p) = &path {
+        let text = flexarm::sim::scenario::read(p).map_err(|e| in_file(&label, e))?;
+        if flexarm::sim::scenario::is_chain_text(&text) {
+            let arm = flexarm::sim::scenario::parse_chain(&text, &label)?;
+            return chain_cli::run_chain_modes(p, arm, modes, json);
+        }
+    }
     let (arm, id) = load_arm(&path)?;
     // `--modes` is bounded by its value parser, so it fits a usize.
     let n = match modes {

@@ -5,6 +5,7 @@ mod browser;
 mod cli;
 mod cli_analysis;
 mod cli_animate;
+mod cli_chain;
 mod cli_compare;
 mod cli_compose;
 mod cli_design;

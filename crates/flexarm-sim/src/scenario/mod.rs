@@ -22,12 +22,14 @@
 //! ```
 
 mod build;
+mod chain;
 mod check;
 mod estimation;
 mod file;
 mod parse;
 mod shaping;
 
+pub use chain::{ChainArm, is_chain_text, parse_chain, read_chain};
 pub use estimation::{DEFAULT_OBSERVER_RADIUS, DEFAULT_PROCESS_NOISE};
 pub use file::{
     ArmTable, MAX_DATA_BYTES, MAX_INPUT_BYTES, MAX_TABLE_MODES, parse_arm, read, read_arm,
