@@ -316,6 +316,15 @@ impl Chain {
         }
         .build()
     }
+    /// The same chain with rigid links (no modes): the rigid-body model that the rigid-design
+    /// laws compute torques on.
+    pub fn rigid(&self) -> Self {
+        Self {
+            links: self.links.iter().map(|l| l.with_modes(0)).collect(),
+            payload: self.payload,
+            gravity: self.gravity,
+        }
+    }
     /// Number of links n.
     pub fn len(&self) -> usize {
         self.links.len()

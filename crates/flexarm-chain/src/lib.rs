@@ -35,5 +35,5 @@ mod model;
 pub use chain::{Chain, ChainBuilder, Link, MAX_LINK_MODES, MAX_LINKS, Payload};
 pub use error::ChainError;
 pub use flexarm_modes::{ModeBasis, Scalar};
-pub use linear::{Frequencies, Linearization, linearize, natural_frequencies};
+pub use linear::{Frequencies, Linearization, joint_zero_dynamics, linearize, natural_frequencies};
 pub use model::{ChainTerms, FlexibleChain};

@@ -153,3 +153,65 @@ pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, 
         free_hz: free.into_iter().skip(n).map(hz).collect(),
     })
 }
+
+/// The zero dynamics of joint inversion at rest in the configuration θ: with the joints held on
+/// their reference (θ̈ = 0), the deflections obey B_δδ(q₀) δ̈ + F δ̇ + K δ = 0 linearized at
+/// δ = 0 without gravity, the chain's locked-joint vibration with its modal damping. Returns
+/// the eigenvalues (re, im) (1/s) of [[0, I], [−B_δδ⁻¹K, −B_δδ⁻¹F]], 2Σm_i of them, by
+/// increasing |im|: purely imaginary without damping (marginally stable, as the one-link
+/// arm's, paper §3), in the open left half-plane with it.
+///
+/// # Errors
+/// As [`natural_frequencies`].
+///
+/// ```
+/// use flexarm_chain::{Chain, joint_zero_dynamics};
+/// let chain = Chain::two_link_benchmark()?;
+/// let z = joint_zero_dynamics(&chain, &[0.0, 0.5])?;
+/// assert_eq!(z.len(), 8);
+/// assert!(z.iter().all(|(re, _)| re.abs() < 1e-9));
+/// # Ok::<(), flexarm_chain::ChainError>(())
+/// ```
+pub fn joint_zero_dynamics(chain: &Chain, theta: &[f64]) -> Result<Vec<(f64, f64)>, ChainError> {
+    let model = FlexibleChain::<f64>::new(&chain.with_gravity(0.0)?)?;
+    let n = model.links();
+    if theta.len() != n {
+        return Err(ChainError::DimensionMismatch {
+            what: "theta",
+            expected: n,
+            got: theta.len(),
+        });
+    }
+    let dof = model.dof();
+    let flex = dof - n;
+    let mut q = vec![0.0; dof];
+    q[..n].copy_from_slice(theta);
+    let b = model.inertia(&q)?;
+    let bdd = b.view((n, n), (flex, flex)).into_owned();
+    let mut k = DMatrix::zeros(flex, flex);
+    let mut f = DMatrix::zeros(flex, flex);
+    for (i, l) in model.links.iter().enumerate() {
+        for (j, &kj) in model.stiffness(i).iter().enumerate() {
+            let at = l.offset - n + j;
+            k[(at, at)] = kj;
+            f[(at, at)] = l.damping[j];
+        }
+    }
+    let chol = bdd.cholesky().ok_or(ChainError::NotPositiveDefinite)?;
+    let (bk, bf) = (chol.solve(&k), chol.solve(&f));
+    let mut a = DMatrix::zeros(2 * flex, 2 * flex);
+    for i in 0..flex {
+        a[(i, flex + i)] = 1.0;
+        for j in 0..flex {
+            a[(flex + i, j)] = -bk[(i, j)];
+            a[(flex + i, flex + j)] = -bf[(i, j)];
+        }
+    }
+    let mut ev: Vec<(f64, f64)> = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| (c.re, c.im))
+        .collect();
+    ev.sort_by(|x, y| x.1.abs().total_cmp(&y.1.abs()).then(x.1.total_cmp(&y.1)));
+    Ok(ev)
+}

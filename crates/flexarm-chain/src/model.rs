@@ -74,6 +74,7 @@ pub struct FlexibleChain<T: Scalar> {
     payload_mass: T,
     payload_inertia: T,
     gravity: T,
+    scratch: Scratch<T>,
 }
 
 /// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
@@ -87,17 +88,107 @@ pub struct ChainTerms<T: Scalar> {
 
 /// Running quantities of the sweep from the base: frame angle and rate, a = ∂α/∂q, the joint
 /// position's Jacobian rows and velocity-product acceleration.
-struct Sweep<T> {
+struct Sweep<'w, T> {
     alpha: T,
     alpha_dot: T,
-    a: Vec<T>,
-    jx: Vec<T>,
-    jy: Vec<T>,
+    a: &'w mut [T],
+    jx: &'w mut [T],
+    jy: &'w mut [T],
     rx: T,
     ry: T,
     /// The part of r̈ that does not depend on q̈.
     bx: T,
     by: T,
+}
+
+/// The buffers of one evaluation of the equations, kept between evaluations so that the
+/// right-hand side allocates nothing.
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace<T: Scalar> {
+    a: Vec<T>,
+    jx: Vec<T>,
+    jy: Vec<T>,
+    v: Vec<T>,
+    u: Vec<T>,
+    b: DMatrix<T>,
+    h: DVector<T>,
+}
+
+impl<T: Scalar> Workspace<T> {
+    fn new(n: usize) -> Self {
+        Self {
+            a: vec![T::zero(); n],
+            jx: vec![T::zero(); n],
+            jy: vec![T::zero(); n],
+            v: vec![T::zero(); n],
+            u: vec![T::zero(); n],
+            b: DMatrix::zeros(n, n),
+            h: DVector::zeros(n),
+        }
+    }
+}
+
+/// The model's own workspace for [`FlexibleChain::rhs`] behind a lock, so that the model stays
+/// `Sync`; an evaluation that finds it taken (another thread using the same model) uses a fresh
+/// one. A clone starts with its own.
+struct Scratch<T: Scalar>(std::sync::Mutex<Workspace<T>>);
+
+impl<T: Scalar> Clone for Scratch<T> {
+    fn clone(&self) -> Self {
+        let n = self.0.lock().map_or(0, |w| w.a.len());
+        Self(std::sync::Mutex::new(Workspace::new(n)))
+    }
+}
+
+impl<T: Scalar> std::fmt::Debug for Scratch<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
+/// B ← L with B = L Lᵀ in the lower triangle (B symmetric), in place: false if B is not
+/// numerically positive definite. Written here because nalgebra's Cholesky consumes its matrix
+/// and the right-hand side must not allocate.
+fn cholesky_in_place<T: Scalar>(b: &mut DMatrix<T>) -> bool {
+    let n = b.nrows();
+    for j in 0..n {
+        let mut d = b[(j, j)];
+        for k in 0..j {
+            d -= b[(j, k)] * b[(j, k)];
+        }
+        if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
+            return false;
+        }
+        let d = d.sqrt();
+        b[(j, j)] = d;
+        for i in j + 1..n {
+            let mut v = b[(i, j)];
+            for k in 0..j {
+                v -= b[(i, k)] * b[(j, k)];
+            }
+            b[(i, j)] = v / d;
+        }
+    }
+    true
+}
+
+/// x ← (L Lᵀ)⁻¹ x for the factor of [`cholesky_in_place`].
+fn cholesky_solve<T: Scalar>(l: &DMatrix<T>, x: &mut [T]) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut v = x[i];
+        for k in 0..i {
+            v -= l[(i, k)] * x[k];
+        }
+        x[i] = v / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut v = x[i];
+        for k in i + 1..n {
+            v -= l[(k, i)] * x[k];
+        }
+        x[i] = v / l[(i, i)];
+    }
 }
 
 fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
@@ -171,6 +262,7 @@ impl<T: Scalar> FlexibleChain<T> {
             payload_mass: cast(chain.payload().mass),
             payload_inertia: cast(chain.payload().inertia),
             gravity: cast(chain.gravity()),
+            scratch: Scratch(std::sync::Mutex::new(Workspace::new(chain.dof()))),
         })
     }
 
@@ -219,13 +311,11 @@ impl<T: Scalar> FlexibleChain<T> {
     pub fn terms(&self, q: &[T], qdot: &[T]) -> Result<ChainTerms<T>, ChainError> {
         self.check_len("q", q)?;
         self.check_len("qdot", qdot)?;
-        let n = self.dof;
-        let mut b = DMatrix::zeros(n, n);
-        let mut h = DVector::zeros(n);
-        self.sweep(q, qdot, Some(&mut b), &mut h);
+        let mut ws = Workspace::new(self.dof);
+        self.sweep(&mut ws, q, qdot, true);
         Ok(ChainTerms {
-            inertia: b,
-            bias: h,
+            inertia: ws.b,
+            bias: ws.h,
         })
     }
 
@@ -251,13 +341,39 @@ impl<T: Scalar> FlexibleChain<T> {
                 got: tau.len(),
             });
         }
-        let ChainTerms { inertia, mut bias } = self.terms(q, qdot)?;
-        bias.neg_mut();
-        for (b, &t) in bias.iter_mut().zip(tau) {
-            *b += t;
+        self.check_len("q", q)?;
+        self.check_len("qdot", qdot)?;
+        let mut ws = Workspace::new(self.dof);
+        let mut out = DVector::zeros(self.dof);
+        if self.accelerations_in(&mut ws, q, qdot, tau, out.as_mut_slice()) {
+            Ok(out)
+        } else {
+            Err(ChainError::NotPositiveDefinite)
         }
-        let chol = inertia.cholesky().ok_or(ChainError::NotPositiveDefinite)?;
-        Ok(chol.solve(&bias))
+    }
+
+    /// q̈ into `out` with the buffers of `ws` (sizes checked by the callers); false if B is not
+    /// positive definite.
+    fn accelerations_in(
+        &self,
+        ws: &mut Workspace<T>,
+        q: &[T],
+        qdot: &[T],
+        tau: &[T],
+        out: &mut [T],
+    ) -> bool {
+        self.sweep(ws, q, qdot, true);
+        for (o, &h) in out.iter_mut().zip(ws.h.iter()) {
+            *o = -h;
+        }
+        for (o, &t) in out.iter_mut().zip(tau) {
+            *o += t;
+        }
+        if !cholesky_in_place(&mut ws.b) {
+            return false;
+        }
+        cholesky_solve(&ws.b, out);
+        true
     }
 
     /// ẋ = (q̇, q̈) for the state x = (q, q̇) and joint torques τ (n entries). A state at which
@@ -280,10 +396,14 @@ impl<T: Scalar> FlexibleChain<T> {
             self.links.len()
         );
         let (q, qd) = x.split_at(n);
-        dx[..n].copy_from_slice(qd);
-        match self.accelerations(q, qd, tau) {
-            Ok(a) => dx[n..].copy_from_slice(a.as_slice()),
-            Err(_) => dx[n..].fill(cast(f64::NAN)),
+        let (dq, dqd) = dx.split_at_mut(n);
+        dq.copy_from_slice(qd);
+        let ok = match self.scratch.0.try_lock() {
+            Ok(mut ws) => self.accelerations_in(&mut ws, q, qd, tau, dqd),
+            Err(_) => self.accelerations_in(&mut Workspace::new(n), q, qd, tau, dqd),
+        };
+        if !ok {
+            dqd.fill(cast(f64::NAN));
         }
     }
 
@@ -392,18 +512,33 @@ impl<T: Scalar> FlexibleChain<T> {
         Ok(points[points.len() - 1])
     }
 
-    /// The one sweep from the base: adds B (when asked) and h into the zeroed outputs.
-    fn sweep(&self, q: &[T], qd: &[T], mut b: Option<&mut DMatrix<T>>, h: &mut DVector<T>) {
+    /// The one sweep from the base: B (when asked) into `ws.b` and h into `ws.h`.
+    fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T], with_b: bool) {
         let n = self.dof;
         let zero = T::zero();
         let two: T = cast(2.0);
         let g = self.gravity;
+        for v in [&mut ws.a, &mut ws.jx, &mut ws.jy] {
+            v.fill(zero);
+        }
+        ws.b.fill(zero);
+        ws.h.fill(zero);
+        let Workspace {
+            a,
+            jx,
+            jy,
+            v,
+            u,
+            b,
+            h,
+        } = ws;
+        let mut b = with_b.then_some(b);
         let mut s = Sweep {
             alpha: zero,
             alpha_dot: zero,
-            a: vec![zero; n],
-            jx: vec![zero; n],
-            jy: vec![zero; n],
+            a,
+            jx,
+            jy,
             rx: zero,
             ry: zero,
             bx: zero,
@@ -421,7 +556,7 @@ impl<T: Scalar> FlexibleChain<T> {
             let ad = s.alpha_dot;
             // Hub i: its rotor turns with the link's frame; its mass sits at r_i.
             if let Some(b) = b.as_deref_mut() {
-                add_outer(b, l.hub_inertia, &s.a, &s.a);
+                add_outer(b, l.hub_inertia, s.a, s.a);
             }
             if l.hub_mass != zero {
                 point_mass(b.as_deref_mut(), h, l.hub_mass, &s, g);
@@ -434,9 +569,11 @@ impl<T: Scalar> FlexibleChain<T> {
             let (px, py) = (l.first * nx - ws * ex, l.first * ny - ws * ey);
             if let Some(b) = b.as_deref_mut() {
                 // v = J_rᵀ p, u = J_rᵀ n.
-                let v: Vec<T> = (0..n).map(|j| s.jx[j] * px + s.jy[j] * py).collect();
-                let u: Vec<T> = (0..n).map(|j| s.jx[j] * nx + s.jy[j] * ny).collect();
-                add_sym(b, T::one(), &v, &s.a);
+                for j in 0..n {
+                    v[j] = s.jx[j] * px + s.jy[j] * py;
+                    u[j] = s.jx[j] * nx + s.jy[j] * ny;
+                }
+                add_sym(b, T::one(), v, s.a);
                 for k in 0..m {
                     for j in 0..n {
                         let x = u[j] * l.sigma0[k] + s.a[j] * l.sigma1[k];
@@ -447,7 +584,7 @@ impl<T: Scalar> FlexibleChain<T> {
                         b[(off + k, off + k2)] += l.mass_phi[k * m + k2];
                     }
                 }
-                add_outer(b, l.second, &s.a, &s.a);
+                add_outer(b, l.second, s.a, s.a);
             }
             // Velocity-product terms: the distributed part of ∫Jᵀ(J̇q̇) dm (the link's own
             // α̇²∫ρA w² terms cancel against the omitted energy term, see the type's docs).
@@ -489,7 +626,7 @@ impl<T: Scalar> FlexibleChain<T> {
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame.
         if let Some(b) = b.as_deref_mut() {
-            add_outer(b, self.payload_inertia, &s.a, &s.a);
+            add_outer(b, self.payload_inertia, s.a, s.a);
         }
         point_mass(b, h, self.payload_mass, &s, g);
     }
@@ -522,17 +659,62 @@ fn point_mass<T: Scalar>(
     b: Option<&mut DMatrix<T>>,
     h: &mut DVector<T>,
     mass: T,
-    s: &Sweep<T>,
+    s: &Sweep<'_, T>,
     g: T,
 ) {
     if mass == T::zero() {
         return;
     }
     if let Some(b) = b {
-        add_outer(b, mass, &s.jx, &s.jx);
-        add_outer(b, mass, &s.jy, &s.jy);
+        add_outer(b, mass, s.jx, s.jx);
+        add_outer(b, mass, s.jy, s.jy);
     }
     for j in 0..h.len() {
         h[j] += mass * (s.jx[j] * s.bx + s.jy[j] * (s.by + g));
+    }
+}
+
+/// The chain as a plant with n inputs, the joint torques: ẋ = [`FlexibleChain::rhs`] (no
+/// allocation after the first call; the time t does not enter).
+impl<T: Scalar> flexarm_dynamics::MultiPlant<T> for FlexibleChain<T> {
+    fn state_dim(&self) -> usize {
+        2 * self.dof
+    }
+    fn inputs(&self) -> usize {
+        self.links.len()
+    }
+    /// # Panics
+    /// As [`FlexibleChain::rhs`].
+    #[track_caller]
+    fn rhs_inputs(&self, _t: T, x: &[T], u: &[T], dx: &mut [T]) {
+        self.rhs(x, u, dx);
+    }
+    fn kinematics(&self) -> Option<&dyn flexarm_dynamics::ChainKinematics<T>> {
+        Some(self)
+    }
+}
+
+/// The chain's kinematics for the simulator's record.
+impl<T: Scalar> flexarm_dynamics::ChainKinematics<T> for FlexibleChain<T> {
+    fn link_lengths(&self) -> Vec<f64> {
+        self.chain.links().iter().map(|l| l.length()).collect()
+    }
+    /// # Panics
+    /// If `x` does not have 2N entries.
+    #[track_caller]
+    fn joint_positions(&self, x: &[T]) -> Vec<[T; 2]> {
+        assert_eq!(x.len(), 2 * self.dof, "a state of the chain");
+        self.joint_positions(&x[..self.dof])
+            .expect("q has N entries")
+    }
+    /// # Panics
+    /// If `x` does not have 2N entries.
+    #[track_caller]
+    fn tip_deflections(&self, x: &[T]) -> Vec<T> {
+        assert_eq!(x.len(), 2 * self.dof, "a state of the chain");
+        self.links
+            .iter()
+            .map(|l| dot(&l.tip_value, &x[l.offset..l.offset + l.tip_value.len()]))
+            .collect()
     }
 }

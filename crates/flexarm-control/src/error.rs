@@ -72,6 +72,9 @@ pub enum ControlError {
     /// An error of the dynamics model.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// An error of a chain's model (`flexarm-chain`).
+    #[error(transparent)]
+    Chain(#[from] flexarm_chain::ChainError),
 }
 
 /// A beam error reaches control code through the dynamics layer that owns the modes

@@ -8,6 +8,9 @@
 //! * The laws of the paper: [`Pd`], [`PdFeedforward`] (rigid-model design, §5),
 //!   [`JointInversion`] closed loop (§3.2) and open loop with the [`DeflectionGenerator`]
 //!   (§3.1), and [`PointInversion`] for y(η) (§4).
+//! * Several joints (planar chains, `flexarm-chain`): [`JointTrajectory`] ([`JointCycloidal`]),
+//!   [`MultiController`], and the laws [`ChainPd`] (with gravity compensation),
+//!   [`ChainPdFeedforward`] (the rigid chain's computed torque) and [`ChainJointInversion`].
 //!
 //! The controller's model and the simulated plant are separate values: a law holds the
 //! constants of its own [`flexarm_dynamics::FlexibleArm`].
@@ -25,18 +28,22 @@
 
 #![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
+mod chain_laws;
 mod controller;
 mod error;
 mod generator;
 mod inversion;
+mod joints;
 pub mod shaping;
 pub mod stable;
 mod trajectory;
 
+pub use chain_laws::{ChainJointInversion, ChainPd, ChainPdFeedforward};
 pub use controller::{Controller, Gains, Pd, PdFeedforward};
 pub use error::ControlError;
 pub use generator::DeflectionGenerator;
 pub use inversion::{InversionOptions, JointInversion, PointInversion};
+pub use joints::{JointCycloidal, JointReference, JointTrajectory, MultiController, OneJoint};
 pub use shaping::{Shaped, Shaper, ShaperKind};
 pub use stable::{StableInversion, StableOptions};
 pub use trajectory::{Cycloidal, Reference, RestToRest, Trajectory};

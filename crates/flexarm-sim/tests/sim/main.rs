@@ -1,6 +1,7 @@
 //! Every integration test of `flexarm-sim` in one binary: one link instead of one per file
 //! (`cargo test -p flexarm-sim --test sim NAME` runs the tests whose path contains NAME).
 
+mod chain;
 mod common;
 mod compose;
 mod csv;

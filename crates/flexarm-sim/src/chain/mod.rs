@@ -1,0 +1,331 @@
+//! Sampled-data simulation of plants with several inputs: planar chains of flexible links
+//! (`flexarm-chain`) under laws with n joint torques.
+//!
+//! The loop is the one-link simulator's (docs/ARCHITECTURE.md, §Flow): at every t_k = k·T_s
+//! the law computes the torques u_k from the state and the joints' reference, the sample is
+//! recorded, and the plant is integrated over [t_k, t_{k+1}] with u ≡ u_k by any
+//! [`Integrator`] (the built-in RK4, Dormand–Prince 5(4) and Dop853, or a user's), split at the
+//! plant's breakpoints. The integrators see the plant with its n torques held as a one-input
+//! plant whose input they never read ([`Held`] of a held-torques adapter), so every
+//! integrator of the crate runs chains unchanged.
+
+mod record;
+
+pub use record::{
+    ChainMetrics, ChainRecord, chain_csv, chain_state_names, chain_summary_json, write_chain_run,
+};
+
+use crate::integrator::{Held, Integrator, Segment};
+use crate::{Dop853, Dopri5, Rk4, Settings, SimError, Solver, Stats, Termination};
+use flexarm_control::{JointReference, JointTrajectory, MultiController};
+use flexarm_dynamics::{MultiPlant, Plant, Scalar, cast, to_f64};
+use std::cell::Cell;
+
+/// The plant with its n inputs held at `u` over a hold interval, as the one-input plant the
+/// integrators advance (its own input is never read).
+struct HeldInputs<'a, T: Scalar> {
+    plant: &'a dyn MultiPlant<T>,
+    u: &'a [T],
+}
+
+impl<T: Scalar> Plant<T> for HeldInputs<'_, T> {
+    fn state_dim(&self) -> usize {
+        self.plant.state_dim()
+    }
+    fn rhs(&self, t: T, x: &[T], _u: T, dx: &mut [T]) {
+        self.plant.rhs_inputs(t, x, self.u, dx);
+    }
+    fn breakpoints(&self) -> &[f64] {
+        self.plant.breakpoints()
+    }
+    fn enter_segment(&self, t: f64) {
+        self.plant.enter_segment(t);
+    }
+}
+
+/// A run of a plant with several inputs: its record, work counters and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSimulation<T: Scalar = f64> {
+    /// Everything recorded at the sample instants.
+    pub record: ChainRecord<T>,
+    /// Work counters.
+    pub stats: Stats,
+    /// End of the reference motion (s), for the "after T" metrics.
+    pub trajectory_end: Option<f64>,
+    /// How the run ended (as for one link: completed, diverged, solver failed, budget).
+    pub termination: Termination,
+    /// The built-in integrator, `None` for a user's.
+    pub solver: Option<Solver>,
+}
+
+impl ChainSimulation<f64> {
+    /// The metrics of the run ([`ChainMetrics`], over the recorded samples).
+    pub fn metrics(&self) -> ChainMetrics {
+        ChainMetrics::of(&self.record, self.trajectory_end)
+    }
+}
+
+impl<T: Scalar> ChainSimulation<T> {
+    /// Starts building a run of `plant` under `controller` tracking `trajectory`.
+    ///
+    /// ```
+    /// use flexarm_chain::{Chain, FlexibleChain};
+    /// use flexarm_control::{ChainJointInversion, Gains, JointCycloidal};
+    /// use flexarm_sim::Settings;
+    /// use flexarm_sim::chain::ChainSimulation;
+    /// let model = FlexibleChain::<f64>::new(&Chain::two_link_benchmark()?)?;
+    /// let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+    /// let motion = JointCycloidal::new(&[0.0, 0.0], &[1.0, 1.0], 2.0)?;
+    /// let sim = ChainSimulation::builder(&model, &mut law, &motion)
+    ///     .settings(Settings { duration: 0.5, ..Settings::default() })
+    ///     .run()?;
+    /// assert!(sim.termination.is_completed());
+    /// assert!(sim.metrics().max_joint_error_deg < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn builder<'a>(
+        plant: &'a dyn MultiPlant<T>,
+        controller: &'a mut dyn MultiController<T>,
+        trajectory: &'a dyn JointTrajectory<T>,
+    ) -> ChainSimulationBuilder<'a, T> {
+        ChainSimulationBuilder {
+            plant,
+            controller,
+            trajectory,
+            initial_state: None,
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// A run being set up ([`ChainSimulation::builder`]).
+pub struct ChainSimulationBuilder<'a, T: Scalar> {
+    plant: &'a dyn MultiPlant<T>,
+    controller: &'a mut dyn MultiController<T>,
+    trajectory: &'a dyn JointTrajectory<T>,
+    initial_state: Option<Vec<T>>,
+    settings: Settings,
+}
+
+impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
+    /// The state at t = 0 (default: at rest with every joint on its reference θ_d(0), when the
+    /// plant has [`MultiPlant::kinematics`]; the zero state otherwise).
+    pub fn initial_state(mut self, x0: &[T]) -> Self {
+        self.initial_state = Some(x0.to_vec());
+        self
+    }
+    /// Duration, sample time, solver, bounds ([`Settings`]; `max_tip_deflection_ratio` bounds
+    /// every link's tip deflection relative to its length).
+    pub fn settings(mut self, settings: Settings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Runs with the integrator of [`Settings::solver`]: RK4, Dopri5 or Dop853 (f64);
+    /// [`Solver::Auto`] is Dopri5 at rtol 1e-9, atol 1e-12.
+    ///
+    /// # Errors
+    /// As [`ChainSimulationBuilder::run_with`], and [`SimError::SolverNotApplicable`] for the
+    /// exponential integrator (one link only), [`SimError::UnsupportedSolver`] for Dop853 in
+    /// another scalar than f64.
+    pub fn run(self) -> Result<ChainSimulation<T>, SimError> {
+        let is_f64 = std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>();
+        match self.settings.solver {
+            Solver::Rk4 { substeps } => self.run_with(&mut Rk4::new(substeps)?),
+            Solver::Dopri5 { rtol, atol } => self.run_with(&mut Dopri5::new(rtol, atol)?),
+            Solver::Dop853 { .. } if !is_f64 => Err(SimError::UnsupportedSolver {
+                solver: "dop853",
+                scalar: std::any::type_name::<T>(),
+            }),
+            Solver::Dop853 { rtol, atol } => self.run_with(&mut Dop853::new(rtol, atol)?),
+            Solver::Exponential { .. } => Err(SimError::SolverNotApplicable {
+                solver: "exponential",
+                reason: "it propagates a one-link arm's modal part; a chain's is configuration-dependent",
+            }),
+            Solver::Auto => self.run_with(&mut Dopri5::new(1e-9, 1e-12)?),
+        }
+    }
+
+    /// Runs with `integrator` between the samples ([`Settings::solver`] ignored).
+    ///
+    /// # Errors
+    /// Only for a run that cannot start: [`SimError::InvalidSetting`] and [`SimError::Budget`]
+    /// for the settings, [`SimError::DimensionMismatch`] when the law's state size, the
+    /// reference's joints or x₀ do not fit the plant, [`SimError::InvalidInitialState`] for a
+    /// non-finite x₀. A run that starts is `Ok` however it ends ([`ChainSimulation::termination`]).
+    pub fn run_with<I: Integrator<T> + ?Sized>(
+        mut self,
+        integrator: &mut I,
+    ) -> Result<ChainSimulation<T>, SimError> {
+        let plant = self.plant;
+        let (ns, nu) = (plant.state_dim(), plant.inputs());
+        let settings = self.settings;
+        settings.validate_for(ns)?;
+        for (wanted, got) in [
+            (self.controller.state_dim(), ns),
+            (Some(self.trajectory.joints()), nu),
+        ] {
+            if let Some(w) = wanted
+                && w != got
+            {
+                return Err(SimError::DimensionMismatch {
+                    controller: w,
+                    plant: got,
+                });
+            }
+        }
+        let kin = plant.kinematics();
+        let lengths = kin.map(|k| k.link_lengths()).unwrap_or_default();
+        let mut r = JointReference::zeros(nu);
+        self.trajectory.sample_joints(T::zero(), &mut r);
+        let mut x = match self.initial_state.take() {
+            Some(x0) => {
+                if x0.len() != ns {
+                    return Err(SimError::DimensionMismatch {
+                        controller: x0.len(),
+                        plant: ns,
+                    });
+                }
+                if let Some((index, v)) = x0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(SimError::InvalidInitialState {
+                        index,
+                        value: to_f64(*v),
+                        reason: "must be finite",
+                    });
+                }
+                x0
+            }
+            None => {
+                let mut x0 = vec![T::zero(); ns];
+                if kin.is_some() {
+                    x0[..nu].copy_from_slice(&r.theta);
+                }
+                x0
+            }
+        };
+        let periods = settings.periods();
+        let (ts, every) = (settings.sample_time, settings.record_every);
+        let budget = settings.rhs_budget(ns);
+        self.controller.reset();
+        integrator.reset();
+        let mut sim = ChainSimulation {
+            record: ChainRecord::new(ns, nu, lengths.clone(), periods / every + 2),
+            stats: Stats::default(),
+            trajectory_end: self.trajectory.duration(),
+            termination: Termination::Completed,
+            solver: integrator.solver(),
+        };
+        let evals = Cell::new(0u64);
+        let breakpoints = plant.breakpoints().to_vec();
+        let mut u = vec![T::zero(); nu];
+        for k in 0..=periods {
+            let t = k as f64 * ts;
+            self.trajectory.sample_joints(cast(t), &mut r);
+            self.controller.torques(cast(t), &x, &r, &mut u);
+            sim.stats.samples += 1;
+            let finite = u.iter().all(|v| v.is_finite());
+            if k % every == 0 || k == periods || !finite {
+                sim.record
+                    .push(t, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+            }
+            if !finite {
+                let bad = u.iter().find(|v| !v.is_finite()).copied().unwrap_or(u[0]);
+                sim.termination = Termination::Diverged {
+                    time: t,
+                    reason: format!("non-finite torque u = {}", to_f64(bad)),
+                };
+                break;
+            }
+            if k == periods {
+                break;
+            }
+            let t1 = (k + 1) as f64 * ts;
+            let adapter = HeldInputs { plant, u: &u };
+            let held = Held::new(&adapter, T::zero(), ts, &evals);
+            let mut a = t;
+            let mut step = Ok(());
+            for &bp in breakpoints
+                .iter()
+                .filter(|&&bp| bp > t && bp < t1)
+                .chain(std::iter::once(&t1))
+            {
+                plant.enter_segment(a);
+                let segment = Segment {
+                    start: a,
+                    end: bp,
+                    whole: a == t && bp == t1,
+                };
+                step = integrator
+                    .restart(&held, a, &x)
+                    .and_then(|()| integrator.advance(&held, &mut x, segment, &mut sim.stats));
+                if step.is_err() {
+                    break;
+                }
+                a = bp;
+            }
+            if let Err(reason) = step {
+                sim.termination = Termination::SolverFailed { time: t, reason };
+                break;
+            }
+            if let Some(reason) = check_state(&x, &settings, kin, &lengths) {
+                if x.iter().all(|v| v.is_finite()) {
+                    self.trajectory.sample_joints(cast(t1), &mut r);
+                    self.controller.torques(cast(t1), &x, &r, &mut u);
+                    sim.stats.samples += 1;
+                    sim.record
+                        .push(t1, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+                }
+                sim.termination = Termination::Diverged { time: t1, reason };
+                break;
+            }
+            if evals.get() > budget {
+                self.trajectory.sample_joints(cast(t1), &mut r);
+                self.controller.torques(cast(t1), &x, &r, &mut u);
+                sim.stats.samples += 1;
+                sim.record
+                    .push(t1, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+                sim.termination = Termination::BudgetExceeded {
+                    time: t1,
+                    limit: budget,
+                };
+                break;
+            }
+        }
+        sim.stats.rhs_evaluations = evals.get();
+        Ok(sim)
+    }
+}
+
+/// Why the state x ends a run as diverged, if it does: not finite, a norm above
+/// [`Settings::max_state_norm`], or a link's tip deflection beyond
+/// [`Settings::max_tip_deflection_ratio`] times its length.
+fn check_state<T: Scalar>(
+    x: &[T],
+    settings: &Settings,
+    kin: Option<&dyn flexarm_dynamics::ChainKinematics<T>>,
+    lengths: &[f64],
+) -> Option<String> {
+    let norm = x.iter().map(|v| to_f64(*v).powi(2)).sum::<f64>().sqrt();
+    if !norm.is_finite() || x.iter().any(|v| !v.is_finite()) {
+        return Some("non-finite state".into());
+    }
+    if norm > settings.max_state_norm {
+        return Some(format!(
+            "state norm {norm:e} exceeds {:e}",
+            settings.max_state_norm
+        ));
+    }
+    if let Some(k) = kin {
+        for (i, (w, l)) in k.tip_deflections(x).iter().zip(lengths).enumerate() {
+            let w = to_f64(*w);
+            if w.abs() > settings.max_tip_deflection_ratio * l {
+                return Some(format!(
+                    "tip deflection of link {} {w:e} exceeds {} x its length",
+                    i + 1,
+                    settings.max_tip_deflection_ratio
+                ));
+            }
+        }
+    }
+    None
+}

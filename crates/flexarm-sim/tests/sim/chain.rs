@@ -1,0 +1,209 @@
+//! Chains in the simulator: a one-link chain under the chain laws is the one-link arm under the
+//! one-link laws; joint inversion tracks two joints to the sample-and-hold error; the joint PD's
+//! sampled rate loop at the elbow is stable exactly below the bound its effective inertia
+//! gives; the zero dynamics of joint inversion are the locked chain's.
+
+use flexarm_chain::{
+    Chain, FlexibleChain, Link, Payload, joint_zero_dynamics, natural_frequencies,
+};
+use flexarm_control::{
+    ChainJointInversion, ChainPd, ChainPdFeedforward, Controller, Cycloidal, Gains,
+    InversionOptions, JointCycloidal, JointInversion, JointReference, MultiController, Pd,
+    PdFeedforward,
+};
+use flexarm_dynamics::{Arm, FlexibleArm};
+use flexarm_sim::chain::ChainSimulation;
+use flexarm_sim::{Settings, Simulation, Solver};
+
+/// The paper's benchmark arm (undamped, two modes) and the same arm as a one-link chain.
+fn one_link() -> (FlexibleArm<f64>, Chain) {
+    let arm = Arm::de_luca_siciliano_1989().unwrap();
+    let b = arm.beam();
+    let chain = Chain::builder()
+        .link(
+            Link::new(b.length(), b.mass_per_length(), b.flexural_rigidity())
+                .with_hub_inertia(arm.hub_inertia()),
+        )
+        .payload(Payload {
+            mass: b.payload_mass(),
+            inertia: b.payload_inertia(),
+        })
+        .build()
+        .unwrap();
+    (FlexibleArm::new(&arm).unwrap(), chain)
+}
+
+/// A one-link law and its chain counterpart.
+type LawPair = (Box<dyn Controller<f64>>, Box<dyn MultiController<f64>>);
+
+#[test]
+fn a_one_link_chains_laws_are_the_one_link_laws() {
+    let (arm, chain) = one_link();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let g = Gains::de_luca_siciliano_1989();
+    let mut pairs: Vec<LawPair> = vec![
+        (
+            Box::new(Pd::new(&arm, g)),
+            Box::new(ChainPd::new(&chain, g).unwrap()),
+        ),
+        (
+            Box::new(PdFeedforward::new(&arm, g)),
+            Box::new(ChainPdFeedforward::new(&chain, g).unwrap()),
+        ),
+        (
+            Box::new(JointInversion::closed_loop(&arm, g, InversionOptions::default()).unwrap()),
+            Box::new(ChainJointInversion::new(model, g)),
+        ),
+    ];
+    let reference = Cycloidal::de_luca_siciliano_1989();
+    for (one, many) in pairs.iter_mut() {
+        for (t, x) in [
+            (0.3, [0.01, 2e-3, -1e-3, 0.5, 0.02, -0.1]),
+            (1.1, [0.9, -5e-3, 4e-4, 1.2, -0.3, 0.2]),
+        ] {
+            let r = reference.sample(t);
+            let mut jr = JointReference::zeros(1);
+            (jr.theta[0], jr.theta_dot[0], jr.theta_ddot[0]) = (r.y, r.y_dot, r.y_ddot);
+            let u1 = one.torque(t, &x, &r);
+            let mut u = [0.0];
+            many.torques(t, &x, &jr, &mut u);
+            assert!(
+                (u[0] - u1).abs() < 1e-11 * u1.abs().max(1.0),
+                "{} vs {u1}",
+                u[0]
+            );
+        }
+    }
+}
+
+use flexarm_control::Trajectory as _;
+
+#[test]
+fn a_one_link_chain_runs_as_the_one_link_arm_in_the_simulator() {
+    // The same law, plant and integrator through the two loops: the records agree to rounding.
+    let (arm, chain) = one_link();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let g = Gains::de_luca_siciliano_1989();
+    let settings = Settings {
+        duration: 3.0,
+        solver: Solver::Rk4 { substeps: 4 },
+        ..Settings::default()
+    };
+    let reference = Cycloidal::de_luca_siciliano_1989();
+    let mut law = JointInversion::closed_loop(&arm, g, InversionOptions::default()).unwrap();
+    let one = Simulation::builder(&arm, &mut law, &reference)
+        .settings(settings)
+        .run()
+        .unwrap();
+    let motion = JointCycloidal::new(&[0.0], &[std::f64::consts::FRAC_PI_2], 2.0).unwrap();
+    let mut chain_law = ChainJointInversion::new(model.clone(), g);
+    let many = ChainSimulation::builder(&model, &mut chain_law, &motion)
+        .settings(settings)
+        .run()
+        .unwrap();
+    assert_eq!(one.record.len(), many.record.len());
+    let mut worst = 0.0f64;
+    for k in 0..one.record.len() {
+        let (a, b) = (one.record.state_at(k).unwrap(), many.record.state(k));
+        for (x, y) in a.iter().zip(b) {
+            worst = worst.max((x - y).abs());
+        }
+        worst = worst.max((one.record.torque[k] - many.record.torque(k)[0]).abs());
+    }
+    assert!(worst < 1e-10, "largest difference {worst:e}");
+    // The tip: the one-link record's tip_x is the chain's tip x.
+    let k = one.record.len() - 1;
+    assert!((one.record.tip_x[k] - many.record.tip[k][0]).abs() < 1e-10);
+}
+
+/// The two-link benchmark, both joints 0 → 90° in 2 s under joint inversion at sample time
+/// `ts`: the largest joint error (deg) over 2.5 s.
+fn joint_inversion_error(ts: f64) -> f64 {
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[std::f64::consts::FRAC_PI_2; 2], 2.0).unwrap();
+    let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+    let sim = ChainSimulation::builder(&model, &mut law, &motion)
+        .settings(Settings {
+            duration: 2.5,
+            sample_time: ts,
+            ..Settings::default()
+        })
+        .run()
+        .unwrap();
+    assert!(sim.termination.is_completed(), "{:?}", sim.termination);
+    sim.metrics().max_joint_error_deg
+}
+
+#[test]
+fn joint_inversion_tracks_both_joints_to_the_sample_and_hold_error() {
+    // The law makes θ̈ = a exactly at the sample instants; the torque held over a sample lags
+    // the one the state needs by O(T_s), so the joint error is first order in T_s (measured:
+    // 0.899°, 0.453°, 0.227°, 0.114°, 0.057°, 0.028° from 2 ms to 62.5 µs, halving each time).
+    let (coarse, fine) = (joint_inversion_error(1e-3), joint_inversion_error(2.5e-4));
+    let ratio = coarse / fine;
+    assert!(
+        (3.6..4.4).contains(&ratio),
+        "joint error {coarse:e}° at 1 ms, {fine:e}° at 0.25 ms (ratio {ratio}, first order: 4)"
+    );
+}
+
+#[test]
+fn the_elbow_pd_is_stable_exactly_below_its_rate_loops_bound() {
+    // Joint PD scaled by the rigid chain's inertia B̂₂₂ acts at the elbow on the instantaneous
+    // inertia 1/(B⁻¹)₂₂ (the elbow's reaction turns link 1's tip, which carries almost none):
+    // the sampled rate loop is stable for T_s < 2 (B⁻¹)₂₂⁻¹ / (k_v B̂₂₂).
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let g = Gains::de_luca_siciliano_1989();
+    let b = model.inertia(&[0.0; 6]).unwrap();
+    let j_eff = 1.0 / b.clone().try_inverse().unwrap()[(1, 1)];
+    let scale = ChainPd::<f64>::new(&chain, g).unwrap().scale()[1];
+    let bound = 2.0 * j_eff / (g.kv() * scale);
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[std::f64::consts::FRAC_PI_2; 2], 2.0).unwrap();
+    let run = |ts: f64| {
+        let mut law = ChainPd::new(&chain, g).unwrap();
+        ChainSimulation::builder(&model, &mut law, &motion)
+            .settings(Settings {
+                duration: 0.3,
+                sample_time: ts,
+                ..Settings::default()
+            })
+            .run()
+            .unwrap()
+            .termination
+    };
+    assert!(run(0.8 * bound).is_completed(), "T_s = 0.8 × {bound:e} s");
+    assert!(run(1.25 * bound).is_failure(), "T_s = 1.25 × {bound:e} s");
+    // The bound is far below a millisecond: 35 µs for the benchmark.
+    assert!(bound < 5e-5, "{bound:e}");
+}
+
+#[test]
+fn joint_inversions_zero_dynamics_are_the_locked_chains_vibration() {
+    let chain = Chain::two_link_benchmark().unwrap();
+    for theta2 in [0.0, 1.0, 2.5] {
+        let z = joint_zero_dynamics(&chain, &[0.0, theta2]).unwrap();
+        let f = natural_frequencies(&chain, &[0.0, theta2])
+            .unwrap()
+            .locked_hz;
+        let mut imag: Vec<f64> = z
+            .iter()
+            .filter(|(_, im)| *im > 0.0)
+            .map(|(_, im)| im / (2.0 * std::f64::consts::PI))
+            .collect();
+        imag.sort_by(f64::total_cmp);
+        for (a, b) in imag.iter().zip(&f) {
+            assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+        }
+        assert!(z.iter().all(|(re, _)| re.abs() < 1e-9));
+    }
+    // With modal damping every zero moves into the left half-plane.
+    let damped = chain
+        .with_link(0, chain.links()[0].with_modal_damping(0.2))
+        .unwrap()
+        .with_link(1, chain.links()[1].with_modal_damping(0.2))
+        .unwrap();
+    let z = joint_zero_dynamics(&damped, &[0.0, 1.0]).unwrap();
+    assert!(z.iter().all(|(re, _)| *re < 0.0), "{z:?}");
+}
