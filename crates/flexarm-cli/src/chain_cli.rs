@@ -1,9 +1,10 @@
-//! `flexarm modes --arm CHAIN.toml`: each link's clamped-mass problem and the natural
-//! frequencies of the linearized chain at its initial configuration.
+//! Chain files on the command line: `flexarm modes --arm CHAIN.toml` (each link's clamped-mass
+//! problem and the natural frequencies of the linearized chain at its initial configuration)
+//! and `flexarm run CHAIN.toml` (the run directory of a chain).
 
 use super::{AnyResult, in_file};
 use flexarm::chain::{Chain, MAX_LINK_MODES, natural_frequencies};
-use flexarm::sim::scenario::ChainArm;
+use flexarm::sim::scenario::ChainScenario;
 use serde_json::json;
 use std::path::Path;
 
@@ -28,7 +29,7 @@ fn with_modes(chain: &Chain, modes: Option<u64>) -> AnyResult<Chain> {
 /// Prints the modes of the chain read from `path` (a table, or one JSON object with `--json`).
 pub(crate) fn run_chain_modes(
     path: &Path,
-    arm: ChainArm,
+    arm: ChainScenario,
     modes: Option<u64>,
     json: bool,
 ) -> AnyResult<()> {
@@ -99,4 +100,51 @@ pub(crate) fn run_chain_modes(
         say!("{:>4} {:>14.6} {:>14.6}", k + 1, a, b);
     }
     Ok(())
+}
+
+/// `flexarm run` of a chain file: runs it, writes `trajectory.csv`, `summary.json` and the
+/// scenario into the output directory (published whole), prints a summary line; the exit code
+/// as for one link.
+pub(crate) fn run_chain(
+    path: &Path,
+    text: &str,
+    out: &Path,
+    policy: flexarm_cli::outdir::Policy,
+) -> AnyResult<u8> {
+    let label = path.display().to_string();
+    let scenario = flexarm::sim::scenario::parse_chain(text, &label)?;
+    let dir = flexarm_cli::outdir::OutputDir::prepare(out, policy)?;
+    let sim = scenario.run().map_err(|e| in_file(&label, e))?;
+    let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
+    let modes: Vec<usize> = scenario.chain.links().iter().map(|l| l.modes()).collect();
+    flexarm::sim::chain::write_chain_run(dir.path(), &sim, &modes).map_err(cannot_write)?;
+    dir.write("scenario.toml", text).map_err(cannot_write)?;
+    dir.publish()?;
+    let m = sim.metrics();
+    let per_joint = |v: &[f64]| {
+        v.iter()
+            .map(|e| format!("{e:.6}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    say!(
+        "{label}: {} samples, {}, joint errors ({}) deg, max tip error during {:.6}, after {:.6}, max |u| ({}), solver {}",
+        sim.stats.samples,
+        scenario.controller.as_str(),
+        per_joint(&m.joint_error_deg),
+        m.max_tip_error_during.unwrap_or(f64::NAN),
+        m.max_tip_error_after.unwrap_or(f64::NAN),
+        per_joint(&m.abs_torque),
+        sim.solver.map_or("custom", |s| s.name())
+    );
+    let (Some(reason), Some(time)) = (sim.termination.reason(), sim.termination.time()) else {
+        return Ok(flexarm_cli::exit::OK);
+    };
+    let what = if matches!(sim.termination, flexarm::sim::Termination::Diverged { .. }) {
+        "diverged"
+    } else {
+        "solver failed"
+    };
+    eprintln!("{label}: {what} at t = {time} s: {reason}");
+    Ok(flexarm_cli::exit::DIVERGED)
 }

@@ -596,9 +596,19 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
 /// `flexarm run`: exit 0 when the run completes, 3 when it diverged or the solver failed
 /// (both files are still written, with the partial trajectory).
 fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyResult<u8> {
-    let scenario = Scenario::read(path)?;
-    // The scenario as run, kept beside the CSV (what `flexarm animate` redraws from).
     let text = flexarm::sim::scenario::read(path)?;
+    if flexarm::sim::scenario::is_chain_text(&text) {
+        if animate {
+            return Err(format!(
+                "{}: --animate draws one-link runs; a chain's animation is not implemented yet",
+                path.display()
+            )
+            .into());
+        }
+        return chain_cli::run_chain(path, &text, out, policy);
+    }
+    let scenario = Scenario::read(path)?;
+    // `text`, the scenario as run, is kept beside the CSV (what `flexarm animate` redraws from).
     let dir = OutputDir::prepare(out, policy)?;
     if std::env::var_os(PANIC_FOR_TESTS).is_some() {
         panic!("{PANIC_FOR_TESTS} is set");

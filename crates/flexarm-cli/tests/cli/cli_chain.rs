@@ -167,9 +167,10 @@ fn bad_chain_files_name_the_key() {
         ),
         (format!("gravity = nan\n{link}"), &["gravity", "NaN"]),
         (
-            format!("{link}[controller]\nkind = \"pd\"\n"),
-            &["controller"],
+            format!("{link}[controller]\nkind = \"pid\"\n"),
+            &["controller.kind", "pid"],
         ),
+        (format!("{link}[sensor]\nnoise_std = 0.1\n"), &["sensor"]),
         ("link = []\n".to_string(), &["link", "at least one"]),
     ];
     let root = scratch("chain-bad");
@@ -190,4 +191,208 @@ fn bad_chain_files_name_the_key() {
             "names the file: {err}"
         );
     }
+}
+
+/// The columns of a CSV file by header name.
+fn csv_columns(text: &str) -> std::collections::HashMap<String, Vec<f64>> {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let mut cols: std::collections::HashMap<String, Vec<f64>> =
+        header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    for line in lines {
+        for (h, v) in header.iter().zip(line.split(',')) {
+            cols.get_mut(h).unwrap().push(v.parse().unwrap());
+        }
+    }
+    cols
+}
+
+#[test]
+fn a_chain_run_writes_its_columns_and_metrics_that_the_csv_reproduces() {
+    let root = scratch("chain-run");
+    let out = root.join("run");
+    let (code, stdout, err) = flexarm(&[
+        "run",
+        "scenarios/two_link.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("joint-inversion") && stdout.contains("4001 samples"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "t,theta_1,theta_2,delta_1_1,delta_1_2,delta_2_1,delta_2_2,theta_dot_1,theta_dot_2,delta_dot_1_1,delta_dot_1_2,delta_dot_2_1,delta_dot_2_2,theta_ref_1,theta_ref_2,tip_x,tip_y,tip_x_ref,tip_y_ref,torque_1,torque_2"
+    );
+    let c = csv_columns(&csv);
+    assert_eq!(c["t"].len(), 4001);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // The reference: each joint's cycloid 0 → 90° in 2 s, and the rigid chain's tip at it.
+    for (k, &t) in c["t"].iter().enumerate() {
+        let tau = (t / 2.0).min(1.0);
+        let want = std::f64::consts::FRAC_PI_2
+            * (tau - (2.0 * std::f64::consts::PI * tau).sin() / (2.0 * std::f64::consts::PI));
+        for j in ["theta_ref_1", "theta_ref_2"] {
+            assert!(
+                (c[j][k] - want).abs() < 1e-12,
+                "{j} at {t}: {} vs {want}",
+                c[j][k]
+            );
+        }
+        let (a1, a2) = (
+            c["theta_ref_1"][k],
+            c["theta_ref_1"][k] + c["theta_ref_2"][k],
+        );
+        assert!((c["tip_x_ref"][k] - 0.5 * (a1.cos() + a2.cos())).abs() < 1e-12);
+        assert!((c["tip_y_ref"][k] - 0.5 * (a1.sin() + a2.sin())).abs() < 1e-12);
+    }
+    // summary.json's metrics from the columns.
+    let max_abs = |v: Vec<f64>| v.into_iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (i, joint) in ["1", "2"].iter().enumerate() {
+        let e = max_abs(
+            c[&format!("theta_{joint}")]
+                .iter()
+                .zip(&c[&format!("theta_ref_{joint}")])
+                .map(|(a, b)| (a - b).to_degrees())
+                .collect(),
+        );
+        assert!((summary["joint_error_deg"][i].as_f64().unwrap() - e).abs() < 1e-12 * e.max(1.0));
+        let u = max_abs(c[&format!("torque_{joint}")].clone());
+        assert!((summary["abs_torque"][i].as_f64().unwrap() - u).abs() < 1e-12 * u);
+    }
+    let tip_error = |after: bool| {
+        max_abs(
+            (0..c["t"].len())
+                .filter(|&k| (c["t"][k] > 2.0 + 1e-12) == after)
+                .map(|k| {
+                    (c["tip_x"][k] - c["tip_x_ref"][k]).hypot(c["tip_y"][k] - c["tip_y_ref"][k])
+                })
+                .collect(),
+        )
+    };
+    assert!((summary["max_tip_error_during"].as_f64().unwrap() - tip_error(false)).abs() < 1e-12);
+    assert!((summary["max_tip_error_after"].as_f64().unwrap() - tip_error(true)).abs() < 1e-12);
+    assert_eq!(summary["diverged"], Value::Bool(false));
+    assert_eq!(
+        std::fs::read_to_string(out.join("scenario.toml")).unwrap(),
+        std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/two_link.toml"
+        ))
+        .unwrap()
+    );
+}
+
+#[test]
+fn a_diverging_chain_run_keeps_its_partial_record_and_exits_3() {
+    // The elbow PD at 1 ms: its rate loop needs T_s below 35 µs (see the simulator's tests).
+    let root = scratch("chain-diverge");
+    let file = root.join("pd.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap()
+    .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
+    std::fs::write(&file, text).unwrap();
+    let out = root.join("run");
+    let (code, _, err) = flexarm(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("diverged at t = "), "{err}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["diverged"], Value::Bool(true));
+    let rows = std::fs::read_to_string(out.join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(rows > 2 && rows < 100, "{rows} rows");
+}
+
+#[test]
+fn bad_chain_scenarios_name_the_key() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap();
+    let cases: Vec<(String, &[&str])> = vec![
+        (
+            base.replace("kind = \"joint-inversion\"", "kind = \"lqr\""),
+            &["controller.kind", "lqr"],
+        ),
+        (
+            base.replace("kp = 2500.0", "kp = -1.0"),
+            &["controller.kp", "-1"],
+        ),
+        (
+            base.replace(
+                "sample_time = 0.001",
+                "sample_time = 0.001\nsolver = \"exponential\"",
+            ),
+            &["simulation.solver", "exponential"],
+        ),
+        (
+            base.replace("sample_time = 0.001", "sample_time = 5.0"),
+            &["simulation.sample_time", "5"],
+        ),
+        (
+            base.replace("duration = 2.0", "duration = 0.0"),
+            &["trajectory.duration", "0"],
+        ),
+        (
+            base.replace("end_deg = [90.0, 90.0]", "end_deg = [90.0]"),
+            &["trajectory.end_deg", "one entry per link"],
+        ),
+        (
+            base.replace("kind = \"cycloidal\"", "kind = \"polynomial\""),
+            &["trajectory.kind", "polynomial"],
+        ),
+        (
+            base.replace("[simulation]", "[simulation]\nkp = 3.0"),
+            &["simulation", "kp"],
+        ),
+    ];
+    let root = scratch("chain-bad-run");
+    for (i, (body, needles)) in cases.iter().enumerate() {
+        let file = root.join(format!("bad{i}.toml"));
+        std::fs::write(&file, body).unwrap();
+        let out = root.join(format!("out{i}"));
+        let (code, _, err) = flexarm(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "case {i}: {err}");
+        for n in *needles {
+            assert!(
+                err.contains(n),
+                "case {i}: error does not name `{n}`: {err}"
+            );
+        }
+        assert!(!out.exists(), "case {i}: an output directory was left");
+    }
+    // --animate draws one-link runs only: refused with a message, nothing written.
+    let out = root.join("animated");
+    let (code, _, err) = flexarm(&[
+        "run",
+        "scenarios/two_link.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--animate",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("animation"), "{err}");
+    assert!(!out.exists());
 }

@@ -1,8 +1,16 @@
 //! Chain files: a planar chain of flexible links as `[[link]]` tables, a `[payload]` and an
-//! optional `gravity`, with the joint angles of `[initial]` and `[trajectory]` as arrays.
+//! optional `gravity`, with the joint angles of `[initial]` and `[trajectory]` as arrays, a
+//! `[controller]` and a `[simulation]` (see the README, "Chains").
 
+use super::file::SimulationTable;
 use super::{Ctx, ScenarioError};
-use flexarm_chain::{Chain, ChainError, Link, ModeBasis, Payload};
+use crate::chain::ChainSimulation;
+use crate::{Settings, SimError, Solver};
+use flexarm_chain::{Chain, ChainError, FlexibleChain, Link, ModeBasis, Payload};
+use flexarm_control::{
+    ChainJointInversion, ChainPd, ChainPdFeedforward, Gains, JointCycloidal, JointReference,
+    MultiController,
+};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -56,6 +64,14 @@ struct ChainTrajectoryTable {
     duration: Option<f64>,
 }
 
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct ChainControllerTable {
+    kind: Option<String>,
+    kp: Option<f64>,
+    kv: Option<f64>,
+}
+
 /// A chain file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -65,16 +81,107 @@ struct ChainFile {
     gravity: Option<f64>,
     initial: Option<ChainInitialTable>,
     trajectory: Option<ChainTrajectoryTable>,
+    controller: Option<ChainControllerTable>,
+    simulation: Option<SimulationTable>,
 }
 
-/// A chain read from a file: the chain and its initial joint angles (rad): `initial.theta`, or
-/// else `trajectory.start_deg`, or else zeros.
+/// The law of a chain scenario (`controller.kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChainControllerKind {
+    /// `"none"`: no torque (free motion).
+    None,
+    /// `"pd"`: [`ChainPd`], the rigid-design joint PD with gravity compensation.
+    Pd,
+    /// `"pd-feedforward"`: [`ChainPdFeedforward`], PD plus the rigid chain's computed torque.
+    PdFeedforward,
+    /// `"joint-inversion"` (the default): [`ChainJointInversion`].
+    JointInversion,
+}
+
+impl ChainControllerKind {
+    /// The TOML spelling.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Pd => "pd",
+            Self::PdFeedforward => "pd-feedforward",
+            Self::JointInversion => "joint-inversion",
+        }
+    }
+}
+
+/// A chain scenario read from a file (see the README, "Chains"): the chain, where it starts,
+/// the joints' cycloidal motion, the law and the simulation settings.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ChainArm {
-    /// The chain.
+pub struct ChainScenario {
+    /// The chain (the plant, and the model of the laws that use one).
     pub chain: Chain,
-    /// θ(0), one angle per link (rad).
+    /// θ(0) (rad): `initial.theta`, or else the motion's start.
     pub initial_theta: Vec<f64>,
+    /// θ̇(0) (rad/s): `initial.theta_dot`, or else zeros.
+    pub initial_theta_dot: Vec<f64>,
+    /// Every joint from `trajectory.start_deg` (default 0) to `trajectory.end_deg` (default 90)
+    /// in `trajectory.duration` (default 2 s).
+    pub motion: JointCycloidal,
+    /// `controller.kind`.
+    pub controller: ChainControllerKind,
+    /// `controller.kp`, `controller.kv` (default 2500, 100).
+    pub gains: Gains,
+    /// `[simulation]`, as for one link (the exponential integrator excluded).
+    pub settings: Settings,
+}
+
+impl ChainScenario {
+    /// The initial state x₀ = (θ(0), 0, θ̇(0), 0) of the chain's 2N states.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let (n, dof) = (self.chain.len(), self.chain.dof());
+        let mut x = vec![0.0; 2 * dof];
+        x[..n].copy_from_slice(&self.initial_theta);
+        x[dof..dof + n].copy_from_slice(&self.initial_theta_dot);
+        x
+    }
+
+    /// The scenario's law on its chain.
+    ///
+    /// # Errors
+    /// [`SimError::Control`] if the law's model cannot be built.
+    pub fn law(&self) -> Result<Box<dyn MultiController<f64> + Send>, SimError> {
+        Ok(match self.controller {
+            ChainControllerKind::None => Box::new(NoTorque),
+            ChainControllerKind::Pd => Box::new(ChainPd::new(&self.chain, self.gains)?),
+            ChainControllerKind::PdFeedforward => {
+                Box::new(ChainPdFeedforward::new(&self.chain, self.gains)?)
+            }
+            ChainControllerKind::JointInversion => Box::new(ChainJointInversion::new(
+                FlexibleChain::new(&self.chain).map_err(flexarm_control::ControlError::from)?,
+                self.gains,
+            )),
+        })
+    }
+
+    /// Runs the scenario.
+    ///
+    /// # Errors
+    /// Those of [`ChainScenario::law`] and of the run's set-up
+    /// ([`crate::chain::ChainSimulationBuilder::run`]).
+    pub fn run(&self) -> Result<ChainSimulation<f64>, SimError> {
+        let plant =
+            FlexibleChain::<f64>::new(&self.chain).map_err(flexarm_control::ControlError::from)?;
+        let mut law = self.law()?;
+        ChainSimulation::builder(&plant, law.as_mut(), &self.motion)
+            .initial_state(&self.initial_state())
+            .settings(self.settings)
+            .run()
+    }
+}
+
+/// `controller.kind = "none"`.
+struct NoTorque;
+
+impl MultiController<f64> for NoTorque {
+    fn torques(&mut self, _t: f64, _x: &[f64], _r: &JointReference<f64>, u: &mut [f64]) {
+        u.fill(0.0);
+    }
 }
 
 /// True if `text` is a chain file: TOML with a top-level `link` key (`[[link]]` tables). Text
@@ -120,7 +227,7 @@ fn chain_error(ctx: &Ctx<'_>, e: ChainError) -> ScenarioError {
 /// assert_eq!((arm.chain.len(), arm.initial_theta.clone()), (1, vec![0.0]));
 /// # Ok::<(), flexarm_sim::scenario::ScenarioError>(())
 /// ```
-pub fn parse_chain(text: &str, path: &str) -> Result<ChainArm, ScenarioError> {
+pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioError> {
     let ctx = Ctx { path };
     let file: ChainFile = ctx.parse(text)?;
     let mut builder = Chain::builder();
@@ -179,20 +286,22 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainArm, ScenarioError> {
     };
     let initial = file.initial.unwrap_or_default();
     let trajectory = file.trajectory.unwrap_or_default();
-    let start = trajectory
-        .start_deg
-        .as_deref()
-        .map(|v| angles("trajectory.start_deg", v, std::f64::consts::PI / 180.0))
-        .transpose()?;
-    if let Some(v) = trajectory.end_deg.as_deref() {
-        angles("trajectory.end_deg", v, 1.0)?;
-    }
-    if let Some(v) = initial.theta_dot.as_deref() {
-        angles("initial.theta_dot", v, 1.0)?;
-    }
+    let deg = std::f64::consts::PI / 180.0;
+    let start = match trajectory.start_deg.as_deref() {
+        Some(v) => angles("trajectory.start_deg", v, deg)?,
+        None => vec![0.0; n],
+    };
+    let end = match trajectory.end_deg.as_deref() {
+        Some(v) => angles("trajectory.end_deg", v, deg)?,
+        None => vec![90.0 * deg; n],
+    };
+    let initial_theta_dot = match initial.theta_dot.as_deref() {
+        Some(v) => angles("initial.theta_dot", v, 1.0)?,
+        None => vec![0.0; n],
+    };
     let initial_theta = match initial.theta.as_deref() {
         Some(v) => angles("initial.theta", v, 1.0)?,
-        None => start.unwrap_or_else(|| vec![0.0; n]),
+        None => start.clone(),
     };
     if let Some(kind) = trajectory.kind.as_deref()
         && kind != "cycloidal"
@@ -203,14 +312,55 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainArm, ScenarioError> {
             "a chain's joints follow \"cycloidal\" references",
         ));
     }
-    if let Some(d) = trajectory.duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(ctx.invalid("trajectory.duration", d, "must be finite and > 0"));
+    let duration = trajectory.duration.unwrap_or(2.0);
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(ctx.invalid("trajectory.duration", duration, "must be finite and > 0"));
     }
-    Ok(ChainArm {
+    let motion = JointCycloidal::new(&start, &end, duration)
+        .map_err(|e| ctx.invalid("trajectory", "(its angles)", e))?;
+    let c = file.controller.unwrap_or_default();
+    let controller = match c.kind.as_deref().unwrap_or("joint-inversion") {
+        "none" => ChainControllerKind::None,
+        "pd" => ChainControllerKind::Pd,
+        "pd-feedforward" => ChainControllerKind::PdFeedforward,
+        "joint-inversion" => ChainControllerKind::JointInversion,
+        other => {
+            return Err(ctx.invalid(
+                "controller.kind",
+                format!("{other:?}"),
+                "a chain's law is \"none\", \"pd\", \"pd-feedforward\" or \"joint-inversion\"",
+            ));
+        }
+    };
+    let d = Gains::de_luca_siciliano_1989();
+    let (kp, kv) = (c.kp.unwrap_or(d.kp()), c.kv.unwrap_or(d.kv()));
+    let gains = Gains::new(kp, kv).map_err(|e| match e {
+        flexarm_control::ControlError::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => ctx.invalid(&format!("controller.{name}"), value, reason),
+        other => ctx.invalid("controller", "(its gains)", other),
+    })?;
+    let settings = super::parse::simulation_settings(&ctx, file.simulation.unwrap_or_default())?;
+    if let Solver::Exponential { .. } = settings.solver {
+        return Err(ctx.invalid(
+            "simulation.solver",
+            "\"exponential\"",
+            "the exponential integrator propagates a one-link arm; a chain runs with \"auto\", \"dopri5\", \"dop853\" or \"rk4\"",
+        ));
+    }
+    settings
+        .validate_for(2 * chain.dof())
+        .map_err(|e| ctx.invalid("simulation", "(its keys)", e))?;
+    Ok(ChainScenario {
         chain,
         initial_theta,
+        initial_theta_dot,
+        motion,
+        controller,
+        gains,
+        settings,
     })
 }
 
@@ -219,7 +369,7 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainArm, ScenarioError> {
 /// # Errors
 ///
 /// Those of [`super::read`], then those of [`parse_chain`].
-pub fn read_chain(path: &Path) -> Result<ChainArm, ScenarioError> {
+pub fn read_chain(path: &Path) -> Result<ChainScenario, ScenarioError> {
     let text = super::read(path)?;
     parse_chain(&text, &path.display().to_string())
 }

@@ -457,7 +457,7 @@ fn sensor_options(
     })
 }
 
-fn simulation_settings(
+pub(crate) fn simulation_settings(
     ctx: &Ctx<'_>,
     s: SimulationTable,
 ) -> Result<crate::Settings, ScenarioError> {
