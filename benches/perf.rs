@@ -219,8 +219,67 @@ fn estimation(c: &mut Criterion) {
     g.finish();
 }
 
+/// The two-link benchmark chain: its right-hand side, joint inversion's torques, and the
+/// 4 s two-joint move at 1 ms with Dopri5 under each law.
+fn chain(c: &mut Criterion) {
+    use flexarm::chain::{Chain, FlexibleChain};
+    use flexarm::control::{
+        ChainJointInversion, ChainPdFeedforward, JointCycloidal, JointReference, MultiController,
+    };
+    use flexarm::sim::chain::ChainSimulation;
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let x: Vec<f64> = (0..12)
+        .map(|i| 1e-2 * (1.0 + 0.37 * i as f64).sin())
+        .collect();
+    let mut g = c.benchmark_group("chain_two_link");
+    g.bench_function("rhs", |b| {
+        let mut dx = vec![0.0; 12];
+        b.iter(|| model.rhs(black_box(&x), black_box(&[0.3, -0.1]), &mut dx))
+    });
+    let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+    let mut r = JointReference::zeros(2);
+    r.theta = vec![0.1, 0.2];
+    g.bench_function("joint_inversion_torques", |b| {
+        let mut u = [0.0; 2];
+        b.iter(|| law.torques(0.0, black_box(&x), &r, &mut u))
+    });
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[std::f64::consts::FRAC_PI_2; 2], 2.0).unwrap();
+    let settings = Settings {
+        solver: Solver::Dopri5 {
+            rtol: 1e-9,
+            atol: 1e-12,
+        },
+        ..Settings::default()
+    };
+    g.sample_size(20);
+    g.bench_function("run_4s_joint_inversion", |b| {
+        b.iter(|| {
+            let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+            ChainSimulation::builder(&model, &mut law, &motion)
+                .settings(settings)
+                .run()
+                .unwrap()
+        })
+    });
+    // PD + the rigid computed torque with the rate loop stable (T_s = 20 µs is 50 times the
+    // samples of the 1 ms run; the 1 ms run diverges, see REPORT.md): for the law's cost.
+    g.bench_function("run_4s_pd_feedforward_1ms_until_divergence", |b| {
+        b.iter(|| {
+            let mut law: Box<dyn MultiController<f64>> =
+                Box::new(ChainPdFeedforward::new(&chain, Gains::de_luca_siciliano_1989()).unwrap());
+            ChainSimulation::builder(&model, law.as_mut(), &motion)
+                .settings(settings)
+                .run()
+                .unwrap()
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
+    chain,
     torque,
     forward_dynamics,
     paper_run,

@@ -86,21 +86,6 @@ pub struct ChainTerms<T: Scalar> {
     pub bias: DVector<T>,
 }
 
-/// Running quantities of the sweep from the base: frame angle and rate, a = ∂α/∂q, the joint
-/// position's Jacobian rows and velocity-product acceleration.
-struct Sweep<'w, T> {
-    alpha: T,
-    alpha_dot: T,
-    a: &'w mut [T],
-    jx: &'w mut [T],
-    jy: &'w mut [T],
-    rx: T,
-    ry: T,
-    /// The part of r̈ that does not depend on q̈.
-    bx: T,
-    by: T,
-}
-
 /// The buffers of one evaluation of the equations, kept between evaluations so that the
 /// right-hand side allocates nothing.
 #[derive(Debug, Clone)]
@@ -110,8 +95,17 @@ pub(crate) struct Workspace<T: Scalar> {
     jy: Vec<T>,
     v: Vec<T>,
     u: Vec<T>,
-    b: DMatrix<T>,
+    /// B's lower triangle, row by row (see `sweep`).
+    b: Vec<T>,
     h: DVector<T>,
+    /// Reciprocals of a Cholesky factor's diagonal.
+    inv: Vec<T>,
+    /// The coordinates the current link's base moves with.
+    active: Vec<usize>,
+    /// A factor of a diagonal block of B (joint inversion's B_δδ), rows of its lower triangle.
+    c: Vec<T>,
+    /// A right-hand side of the same size.
+    r: Vec<T>,
 }
 
 impl<T: Scalar> Workspace<T> {
@@ -122,8 +116,12 @@ impl<T: Scalar> Workspace<T> {
             jy: vec![T::zero(); n],
             v: vec![T::zero(); n],
             u: vec![T::zero(); n],
-            b: DMatrix::zeros(n, n),
+            b: vec![T::zero(); n * n],
             h: DVector::zeros(n),
+            inv: vec![T::zero(); n],
+            active: Vec::with_capacity(n),
+            c: vec![T::zero(); n * n],
+            r: vec![T::zero(); n],
         }
     }
 }
@@ -146,48 +144,59 @@ impl<T: Scalar> std::fmt::Debug for Scratch<T> {
     }
 }
 
-/// B ← L with B = L Lᵀ in the lower triangle (B symmetric), in place: false if B is not
-/// numerically positive definite. Written here because nalgebra's Cholesky consumes its matrix
-/// and the right-hand side must not allocate.
-fn cholesky_in_place<T: Scalar>(b: &mut DMatrix<T>) -> bool {
-    let n = b.nrows();
-    for j in 0..n {
-        let mut d = b[(j, j)];
-        for k in 0..j {
-            d -= b[(j, k)] * b[(j, k)];
+/// B = L D Lᵀ in place in the lower triangle of the n × n buffer `b` stored row by row (entry
+/// (i, k), i ≥ k, at `i * n + k`; the upper triangle is not read): L's strict lower part
+/// replaces B's, and `inv` receives 1/D (unit diagonal of L implied). False if B is not
+/// numerically positive definite (some D_i ≤ 0). Written here because nalgebra's Cholesky
+/// consumes its matrix and the right-hand side must not allocate; the square-root-free form
+/// shortens the dependency chain of the small factorization, and rows are contiguous, so every
+/// inner product runs over two slices.
+fn ldl_in_place<T: Scalar>(b: &mut [T], n: usize, inv: &mut [T]) -> bool {
+    for i in 0..n {
+        let (done, rest) = b.split_at_mut(i * n);
+        let row = &mut rest[..=i];
+        // row[k] holds (L D)_{ik} while the row is built, L_{ik} once it is.
+        for j in 0..i {
+            let lj = &done[j * n..j * n + j];
+            let s = row[..j]
+                .iter()
+                .zip(lj)
+                .fold(T::zero(), |s, (&x, &y)| s + x * y);
+            row[j] -= s;
+        }
+        let mut d = row[i];
+        for (j, r) in row[..i].iter_mut().enumerate() {
+            let l = *r * inv[j];
+            d -= l * *r;
+            *r = l;
         }
         if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
             return false;
         }
-        let d = d.sqrt();
-        b[(j, j)] = d;
-        for i in j + 1..n {
-            let mut v = b[(i, j)];
-            for k in 0..j {
-                v -= b[(i, k)] * b[(j, k)];
-            }
-            b[(i, j)] = v / d;
-        }
+        row[i] = d;
+        inv[i] = T::one() / d;
     }
     true
 }
 
-/// x ← (L Lᵀ)⁻¹ x for the factor of [`cholesky_in_place`].
-fn cholesky_solve<T: Scalar>(l: &DMatrix<T>, x: &mut [T]) {
-    let n = l.nrows();
+/// x ← (L D Lᵀ)⁻¹ x for the factor of [`ldl_in_place`].
+fn ldl_solve<T: Scalar>(l: &[T], n: usize, inv: &[T], x: &mut [T]) {
     for i in 0..n {
-        let mut v = x[i];
-        for k in 0..i {
-            v -= l[(i, k)] * x[k];
-        }
-        x[i] = v / l[(i, i)];
+        let s = l[i * n..i * n + i]
+            .iter()
+            .zip(&x[..i])
+            .fold(T::zero(), |s, (&a, &b)| s + a * b);
+        x[i] -= s;
     }
+    for (xi, &d) in x.iter_mut().zip(inv) {
+        *xi *= d;
+    }
+    // Lᵀ x = y by columns of Lᵀ, i.e. rows of L.
     for i in (0..n).rev() {
-        let mut v = x[i];
-        for k in i + 1..n {
-            v -= l[(k, i)] * x[k];
+        let xi = x[i];
+        for (xk, &lik) in x[..i].iter_mut().zip(&l[i * n..i * n + i]) {
+            *xk -= lik * xi;
         }
-        x[i] = v / l[(i, i)];
     }
 }
 
@@ -313,8 +322,10 @@ impl<T: Scalar> FlexibleChain<T> {
         self.check_len("qdot", qdot)?;
         let mut ws = Workspace::new(self.dof);
         self.sweep(&mut ws, q, qdot, true);
+        let n = self.dof;
+        let b = DMatrix::from_fn(n, n, |i, k| ws.b[i.max(k) * n + i.min(k)]);
         Ok(ChainTerms {
-            inertia: ws.b,
+            inertia: b,
             bias: ws.h,
         })
     }
@@ -369,11 +380,122 @@ impl<T: Scalar> FlexibleChain<T> {
         for (o, &t) in out.iter_mut().zip(tau) {
             *o += t;
         }
-        if !cholesky_in_place(&mut ws.b) {
+        let n = self.dof;
+        if !ldl_in_place(&mut ws.b, n, &mut ws.inv) {
             return false;
         }
-        cholesky_solve(&ws.b, out);
+        ldl_solve(&ws.b, n, &ws.inv, out);
         true
+    }
+
+    /// Runs `f` with the model's own workspace (a fresh one when another thread holds it).
+    fn with_scratch<R>(&self, f: impl FnOnce(&mut Workspace<T>) -> R) -> R {
+        match self.scratch.0.try_lock() {
+            Ok(mut ws) => f(&mut ws),
+            Err(_) => f(&mut Workspace::new(self.dof)),
+        }
+    }
+
+    /// The generalized forces Q = B(q) q̈ + h(q, q̇) that give the accelerations q̈ (inverse
+    /// dynamics, N entries; for a chain without modes the joint torques: the rigid chain's
+    /// computed torque). No allocation.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] unless `q`, `qdot`, `qddot` and `out` have N entries.
+    pub fn generalized_forces(
+        &self,
+        q: &[T],
+        qdot: &[T],
+        qddot: &[T],
+        out: &mut [T],
+    ) -> Result<(), ChainError> {
+        for (what, v) in [("q", q), ("qdot", qdot), ("qddot", qddot)] {
+            self.check_len(what, v)?;
+        }
+        self.check_len("out", out)?;
+        let n = self.dof;
+        self.with_scratch(|ws| {
+            self.sweep(ws, q, qdot, true);
+            let b = &ws.b;
+            for (i, o) in out.iter_mut().enumerate() {
+                let mut v = ws.h[i];
+                for (k, &a) in qddot.iter().enumerate() {
+                    v += b[i.max(k) * n + i.min(k)] * a;
+                }
+                *o = v;
+            }
+        });
+        Ok(())
+    }
+
+    /// The joint torques τ for which the joints accelerate as θ̈ = a (n entries) with the
+    /// deflections free: the δ rows of B q̈ + h = Sτ give δ̈ = −B_δδ⁻¹(B_δθ a + h_δ), the θ rows
+    /// τ = B_θθ a + B_θδ δ̈ + h_θ (joint inversion, the paper's §3.2 for n joints). No
+    /// allocation.
+    ///
+    /// # Errors
+    /// [`ChainError::DimensionMismatch`] for wrong lengths, [`ChainError::NotPositiveDefinite`]
+    /// if B_δδ is not positive definite at q.
+    pub fn joint_inversion_torques(
+        &self,
+        q: &[T],
+        qdot: &[T],
+        a: &[T],
+        tau: &mut [T],
+    ) -> Result<(), ChainError> {
+        self.check_len("q", q)?;
+        self.check_len("qdot", qdot)?;
+        let nj = self.links.len();
+        for (what, v) in [("a", a.len()), ("tau", tau.len())] {
+            if v != nj {
+                return Err(ChainError::DimensionMismatch {
+                    what,
+                    expected: nj,
+                    got: v,
+                });
+            }
+        }
+        let (n, flex) = (self.dof, self.dof - nj);
+        let ok = self.with_scratch(|ws| {
+            self.sweep(ws, q, qdot, true);
+            let Workspace {
+                b, h, c, r, inv, ..
+            } = ws;
+            let at = |i: usize, k: usize| b[i.max(k) * n + i.min(k)];
+            // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
+            for i in 0..flex {
+                for k in 0..=i {
+                    c[i * flex + k] = at(nj + i, nj + k);
+                }
+                let mut v = h[nj + i];
+                for (k, &ak) in a.iter().enumerate() {
+                    v += at(nj + i, k) * ak;
+                }
+                r[i] = -v;
+            }
+            if flex > 0 {
+                if !ldl_in_place(&mut c[..flex * flex], flex, &mut inv[..flex]) {
+                    return false;
+                }
+                ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
+            }
+            for (i, t) in tau.iter_mut().enumerate() {
+                let mut v = h[i];
+                for (k, &ak) in a.iter().enumerate() {
+                    v += at(i, k) * ak;
+                }
+                for (k, &dk) in r[..flex].iter().enumerate() {
+                    v += at(i, nj + k) * dk;
+                }
+                *t = v;
+            }
+            true
+        });
+        if ok {
+            Ok(())
+        } else {
+            Err(ChainError::NotPositiveDefinite)
+        }
     }
 
     /// ẋ = (q̇, q̈) for the state x = (q, q̇) and joint torques τ (n entries). A state at which
@@ -398,10 +520,7 @@ impl<T: Scalar> FlexibleChain<T> {
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dx.split_at_mut(n);
         dq.copy_from_slice(qd);
-        let ok = match self.scratch.0.try_lock() {
-            Ok(mut ws) => self.accelerations_in(&mut ws, q, qd, tau, dqd),
-            Err(_) => self.accelerations_in(&mut Workspace::new(n), q, qd, tau, dqd),
-        };
+        let ok = self.with_scratch(|ws| self.accelerations_in(ws, q, qd, tau, dqd));
         if !ok {
             dqd.fill(cast(f64::NAN));
         }
@@ -512,17 +631,17 @@ impl<T: Scalar> FlexibleChain<T> {
         Ok(points[points.len() - 1])
     }
 
-    /// The one sweep from the base: B (when asked) into `ws.b` and h into `ws.h`.
+    /// The one sweep from the base: B (when asked) into the lower triangle of `ws.b`, stored row
+    /// by row (entry (i, k), i ≥ k, at `i * N + k`; the rest is not written), and h into `ws.h`.
+    ///
+    /// Link i's terms involve only the coordinates its base moves with (θ₁ … θ_i and the
+    /// modes of links before it, kept in `ws.active`) and its own modes, so each product runs
+    /// over those; every point mass at r_i (hub and link) enters B as one product.
     fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T], with_b: bool) {
         let n = self.dof;
         let zero = T::zero();
         let two: T = cast(2.0);
         let g = self.gravity;
-        for v in [&mut ws.a, &mut ws.jx, &mut ws.jy] {
-            v.fill(zero);
-        }
-        ws.b.fill(zero);
-        ws.h.fill(zero);
         let Workspace {
             a,
             jx,
@@ -531,147 +650,125 @@ impl<T: Scalar> FlexibleChain<T> {
             u,
             b,
             h,
+            active,
+            ..
         } = ws;
-        let mut b = with_b.then_some(b);
-        let mut s = Sweep {
-            alpha: zero,
-            alpha_dot: zero,
-            a,
-            jx,
-            jy,
-            rx: zero,
-            ry: zero,
-            bx: zero,
-            by: zero,
-        };
+        for x in [&mut *a, &mut *jx, &mut *jy] {
+            x.fill(zero);
+        }
+        if with_b {
+            b.fill(zero);
+        }
+        h.fill(zero);
+        active.clear();
+        let b = b.as_mut_slice();
+        let h = h.as_mut_slice();
+        let (mut alpha, mut alpha_dot) = (zero, zero);
+        // The part of r̈_i that does not depend on q̈.
+        let (mut bx, mut by) = (zero, zero);
         for (i, l) in self.links.iter().enumerate() {
             let m = l.tip_value.len();
             let (off, end) = (l.offset, l.offset + m);
             let (dl, ddl) = (&q[off..end], &qd[off..end]);
-            s.a[i] += T::one();
-            s.alpha += q[i];
-            s.alpha_dot += qd[i];
-            let (sn, cs) = s.alpha.sin_cos();
+            a[i] += T::one();
+            active.push(i);
+            alpha += q[i];
+            alpha_dot += qd[i];
+            let (sn, cs) = alpha.sin_cos();
             let (ex, ey, nx, ny) = (cs, sn, -sn, cs);
-            let ad = s.alpha_dot;
-            // Hub i: its rotor turns with the link's frame; its mass sits at r_i.
-            if let Some(b) = b.as_deref_mut() {
-                add_outer(b, l.hub_inertia, s.a, s.a);
-            }
-            if l.hub_mass != zero {
-                point_mass(b.as_deref_mut(), h, l.hub_mass, &s, g);
-            }
-            // The link's mass as if at r_i, then the terms of its extent and deflection.
-            point_mass(b.as_deref_mut(), h, l.mass, &s, g);
-            let ws = dot(&l.sigma0, dl);
-            let wsd = dot(&l.sigma0, ddl);
+            let ad = alpha_dot;
+            // Every mass at r_i: the hub's, and the link's as if there.
+            let mass = l.hub_mass + l.mass;
+            let w0 = dot(&l.sigma0, dl);
+            let w0d = dot(&l.sigma0, ddl);
             // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
-            let (px, py) = (l.first * nx - ws * ex, l.first * ny - ws * ey);
-            if let Some(b) = b.as_deref_mut() {
-                // v = J_rᵀ p, u = J_rᵀ n.
-                for j in 0..n {
-                    v[j] = s.jx[j] * px + s.jy[j] * py;
-                    u[j] = s.jx[j] * nx + s.jy[j] * ny;
+            let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
+            if with_b {
+                // v = J_rᵀ p, u = J_rᵀ n on the active coordinates.
+                for &j in active.iter() {
+                    v[j] = jx[j] * px + jy[j] * py;
+                    u[j] = jx[j] * nx + jy[j] * ny;
                 }
-                add_sym(b, T::one(), v, s.a);
-                for k in 0..m {
-                    for j in 0..n {
-                        let x = u[j] * l.sigma0[k] + s.a[j] * l.sigma1[k];
-                        b[(j, off + k)] += x;
-                        b[(off + k, j)] += x;
-                    }
-                    for k2 in 0..m {
-                        b[(off + k, off + k2)] += l.mass_phi[k * m + k2];
+                // m J_rᵀJ_r + (v aᵀ + a vᵀ) + (Jh + J₀) a aᵀ, the rotor turning with the frame.
+                let c_aa = l.hub_inertia + l.second;
+                for (p, &j) in active.iter().enumerate() {
+                    for &k in &active[..=p] {
+                        let val = mass * (jx[j] * jx[k] + jy[j] * jy[k])
+                            + v[j] * a[k]
+                            + a[j] * v[k]
+                            + c_aa * a[j] * a[k];
+                        add_lower(b, n, j, k, val);
                     }
                 }
-                add_outer(b, l.second, s.a, s.a);
+                // The link's own modes (indices above every active one): the cross terms
+                // J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
+                for kk in 0..m {
+                    let row = off + kk;
+                    for &j in active.iter() {
+                        b[row * n + j] += u[j] * l.sigma0[kk] + a[j] * l.sigma1[kk];
+                    }
+                    for k2 in 0..=kk {
+                        b[row * n + off + k2] += l.mass_phi[kk * m + k2];
+                    }
+                }
             }
-            // Velocity-product terms: the distributed part of ∫Jᵀ(J̇q̇) dm (the link's own
-            // α̇²∫ρA w² terms cancel against the omitted energy term, see the type's docs).
-            let fx = -ad * ad * (l.first * ex + ws * nx) - two * ad * wsd * ex;
-            let fy = -ad * ad * (l.first * ey + ws * ny) - two * ad * wsd * ey;
-            let moment = px * s.bx + py * s.by;
-            let normal = nx * s.bx + ny * s.by;
-            for j in 0..n {
-                h[j] += s.jx[j] * fx + s.jy[j] * fy + s.a[j] * (moment + g * py);
+            // Velocity-product terms: the masses at r_i, the distributed part of ∫Jᵀ(J̇q̇) dm
+            // (the link's own α̇²∫ρA w² terms cancel against the omitted energy term, see the
+            // type's docs), and gravity.
+            let fx = mass * bx - ad * ad * (l.first * ex + w0 * nx) - two * ad * w0d * ex;
+            let fy = mass * (by + g) - ad * ad * (l.first * ey + w0 * ny) - two * ad * w0d * ey;
+            let moment = px * bx + py * (by + g);
+            let normal = nx * bx + ny * (by + g);
+            for &j in active.iter() {
+                h[j] += jx[j] * fx + jy[j] * fy + a[j] * moment;
             }
             for k in 0..m {
-                h[off + k] += l.sigma0[k] * (normal + g * ny)
-                    + l.stiffness[k] * dl[k]
-                    + l.damping[k] * ddl[k];
+                h[off + k] += l.sigma0[k] * normal + l.stiffness[k] * dl[k] + l.damping[k] * ddl[k];
             }
             // Advance to r_{i+1} = r_i + l e + w(l) n.
             let d = dot(&l.tip_value, dl);
             let dd = dot(&l.tip_value, ddl);
             let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
-            for j in 0..n {
-                let aj = s.a[j];
-                s.jx[j] += qx * aj;
-                s.jy[j] += qy * aj;
+            for &j in active.iter() {
+                let aj = a[j];
+                jx[j] += qx * aj;
+                jy[j] += qy * aj;
             }
             for k in 0..m {
-                s.jx[off + k] += nx * l.tip_value[k];
-                s.jy[off + k] += ny * l.tip_value[k];
+                jx[off + k] += nx * l.tip_value[k];
+                jy[off + k] += ny * l.tip_value[k];
+                // The next frame turns with this link's tip slope.
+                a[off + k] += l.tip_slope[k];
             }
-            s.bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
-            s.by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
-            s.rx += l.length * ex + d * nx;
-            s.ry += l.length * ey + d * ny;
-            // The next frame turns with this link's tip slope.
-            for k in 0..m {
-                s.a[off + k] += l.tip_slope[k];
-            }
-            s.alpha += dot(&l.tip_slope, dl);
-            s.alpha_dot += dot(&l.tip_slope, ddl);
+            active.extend(off..end);
+            bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
+            by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
+            alpha += dot(&l.tip_slope, dl);
+            alpha_dot += dot(&l.tip_slope, ddl);
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame.
-        if let Some(b) = b.as_deref_mut() {
-            add_outer(b, self.payload_inertia, s.a, s.a);
+        let (mp, jp) = (self.payload_mass, self.payload_inertia);
+        if with_b && (mp != zero || jp != zero) {
+            for (p, &j) in active.iter().enumerate() {
+                for &k in &active[..=p] {
+                    let val = mp * (jx[j] * jx[k] + jy[j] * jy[k]) + jp * a[j] * a[k];
+                    add_lower(b, n, j, k, val);
+                }
+            }
         }
-        point_mass(b, h, self.payload_mass, &s, g);
-    }
-}
-
-/// B += c·u vᵀ.
-fn add_outer<T: Scalar>(b: &mut DMatrix<T>, c: T, u: &[T], v: &[T]) {
-    if c == T::zero() {
-        return;
-    }
-    for (k, &vk) in v.iter().enumerate() {
-        if vk == T::zero() {
-            continue;
-        }
-        let cv = c * vk;
-        for (j, &uj) in u.iter().enumerate() {
-            b[(j, k)] += uj * cv;
+        if mp != zero {
+            for &j in active.iter() {
+                h[j] += mp * (jx[j] * bx + jy[j] * (by + g));
+            }
         }
     }
 }
 
-/// B += c·(u vᵀ + v uᵀ).
-fn add_sym<T: Scalar>(b: &mut DMatrix<T>, c: T, u: &[T], v: &[T]) {
-    add_outer(b, c, u, v);
-    add_outer(b, c, v, u);
-}
-
-/// A point mass at the sweep's current joint r_i: B += m J_rᵀJ_r, h += m J_rᵀ(r̈_b + g ŷ).
-fn point_mass<T: Scalar>(
-    b: Option<&mut DMatrix<T>>,
-    h: &mut DVector<T>,
-    mass: T,
-    s: &Sweep<'_, T>,
-    g: T,
-) {
-    if mass == T::zero() {
-        return;
-    }
-    if let Some(b) = b {
-        add_outer(b, mass, s.jx, s.jx);
-        add_outer(b, mass, s.jy, s.jy);
-    }
-    for j in 0..h.len() {
-        h[j] += mass * (s.jx[j] * s.bx + s.jy[j] * (s.by + g));
-    }
+/// b[max(j, k), min(j, k)] += val in the lower triangle of an n × n buffer stored row by row.
+#[inline]
+fn add_lower<T: Scalar>(b: &mut [T], n: usize, j: usize, k: usize, val: T) {
+    let (r, c) = if j >= k { (j, k) } else { (k, j) };
+    b[r * n + c] += val;
 }
 
 /// The chain as a plant with n inputs, the joint torques: ẋ = [`FlexibleChain::rhs`] (no

@@ -5,7 +5,6 @@
 use crate::{ControlError, Gains, JointReference, MultiController};
 use flexarm_chain::{Chain, FlexibleChain};
 use flexarm_dynamics::{Scalar, cast};
-use nalgebra::{DMatrix, DVector};
 
 /// The joint angles θ (first n entries) and rates θ̇ (entries N … N + n − 1 of a state of 2N
 /// entries) of a chain state of any number of modes.
@@ -24,23 +23,11 @@ fn joints<T: Scalar>(x: &[T], n: usize) -> (&[T], &[T]) {
     (&x[..n], &x[half..half + n])
 }
 
-/// k_p e + k_v ė per joint, e = θ_d − θ.
-fn feedback<T: Scalar>(g: &Gains, r: &JointReference<T>, th: &[T], thd: &[T]) -> Vec<T> {
-    (0..th.len())
-        .map(|i| g.feedback(r.theta[i] - th[i], r.theta_dot[i] - thd[i]))
-        .collect()
-}
-
-/// The rigid chain's B(θ) and h(θ, θ̇) (Coriolis, centrifugal and gravity terms).
-fn rigid_terms<T: Scalar>(
-    rigid: &FlexibleChain<T>,
-    th: &[T],
-    thd: &[T],
-) -> (DMatrix<T>, DVector<T>) {
-    let t = rigid
-        .terms(th, thd)
+/// The rigid chain's computed torque B_r(θ) θ̈ + h_r(θ, θ̇) into `u`.
+fn rigid_torque<T: Scalar>(rigid: &FlexibleChain<T>, th: &[T], thd: &[T], thdd: &[T], u: &mut [T]) {
+    rigid
+        .generalized_forces(th, thd, thdd, u)
         .expect("the rigid model has one coordinate per joint");
-    (t.inertia, t.bias)
 }
 
 /// Joint PD designed on the rigid chain, with gravity compensation:
@@ -66,6 +53,7 @@ pub struct ChainPd<T: Scalar> {
     rigid: FlexibleChain<T>,
     gains: Gains,
     scale: Vec<T>,
+    zero: Vec<T>,
 }
 
 impl<T: Scalar> ChainPd<T> {
@@ -81,15 +69,12 @@ impl<T: Scalar> ChainPd<T> {
             rigid,
             gains,
             scale: (0..n).map(|i| b0[(i, i)]).collect(),
+            zero: vec![T::zero(); n],
         })
     }
     /// The joint inertias B̂ that scale the gains.
     pub fn scale(&self) -> &[T] {
         &self.scale
-    }
-    /// g_r(θ): the rigid chain's gravity torques.
-    fn gravity(&self, th: &[T]) -> DVector<T> {
-        rigid_terms(&self.rigid, th, &vec![T::zero(); th.len()]).1
     }
 }
 
@@ -101,10 +86,13 @@ impl<T: Scalar> MultiController<T> for ChainPd<T> {
     fn torques(&mut self, _t: T, x: &[T], r: &JointReference<T>, u: &mut [T]) {
         let n = self.scale.len();
         let (th, thd) = joints(x, n);
-        let fb = feedback(&self.gains, r, th, thd);
-        let g = self.gravity(th);
-        for i in 0..n {
-            u[i] = self.scale[i] * fb[i] + g[i];
+        // g_r(θ): the rigid chain's torques at rest, its gravity.
+        rigid_torque(&self.rigid, th, &self.zero, &self.zero, u);
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui += self.scale[i]
+                * self
+                    .gains
+                    .feedback(r.theta[i] - th[i], r.theta_dot[i] - thd[i]);
         }
     }
 }
@@ -118,6 +106,7 @@ impl<T: Scalar> MultiController<T> for ChainPd<T> {
 pub struct ChainPdFeedforward<T: Scalar> {
     rigid: FlexibleChain<T>,
     gains: Gains,
+    a: Vec<T>,
 }
 
 impl<T: Scalar> ChainPdFeedforward<T> {
@@ -129,6 +118,7 @@ impl<T: Scalar> ChainPdFeedforward<T> {
         Ok(Self {
             rigid: FlexibleChain::new(&chain.rigid())?,
             gains,
+            a: vec![T::zero(); chain.len()],
         })
     }
 }
@@ -138,13 +128,15 @@ impl<T: Scalar> MultiController<T> for ChainPdFeedforward<T> {
     /// As [`ChainPd`]'s.
     #[track_caller]
     fn torques(&mut self, _t: T, x: &[T], r: &JointReference<T>, u: &mut [T]) {
-        let n = self.rigid.links();
+        let n = self.a.len();
         let (th, thd) = joints(x, n);
-        let fb = feedback(&self.gains, r, th, thd);
-        let (b, h) = rigid_terms(&self.rigid, &r.theta, &r.theta_dot);
-        let a = DVector::from_iterator(n, (0..n).map(|i| r.theta_ddot[i] + fb[i]));
-        let tau = b * a + h;
-        u.copy_from_slice(tau.as_slice());
+        for i in 0..n {
+            self.a[i] = r.theta_ddot[i]
+                + self
+                    .gains
+                    .feedback(r.theta[i] - th[i], r.theta_dot[i] - thd[i]);
+        }
+        rigid_torque(&self.rigid, &r.theta, &r.theta_dot, &self.a, u);
     }
 }
 
@@ -162,12 +154,14 @@ impl<T: Scalar> MultiController<T> for ChainPdFeedforward<T> {
 pub struct ChainJointInversion<T: Scalar> {
     model: FlexibleChain<T>,
     gains: Gains,
+    a: Vec<T>,
 }
 
 impl<T: Scalar> ChainJointInversion<T> {
     /// The law on the controller's model `model`.
     pub fn new(model: FlexibleChain<T>, gains: Gains) -> Self {
-        Self { model, gains }
+        let a = vec![T::zero(); model.links()];
+        Self { model, gains, a }
     }
     /// The controller's model.
     pub fn model(&self) -> &FlexibleChain<T> {
@@ -176,6 +170,8 @@ impl<T: Scalar> ChainJointInversion<T> {
 }
 
 impl<T: Scalar> MultiController<T> for ChainJointInversion<T> {
+    /// The torques of [`FlexibleChain::joint_inversion_torques`] for θ̈ = a (no allocation).
+    ///
     /// # Panics
     /// If `x` does not have the model's 2N entries or `u` n (the simulator checks the state
     /// size through [`MultiController::state_dim`]). A configuration whose B_δδ is not positive
@@ -183,33 +179,22 @@ impl<T: Scalar> MultiController<T> for ChainJointInversion<T> {
     /// reports as a divergence.
     #[track_caller]
     fn torques(&mut self, _t: T, x: &[T], r: &JointReference<T>, u: &mut [T]) {
-        let (n, dof) = (self.model.links(), self.model.dof());
+        let dof = self.model.dof();
         assert_eq!(x.len(), 2 * dof, "joint inversion reads its model's state");
         let (q, qd) = x.split_at(dof);
-        let terms = self
-            .model
-            .terms(q, qd)
-            .expect("the state has the model's size");
-        let (b, h) = (terms.inertia, terms.bias);
-        let (th, thd) = (&q[..n], &qd[..n]);
-        let fb = feedback(&self.gains, r, th, thd);
-        let a = DVector::from_iterator(n, (0..n).map(|i| r.theta_ddot[i] + fb[i]));
-        let flex = dof - n;
-        let mut delta_ddot = DVector::zeros(flex);
-        if flex > 0 {
-            let bdd = b.view((n, n), (flex, flex)).into_owned();
-            let rhs = -(b.view((n, 0), (flex, n)) * &a + h.rows(n, flex));
-            match bdd.cholesky() {
-                Some(c) => delta_ddot = c.solve(&rhs),
-                None => {
-                    u.fill(cast(f64::NAN));
-                    return;
-                }
-            }
+        for (i, a) in self.a.iter_mut().enumerate() {
+            *a = r.theta_ddot[i]
+                + self
+                    .gains
+                    .feedback(r.theta[i] - q[i], r.theta_dot[i] - qd[i]);
         }
-        let tau =
-            b.view((0, 0), (n, n)) * &a + b.view((0, n), (n, flex)) * &delta_ddot + h.rows(0, n);
-        u.copy_from_slice(tau.as_slice());
+        if self
+            .model
+            .joint_inversion_torques(q, qd, &self.a, u)
+            .is_err()
+        {
+            u.fill(cast(f64::NAN));
+        }
     }
     fn state_dim(&self) -> Option<usize> {
         Some(self.model.state_dim())

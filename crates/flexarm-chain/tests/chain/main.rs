@@ -3,6 +3,7 @@
 mod common;
 mod energy;
 mod frequencies;
+mod inverse;
 mod kinetic;
 mod reduction;
 mod rigid;
