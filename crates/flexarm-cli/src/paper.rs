@@ -152,6 +152,9 @@ pub struct Reproduction {
     /// The runs of the section "From measurements" ([`crate::measurements`]), or why they
     /// could not be run.
     pub measurements: Result<crate::measurements::Measured, String>,
+    /// The numbers of the section "Two links" ([`crate::two_link`]), or why they could not be
+    /// computed.
+    pub two_link: Result<crate::two_link::TwoLink, String>,
 }
 
 impl Reproduction {
@@ -160,9 +163,10 @@ impl Reproduction {
         let arm = Arm::de_luca_siciliano_1989()?;
         let model = FlexibleArm::<f64>::new(&arm)?;
         // The stability maps (about 15 ms) on a second thread while the runs go.
-        let (runs, stability_maps, measurements) = std::thread::scope(|scope| {
+        let (runs, stability_maps, measurements, two_link) = std::thread::scope(|scope| {
             let maps = scope.spawn(|| crate::beyond::stability_maps(&model));
             let measured = scope.spawn(crate::measurements::measure);
+            let two_link = scope.spawn(crate::two_link::measure);
             let mut runs = Vec::new();
             for (name, _) in SCENARIOS {
                 let run = run_scenario(name)?;
@@ -175,7 +179,10 @@ impl Reproduction {
             let measured = measured
                 .join()
                 .unwrap_or_else(|_| Err("the thread of the estimated runs panicked".into()));
-            Ok::<_, Box<dyn Error>>((runs, maps, measured))
+            let two_link = two_link
+                .join()
+                .unwrap_or_else(|_| Err("the thread of the two-link section panicked".into()));
+            Ok::<_, Box<dyn Error>>((runs, maps, measured, two_link))
         })?;
         let gamma_zeros = model.gamma_zeros()?;
         let four = FlexibleArm::<f64>::new(&arm.with_modes(4))?;
@@ -187,6 +194,7 @@ impl Reproduction {
             gamma_zeros,
             stability_maps,
             measurements,
+            two_link,
         })
     }
 
@@ -706,6 +714,7 @@ impl Reproduction {
             "\n## Beyond the paper's laws\n\n`flexarm compare --out DIR` runs every law of this report and the two the paper could not have — stable (non-causal) inversion of the tip angle, which tracks y(L) although the tip is non-minimum phase, and ZVD input shaping of the reference — on this move for plant payload scales 0.7, 1.0 and 1.3 (controller on the nominal model), and writes the table `compare.md` (with `compare.csv`, `compare.svg`): max tip error during the move, residual tip vibration, max tip-angle error, peak torque and the length of the move, each measured by its run."
         );
         s.push_str(&crate::measurements::section(&self.measurements));
+        s.push_str(&crate::two_link::section(&self.two_link));
         let _ = writeln!(
             s,
             "\nFigures: `fig03.svg` … `fig19.svg`, `stability_map.svg` and `stability_map_damped.svg` beside this file; each run's `trajectory.csv` and `summary.json` under `runs/`."
@@ -720,6 +729,10 @@ impl Reproduction {
             write_atomic(&out.join(&f.file), f.to_svg()?.as_bytes())?;
         }
         for f in self.stability_figures() {
+            write_atomic(&out.join(&f.file), f.to_svg()?.as_bytes())?;
+        }
+        if let Ok(t) = &self.two_link {
+            let f = crate::two_link::figure(t);
             write_atomic(&out.join(&f.file), f.to_svg()?.as_bytes())?;
         }
         write_atomic(&out.join("REPORT.md"), self.report().as_bytes())?;

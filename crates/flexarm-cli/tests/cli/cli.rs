@@ -368,6 +368,49 @@ pub(crate) fn check_paper_output(dir: &std::path::Path, out: &str, err: &str) {
         "{kalman:?} vs {full:?}"
     );
     assert!(lqg[2] <= 2e-3, "LQG residual {lqg:?}");
+    // "Two links": the benchmark move under joint inversion is the one `flexarm run
+    // scenarios/two_link.toml` makes (its joint errors, to the report's four decimals), both
+    // PD laws diverge at 1 ms and complete at 20 µs, and the frequency figure is written.
+    assert!(report.contains("\n## Two links\n"), "{report}");
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("| joint-inversion | 2 | 1 ms | completed |"))
+        .expect("the benchmark move's row");
+    let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+    let joint: Vec<f64> = cells[5].split(", ").map(|v| v.parse().unwrap()).collect();
+    let run_dir = crate::common::scratch("paper-two-link").join("run");
+    let (code, _, run_err) = crate::common::flexarm(&[
+        "run",
+        "scenarios/two_link.toml",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{run_err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+            .unwrap();
+    for (i, want) in joint.iter().enumerate() {
+        let got = summary["joint_error_deg"][i].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 5e-5,
+            "joint {i}: {got} vs the report's {want}"
+        );
+    }
+    for law in ["pd", "pd-feedforward"] {
+        assert!(
+            report.contains(&format!("| {law} | 2 | 1 ms | diverged at ")),
+            "{law}"
+        );
+        assert!(
+            report.contains(&format!("| {law} | 2 | 20 µs | completed |")),
+            "{law}"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.join("two_link_frequencies.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("elbow angle"),
+        "two_link_frequencies.svg"
+    );
 }
 
 #[test]
