@@ -102,14 +102,15 @@ pub(crate) fn run_chain_modes(
     Ok(())
 }
 
-/// `flexarm run` of a chain file: runs it, writes `trajectory.csv`, `summary.json` and the
-/// scenario into the output directory (published whole), prints a summary line; the exit code
-/// as for one link.
+/// `flexarm run` of a chain file: runs it, writes `trajectory.csv`, `summary.json`, the
+/// scenario and with `animate` the animation page into the output directory (published whole),
+/// prints a summary line; the exit code as for one link.
 pub(crate) fn run_chain(
     path: &Path,
     text: &str,
     out: &Path,
     policy: flexarm_cli::outdir::Policy,
+    animate: bool,
 ) -> AnyResult<u8> {
     let label = path.display().to_string();
     let scenario = flexarm::sim::scenario::parse_chain(text, &label)?;
@@ -119,6 +120,10 @@ pub(crate) fn run_chain(
     let modes: Vec<usize> = scenario.chain.links().iter().map(|l| l.modes()).collect();
     flexarm::sim::chain::write_chain_run(dir.path(), &sim, &modes).map_err(cannot_write)?;
     dir.write("scenario.toml", text).map_err(cannot_write)?;
+    if animate {
+        let html = flexarm_plot::animate::animation_html(dir.path(), &out.display().to_string())?;
+        dir.write("animation.html", &html).map_err(cannot_write)?;
+    }
     dir.publish()?;
     let m = sim.metrics();
     let per_joint = |v: &[f64]| {

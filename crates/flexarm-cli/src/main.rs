@@ -598,14 +598,7 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
 fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyResult<u8> {
     let text = flexarm::sim::scenario::read(path)?;
     if flexarm::sim::scenario::is_chain_text(&text) {
-        if animate {
-            return Err(format!(
-                "{}: --animate draws one-link runs; a chain's animation is not implemented yet",
-                path.display()
-            )
-            .into());
-        }
-        return chain_cli::run_chain(path, &text, out, policy);
+        return chain_cli::run_chain(path, &text, out, policy, animate);
     }
     let scenario = Scenario::read(path)?;
     // `text`, the scenario as run, is kept beside the CSV (what `flexarm animate` redraws from).

@@ -2,6 +2,10 @@
 //! data embedded, no network, no external fonts or scripts) that animates the flexible link
 //! against the rigid reference.
 //!
+//! For a chain's run (its `scenario.toml` has `[[link]]` tables) the page draws every link the
+//! same way, link i in the frame turned by α_i = Σ_{k≤i} θ_k + κ Σ_{k<i} w_k'(l_k) from the end
+//! of the one before (slopes magnified with the deflections), against the rigid chain at θ_d.
+//!
 //! The link's shape is redrawn from the modal coordinates: at 51 points ξ_j = j/50 along it,
 //! w(ξ_j, t) = Σ_i φ_i(ξ_j) δ_i(t) with the plant's mode shapes (rebuilt from the
 //! `scenario.toml` that `flexarm run` keeps in the run directory), drawn in the frame rotated by
@@ -28,6 +32,9 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
             "{e}; `flexarm animate` redraws the link from the scenario that `flexarm run` keeps beside its CSV (re-run the scenario with flexarm run)"
         )
     })?;
+    if flexarm_sim::scenario::is_chain_text(&text) {
+        return chain_animation_data(dir, &text, &shown, title);
+    }
     let scenario = Scenario::from_toml(&text, &shown).map_err(|e| e.to_string())?;
     let (_, plant) = scenario.models().map_err(|e| format!("{shown}: {e}"))?;
     let csv_path = dir.join("trajectory.csv");
@@ -93,6 +100,88 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
     }))
 }
 
+/// The data of a chain's page: per link its length, its mode shapes at the [`POINTS`] points and
+/// their tip slopes (per length), per frame the joint angles, their references and every
+/// link's modal coordinates (columns `theta_i`, `theta_ref_i`, `delta_i_j`), and the
+/// magnification that makes the largest link-tip deflection a tenth of the shortest link.
+fn chain_animation_data(
+    dir: &Path,
+    text: &str,
+    shown: &str,
+    title: &str,
+) -> Result<serde_json::Value, String> {
+    let scenario = flexarm_sim::scenario::parse_chain(text, shown).map_err(|e| e.to_string())?;
+    let chain = &scenario.chain;
+    let csv_path = dir.join("trajectory.csv");
+    let csv_shown = csv_path.display().to_string();
+    let csv = crate::plot::read_data(&csv_path)?;
+    let columns = Columns::parse(&csv, &csv_shown)?;
+    let need = |name: String| {
+        columns
+            .get(&name)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| format!("{csv_shown}: no column `{name}` (the chain of {shown})"))
+    };
+    let t = need("t".into())?;
+    let stride = t.len().div_ceil(MAX_FRAMES).max(1);
+    let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<f64>>();
+    let xi: Vec<f64> = (0..POINTS)
+        .map(|j| j as f64 / (POINTS - 1) as f64)
+        .collect();
+    let mut links = Vec::new();
+    let mut w_max = 0.0f64;
+    for (i, l) in chain.links().iter().enumerate() {
+        let shapes = chain.link_shapes(i).map_err(|e| format!("{shown}: {e}"))?;
+        let phi: Vec<Vec<f64>> = shapes
+            .shapes()
+            .iter()
+            .map(|s| xi.iter().map(|&x| s.value(x).unwrap_or(0.0)).collect())
+            .collect();
+        let delta: Vec<Vec<f64>> = (1..=l.modes())
+            .map(|j| need(format!("delta_{}_{j}", i + 1)))
+            .collect::<Result<_, _>>()?;
+        for k in 0..t.len() {
+            let w: f64 = (0..l.modes())
+                .map(|j| phi[j][POINTS - 1] * delta[j][k])
+                .sum();
+            w_max = w_max.max(w.abs());
+        }
+        links.push(serde_json::json!({
+            "length": l.length(),
+            "phi": phi,
+            "slope": shapes.tip_slopes().iter().map(|s| s / l.length()).collect::<Vec<_>>(),
+            "theta": pick(&need(format!("theta_{}", i + 1))?),
+            "theta_ref": pick(&need(format!("theta_ref_{}", i + 1))?),
+            "delta": delta.iter().map(|d| pick(d)).collect::<Vec<_>>(),
+        }));
+    }
+    let shortest = chain
+        .links()
+        .iter()
+        .map(|l| l.length())
+        .fold(f64::INFINITY, f64::min);
+    let magnification = if w_max > 0.1 * shortest {
+        1.0
+    } else if w_max > 0.0 {
+        let raw = (0.1 * shortest / w_max).clamp(1.0, 1e6);
+        let p = 10f64.powf(raw.log10().floor());
+        (raw / p).round() * p
+    } else {
+        1.0
+    };
+    let reach: f64 = chain.links().iter().map(|l| l.length()).sum();
+    Ok(serde_json::json!({
+        "chain": true,
+        "reach": reach,
+        "xi": xi,
+        "links": links,
+        "t": pick(&t),
+        "stride": stride,
+        "magnification": magnification,
+        "title": title,
+    }))
+}
+
 /// The page for the run in `dir`, titled `title`.
 ///
 /// ```no_run
@@ -106,7 +195,12 @@ pub fn animation_html(dir: &Path, title: &str) -> Result<String, String> {
     let json = serde_json::to_string(&data).map_err(|e| e.to_string())?;
     // `</` cannot appear in the embedded JSON (numbers and the run's name only), but guard it.
     let json = json.replace("</", "<\\/");
-    Ok(PAGE.replace("__DATA__", &json))
+    let page = if data.get("chain").is_some() {
+        CHAIN_PAGE
+    } else {
+        PAGE
+    };
+    Ok(page.replace("__DATA__", &json))
 }
 
 /// The page: the data replaces `__DATA__`.
@@ -202,6 +296,125 @@ el("play").onclick = () => { playing = !playing; el("play").textContent = playin
 el("scrub").oninput = (e) => { k = Number(e.target.value); clock = D.t[k]; draw(); };
 el("mag").onchange = (e) => { const v = Number(e.target.value); if (v >= 0) { mag = v; draw(); } };
 // #t=1.5 (optionally &pause) opens the page paused at that time (for screenshots and links).
+const hash = new URLSearchParams(location.hash.slice(1));
+if (hash.has("t")) { playing = false; el("play").textContent = "play"; seek(Number(hash.get("t"))); }
+else { seek(D.t[0]); }
+requestAnimationFrame(frame);
+document.title = "flexarm animation ready";
+</script>
+</body>
+</html>
+"##;
+
+/// The page of a chain's run: the data replaces `__DATA__`.
+const CHAIN_PAGE: &str = r##"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>flexarm animation</title>
+<style>
+body { font-family: sans-serif; margin: 12px; color: #222; }
+#controls { display: flex; gap: 12px; align-items: center; flex-wrap: wrap; margin: 8px 0; }
+#scrub { width: 420px; }
+svg { border: 1px solid #ccc; background: #fff; }
+</style>
+</head>
+<body>
+<h3 id="heading">flexarm</h3>
+<svg id="view" width="640" height="640" viewBox="-1 -1 2 2" xmlns="http://www.w3.org/2000/svg">
+  <polyline id="reference" fill="none" stroke="#999" stroke-dasharray="0.03 0.02" />
+  <polyline id="trace" fill="none" stroke="#d62728" />
+  <g id="links"></g>
+  <circle id="hub" r="0.03" fill="#222" />
+</svg>
+<div id="controls">
+  <button id="play" type="button">pause</button>
+  <input id="scrub" type="range" min="0" value="0" step="1">
+  <label>speed <select id="speed">
+    <option value="0.1">0.1×</option><option value="0.25">0.25×</option>
+    <option value="0.5">0.5×</option><option value="1" selected>1×</option>
+    <option value="2">2×</option></select></label>
+  <label>deflection × <input id="mag" type="number" min="0" step="any" style="width: 7em"></label>
+  <span id="time">t = 0 s</span>
+</div>
+<p id="legend">blue: the links (deflections and tip slopes magnified), grey dashes: the rigid chain at the reference angles, red: the tip's trace.</p>
+<script>
+"use strict";
+window.onerror = function (msg) { document.title = "error: " + msg; };
+const D = __DATA__;
+const n = D.t.length, P = D.xi.length;
+const s = 1 / (1.15 * D.reach);
+const el = (id) => document.getElementById(id);
+let k = 0, playing = true, clock = 0, last = null;
+let mag = D.magnification;
+el("heading").textContent = "flexarm: " + D.title;
+el("scrub").max = String(n - 1);
+el("mag").value = String(mag);
+const svgNS = "http://www.w3.org/2000/svg";
+const lines = D.links.map(() => {
+  const p = document.createElementNS(svgNS, "polyline");
+  p.setAttribute("fill", "none"); p.setAttribute("stroke", "#1f77b4");
+  p.setAttribute("stroke-linejoin", "round"); p.setAttribute("stroke-width", "0.02");
+  el("links").appendChild(p);
+  return p;
+});
+// Every link's points at frame i (base-frame coordinates), and the tip.
+function shape(i) {
+  let x0 = 0, y0 = 0, a = 0;
+  const out = [];
+  for (const l of D.links) {
+    a += l.theta[i];
+    const c = Math.cos(a), sn = Math.sin(a), m = l.delta.length;
+    const pts = [];
+    for (let j = 0; j < P; j++) {
+      let w = 0;
+      for (let q = 0; q < m; q++) w += l.phi[q][j] * l.delta[q][i];
+      const x = D.xi[j] * l.length, y = mag * w;
+      pts.push([x0 + x * c - y * sn, y0 + x * sn + y * c]);
+    }
+    out.push(pts);
+    [x0, y0] = pts[P - 1];
+    let slope = 0;
+    for (let q = 0; q < m; q++) slope += l.slope[q] * l.delta[q][i];
+    a += mag * slope;
+  }
+  return out;
+}
+const fmt = (p) => (s * p[0]).toFixed(5) + "," + (-s * p[1]).toFixed(5);
+function draw() {
+  const sh = shape(k);
+  sh.forEach((pts, i) => lines[i].setAttribute("points", pts.map(fmt).join(" ")));
+  let x = 0, y = 0, a = 0;
+  const ref = ["0,0"];
+  for (const l of D.links) { a += l.theta_ref[k]; x += l.length * Math.cos(a); y += l.length * Math.sin(a); ref.push(fmt([x, y])); }
+  const r = el("reference");
+  r.setAttribute("points", ref.join(" ")); r.setAttribute("stroke-width", "0.01");
+  const trace = [];
+  const step = Math.max(1, Math.floor(n / 1500));
+  for (let i = 0; i <= k; i += step) { const t = shape(i); trace.push(fmt(t[t.length - 1][P - 1])); }
+  el("trace").setAttribute("points", trace.join(" "));
+  el("trace").setAttribute("stroke-width", "0.006");
+  el("scrub").value = String(k);
+  el("time").textContent = "t = " + D.t[k].toFixed(3) + " s, deflection ×" + mag;
+}
+function seek(t) {
+  let lo = 0, hi = n - 1;
+  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (D.t[mid] <= t) lo = mid; else hi = mid - 1; }
+  k = lo; clock = D.t[k]; draw();
+}
+function frame(now) {
+  if (playing && last !== null) {
+    clock += (now - last) / 1000 * Number(el("speed").value);
+    if (clock > D.t[n - 1]) clock = D.t[0];
+    seek(clock);
+  }
+  last = now;
+  requestAnimationFrame(frame);
+}
+el("play").onclick = () => { playing = !playing; el("play").textContent = playing ? "pause" : "play"; };
+el("scrub").oninput = (e) => { k = Number(e.target.value); clock = D.t[k]; draw(); };
+el("mag").onchange = (e) => { const v = Number(e.target.value); if (v >= 0) { mag = v; draw(); } };
+// #t=1.5 opens the page paused at that time (for screenshots and links).
 const hash = new URLSearchParams(location.hash.slice(1));
 if (hash.has("t")) { playing = false; el("play").textContent = "play"; seek(Number(hash.get("t"))); }
 else { seek(D.t[0]); }

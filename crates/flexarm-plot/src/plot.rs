@@ -1,5 +1,6 @@
 //! `flexarm plot RUN_DIR`: SVG figures of any run from its `trajectory.csv`, in the style of the
-//! paper's: joint and output error, tip x-error, torque and deflections.
+//! paper's: joint and output error, tip x-error, torque and deflections; for a chain's run
+//! (columns `theta_i`), the joint errors, the end-point error and the joint torques.
 
 use crate::figures::{Figure, Series};
 use std::path::Path;
@@ -127,6 +128,56 @@ pub fn figures(c: &Columns, title: &str) -> Vec<Figure> {
     };
     let deg = 180.0 / std::f64::consts::PI;
     let mut out = Vec::new();
+    // A chain's columns (`theta_i`, `theta_ref_i`, `torque_i`, `tip_x/y` and references).
+    let joints = (1..)
+        .take_while(|i| c.get(&format!("theta_{i}")).is_some())
+        .count();
+    if joints > 0 {
+        let errors: Vec<Series> = (1..=joints)
+            .filter_map(|i| {
+                diff(&format!("theta_{i}"), &format!("theta_ref_{i}"), deg)
+                    .map(|e| series(&format!("joint {i}"), e))
+            })
+            .collect();
+        if !errors.is_empty() {
+            out.push(fig(
+                "joint_error.svg",
+                "joint errors",
+                "theta_i - theta_d,i [deg]",
+                errors,
+            ));
+        }
+        if let (Some(ex), Some(ey)) = (
+            diff("tip_x", "tip_x_ref", 1.0),
+            diff("tip_y", "tip_y_ref", 1.0),
+        ) {
+            let distance = ex.iter().zip(&ey).map(|(x, y)| x.hypot(*y)).collect();
+            out.push(fig(
+                "tip_error.svg",
+                "end-point error (distance to the rigid chain's tip at the reference)",
+                "|r_tip - r_tip,d| [length]",
+                vec![
+                    series("tip error", distance),
+                    series("x", ex),
+                    series("y", ey),
+                ],
+            ));
+        }
+        let torques: Vec<Series> = (1..=joints)
+            .filter_map(|i| {
+                c.get(&format!("torque_{i}"))
+                    .map(|u| series(&format!("joint {i}"), u.to_vec()))
+            })
+            .collect();
+        if !torques.is_empty() {
+            out.push(fig(
+                "torque.svg",
+                "joint torques",
+                "torque [force x length]",
+                torques,
+            ));
+        }
+    }
     if let Some(e) = diff("theta", "theta_ref", deg) {
         out.push(fig(
             "joint_error.svg",
@@ -143,7 +194,7 @@ pub fn figures(c: &Columns, title: &str) -> Vec<Figure> {
             vec![series("output error", e)],
         ));
     }
-    if let Some(e) = diff("tip_x", "tip_x_ref", 1.0) {
+    if let Some(e) = diff("tip_x", "tip_x_ref", 1.0).filter(|_| joints == 0) {
         out.push(fig(
             "tip_error.svg",
             "x-component of the end-point error",

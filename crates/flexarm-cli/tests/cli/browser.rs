@@ -65,18 +65,34 @@ fn is_link(p: [u8; 4]) -> bool {
 
 #[test]
 fn animation_page_renders_in_headless_chromium() {
+    check_page(
+        "browser",
+        "[simulation]\nduration = 2.0\nsolver = \"rk4\"\n",
+    );
+}
+
+#[test]
+fn a_chains_animation_page_renders_in_headless_chromium() {
+    let two_link = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap()
+    .replace("duration = 4.0", "duration = 2.0");
+    check_page("browser-chain", &two_link);
+}
+
+/// Runs `scenario` with --animate and checks its page in the browser: no JavaScript error, and
+/// the links move between t = 0.4 s and 1.6 s.
+fn check_page(name: &str, scenario: &str) {
     let Some(browser) = chromium() else {
         eprintln!(
             "SKIPPED: no chromium on PATH (.ci/run installs it; locally: apt-get install chromium)"
         );
         return;
     };
-    let root = scratch("browser");
-    let run = run_scenario(
-        &root,
-        "[simulation]\nduration = 2.0\nsolver = \"rk4\"\n",
-        &["--animate"],
-    );
+    let root = scratch(name);
+    let run = run_scenario(&root, scenario, &["--animate"]);
     let page = format!("file://{}", run.join("animation.html").display());
     // No JavaScript error: the page sets its title when it is ready, window.onerror otherwise.
     let dom = String::from_utf8(headless(

@@ -383,7 +383,7 @@ fn bad_chain_scenarios_name_the_key() {
         }
         assert!(!out.exists(), "case {i}: an output directory was left");
     }
-    // --animate draws one-link runs only: refused with a message, nothing written.
+    // A chain's --animate writes the chain's page; `flexarm plot` draws its figures.
     let out = root.join("animated");
     let (code, _, err) = flexarm(&[
         "run",
@@ -392,7 +392,26 @@ fn bad_chain_scenarios_name_the_key() {
         out.to_str().unwrap(),
         "--animate",
     ]);
-    assert_eq!(code, 1, "{err}");
-    assert!(err.contains("animation"), "{err}");
-    assert!(!out.exists());
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(out.join("animation.html")).unwrap();
+    assert!(
+        html.contains("\"chain\":true") && html.contains("the rigid chain"),
+        "chain page"
+    );
+    let (code, stdout, err) = flexarm(&["plot", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "joint_error.svg",
+        "tip_error.svg",
+        "torque.svg",
+        "deflections.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.starts_with("<svg") && stdout.contains(f), "{f}");
+    }
+    let joints = std::fs::read_to_string(out.join("joint_error.svg")).unwrap();
+    assert!(
+        joints.contains("joint 1") && joints.contains("joint 2"),
+        "one curve per joint"
+    );
 }
