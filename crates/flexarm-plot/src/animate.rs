@@ -141,8 +141,10 @@ fn chain_animation_data(
             .map(|j| need(format!("delta_{}_{j}", i + 1)))
             .collect::<Result<_, _>>()?;
         for k in 0..t.len() {
-            let w: f64 = (0..l.modes())
-                .map(|j| phi[j][POINTS - 1] * delta[j][k])
+            let w: f64 = phi
+                .iter()
+                .zip(&delta)
+                .map(|(p, d)| p[POINTS - 1] * d[k])
                 .sum();
             w_max = w_max.max(w.abs());
         }
