@@ -43,6 +43,18 @@ pub enum ChainError {
         #[source]
         source: ModesError,
     },
+    /// A modal constant of a link is not finite in f64 (parameters too extreme).
+    #[error(
+        "`link[{link}]`: its {quantity} is {value} (not finite): the link's parameters are too extreme for f64"
+    )]
+    NonFinite {
+        /// Zero-based link index.
+        link: usize,
+        /// Which constant (`"stiffness"`, `"mass"`, …).
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A vector has the wrong number of entries.
     #[error("`{what}` has {got} entries, expected {expected}")]
     DimensionMismatch {

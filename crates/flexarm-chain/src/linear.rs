@@ -86,6 +86,10 @@ pub struct Frequencies {
 /// The eigenvalues λ of K v = λ B v (B symmetric positive definite) by the Cholesky reduction
 /// L⁻¹ K L⁻ᵀ, increasing.
 fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    // A non-finite entry would keep the symmetric QR iteration from converging.
+    if k.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+        return Err(ChainError::NotPositiveDefinite);
+    }
     let l = b
         .clone()
         .cholesky()
@@ -197,8 +201,19 @@ pub fn joint_zero_dynamics(chain: &Chain, theta: &[f64]) -> Result<Vec<(f64, f64
             f[(at, at)] = l.damping[j];
         }
     }
+    if bdd
+        .iter()
+        .chain(k.iter())
+        .chain(f.iter())
+        .any(|v| !v.is_finite())
+    {
+        return Err(ChainError::NotPositiveDefinite);
+    }
     let chol = bdd.cholesky().ok_or(ChainError::NotPositiveDefinite)?;
     let (bk, bf) = (chol.solve(&k), chol.solve(&f));
+    if bk.iter().chain(bf.iter()).any(|v| !v.is_finite()) {
+        return Err(ChainError::NotPositiveDefinite);
+    }
     let mut a = DMatrix::zeros(2 * flex, 2 * flex);
     for i in 0..flex {
         a[(i, flex + i)] = 1.0;

@@ -212,7 +212,8 @@ impl<T: Scalar> FlexibleChain<T> {
     /// other integrals are those of the modes crate ([`flexarm_modes::ModeShapes`]).
     ///
     /// # Errors
-    /// [`ChainError::Modes`] for a link whose eigenproblem fails.
+    /// [`ChainError::Modes`] for a link whose eigenproblem fails, [`ChainError::NonFinite`] for
+    /// a modal constant that overflows f64.
     ///
     /// ```
     /// use flexarm_chain::{Chain, FlexibleChain};
@@ -241,6 +242,35 @@ impl<T: Scalar> FlexibleChain<T> {
                     rho * len * (t.shear - r.shear) / s.beta().powi(4)
                 })
                 .collect();
+            let first_bad = |quantity: &'static str, v: &[f64]| {
+                v.iter()
+                    .find(|x| !x.is_finite())
+                    .map(|&value| ChainError::NonFinite {
+                        link: i,
+                        quantity,
+                        value,
+                    })
+            };
+            let damping: Vec<f64> = q
+                .stiffness
+                .iter()
+                .map(|k| l.modal_damping() * k.sqrt())
+                .collect();
+            let scalars = [rho * len, rho * len * len / 2.0, rho * len.powi(3) / 3.0];
+            for (quantity, v) in [
+                ("mass, first or second moment", &scalars[..]),
+                ("integral of its mode shapes", &sigma0[..]),
+                ("first moments", &q.sigma[..]),
+                ("modal mass matrix", &mass_phi[..]),
+                ("tip values", &q.tip_value[..]),
+                ("tip slopes", &q.tip_slope[..]),
+                ("modal stiffnesses", &q.stiffness[..]),
+                ("modal damping", &damping[..]),
+            ] {
+                if let Some(e) = first_bad(quantity, v) {
+                    return Err(e);
+                }
+            }
             let cv = |v: &[f64]| v.iter().map(|&x| cast::<T>(x)).collect::<Vec<T>>();
             links.push(LinkTerms {
                 length: cast(len),
@@ -253,11 +283,7 @@ impl<T: Scalar> FlexibleChain<T> {
                 tip_value: cv(&q.tip_value),
                 tip_slope: cv(&q.tip_slope.iter().map(|s| s / len).collect::<Vec<_>>()),
                 stiffness: cv(&q.stiffness),
-                damping: cv(&q
-                    .stiffness
-                    .iter()
-                    .map(|k| l.modal_damping() * k.sqrt())
-                    .collect::<Vec<_>>()),
+                damping: cv(&damping),
                 hub_inertia: cast(l.hub_inertia()),
                 hub_mass: cast(l.hub_mass()),
                 offset: chain.delta_offset(i),

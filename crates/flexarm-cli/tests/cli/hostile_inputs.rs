@@ -654,8 +654,123 @@ fn table_static(table: &str) -> &'static str {
     }
 }
 
+/// A two-link chain file for `modes --arm` and a short `run`.
+fn chain_base() -> Tables {
+    t(&[
+        ("[link]", "length", "0.5"),
+        ("[link]", "mass_per_length", "0.2"),
+        ("[link]", "flexural_rigidity", "1.0"),
+        ("[link]2", "length", "0.5"),
+        ("[link]2", "mass_per_length", "0.2"),
+        ("[link]2", "flexural_rigidity", "1.0"),
+        ("[link]2", "hub_mass", "1.0"),
+        ("payload", "mass", "0.1"),
+        ("simulation", "duration", "0.05"),
+    ])
+}
+
+/// Structural damage to a chain file: unknown tables and keys, duplicates, a `[link]` table
+/// instead of an array, a one-link table beside the chain, deep nesting.
+fn chain_structural_cases(cases: &mut Vec<Case>, cmd: Cmd) {
+    let body = render(&chain_base());
+    let named = |name: &str, text: String, needle: &str| Case {
+        name: format!("{}:chain-{name}", cmd.name()),
+        cmd,
+        input: Input::Text(text),
+        expect: Expect::Invalid,
+        needle: Some(needle.to_string()),
+    };
+    let mut add = |name: &str, text: String, needle: &str| cases.push(named(name, text, needle));
+    add(
+        "unknown-table",
+        format!("{body}[no_such_table]\nx = 1\n"),
+        "no_such_table",
+    );
+    add(
+        "unknown-link-key",
+        body.replacen("length = 0.5\n", "length = 0.5\nno_such_key = 1\n", 1),
+        "no_such_key",
+    );
+    add(
+        "unknown-payload-key",
+        body.replace("[payload]\n", "[payload]\nweight = 1\n"),
+        "weight",
+    );
+    add(
+        "duplicate-link-key",
+        body.replacen("length = 0.5\n", "length = 0.5\nlength = 0.5\n", 1),
+        "length",
+    );
+    add(
+        "duplicate-payload",
+        format!("{body}[payload]\nmass = 1.0\n"),
+        "payload",
+    );
+    add(
+        "one-link-table-beside",
+        format!("{body}[arm]\nlength = 1.0\n"),
+        "arm",
+    );
+    add(
+        "plant-table-beside",
+        format!("{body}[plant]\npayload_scale = 2.0\n"),
+        "plant",
+    );
+    add(
+        "link-as-table",
+        "[link]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n".into(),
+        "link",
+    );
+    add(
+        "missing-length",
+        body.replacen("length = 0.5\n", "", 1),
+        "length",
+    );
+    add(
+        "deep-array",
+        format!(
+            "[payload]\nx = {}1{}\n{body}",
+            "[".repeat(100_000),
+            "]".repeat(100_000)
+        ),
+        "payload.x",
+    );
+    add("empty-links", "link = []\n".into(), "link");
+}
+
+/// The keys of a chain file's first `[[link]]`, its payload and its controller.
+const CHAIN_KEYS: &[(&str, &str, Domain)] = &[
+    ("[link]", "length", Positive),
+    ("[link]", "mass_per_length", Positive),
+    ("[link]", "flexural_rigidity", Positive),
+    ("[link]", "modes", SmallInt { lo: 0 }),
+    ("[link]", "mode_basis", Enum),
+    ("[link]", "modal_damping", NonNegative),
+    ("[link]", "hub_inertia", NonNegative),
+    ("[link]", "hub_mass", Forbidden),
+    ("payload", "mass", NonNegative),
+    ("payload", "inertia", NonNegative),
+    ("controller", "kp", Gain),
+    ("controller", "kv", Gain),
+    ("controller", "kind", Enum),
+    ("trajectory", "duration", Positive),
+];
+
 fn catalogue() -> Vec<Case> {
     let mut cases = Vec::new();
+    // Chain files for `modes --arm` and `run`.
+    for cmd in [Cmd::Modes, Cmd::Run] {
+        for (table, key, domain) in CHAIN_KEYS {
+            let table: &'static str = match *table {
+                "[link]" => "[link]",
+                "payload" => "payload",
+                "controller" => "controller",
+                _ => "trajectory",
+            };
+            value_cases(&mut cases, cmd, chain_base(), table, key, *domain);
+        }
+        chain_structural_cases(&mut cases, cmd);
+    }
     // Arm files for `modes --arm` and `stability --arm`.
     for cmd in [Cmd::Modes, Cmd::Stability] {
         for (key, domain) in ARM_KEYS {

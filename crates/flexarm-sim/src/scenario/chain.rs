@@ -191,19 +191,37 @@ pub fn is_chain_text(text: &str) -> bool {
         .is_ok_and(|t| t.contains_key("link"))
 }
 
+/// The keys link i's clamped-mass problem and modal constants depend on: its own, and those of
+/// everything it carries (the links and hubs beyond it, the payload).
+fn link_keys(i: usize, links: usize) -> String {
+    let mut keys: Vec<String> = ["length", "mass_per_length", "flexural_rigidity"]
+        .iter()
+        .map(|k| format!("link[{i}].{k}"))
+        .collect();
+    for j in i + 1..links {
+        for k in ["length", "mass_per_length", "hub_mass", "hub_inertia"] {
+            keys.push(format!("link[{j}].{k}"));
+        }
+    }
+    keys.extend(["payload.mass".to_string(), "payload.inertia".to_string()]);
+    keys.join(", ")
+}
+
 /// The key a chain-model error concerns (`link[i].key`, `payload.key`, `gravity`), with its
-/// value and reason.
-fn chain_error(ctx: &Ctx<'_>, e: ChainError) -> ScenarioError {
+/// value and reason; an error of a link's eigenproblem or constants names every key they are
+/// computed from.
+fn chain_error(ctx: &Ctx<'_>, e: ChainError, links: usize) -> ScenarioError {
     match e {
         ChainError::InvalidParameter { key, value, reason } => ctx.invalid(&key, value, reason),
         ChainError::NoLinks => ctx.invalid("link", "[]", "a chain needs at least one [[link]]"),
         ChainError::TooManyLinks { requested, .. } => ctx.invalid("link", requested, &e),
-        ChainError::Modes { link, .. } => ctx.invalid(
-            &format!(
-                "link[{link}].length, link[{link}].mass_per_length, link[{link}].flexural_rigidity"
-            ),
+        ChainError::Modes { link, .. } | ChainError::NonFinite { link, .. } => {
+            ctx.invalid(&link_keys(link, links), "(as given)", &e)
+        }
+        ChainError::NotPositiveDefinite => ctx.invalid(
+            &link_keys(0, links),
             "(as given)",
-            &e,
+            "the chain's inertia matrix is numerically not positive definite: its parameters are too extreme for f64",
         ),
         other => ctx.invalid("link", "(as given)", other),
     }
@@ -262,11 +280,17 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
         })
         .gravity(file.gravity.unwrap_or(0.0))
         .build()
-        .map_err(|e| chain_error(&ctx, e))?;
+        .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
     // Every link's eigenproblem, so that a file is refused here rather than by a later command.
     for i in 0..chain.len() {
-        chain.link_modes(i).map_err(|e| chain_error(&ctx, e))?;
+        chain
+            .link_modes(i)
+            .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
     }
+    // The model's constants and its inertia matrix in the straight configuration (what every
+    // command of a chain builds first).
+    flexarm_chain::natural_frequencies(&chain, &vec![0.0; chain.len()])
+        .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
     let n = chain.len();
     let angles = |key: &str, v: &[f64], scale: f64| -> Result<Vec<f64>, ScenarioError> {
         if v.len() != n {
