@@ -271,6 +271,36 @@ impl Chain {
             .build()
     }
 
+    /// The one-link chain of a one-link arm: its beam as the link, its payload at the tip, its
+    /// hub inertia, modes, basis and damping (a model of it is the arm's model, term by term).
+    ///
+    /// # Errors
+    /// Those of [`ChainBuilder::build`] (none for a validated arm).
+    ///
+    /// ```
+    /// use flexarm_chain::Chain;
+    /// use flexarm_dynamics::Arm;
+    /// let chain = Chain::one_link(&Arm::de_luca_siciliano_1989()?)?;
+    /// assert_eq!((chain.len(), chain.dof()), (1, 3));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn one_link(arm: &flexarm_dynamics::Arm) -> Result<Self, ChainError> {
+        let b = arm.beam();
+        Self::builder()
+            .link(
+                Link::new(b.length(), b.mass_per_length(), b.flexural_rigidity())
+                    .with_modes(arm.modes())
+                    .with_basis(arm.basis())
+                    .with_modal_damping(arm.modal_damping())
+                    .with_hub_inertia(arm.hub_inertia()),
+            )
+            .payload(Payload {
+                mass: b.payload_mass(),
+                inertia: b.payload_inertia(),
+            })
+            .build()
+    }
+
     /// The links, from the base.
     pub fn links(&self) -> &[Link] {
         &self.links

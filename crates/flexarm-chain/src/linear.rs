@@ -107,6 +107,24 @@ fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64
     Ok(ev)
 }
 
+/// The gravity-free model of `chain` and its B(q₀) at the joint angles `theta` (n entries) with
+/// δ = 0.
+fn at_rest(chain: &Chain, theta: &[f64]) -> Result<(FlexibleChain<f64>, DMatrix<f64>), ChainError> {
+    let model = FlexibleChain::<f64>::new(&chain.with_gravity(0.0)?)?;
+    let n = model.links();
+    if theta.len() != n {
+        return Err(ChainError::DimensionMismatch {
+            what: "theta",
+            expected: n,
+            got: theta.len(),
+        });
+    }
+    let mut q = vec![0.0; model.dof()];
+    q[..n].copy_from_slice(theta);
+    let b = model.inertia(&q)?;
+    Ok((model, b))
+}
+
 fn hz(lambda: f64) -> f64 {
     lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
 }
@@ -127,19 +145,8 @@ fn hz(lambda: f64) -> f64 {
 /// # Ok::<(), flexarm_chain::ChainError>(())
 /// ```
 pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, ChainError> {
-    let model = FlexibleChain::<f64>::new(&chain.with_gravity(0.0)?)?;
-    let n = model.links();
-    if theta.len() != n {
-        return Err(ChainError::DimensionMismatch {
-            what: "theta",
-            expected: n,
-            got: theta.len(),
-        });
-    }
-    let dof = model.dof();
-    let mut q = vec![0.0; dof];
-    q[..n].copy_from_slice(theta);
-    let b = model.inertia(&q)?;
+    let (model, b) = at_rest(chain, theta)?;
+    let (n, dof) = (model.links(), model.dof());
     let mut k = DMatrix::zeros(dof, dof);
     for (i, l) in model.links.iter().enumerate() {
         for (j, &kj) in model.stiffness(i).iter().enumerate() {
@@ -177,20 +184,9 @@ pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, 
 /// # Ok::<(), flexarm_chain::ChainError>(())
 /// ```
 pub fn joint_zero_dynamics(chain: &Chain, theta: &[f64]) -> Result<Vec<(f64, f64)>, ChainError> {
-    let model = FlexibleChain::<f64>::new(&chain.with_gravity(0.0)?)?;
-    let n = model.links();
-    if theta.len() != n {
-        return Err(ChainError::DimensionMismatch {
-            what: "theta",
-            expected: n,
-            got: theta.len(),
-        });
-    }
-    let dof = model.dof();
+    let (model, b) = at_rest(chain, theta)?;
+    let (n, dof) = (model.links(), model.dof());
     let flex = dof - n;
-    let mut q = vec![0.0; dof];
-    q[..n].copy_from_slice(theta);
-    let b = model.inertia(&q)?;
     let bdd = b.view((n, n), (flex, flex)).into_owned();
     let mut k = DMatrix::zeros(flex, flex);
     let mut f = DMatrix::zeros(flex, flex);

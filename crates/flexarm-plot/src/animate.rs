@@ -197,16 +197,18 @@ pub fn animation_html(dir: &Path, title: &str) -> Result<String, String> {
     let json = serde_json::to_string(&data).map_err(|e| e.to_string())?;
     // `</` cannot appear in the embedded JSON (numbers and the run's name only), but guard it.
     let json = json.replace("</", "<\\/");
-    let page = if data.get("chain").is_some() {
-        CHAIN_PAGE
+    let (view, script) = if data.get("chain").is_some() {
+        (CHAIN_VIEW, CHAIN_SCRIPT)
     } else {
-        PAGE
+        (ONE_LINK_VIEW, ONE_LINK_SCRIPT)
     };
+    // The data replaces `__DATA__` in the drawing script.
+    let page = [PAGE_HEAD, view, PAGE_CONTROLS, script, PAGE_TAIL].concat();
     Ok(page.replace("__DATA__", &json))
 }
 
-/// The page: the data replaces `__DATA__`.
-const PAGE: &str = r##"<!DOCTYPE html>
+/// The pages' head, styles and heading (both pages).
+const PAGE_HEAD: &str = r##"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
@@ -220,13 +222,10 @@ svg { border: 1px solid #ccc; background: #fff; }
 </head>
 <body>
 <h3 id="heading">flexarm</h3>
-<svg id="view" width="640" height="640" viewBox="-1 -1 2 2" xmlns="http://www.w3.org/2000/svg">
-  <line id="reference" stroke="#999" stroke-dasharray="0.03 0.02" />
-  <polyline id="trace" fill="none" stroke="#d62728" />
-  <polyline id="link" fill="none" stroke="#1f77b4" stroke-linejoin="round" />
-  <circle id="hub" r="0.03" fill="#222" />
-</svg>
-<div id="controls">
+"##;
+
+/// The pages' controls: play, scrub, speed, magnification, time.
+const PAGE_CONTROLS: &str = r##"<div id="controls">
   <button id="play" type="button">pause</button>
   <input id="scrub" type="range" min="0" value="0" step="1">
   <label>speed <select id="speed">
@@ -236,7 +235,48 @@ svg { border: 1px solid #ccc; background: #fff; }
   <label>deflection × <input id="mag" type="number" min="0" step="any" style="width: 7em"></label>
   <span id="time">t = 0 s</span>
 </div>
-<p id="legend">blue: the link (deflection magnified), grey dashes: the rigid reference at θ_d, red: the tip's trace.</p>
+"##;
+
+/// The pages' playback script (seek, frames, controls, `#t=` in the address) and end.
+const PAGE_TAIL: &str = r##"function seek(t) {
+  let lo = 0, hi = n - 1;
+  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (D.t[mid] <= t) lo = mid; else hi = mid - 1; }
+  k = lo; clock = D.t[k]; draw();
+}
+function frame(now) {
+  if (playing && last !== null) {
+    clock += (now - last) / 1000 * Number(el("speed").value);
+    if (clock > D.t[n - 1]) clock = D.t[0];
+    seek(clock);
+  }
+  last = now;
+  requestAnimationFrame(frame);
+}
+el("play").onclick = () => { playing = !playing; el("play").textContent = playing ? "pause" : "play"; };
+el("scrub").oninput = (e) => { k = Number(e.target.value); clock = D.t[k]; draw(); };
+el("mag").onchange = (e) => { const v = Number(e.target.value); if (v >= 0) { mag = v; draw(); } };
+// #t=1.5 (optionally &pause) opens the page paused at that time (for screenshots and links).
+const hash = new URLSearchParams(location.hash.slice(1));
+if (hash.has("t")) { playing = false; el("play").textContent = "play"; seek(Number(hash.get("t"))); }
+else { seek(D.t[0]); }
+requestAnimationFrame(frame);
+document.title = "flexarm animation ready";
+</script>
+</body>
+</html>
+"##;
+
+/// The one-link page's drawing.
+const ONE_LINK_VIEW: &str = r##"<svg id="view" width="640" height="640" viewBox="-1 -1 2 2" xmlns="http://www.w3.org/2000/svg">
+  <line id="reference" stroke="#999" stroke-dasharray="0.03 0.02" />
+  <polyline id="trace" fill="none" stroke="#d62728" />
+  <polyline id="link" fill="none" stroke="#1f77b4" stroke-linejoin="round" />
+  <circle id="hub" r="0.03" fill="#222" />
+</svg>
+"##;
+
+/// The one-link page's legend and drawing script (before the playback script).
+const ONE_LINK_SCRIPT: &str = r##"<p id="legend">blue: the link (deflection magnified), grey dashes: the rigid reference at θ_d, red: the tip's trace.</p>
 <script>
 "use strict";
 window.onerror = function (msg) { document.title = "error: " + msg; };
@@ -280,66 +320,19 @@ function draw() {
   el("scrub").value = String(k);
   el("time").textContent = "t = " + D.t[k].toFixed(3) + " s, deflection ×" + mag;
 }
-function seek(t) {
-  let lo = 0, hi = n - 1;
-  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (D.t[mid] <= t) lo = mid; else hi = mid - 1; }
-  k = lo; clock = D.t[k]; draw();
-}
-function frame(now) {
-  if (playing && last !== null) {
-    clock += (now - last) / 1000 * Number(el("speed").value);
-    if (clock > D.t[n - 1]) clock = D.t[0];
-    seek(clock);
-  }
-  last = now;
-  requestAnimationFrame(frame);
-}
-el("play").onclick = () => { playing = !playing; el("play").textContent = playing ? "pause" : "play"; };
-el("scrub").oninput = (e) => { k = Number(e.target.value); clock = D.t[k]; draw(); };
-el("mag").onchange = (e) => { const v = Number(e.target.value); if (v >= 0) { mag = v; draw(); } };
-// #t=1.5 (optionally &pause) opens the page paused at that time (for screenshots and links).
-const hash = new URLSearchParams(location.hash.slice(1));
-if (hash.has("t")) { playing = false; el("play").textContent = "play"; seek(Number(hash.get("t"))); }
-else { seek(D.t[0]); }
-requestAnimationFrame(frame);
-document.title = "flexarm animation ready";
-</script>
-</body>
-</html>
 "##;
 
-/// The page of a chain's run: the data replaces `__DATA__`.
-const CHAIN_PAGE: &str = r##"<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>flexarm animation</title>
-<style>
-body { font-family: sans-serif; margin: 12px; color: #222; }
-#controls { display: flex; gap: 12px; align-items: center; flex-wrap: wrap; margin: 8px 0; }
-#scrub { width: 420px; }
-svg { border: 1px solid #ccc; background: #fff; }
-</style>
-</head>
-<body>
-<h3 id="heading">flexarm</h3>
-<svg id="view" width="640" height="640" viewBox="-1 -1 2 2" xmlns="http://www.w3.org/2000/svg">
+/// The chain page's drawing.
+const CHAIN_VIEW: &str = r##"<svg id="view" width="640" height="640" viewBox="-1 -1 2 2" xmlns="http://www.w3.org/2000/svg">
   <polyline id="reference" fill="none" stroke="#999" stroke-dasharray="0.03 0.02" />
   <polyline id="trace" fill="none" stroke="#d62728" />
   <g id="links"></g>
   <circle id="hub" r="0.03" fill="#222" />
 </svg>
-<div id="controls">
-  <button id="play" type="button">pause</button>
-  <input id="scrub" type="range" min="0" value="0" step="1">
-  <label>speed <select id="speed">
-    <option value="0.1">0.1×</option><option value="0.25">0.25×</option>
-    <option value="0.5">0.5×</option><option value="1" selected>1×</option>
-    <option value="2">2×</option></select></label>
-  <label>deflection × <input id="mag" type="number" min="0" step="any" style="width: 7em"></label>
-  <span id="time">t = 0 s</span>
-</div>
-<p id="legend">blue: the links (deflections and tip slopes magnified), grey dashes: the rigid chain at the reference angles, red: the tip's trace.</p>
+"##;
+
+/// The chain page's legend and drawing script (before the playback script).
+const CHAIN_SCRIPT: &str = r##"<p id="legend">blue: the links (deflections and tip slopes magnified), grey dashes: the rigid chain at the reference angles, red: the tip's trace.</p>
 <script>
 "use strict";
 window.onerror = function (msg) { document.title = "error: " + msg; };
@@ -399,30 +392,4 @@ function draw() {
   el("scrub").value = String(k);
   el("time").textContent = "t = " + D.t[k].toFixed(3) + " s, deflection ×" + mag;
 }
-function seek(t) {
-  let lo = 0, hi = n - 1;
-  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (D.t[mid] <= t) lo = mid; else hi = mid - 1; }
-  k = lo; clock = D.t[k]; draw();
-}
-function frame(now) {
-  if (playing && last !== null) {
-    clock += (now - last) / 1000 * Number(el("speed").value);
-    if (clock > D.t[n - 1]) clock = D.t[0];
-    seek(clock);
-  }
-  last = now;
-  requestAnimationFrame(frame);
-}
-el("play").onclick = () => { playing = !playing; el("play").textContent = playing ? "pause" : "play"; };
-el("scrub").oninput = (e) => { k = Number(e.target.value); clock = D.t[k]; draw(); };
-el("mag").onchange = (e) => { const v = Number(e.target.value); if (v >= 0) { mag = v; draw(); } };
-// #t=1.5 opens the page paused at that time (for screenshots and links).
-const hash = new URLSearchParams(location.hash.slice(1));
-if (hash.has("t")) { playing = false; el("play").textContent = "play"; seek(Number(hash.get("t"))); }
-else { seek(D.t[0]); }
-requestAnimationFrame(frame);
-document.title = "flexarm animation ready";
-</script>
-</body>
-</html>
 "##;

@@ -1,7 +1,7 @@
 //! The sampled-data simulation loop of §5: the controller is evaluated every T_s and its
 //! torque held until the next sample, while the plant is integrated in between.
 
-use crate::integrator::{Held, Integrator, Segment};
+use crate::integrator::{Held, Integrator};
 use crate::observer::{Flow, Observer};
 use crate::record::{Layout, tip_x_ref};
 use crate::sample::{ArmSample, Sample};
@@ -486,7 +486,6 @@ impl<'a, T: Scalar> Engine<'a, T> {
         let evals = Cell::new(0u64);
         let log = RefCell::new(Vec::new());
         let mut y = Vec::with_capacity(n);
-        let breakpoints: Vec<f64> = self.b.plant.breakpoints().to_vec();
         // The command held over the sample before (none before the first sample).
         let mut held_command: Option<T> = None;
         if let Some(noise) = self.disturbance.as_mut() {
@@ -531,28 +530,8 @@ impl<'a, T: Scalar> Engine<'a, T> {
             let t1 = (k + 1) as f64 * ts;
             let held = Held::new(self.b.plant, u_plant, ts, &evals)
                 .logging(settings.log_rhs.then_some(&log));
-            // Segments of [t, t1] between the plant's breakpoints.
-            let mut a = t;
-            let mut step_result = Ok(());
-            for &bp in breakpoints
-                .iter()
-                .filter(|&&bp| bp > t && bp < t1)
-                .chain(std::iter::once(&t1))
-            {
-                self.b.plant.enter_segment(a);
-                let segment = Segment {
-                    start: a,
-                    end: bp,
-                    whole: a == t && bp == t1,
-                };
-                step_result = integrator
-                    .restart(&held, a, &x)
-                    .and_then(|()| integrator.advance(&held, &mut x, segment, &mut sim.stats));
-                if step_result.is_err() {
-                    break;
-                }
-                a = bp;
-            }
+            let step_result =
+                crate::integrator::advance_hold(integrator, &held, &mut x, (t, t1), &mut sim.stats);
             if let Err(reason) = step_result {
                 sim.termination = Termination::SolverFailed { time: t, reason };
                 break;

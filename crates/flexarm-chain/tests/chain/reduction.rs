@@ -1,8 +1,7 @@
 //! A one-link chain is the one-link model of `flexarm-dynamics`.
 
 use crate::common::{Lcg, rk4_step};
-use flexarm_chain::{Chain, FlexibleChain, Link, Payload};
-use flexarm_dynamics::modes::ModeBasis;
+use flexarm_chain::{Chain, FlexibleChain};
 use flexarm_dynamics::{Arm, FlexibleArm};
 
 /// The paper's benchmark arm with m modes and damping c, and the same arm as a one-link chain.
@@ -12,21 +11,7 @@ fn pair(m: usize, c: f64) -> (FlexibleArm<f64>, FlexibleChain<f64>) {
         .with_modes(m)
         .with_modal_damping(c)
         .unwrap();
-    let b = arm.beam();
-    let chain = Chain::builder()
-        .link(
-            Link::new(b.length(), b.mass_per_length(), b.flexural_rigidity())
-                .with_modes(m)
-                .with_basis(ModeBasis::ClampedMass)
-                .with_modal_damping(c)
-                .with_hub_inertia(arm.hub_inertia()),
-        )
-        .payload(Payload {
-            mass: b.payload_mass(),
-            inertia: b.payload_inertia(),
-        })
-        .build()
-        .unwrap();
+    let chain = Chain::one_link(&arm).unwrap();
     (
         FlexibleArm::new(&arm).unwrap(),
         FlexibleChain::new(&chain).unwrap(),

@@ -15,7 +15,7 @@ pub use record::{
     ChainMetrics, ChainRecord, chain_csv, chain_state_names, chain_summary_json, write_chain_run,
 };
 
-use crate::integrator::{Held, Integrator, Segment};
+use crate::integrator::{Held, Integrator};
 use crate::{Dop853, Dopri5, Rk4, Settings, SimError, Solver, Stats, Termination};
 use flexarm_control::{JointReference, JointTrajectory, MultiController};
 use flexarm_dynamics::{MultiPlant, Plant, Scalar, cast, to_f64};
@@ -216,7 +216,6 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             solver: integrator.solver(),
         };
         let evals = Cell::new(0u64);
-        let breakpoints = plant.breakpoints().to_vec();
         let mut u = vec![T::zero(); nu];
         for k in 0..=periods {
             let t = k as f64 * ts;
@@ -242,27 +241,8 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             let t1 = (k + 1) as f64 * ts;
             let adapter = HeldInputs { plant, u: &u };
             let held = Held::new(&adapter, T::zero(), ts, &evals);
-            let mut a = t;
-            let mut step = Ok(());
-            for &bp in breakpoints
-                .iter()
-                .filter(|&&bp| bp > t && bp < t1)
-                .chain(std::iter::once(&t1))
-            {
-                plant.enter_segment(a);
-                let segment = Segment {
-                    start: a,
-                    end: bp,
-                    whole: a == t && bp == t1,
-                };
-                step = integrator
-                    .restart(&held, a, &x)
-                    .and_then(|()| integrator.advance(&held, &mut x, segment, &mut sim.stats));
-                if step.is_err() {
-                    break;
-                }
-                a = bp;
-            }
+            let step =
+                crate::integrator::advance_hold(integrator, &held, &mut x, (t, t1), &mut sim.stats);
             if let Err(reason) = step {
                 sim.termination = Termination::SolverFailed { time: t, reason };
                 break;

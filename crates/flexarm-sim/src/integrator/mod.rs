@@ -221,6 +221,41 @@ pub trait Integrator<T: Scalar> {
     }
 }
 
+/// Advances `x` over the hold interval [t, t1] under `held`: segment by segment between the
+/// plant's breakpoints ([`Plant::breakpoints`] of [`Held::plant`]), each entered
+/// ([`Plant::enter_segment`]), restarted and advanced — the step of every sampled-data loop of
+/// the crate (one link, chains).
+///
+/// # Errors
+/// The integrator's, from the first segment that fails.
+pub(crate) fn advance_hold<T: Scalar, I: Integrator<T> + ?Sized>(
+    integrator: &mut I,
+    held: &Held<'_, T>,
+    x: &mut [T],
+    (t, t1): (f64, f64),
+    stats: &mut Stats,
+) -> Result<(), String> {
+    let plant = held.plant();
+    let mut a = t;
+    for &bp in plant
+        .breakpoints()
+        .iter()
+        .filter(|&&bp| bp > t && bp < t1)
+        .chain(std::iter::once(&t1))
+    {
+        plant.enter_segment(a);
+        let segment = Segment {
+            start: a,
+            end: bp,
+            whole: a == t && bp == t1,
+        };
+        integrator.restart(held, a, x)?;
+        integrator.advance(held, x, segment, stats)?;
+        a = bp;
+    }
+    Ok(())
+}
+
 impl<T: Scalar, I: Integrator<T> + ?Sized> Integrator<T> for &mut I {
     fn advance(
         &mut self,

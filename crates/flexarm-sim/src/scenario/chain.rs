@@ -356,16 +356,7 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
             ));
         }
     };
-    let d = Gains::de_luca_siciliano_1989();
-    let (kp, kv) = (c.kp.unwrap_or(d.kp()), c.kv.unwrap_or(d.kv()));
-    let gains = Gains::new(kp, kv).map_err(|e| match e {
-        flexarm_control::ControlError::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => ctx.invalid(&format!("controller.{name}"), value, reason),
-        other => ctx.invalid("controller", "(its gains)", other),
-    })?;
+    let gains = super::parse::controller_gains(&ctx, c.kp, c.kv)?;
     let settings = super::parse::simulation_settings(&ctx, file.simulation.unwrap_or_default())?;
     if let Solver::Exponential { .. } = settings.solver {
         return Err(ctx.invalid(

@@ -78,15 +78,7 @@ impl Scenario {
             }
         };
         let c = file.controller.unwrap_or_default();
-        let gains =
-            Gains::new(c.kp.unwrap_or(2500.0), c.kv.unwrap_or(100.0)).map_err(|e| match e {
-                ControlError::InvalidParameter {
-                    name,
-                    value,
-                    reason,
-                } => ctx.invalid(&format!("controller.{name}"), value, reason),
-                other => ctx.invalid("controller", "(its gains)", other),
-            })?;
+        let gains = controller_gains(ctx, c.kp, c.kv)?;
         let options = InversionOptions {
             compensate_damping: c.compensate_damping.unwrap_or(false),
             allow_unstable: c.allow_unstable.unwrap_or(false),
@@ -203,6 +195,24 @@ impl Scenario {
         scenario.check_buildable(ctx, file.plant.is_some())?;
         Ok(scenario)
     }
+}
+
+/// `controller.kp` and `controller.kv` (default 2500 and 100, the paper's), validated, an error
+/// naming the key; for one link and for chains.
+pub(crate) fn controller_gains(
+    ctx: &Ctx<'_>,
+    kp: Option<f64>,
+    kv: Option<f64>,
+) -> Result<Gains, ScenarioError> {
+    let d = Gains::de_luca_siciliano_1989();
+    Gains::new(kp.unwrap_or(d.kp()), kv.unwrap_or(d.kv())).map_err(|e| match e {
+        ControlError::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => ctx.invalid(&format!("controller.{name}"), value, reason),
+        other => ctx.invalid("controller", "(its gains)", other),
+    })
 }
 
 /// The key of a settings error.

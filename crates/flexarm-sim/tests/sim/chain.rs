@@ -18,18 +18,7 @@ use flexarm_sim::{Settings, Simulation, Solver};
 /// The paper's benchmark arm (undamped, two modes) and the same arm as a one-link chain.
 fn one_link() -> (FlexibleArm<f64>, Chain) {
     let arm = Arm::de_luca_siciliano_1989().unwrap();
-    let b = arm.beam();
-    let chain = Chain::builder()
-        .link(
-            Link::new(b.length(), b.mass_per_length(), b.flexural_rigidity())
-                .with_hub_inertia(arm.hub_inertia()),
-        )
-        .payload(Payload {
-            mass: b.payload_mass(),
-            inertia: b.payload_inertia(),
-        })
-        .build()
-        .unwrap();
+    let chain = Chain::one_link(&arm).unwrap();
     (FlexibleArm::new(&arm).unwrap(), chain)
 }
 
