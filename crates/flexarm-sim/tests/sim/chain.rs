@@ -3,9 +3,7 @@
 //! sampled rate loop at the elbow is stable exactly below the bound its effective inertia
 //! gives; the zero dynamics of joint inversion are the locked chain's.
 
-use flexarm_chain::{
-    Chain, FlexibleChain, Link, Payload, joint_zero_dynamics, natural_frequencies,
-};
+use flexarm_chain::{Chain, FlexibleChain, joint_zero_dynamics, natural_frequencies};
 use flexarm_control::{
     ChainJointInversion, ChainPd, ChainPdFeedforward, Controller, Cycloidal, Gains,
     InversionOptions, JointCycloidal, JointInversion, JointReference, MultiController, Pd,
