@@ -61,7 +61,7 @@ pub trait JointTrajectory<T: Scalar> {
 /// ```
 /// use flexarm_control::{JointCycloidal, JointReference, JointTrajectory};
 /// let both = JointCycloidal::new(&[0.0, 0.0], &[1.0, -0.5], 2.0)?;
-/// let mut r = JointReference::zeros(2);
+/// let mut r = JointReference::<f64>::zeros(2);
 /// both.sample_joints(1.0, &mut r);
 /// assert!((r.theta[0] - 0.5).abs() < 1e-15 && (r.theta[1] + 0.25).abs() < 1e-15);
 /// # Ok::<(), flexarm_control::ControlError>(())
