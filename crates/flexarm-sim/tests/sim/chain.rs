@@ -12,6 +12,7 @@ use flexarm_control::{
 use flexarm_dynamics::{Arm, FlexibleArm};
 use flexarm_sim::chain::ChainSimulation;
 use flexarm_sim::{Settings, Simulation, Solver};
+use std::f64::consts::FRAC_PI_2;
 
 /// The paper's benchmark arm (undamped, two modes) and the same arm as a one-link chain.
 fn one_link() -> (FlexibleArm<f64>, Chain) {
@@ -193,4 +194,76 @@ fn joint_inversions_zero_dynamics_are_the_locked_chains_vibration() {
         .unwrap();
     let z = joint_zero_dynamics(&damped, &[0.0, 1.0]).unwrap();
     assert!(z.iter().all(|(re, _)| *re < 0.0), "{z:?}");
+}
+
+/// The two-link benchmark's rigid chain (no modes) in a vertical plane.
+fn rigid_in_gravity() -> Chain {
+    Chain::two_link_benchmark()
+        .unwrap()
+        .rigid()
+        .with_gravity(9.81)
+        .unwrap()
+}
+
+#[test]
+fn the_pd_with_gravity_compensation_holds_a_rigid_chain_exactly_against_gravity() {
+    // At rest on θ_d the law's torque is g_r(θ_d), the chain's own gravity torque: the rigid
+    // chain stays where it starts (no error to the rounding), while the same PD gains without
+    // the compensation would leave e = (B̂ k_p)⁻¹ g (the test computes that offset for scale).
+    let chain = rigid_in_gravity();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let hold = [0.3, 0.5];
+    let motion = JointCycloidal::new(&hold, &hold, 1.0).unwrap();
+    let g = Gains::de_luca_siciliano_1989();
+    let mut law = ChainPd::new(&chain, g).unwrap();
+    let sim = ChainSimulation::builder(&model, &mut law, &motion)
+        .settings(Settings {
+            duration: 2.0,
+            ..Settings::default()
+        })
+        .run()
+        .unwrap();
+    assert!(sim.termination.is_completed());
+    let mut gravity = [0.0; 2];
+    model
+        .generalized_forces(&hold, &[0.0; 2], &[0.0; 2], &mut gravity)
+        .unwrap();
+    let law = ChainPd::<f64>::new(&chain, g).unwrap();
+    let offset_deg = (gravity[1] / (law.scale()[1] * g.kp())).abs().to_degrees();
+    let m = sim.metrics();
+    assert!(offset_deg > 1e-2, "gravity matters here: {offset_deg}°");
+    assert!(
+        m.max_joint_error_deg < 1e-9,
+        "{:?} (uncompensated offset {offset_deg}°)",
+        m.joint_error_deg
+    );
+}
+
+#[test]
+fn the_rigid_computed_torque_tracks_a_rigid_chain_in_gravity_to_the_sample_and_hold_error() {
+    // PD + feedforward on a rigid chain is the exact computed torque: the error comes from the
+    // zero-order hold alone, first order in T_s.
+    let chain = rigid_in_gravity();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2, -FRAC_PI_2], 2.0).unwrap();
+    let run = |ts: f64| {
+        let mut law = ChainPdFeedforward::new(&chain, Gains::de_luca_siciliano_1989()).unwrap();
+        let sim = ChainSimulation::builder(&model, &mut law, &motion)
+            .settings(Settings {
+                duration: 2.5,
+                sample_time: ts,
+                ..Settings::default()
+            })
+            .run()
+            .unwrap();
+        assert!(sim.termination.is_completed());
+        sim.metrics().max_joint_error_deg
+    };
+    let (coarse, fine) = (run(1e-3), run(2.5e-4));
+    assert!(coarse < 0.05, "{coarse}°");
+    let ratio = coarse / fine;
+    assert!(
+        (3.5..4.5).contains(&ratio),
+        "{coarse}° at 1 ms, {fine}° at 0.25 ms"
+    );
 }
