@@ -10,7 +10,8 @@
 //!   (§3.1), and [`PointInversion`] for y(η) (§4).
 //! * Several joints (planar chains, `flexarm-chain`): [`JointTrajectory`] ([`JointCycloidal`]),
 //!   [`MultiController`], and the laws [`ChainPd`] (with gravity compensation),
-//!   [`ChainPdFeedforward`] (the rigid chain's computed torque) and [`ChainJointInversion`].
+//!   [`ChainPdFeedforward`] (the rigid chain's computed torque) and [`ChainJointInversion`];
+//!   a Cartesian tip line for two links through the rigid chain's inverse kinematics, [`TipLine`].
 //!
 //! The controller's model and the simulated plant are separate values: a law holds the
 //! constants of its own [`flexarm_dynamics::FlexibleArm`].
@@ -36,6 +37,7 @@ mod inversion;
 mod joints;
 pub mod shaping;
 pub mod stable;
+mod tip_line;
 mod trajectory;
 
 pub use chain_laws::{ChainJointInversion, ChainPd, ChainPdFeedforward};
@@ -46,4 +48,5 @@ pub use inversion::{InversionOptions, JointInversion, PointInversion};
 pub use joints::{JointCycloidal, JointReference, JointTrajectory, MultiController, OneJoint};
 pub use shaping::{Shaped, Shaper, ShaperKind};
 pub use stable::{StableInversion, StableOptions};
+pub use tip_line::{Elbow, TipLine};
 pub use trajectory::{Cycloidal, Reference, RestToRest, Trajectory};

@@ -415,3 +415,91 @@ fn bad_chain_scenarios_name_the_key() {
         "one curve per joint"
     );
 }
+
+/// The benchmark chain's tip on a line in 8 s (`kind = "tip-line"`), a 10 s run.
+fn tip_line_scenario() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap()
+    .replace("kind = \"cycloidal\"", "kind = \"tip-line\"")
+    .replace("start_deg = [0.0, 0.0]", "start_xy = [0.8, 0.2]")
+    .replace("end_deg = [90.0, 90.0]", "end_xy = [0.2, 0.7]")
+    .replace("duration = 2.0", "duration = 8.0")
+    .replace("duration = 4.0", "duration = 10.0")
+}
+
+#[test]
+fn a_tip_line_moves_the_rigid_tip_on_the_line_and_the_flexible_one_close_to_it() {
+    let root = scratch("chain-tip-line");
+    let file = root.join("line.toml");
+    std::fs::write(&file, tip_line_scenario()).unwrap();
+    let out = root.join("run");
+    let (code, _, err) = flexarm(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let c = csv_columns(&std::fs::read_to_string(out.join("trajectory.csv")).unwrap());
+    for (k, &t) in c["t"].iter().enumerate() {
+        let tau = (t / 8.0).min(1.0);
+        let s = tau - (2.0 * std::f64::consts::PI * tau).sin() / (2.0 * std::f64::consts::PI);
+        let want = [0.8 - 0.6 * s, 0.2 + 0.5 * s];
+        let got = [c["tip_x_ref"][k], c["tip_y_ref"][k]];
+        assert!(
+            (got[0] - want[0]).hypot(got[1] - want[1]) < 1e-12,
+            "t = {t}: {got:?} vs {want:?}"
+        );
+    }
+    // The run starts on the line (θ(0) from the inverse kinematics) and, slow against the
+    // chain's 0.44 Hz, keeps the deflected tip within 2 cm of it.
+    assert!((c["tip_x"][0] - 0.8).abs() < 1e-12 && (c["tip_y"][0] - 0.2).abs() < 1e-12);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let during = summary["max_tip_error_during"].as_f64().unwrap();
+    assert!(during < 0.02, "tip error {during} m");
+    // Keys that do not belong to the kind, and lines out of reach, are refused.
+    let base = tip_line_scenario();
+    let cases: Vec<(String, &[&str])> = vec![
+        (
+            base.replace("start_xy = [0.8, 0.2]", "start_xy = [0.8]"),
+            &["trajectory.start_xy", "two finite numbers"],
+        ),
+        (
+            base.replace("end_xy = [0.2, 0.7]", "end_xy = [0.2, 0.7]\nelbow = \"up\""),
+            &["trajectory.elbow", "up"],
+        ),
+        (
+            base.replace(
+                "end_xy = [0.2, 0.7]",
+                "end_xy = [0.2, 0.7]\nstart_deg = [0.0, 0.0]",
+            ),
+            &["trajectory.start_deg", "tip-line"],
+        ),
+        (
+            base.replace("end_xy = [0.2, 0.7]", "end_xy = [1.2, 0.7]"),
+            &["trajectory.start_xy, trajectory.end_xy", "workspace"],
+        ),
+        (
+            base.replace("start_xy = [0.8, 0.2]", ""),
+            &["trajectory.start_xy", "required"],
+        ),
+    ];
+    for (i, (body, needles)) in cases.iter().enumerate() {
+        let bad = root.join(format!("bad{i}.toml"));
+        std::fs::write(&bad, body).unwrap();
+        let (code, _, err) = flexarm(&[
+            "run",
+            bad.to_str().unwrap(),
+            "--out",
+            root.join(format!("o{i}")).to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "case {i}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "case {i}: no `{n}` in {err}");
+        }
+    }
+}

@@ -7,4 +7,5 @@ mod common;
 mod laws;
 mod limits;
 mod shaping;
+mod tip_line;
 mod trajectories;

@@ -8,8 +8,8 @@ use crate::chain::ChainSimulation;
 use crate::{Settings, SimError, Solver};
 use flexarm_chain::{Chain, ChainError, FlexibleChain, Link, ModeBasis, Payload};
 use flexarm_control::{
-    ChainJointInversion, ChainPd, ChainPdFeedforward, Gains, JointCycloidal, JointReference,
-    MultiController,
+    ChainJointInversion, ChainPd, ChainPdFeedforward, Elbow, Gains, JointCycloidal, JointReference,
+    JointTrajectory, MultiController, TipLine,
 };
 use serde::Deserialize;
 use std::path::Path;
@@ -62,6 +62,9 @@ struct ChainTrajectoryTable {
     start_deg: Option<Vec<f64>>,
     end_deg: Option<Vec<f64>>,
     duration: Option<f64>,
+    start_xy: Option<Vec<f64>>,
+    end_xy: Option<Vec<f64>>,
+    elbow: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
@@ -121,8 +124,9 @@ pub struct ChainScenario {
     /// θ̇(0) (rad/s): `initial.theta_dot`, or else zeros.
     pub initial_theta_dot: Vec<f64>,
     /// Every joint from `trajectory.start_deg` (default 0) to `trajectory.end_deg` (default 90)
-    /// in `trajectory.duration` (default 2 s).
-    pub motion: JointCycloidal,
+    /// in `trajectory.duration` (default 2 s), or with `kind = "tip-line"` the rigid tip on a
+    /// line.
+    pub motion: ChainMotion,
     /// `controller.kind`.
     pub controller: ChainControllerKind,
     /// `controller.kp`, `controller.kv` (default 2500, 100).
@@ -172,6 +176,37 @@ impl ChainScenario {
             .initial_state(&self.initial_state())
             .settings(self.settings)
             .run()
+    }
+}
+
+/// The motion of a chain scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ChainMotion {
+    /// `kind = "cycloidal"`: every joint on its own cycloid.
+    Joints(JointCycloidal),
+    /// `kind = "tip-line"` (two links): the rigid chain's tip on a straight line, the joints
+    /// from its inverse kinematics.
+    TipLine(TipLine),
+}
+
+impl JointTrajectory<f64> for ChainMotion {
+    fn joints(&self) -> usize {
+        match self {
+            Self::Joints(j) => JointTrajectory::<f64>::joints(j),
+            Self::TipLine(l) => JointTrajectory::<f64>::joints(l),
+        }
+    }
+    fn sample_joints(&self, t: f64, r: &mut JointReference<f64>) {
+        match self {
+            Self::Joints(j) => j.sample_joints(t, r),
+            Self::TipLine(l) => l.sample_joints(t, r),
+        }
+    }
+    fn duration(&self) -> Option<f64> {
+        match self {
+            Self::Joints(j) => JointTrajectory::<f64>::duration(j),
+            Self::TipLine(l) => JointTrajectory::<f64>::duration(l),
+        }
     }
 }
 
@@ -323,25 +358,98 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
         Some(v) => angles("initial.theta_dot", v, 1.0)?,
         None => vec![0.0; n],
     };
-    let initial_theta = match initial.theta.as_deref() {
-        Some(v) => angles("initial.theta", v, 1.0)?,
-        None => start.clone(),
-    };
-    if let Some(kind) = trajectory.kind.as_deref()
-        && kind != "cycloidal"
-    {
-        return Err(ctx.invalid(
-            "trajectory.kind",
-            format!("{kind:?}"),
-            "a chain's joints follow \"cycloidal\" references",
-        ));
-    }
     let duration = trajectory.duration.unwrap_or(2.0);
     if !(duration.is_finite() && duration > 0.0) {
         return Err(ctx.invalid("trajectory.duration", duration, "must be finite and > 0"));
     }
-    let motion = JointCycloidal::new(&start, &end, duration)
-        .map_err(|e| ctx.invalid("trajectory", "(its angles)", e))?;
+    let kind = trajectory.kind.as_deref().unwrap_or("cycloidal");
+    let motion = match kind {
+        "cycloidal" => {
+            for (key, v) in [
+                ("trajectory.start_xy", &trajectory.start_xy),
+                ("trajectory.end_xy", &trajectory.end_xy),
+            ] {
+                if let Some(v) = v {
+                    return Err(ctx.invalid(key, format!("{v:?}"), "only for kind = \"tip-line\""));
+                }
+            }
+            if let Some(e) = &trajectory.elbow {
+                return Err(ctx.invalid(
+                    "trajectory.elbow",
+                    format!("{e:?}"),
+                    "only for kind = \"tip-line\"",
+                ));
+            }
+            ChainMotion::Joints(
+                JointCycloidal::new(&start, &end, duration)
+                    .map_err(|e| ctx.invalid("trajectory", "(its angles)", e))?,
+            )
+        }
+        "tip-line" => {
+            for (key, v) in [
+                ("trajectory.start_deg", &trajectory.start_deg),
+                ("trajectory.end_deg", &trajectory.end_deg),
+            ] {
+                if let Some(v) = v {
+                    return Err(ctx.invalid(
+                        key,
+                        format!("{v:?}"),
+                        "not for kind = \"tip-line\" (give start_xy and end_xy)",
+                    ));
+                }
+            }
+            let point = |key: &str, v: &Option<Vec<f64>>| -> Result<[f64; 2], ScenarioError> {
+                match v.as_deref() {
+                    Some([x, y]) if x.is_finite() && y.is_finite() => Ok([*x, *y]),
+                    Some(other) => Err(ctx.invalid(
+                        key,
+                        format!("{other:?}"),
+                        "must be two finite numbers [x, y] (length)",
+                    )),
+                    None => Err(ctx.invalid(key, "(missing)", "required for kind = \"tip-line\"")),
+                }
+            };
+            let (a, b) = (
+                point("trajectory.start_xy", &trajectory.start_xy)?,
+                point("trajectory.end_xy", &trajectory.end_xy)?,
+            );
+            let elbow = match trajectory.elbow.as_deref().unwrap_or("left") {
+                "left" => Elbow::Left,
+                "right" => Elbow::Right,
+                other => {
+                    return Err(ctx.invalid(
+                        "trajectory.elbow",
+                        format!("{other:?}"),
+                        "expected \"left\" (θ₂ > 0) or \"right\"",
+                    ));
+                }
+            };
+            ChainMotion::TipLine(TipLine::for_chain(&chain, a, b, duration, elbow).map_err(
+                |e| {
+                    ctx.invalid(
+                        "trajectory.start_xy, trajectory.end_xy",
+                        format!("{a:?} → {b:?}"),
+                        e,
+                    )
+                },
+            )?)
+        }
+        other => {
+            return Err(ctx.invalid(
+                "trajectory.kind",
+                format!("{other:?}"),
+                "a chain's joints follow \"cycloidal\" references, or its tip a \"tip-line\" (two links)",
+            ));
+        }
+    };
+    let initial_theta = match initial.theta.as_deref() {
+        Some(v) => angles("initial.theta", v, 1.0)?,
+        None => {
+            let mut r = JointReference::zeros(n);
+            motion.sample_joints(0.0, &mut r);
+            r.theta
+        }
+    };
     let c = file.controller.unwrap_or_default();
     let controller = match c.kind.as_deref().unwrap_or("joint-inversion") {
         "none" => ChainControllerKind::None,
