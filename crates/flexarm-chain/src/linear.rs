@@ -86,6 +86,10 @@ pub struct Frequencies {
 /// The eigenvalues λ of K v = λ B v (B symmetric positive definite) by the Cholesky reduction
 /// L⁻¹ K L⁻ᵀ, increasing.
 fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    // A chain without modes has no flexible problem (nalgebra refuses an empty matrix).
+    if k.nrows() == 0 {
+        return Ok(Vec::new());
+    }
     // A non-finite entry would keep the symmetric QR iteration from converging.
     if k.iter().chain(b.iter()).any(|v| !v.is_finite()) {
         return Err(ChainError::NotPositiveDefinite);
@@ -134,7 +138,8 @@ fn hz(lambda: f64) -> f64 {
 ///
 /// # Errors
 /// [`ChainError::DimensionMismatch`] unless `theta` has n entries, those of
-/// [`FlexibleChain::new`], [`ChainError::NotPositiveDefinite`].
+/// [`FlexibleChain::new`], [`ChainError::NotPositiveDefinite`] (also for a non-finite B or K).
+/// A chain without modes has no frequencies (empty lists).
 ///
 /// ```
 /// use flexarm_chain::{Chain, natural_frequencies};
@@ -173,7 +178,7 @@ pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, 
 /// arm's, paper §3), in the open left half-plane with it.
 ///
 /// # Errors
-/// As [`natural_frequencies`].
+/// As [`natural_frequencies`] (a chain without modes has no zero dynamics: an empty list).
 ///
 /// ```
 /// use flexarm_chain::{Chain, joint_zero_dynamics};
@@ -187,6 +192,9 @@ pub fn joint_zero_dynamics(chain: &Chain, theta: &[f64]) -> Result<Vec<(f64, f64
     let (model, b) = at_rest(chain, theta)?;
     let (n, dof) = (model.links(), model.dof());
     let flex = dof - n;
+    if flex == 0 {
+        return Ok(Vec::new());
+    }
     let bdd = b.view((n, n), (flex, flex)).into_owned();
     let mut k = DMatrix::zeros(flex, flex);
     let mut f = DMatrix::zeros(flex, flex);

@@ -80,7 +80,9 @@ pub struct FlexibleChain<T: Scalar> {
 /// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
 #[derive(Debug, Clone)]
 pub struct ChainTerms<T: Scalar> {
-    /// B(q), N × N, symmetric positive definite.
+    /// B(q), N × N, symmetric; positive definite in the small-deflection range (the omitted
+    /// term ½α̇²∫ρA w² makes it indefinite for deflections of the order of the link, where the
+    /// model does not apply).
     pub inertia: DMatrix<T>,
     /// h = c(q, q̇) + Kδ + Fδ̇ + ∇U(q), N entries: B q̈ + h = Sτ.
     pub bias: DVector<T>,
@@ -98,7 +100,7 @@ pub(crate) struct Workspace<T: Scalar> {
     /// B's lower triangle, row by row (see `sweep`).
     b: Vec<T>,
     h: DVector<T>,
-    /// Reciprocals of a Cholesky factor's diagonal.
+    /// The reciprocals 1/D of an LDLᵀ factor's diagonal.
     inv: Vec<T>,
     /// The coordinates the current link's base moves with.
     active: Vec<usize>,
@@ -129,12 +131,17 @@ impl<T: Scalar> Workspace<T> {
 /// The model's own workspace for [`FlexibleChain::rhs`] behind a lock, so that the model stays
 /// `Sync`; an evaluation that finds it taken (another thread using the same model) uses a fresh
 /// one. A clone starts with its own.
-struct Scratch<T: Scalar>(std::sync::Mutex<Workspace<T>>);
+struct Scratch<T: Scalar>(std::sync::Mutex<Workspace<T>>, usize);
+
+impl<T: Scalar> Scratch<T> {
+    fn new(n: usize) -> Self {
+        Self(std::sync::Mutex::new(Workspace::new(n)), n)
+    }
+}
 
 impl<T: Scalar> Clone for Scratch<T> {
     fn clone(&self) -> Self {
-        let n = self.0.lock().map_or(0, |w| w.a.len());
-        Self(std::sync::Mutex::new(Workspace::new(n)))
+        Self::new(self.1)
     }
 }
 
@@ -297,7 +304,7 @@ impl<T: Scalar> FlexibleChain<T> {
             payload_mass: cast(chain.payload().mass),
             payload_inertia: cast(chain.payload().inertia),
             gravity: cast(chain.gravity()),
-            scratch: Scratch(std::sync::Mutex::new(Workspace::new(chain.dof()))),
+            scratch: Scratch::new(chain.dof()),
         })
     }
 
@@ -347,7 +354,7 @@ impl<T: Scalar> FlexibleChain<T> {
         self.check_len("q", q)?;
         self.check_len("qdot", qdot)?;
         let mut ws = Workspace::new(self.dof);
-        self.sweep(&mut ws, q, qdot, true);
+        self.sweep(&mut ws, q, qdot);
         let n = self.dof;
         let b = DMatrix::from_fn(n, n, |i, k| ws.b[i.max(k) * n + i.min(k)]);
         Ok(ChainTerms {
@@ -369,7 +376,7 @@ impl<T: Scalar> FlexibleChain<T> {
     ///
     /// # Errors
     /// [`ChainError::DimensionMismatch`] for wrong lengths, [`ChainError::NotPositiveDefinite`]
-    /// if the Cholesky factorization of B fails.
+    /// if the LDLᵀ factorization of B fails (B not positive definite).
     pub fn accelerations(&self, q: &[T], qdot: &[T], tau: &[T]) -> Result<DVector<T>, ChainError> {
         if tau.len() != self.links.len() {
             return Err(ChainError::DimensionMismatch {
@@ -399,7 +406,7 @@ impl<T: Scalar> FlexibleChain<T> {
         tau: &[T],
         out: &mut [T],
     ) -> bool {
-        self.sweep(ws, q, qdot, true);
+        self.sweep(ws, q, qdot);
         for (o, &h) in out.iter_mut().zip(ws.h.iter()) {
             *o = -h;
         }
@@ -441,7 +448,7 @@ impl<T: Scalar> FlexibleChain<T> {
         self.check_len("out", out)?;
         let n = self.dof;
         self.with_scratch(|ws| {
-            self.sweep(ws, q, qdot, true);
+            self.sweep(ws, q, qdot);
             let b = &ws.b;
             for (i, o) in out.iter_mut().enumerate() {
                 let mut v = ws.h[i];
@@ -483,7 +490,7 @@ impl<T: Scalar> FlexibleChain<T> {
         }
         let (n, flex) = (self.dof, self.dof - nj);
         let ok = self.with_scratch(|ws| {
-            self.sweep(ws, q, qdot, true);
+            self.sweep(ws, q, qdot);
             let Workspace {
                 b, h, c, r, inv, ..
             } = ws;
@@ -657,13 +664,13 @@ impl<T: Scalar> FlexibleChain<T> {
         Ok(points[points.len() - 1])
     }
 
-    /// The one sweep from the base: B (when asked) into the lower triangle of `ws.b`, stored row
+    /// The one sweep from the base: B into the lower triangle of `ws.b`, stored row
     /// by row (entry (i, k), i ≥ k, at `i * N + k`; the rest is not written), and h into `ws.h`.
     ///
     /// Link i's terms involve only the coordinates its base moves with (θ₁ … θ_i and the
     /// modes of links before it, kept in `ws.active`) and its own modes, so each product runs
     /// over those; every point mass at r_i (hub and link) enters B as one product.
-    fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T], with_b: bool) {
+    fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
         let n = self.dof;
         let zero = T::zero();
         let two: T = cast(2.0);
@@ -682,9 +689,7 @@ impl<T: Scalar> FlexibleChain<T> {
         for x in [&mut *a, &mut *jx, &mut *jy] {
             x.fill(zero);
         }
-        if with_b {
-            b.fill(zero);
-        }
+        b.fill(zero);
         h.fill(zero);
         active.clear();
         let b = b.as_mut_slice();
@@ -709,7 +714,7 @@ impl<T: Scalar> FlexibleChain<T> {
             let w0d = dot(&l.sigma0, ddl);
             // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
             let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
-            if with_b {
+            {
                 // v = J_rᵀ p, u = J_rᵀ n on the active coordinates.
                 for &j in active.iter() {
                     v[j] = jx[j] * px + jy[j] * py;
@@ -774,7 +779,7 @@ impl<T: Scalar> FlexibleChain<T> {
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame.
         let (mp, jp) = (self.payload_mass, self.payload_inertia);
-        if with_b && (mp != zero || jp != zero) {
+        if mp != zero || jp != zero {
             for (p, &j) in active.iter().enumerate() {
                 for &k in &active[..=p] {
                     let val = mp * (jx[j] * jx[k] + jy[j] * jy[k]) + jp * a[j] * a[k];

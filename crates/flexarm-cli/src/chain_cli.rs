@@ -8,6 +8,9 @@ use flexarm::sim::scenario::ChainScenario;
 use serde_json::json;
 use std::path::Path;
 
+/// The largest link-tip deflection (relative to its link) a chain run ends without a warning.
+const DEFLECTION_WARNING: f64 = 0.1;
+
 /// The chain with every link's number of modes replaced by `modes` (`--modes`), checked against
 /// the chain's limit.
 fn with_modes(chain: &Chain, modes: Option<u64>) -> AnyResult<Chain> {
@@ -142,6 +145,13 @@ pub(crate) fn run_chain(
         per_joint(&m.abs_torque),
         sim.solver.map_or("custom", |s| s.name())
     );
+    if let Some(r) = m.max_deflection_ratio.filter(|&r| r > DEFLECTION_WARNING) {
+        eprintln!(
+            "{label}: warning: a link's tip deflected to {:.0} % of its length; the model rests on small deflections (tip slopes turn the next link's frame), so beyond about {:.0} % its numbers are the model's, not an arm's",
+            100.0 * r,
+            100.0 * DEFLECTION_WARNING
+        );
+    }
     let (Some(reason), Some(time)) = (sim.termination.reason(), sim.termination.time()) else {
         return Ok(flexarm_cli::exit::OK);
     };

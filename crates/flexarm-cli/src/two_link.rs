@@ -7,7 +7,6 @@ use flexarm::chain::{Chain, FlexibleChain, joint_zero_dynamics, natural_frequenc
 use flexarm::control::{
     ChainJointInversion, ChainPd, ChainPdFeedforward, Gains, JointCycloidal, MultiController,
 };
-use flexarm::dynamics::ChainKinematics;
 use flexarm::sim::chain::{ChainMetrics, ChainSimulation};
 use flexarm::sim::{Settings, Termination};
 use flexarm_plot::figures::{Figure, Series};
@@ -30,7 +29,8 @@ pub struct ChainRun {
     pub termination: Termination,
     /// Its metrics.
     pub metrics: ChainMetrics,
-    /// max |w₁(l₁)| / l₁ over the run: how far the model is from small deflections.
+    /// max over the links of |w_i(l_i)| / l_i over the run ([`ChainMetrics`]): how far the
+    /// model is from small deflections.
     pub deflection_ratio: f64,
     /// Plant evaluations.
     pub rhs_evaluations: u64,
@@ -81,17 +81,14 @@ fn run(
         })
         .run()
         .map_err(|e| e.to_string())?;
-    let l1 = chain.links()[0].length();
-    let deflection_ratio = (0..sim.record.len())
-        .map(|k| model.tip_deflections(sim.record.state(k))[0].abs() / l1)
-        .fold(0.0, f64::max);
+    let metrics = sim.metrics();
     Ok(ChainRun {
         law,
         duration,
         sample_time,
         termination: sim.termination.clone(),
-        metrics: sim.metrics(),
-        deflection_ratio,
+        deflection_ratio: metrics.max_deflection_ratio.unwrap_or(f64::NAN),
+        metrics,
         rhs_evaluations: sim.stats.rhs_evaluations,
     })
 }
@@ -279,7 +276,7 @@ pub fn section(t: &Result<TwoLink, String>) -> String {
     );
     let _ = writeln!(
         s,
-        "**The elbow motor acts on almost no inertia.** Its torque turns link 2 and reacts on link 1's tip, whose rotation carries no rotary inertia (the hub of joint 2 is a point mass; the Euler–Bernoulli link has none): the joint's instantaneous inertia 1/(B⁻¹)₂₂ at rest is {} kg·m² with 2, 4 and 8 modes per link — it vanishes as the model is refined — against the rigid chain's B_r,22 = {:.4} kg·m² (the shoulder's 1/(B⁻¹)₁₁ tends to Jh₁ = 0.1). A joint PD designed on the rigid chain (gains k_p B̂, k_v B̂, B̂ = diag B_r(0), the paper's design for one link) closes a sampled rate loop on that inertia, stable only for T_s < 2 (1/(B⁻¹)₂₂)/(k_v B̂₂₂) = {:.1} µs with two modes (a test runs it at 0.8 and 1.25 times that: stable, then diverging). At the paper's 1 ms both PD laws diverge within 10 ms; the table also runs them at 20 µs.\n",
+        "**The elbow motor acts on almost no inertia.** Its torque turns link 2 and reacts on link 1's tip, whose rotation carries no rotary inertia in this model: the elbow hub is a point mass whose stator has no inertia (the benchmark's Jh₂ turns with link 2) and the Euler–Bernoulli link has none. The joint's instantaneous inertia 1/(B⁻¹)₂₂ at rest is {} kg·m² with 2, 4 and 8 modes per link — it vanishes as the model is refined, a consequence of that modelling choice (a stator inertia J_s at the elbow would keep it above about J_s) — against the rigid chain's B_r,22 = {:.4} kg·m² (the shoulder's 1/(B⁻¹)₁₁ tends to Jh₁ = 0.1). A joint PD designed on the rigid chain (gains k_p B̂, k_v B̂, B̂ = diag B_r(0), the paper's design for one link) closes a sampled rate loop on that inertia, stable only for T_s < 2 (1/(B⁻¹)₂₂)/(k_v B̂₂₂) = {:.1} µs with two modes (a test runs it at 0.8 and 1.25 times that: stable, then diverging). At the paper's 1 ms both PD laws diverge within 10 ms; the table also runs them at 20 µs.\n",
         t.joint_inertias
             .iter()
             .map(|(_, v)| format!("{:.3e}", v[1]))
@@ -290,11 +287,11 @@ pub fn section(t: &Result<TwoLink, String>) -> String {
     );
     let _ = writeln!(
         s,
-        "Both joints 0 → 90° on the cycloid in T = 2 s (and 8 s), k_p = 2500, k_v = 100, Dopri5 between samples, T + 2 s runs. Tip error: the distance between the tip and the rigid chain's tip at the reference angles; \"after\" is t > T (the residual vibration); w₁/l₁ the largest tip deflection of link 1 relative to its length.\n"
+        "Both joints 0 → 90° on the cycloid in T = 2 s (and 8 s), k_p = 2500, k_v = 100, Dopri5 between samples, T + 2 s runs. Tip error: the distance between the tip and the rigid chain's tip at the reference angles; \"after\" is t > T (the residual vibration); max w/l the largest link-tip deflection relative to its link (summary.json's `max_deflection_ratio`; link 1's in every run here).\n"
     );
     let _ = writeln!(
         s,
-        "| law | T [s] | T_s | outcome | joint errors [deg] | tip error during [m] | after [m] | max w₁/l₁ | max abs u [N m] | RHS evaluations |"
+        "| law | T [s] | T_s | outcome | joint errors [deg] | tip error during [m] | after [m] | max w/l | max abs u [N m] | RHS evaluations |"
     );
     let _ = writeln!(
         s,

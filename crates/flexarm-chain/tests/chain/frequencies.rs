@@ -222,8 +222,9 @@ fn each_links_modes_carry_everything_beyond_it() {
     assert!((m1 - 1.2).abs() < 1e-15);
     assert!((j1 - (0.1 + 0.2 * 0.125 / 3.0 + 0.1 * 0.25 + 0.0005)).abs() < 1e-15);
     assert_eq!(chain.tip_load(1), (0.1, 0.0005));
-    // Link 2's clamped-mass frequencies are those of a clamped beam with the payload: by
-    // finite elements (a one-link chain's locked frequencies are exactly its link's problem).
+    // Link 2's clamped-mass frequencies (the frequency equation's roots) are the locked
+    // frequencies of a one-link chain of that link and payload (the eigenvalues of its
+    // assumed-mode K and B_δδ): two computations of the same clamped problem.
     let link2 = Chain::builder()
         .link(Link::new(0.5, 0.2, 1.0).with_modes(2))
         .payload(chain.payload())

@@ -503,3 +503,67 @@ fn a_tip_line_moves_the_rigid_tip_on_the_line_and_the_flexible_one_close_to_it()
         }
     }
 }
+
+#[test]
+fn a_chain_of_rigid_links_has_no_frequencies_and_runs() {
+    // Every link without modes: no flexible problem (empty lists, no eigenproblem of size 0),
+    // and a run of the rigid chain under PD, whose rate loop is then stable at 1 ms.
+    let root = scratch("chain-rigid");
+    let file = root.join("rigid.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap()
+    .replace("modes = 2", "modes = 0")
+    .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
+    std::fs::write(&file, text).unwrap();
+    let v = json(&["modes", "--arm", file.to_str().unwrap(), "--json"]);
+    assert_eq!(v["chain"]["locked_frequencies_hz"], serde_json::json!([]));
+    assert_eq!(v["chain"]["free_frequencies_hz"], serde_json::json!([]));
+    assert_eq!(v["links"][0]["beta"], serde_json::json!([]));
+    let v = json(&[
+        "modes",
+        "--arm",
+        "scenarios/two_link.toml",
+        "--modes",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(v["chain"]["locked_frequencies_hz"], serde_json::json!([]));
+    let out = root.join("run");
+    let (code, _, err) = flexarm(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["max_deflection_ratio"].as_f64(), Some(0.0));
+    assert!(!err.contains("warning"), "{err}");
+}
+
+#[test]
+fn a_run_beyond_small_deflections_warns() {
+    // The benchmark's 2 s move deflects link 1 to nearly its length (REPORT.md: 99 %):
+    // summary.json says how far, and stderr warns with the same number.
+    let root = scratch("chain-warn");
+    let out = root.join("run");
+    let (code, _, err) = flexarm(&[
+        "run",
+        "scenarios/two_link.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let r = summary["max_deflection_ratio"].as_f64().unwrap();
+    assert!(r > 0.5 && r < 1.0, "{r}");
+    assert!(
+        err.contains(&format!("deflected to {:.0} % of its length", 100.0 * r)),
+        "{err}"
+    );
+}

@@ -81,7 +81,8 @@ impl<T: Scalar> ChainSimulation<T> {
     ///     .settings(Settings { duration: 1.0, ..Settings::default() })
     ///     .run()?;
     /// assert!(sim.termination.is_completed());
-    /// // The sample-and-hold error of joint inversion (4e-3° over the whole 8 s move to 90°).
+    /// // The sample-and-hold error of joint inversion (REPORT.md: 4e-3° over a whole 8 s move
+    /// // of both joints to 90°).
     /// assert!(sim.metrics().max_joint_error_deg < 1e-2);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -226,8 +227,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             sim.stats.samples += 1;
             let finite = u.iter().all(|v| v.is_finite());
             if k % every == 0 || k == periods || !finite {
-                sim.record
-                    .push(t, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+                sim.record.push(t, &x, &u, &r.theta, kin);
             }
             if !finite {
                 let bad = u.iter().find(|v| !v.is_finite()).copied().unwrap_or(u[0]);
@@ -254,8 +254,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                     self.trajectory.sample_joints(cast(t1), &mut r);
                     self.controller.torques(cast(t1), &x, &r, &mut u);
                     sim.stats.samples += 1;
-                    sim.record
-                        .push(t1, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+                    sim.record.push(t1, &x, &u, &r.theta, kin);
                 }
                 sim.termination = Termination::Diverged { time: t1, reason };
                 break;
@@ -264,8 +263,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 self.trajectory.sample_joints(cast(t1), &mut r);
                 self.controller.torques(cast(t1), &x, &r, &mut u);
                 sim.stats.samples += 1;
-                sim.record
-                    .push(t1, &x, &u, &r.theta, kin.map(|k| k.joint_positions(&x)));
+                sim.record.push(t1, &x, &u, &r.theta, kin);
                 sim.termination = Termination::BudgetExceeded {
                     time: t1,
                     limit: budget,

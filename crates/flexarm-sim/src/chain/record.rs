@@ -32,6 +32,9 @@ pub struct ChainRecord<T = f64> {
     pub tip: Vec<[T; 2]>,
     /// The rigid chain's tip at the reference angles, Σ_i l_i (cos, sin)(θ_d,1 + … + θ_d,i).
     pub tip_ref: Vec<[T; 2]>,
+    /// max_i |w_i(l_i)| / l_i, the largest link-tip deflection relative to its link, with
+    /// kinematics: how far the state is from the small deflections the model rests on.
+    pub deflection_ratio: Vec<T>,
 }
 
 impl<T: Scalar> ChainRecord<T> {
@@ -46,6 +49,7 @@ impl<T: Scalar> ChainRecord<T> {
             theta_ref: Vec::with_capacity(capacity * joints),
             tip: Vec::new(),
             tip_ref: Vec::new(),
+            deflection_ratio: Vec::new(),
         }
     }
 
@@ -55,8 +59,10 @@ impl<T: Scalar> ChainRecord<T> {
         x: &[T],
         u: &[T],
         theta_ref: &[T],
-        positions: Option<Vec<[T; 2]>>,
+        kin: Option<&dyn flexarm_dynamics::ChainKinematics<T>>,
     ) {
+        let positions = kin.map(|k| k.joint_positions(x));
+        let deflections = kin.map(|k| k.tip_deflections(x));
         self.t.push(t);
         self.states.extend_from_slice(x);
         self.torques.extend_from_slice(u);
@@ -72,6 +78,14 @@ impl<T: Scalar> ChainRecord<T> {
                 r = [r[0] + l * a.cos(), r[1] + l * a.sin()];
             }
             self.tip_ref.push(r);
+        }
+        if let Some(w) = deflections {
+            let ratio = w
+                .iter()
+                .zip(&self.lengths)
+                .map(|(w, &l)| w.abs() / flexarm_dynamics::cast::<T>(l))
+                .fold(T::zero(), |a, b| if b > a { b } else { a });
+            self.deflection_ratio.push(ratio);
         }
     }
 
@@ -130,6 +144,9 @@ pub struct ChainMetrics {
     pub max_abs_torque: f64,
     /// Per joint, max |u_i|.
     pub abs_torque: Vec<f64>,
+    /// max over samples and links of |w_i(l_i)| / l_i; `None` without kinematics. The model
+    /// rests on small deflections: well above 0.1 its numbers are the model's, not an arm's.
+    pub max_deflection_ratio: Option<f64>,
 }
 
 fn max(acc: f64, v: f64) -> f64 {
@@ -174,6 +191,8 @@ impl ChainMetrics {
             max_tip_error_after: tip_after,
             max_abs_torque: torque.iter().copied().fold(0.0, max),
             abs_torque: torque,
+            max_deflection_ratio: (!record.deflection_ratio.is_empty())
+                .then(|| record.deflection_ratio.iter().copied().fold(0.0, max)),
         }
     }
 }
@@ -255,6 +274,12 @@ pub fn chain_summary_json<T: Scalar>(sim: &ChainSimulation<T>) -> serde_json::Va
         theta_ref: sim.record.theta_ref.iter().map(|v| to_f64(*v)).collect(),
         tip: sim.record.tip.iter().map(|p| p.map(to_f64)).collect(),
         tip_ref: sim.record.tip_ref.iter().map(|p| p.map(to_f64)).collect(),
+        deflection_ratio: sim
+            .record
+            .deflection_ratio
+            .iter()
+            .map(|v| to_f64(*v))
+            .collect(),
     };
     let m = ChainMetrics::of(&real, sim.trajectory_end);
     let t = &sim.termination;

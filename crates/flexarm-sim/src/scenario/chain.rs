@@ -229,10 +229,16 @@ pub fn is_chain_text(text: &str) -> bool {
 /// The keys link i's clamped-mass problem and modal constants depend on: its own, and those of
 /// everything it carries (the links and hubs beyond it, the payload).
 fn link_keys(i: usize, links: usize) -> String {
-    let mut keys: Vec<String> = ["length", "mass_per_length", "flexural_rigidity"]
-        .iter()
-        .map(|k| format!("link[{i}].{k}"))
-        .collect();
+    let mut keys: Vec<String> = [
+        "length",
+        "mass_per_length",
+        "flexural_rigidity",
+        "modes",
+        "modal_damping",
+    ]
+    .iter()
+    .map(|k| format!("link[{i}].{k}"))
+    .collect();
     for j in i + 1..links {
         for k in ["length", "mass_per_length", "hub_mass", "hub_inertia"] {
             keys.push(format!("link[{j}].{k}"));
@@ -386,6 +392,15 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
             )
         }
         "tip-line" => {
+            if n != 2 {
+                return Err(ctx.invalid(
+                    "trajectory.kind",
+                    "\"tip-line\"",
+                    format!(
+                        "the tip line's inverse kinematics is that of two links; this chain has {n}"
+                    ),
+                ));
+            }
             for (key, v) in [
                 ("trajectory.start_deg", &trajectory.start_deg),
                 ("trajectory.end_deg", &trajectory.end_deg),

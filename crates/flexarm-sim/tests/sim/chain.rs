@@ -181,6 +181,11 @@ fn joint_inversions_zero_dynamics_are_the_locked_chains_vibration() {
             .map(|(_, im)| im / (2.0 * std::f64::consts::PI))
             .collect();
         imag.sort_by(f64::total_cmp);
+        assert_eq!(
+            (imag.len(), z.len()),
+            (f.len(), 2 * f.len()),
+            "one pair per mode"
+        );
         for (a, b) in imag.iter().zip(&f) {
             assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
         }
@@ -210,6 +215,8 @@ fn the_pd_with_gravity_compensation_holds_a_rigid_chain_exactly_against_gravity(
     // At rest on θ_d the law's torque is g_r(θ_d), the chain's own gravity torque: the rigid
     // chain stays where it starts (no error to the rounding), while the same PD gains without
     // the compensation would leave e = (B̂ k_p)⁻¹ g (the test computes that offset for scale).
+    // The law and the plant share the model's gravity terms, which the chain's energy tests
+    // check independently; this test checks the law's use of them.
     let chain = rigid_in_gravity();
     let model = FlexibleChain::<f64>::new(&chain).unwrap();
     let hold = [0.3, 0.5];
