@@ -428,8 +428,11 @@ fn value_cases(
             input: Input::Text(render(&tables)),
             expect: expect_for(domain, label),
             needle: Some(match table.strip_prefix('[') {
-                // An entry of an array of tables is named with its index.
-                Some(array) => format!("{}[0].{key}", array.trim_end_matches(']')),
+                // An entry of an array of tables is named with its index (`[name]2`: the second).
+                Some(array) => match array.strip_suffix("]2") {
+                    Some(name) => format!("{name}[1].{key}"),
+                    None => format!("{}[0].{key}", array.trim_end_matches(']')),
+                },
                 None => format!("{table}.{key}"),
             }),
         });
@@ -748,6 +751,13 @@ const CHAIN_KEYS: &[(&str, &str, Domain)] = &[
     ("[link]", "modal_damping", NonNegative),
     ("[link]", "hub_inertia", NonNegative),
     ("[link]", "hub_mass", Forbidden),
+    ("[link]2", "length", Positive),
+    ("[link]2", "mass_per_length", Positive),
+    ("[link]2", "flexural_rigidity", Positive),
+    ("[link]2", "modes", SmallInt { lo: 0 }),
+    ("[link]2", "modal_damping", NonNegative),
+    ("[link]2", "hub_inertia", NonNegative),
+    ("[link]2", "hub_mass", NonNegative),
     ("payload", "mass", NonNegative),
     ("payload", "inertia", NonNegative),
     ("controller", "kp", Gain),
@@ -763,6 +773,7 @@ fn catalogue() -> Vec<Case> {
         for (table, key, domain) in CHAIN_KEYS {
             let table: &'static str = match *table {
                 "[link]" => "[link]",
+                "[link]2" => "[link]2",
                 "payload" => "payload",
                 "controller" => "controller",
                 _ => "trajectory",
