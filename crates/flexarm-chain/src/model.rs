@@ -75,6 +75,12 @@ pub struct FlexibleChain<T: Scalar> {
     payload_inertia: T,
     gravity: T,
     scratch: Scratch<T>,
+    /// Per link, the coordinates its base moves with (θ₁ … θ_i and the modes of the links
+    /// before it); the last entry, every coordinate (the payload's).
+    active: Vec<Vec<usize>>,
+    /// For each entry of `active`, its pairs (j, k), k at or before j in the list, with the
+    /// index of B's lower-triangle entry (row-major) they add to.
+    pairs: Vec<Vec<(usize, usize, usize)>>,
 }
 
 /// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
@@ -102,8 +108,6 @@ pub(crate) struct Workspace<T: Scalar> {
     h: DVector<T>,
     /// The reciprocals 1/D of an LDLᵀ factor's diagonal.
     inv: Vec<T>,
-    /// The coordinates the current link's base moves with.
-    active: Vec<usize>,
     /// A factor of a diagonal block of B (joint inversion's B_δδ), rows of its lower triangle.
     c: Vec<T>,
     /// A right-hand side of the same size.
@@ -121,7 +125,6 @@ impl<T: Scalar> Workspace<T> {
             b: vec![T::zero(); n * n],
             h: DVector::zeros(n),
             inv: vec![T::zero(); n],
-            active: Vec::with_capacity(n),
             c: vec![T::zero(); n * n],
             r: vec![T::zero(); n],
         }
@@ -297,6 +300,27 @@ impl<T: Scalar> FlexibleChain<T> {
                 shapes,
             });
         }
+        let n = chain.dof();
+        let mut active = Vec::with_capacity(chain.len() + 1);
+        let mut current: Vec<usize> = Vec::with_capacity(n);
+        for (i, l) in links.iter().enumerate() {
+            current.push(i);
+            active.push(current.clone());
+            current.extend(l.offset..l.offset + l.tip_value.len());
+        }
+        active.push(current);
+        let pairs = active
+            .iter()
+            .map(|set| {
+                let mut v = Vec::with_capacity(set.len() * (set.len() + 1) / 2);
+                for (p, &j) in set.iter().enumerate() {
+                    for &k in &set[..=p] {
+                        v.push((j.max(k) * n + j.min(k), j, k));
+                    }
+                }
+                v
+            })
+            .collect();
         Ok(Self {
             chain: chain.clone(),
             links,
@@ -305,6 +329,8 @@ impl<T: Scalar> FlexibleChain<T> {
             payload_inertia: cast(chain.payload().inertia),
             gravity: cast(chain.gravity()),
             scratch: Scratch::new(chain.dof()),
+            active,
+            pairs,
         })
     }
 
@@ -668,7 +694,7 @@ impl<T: Scalar> FlexibleChain<T> {
     /// by row (entry (i, k), i ≥ k, at `i * N + k`; the rest is not written), and h into `ws.h`.
     ///
     /// Link i's terms involve only the coordinates its base moves with (θ₁ … θ_i and the
-    /// modes of links before it, kept in `ws.active`) and its own modes, so each product runs
+    /// modes of links before it, kept in `self.active`, with their pairs in `self.pairs`) and its own modes, so each product runs
     /// over those; every point mass at r_i (hub and link) enters B as one product.
     fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
         let n = self.dof;
@@ -683,7 +709,6 @@ impl<T: Scalar> FlexibleChain<T> {
             u,
             b,
             h,
-            active,
             ..
         } = ws;
         for x in [&mut *a, &mut *jx, &mut *jy] {
@@ -691,7 +716,6 @@ impl<T: Scalar> FlexibleChain<T> {
         }
         b.fill(zero);
         h.fill(zero);
-        active.clear();
         let b = b.as_mut_slice();
         let h = h.as_mut_slice();
         let (mut alpha, mut alpha_dot) = (zero, zero);
@@ -702,7 +726,7 @@ impl<T: Scalar> FlexibleChain<T> {
             let (off, end) = (l.offset, l.offset + m);
             let (dl, ddl) = (&q[off..end], &qd[off..end]);
             a[i] += T::one();
-            active.push(i);
+            let active = &self.active[i];
             alpha += q[i];
             alpha_dot += qd[i];
             let (sn, cs) = alpha.sin_cos();
@@ -722,14 +746,11 @@ impl<T: Scalar> FlexibleChain<T> {
                 }
                 // m J_rᵀJ_r + (v aᵀ + a vᵀ) + (Jh + J₀) a aᵀ, the rotor turning with the frame.
                 let c_aa = l.hub_inertia + l.second;
-                for (p, &j) in active.iter().enumerate() {
-                    for &k in &active[..=p] {
-                        let val = mass * (jx[j] * jx[k] + jy[j] * jy[k])
-                            + v[j] * a[k]
-                            + a[j] * v[k]
-                            + c_aa * a[j] * a[k];
-                        add_lower(b, n, j, k, val);
-                    }
+                for &(at, j, k) in &self.pairs[i] {
+                    b[at] += mass * (jx[j] * jx[k] + jy[j] * jy[k])
+                        + v[j] * a[k]
+                        + a[j] * v[k]
+                        + c_aa * a[j] * a[k];
                 }
                 // The link's own modes (indices above every active one): the cross terms
                 // J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
@@ -771,7 +792,6 @@ impl<T: Scalar> FlexibleChain<T> {
                 // The next frame turns with this link's tip slope.
                 a[off + k] += l.tip_slope[k];
             }
-            active.extend(off..end);
             bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
             by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
             alpha += dot(&l.tip_slope, dl);
@@ -779,27 +799,18 @@ impl<T: Scalar> FlexibleChain<T> {
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame.
         let (mp, jp) = (self.payload_mass, self.payload_inertia);
+        let last = self.links.len();
         if mp != zero || jp != zero {
-            for (p, &j) in active.iter().enumerate() {
-                for &k in &active[..=p] {
-                    let val = mp * (jx[j] * jx[k] + jy[j] * jy[k]) + jp * a[j] * a[k];
-                    add_lower(b, n, j, k, val);
-                }
+            for &(at, j, k) in &self.pairs[last] {
+                b[at] += mp * (jx[j] * jx[k] + jy[j] * jy[k]) + jp * a[j] * a[k];
             }
         }
         if mp != zero {
-            for &j in active.iter() {
+            for &j in &self.active[last] {
                 h[j] += mp * (jx[j] * bx + jy[j] * (by + g));
             }
         }
     }
-}
-
-/// b[max(j, k), min(j, k)] += val in the lower triangle of an n × n buffer stored row by row.
-#[inline]
-fn add_lower<T: Scalar>(b: &mut [T], n: usize, j: usize, k: usize, val: T) {
-    let (r, c) = if j >= k { (j, k) } else { (k, j) };
-    b[r * n + c] += val;
 }
 
 /// The chain as a plant with n inputs, the joint torques: ẋ = [`FlexibleChain::rhs`] (no
