@@ -16,7 +16,7 @@ pub use record::{
 };
 
 use crate::integrator::{Held, Integrator};
-use crate::{Dop853, Dopri5, Rk4, Settings, SimError, Solver, Stats, Termination};
+use crate::{Dop853, Dopri5, Flow, Rk4, Settings, SimError, Solver, Stats, Termination};
 use flexarm_control::{JointReference, JointTrajectory, MultiController};
 use flexarm_dynamics::{MultiPlant, Plant, Scalar, cast, to_f64};
 use std::cell::Cell;
@@ -40,6 +40,46 @@ impl<T: Scalar> Plant<T> for HeldInputs<'_, T> {
     }
     fn enter_segment(&self, t: f64) {
         self.plant.enter_segment(t);
+    }
+}
+
+/// What a [`ChainObserver`] sees at a sample instant t_k: the state, the joints' reference and
+/// the torques u_k the law computed (held over [t_k, t_{k+1})).
+#[derive(Debug, Clone, Copy)]
+pub struct ChainSample<'a, T: Scalar> {
+    /// The sample's index k.
+    pub k: usize,
+    /// t_k (s).
+    pub t: f64,
+    /// x(t_k).
+    pub state: &'a [T],
+    /// θ_d, θ̇_d, θ̈_d at t_k.
+    pub reference: &'a JointReference<T>,
+    /// u_k.
+    pub torques: &'a [T],
+}
+
+/// Watches a chain run sample by sample, and may stop it (as [`crate::Observer`] does for one
+/// link): called at every t_k after the law and before the plant is integrated. One required
+/// method; any `FnMut(&ChainSample<T>) -> Flow` closure is one.
+///
+/// ```
+/// use flexarm_sim::Flow;
+/// use flexarm_sim::chain::{ChainObserver, ChainSample};
+/// // Stop when the elbow passes 45°.
+/// let mut elbow = |s: &ChainSample<'_, f64>| {
+///     if s.state[1] > std::f64::consts::FRAC_PI_4 { Flow::Stop } else { Flow::Continue }
+/// };
+/// # let _ = &mut elbow as &mut dyn ChainObserver<f64>;
+/// ```
+pub trait ChainObserver<T: Scalar> {
+    /// Sees one sample; returns whether to go on.
+    fn observe(&mut self, sample: &ChainSample<'_, T>) -> Flow;
+}
+
+impl<T: Scalar, F: FnMut(&ChainSample<'_, T>) -> Flow> ChainObserver<T> for F {
+    fn observe(&mut self, sample: &ChainSample<'_, T>) -> Flow {
+        self(sample)
     }
 }
 
@@ -97,6 +137,7 @@ impl<T: Scalar> ChainSimulation<T> {
             trajectory,
             initial_state: None,
             settings: Settings::default(),
+            observers: Vec::new(),
         }
     }
 }
@@ -108,9 +149,16 @@ pub struct ChainSimulationBuilder<'a, T: Scalar> {
     trajectory: &'a dyn JointTrajectory<T>,
     initial_state: Option<Vec<T>>,
     settings: Settings,
+    observers: Vec<&'a mut dyn ChainObserver<T>>,
 }
 
 impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
+    /// Adds an observer, called at every sample instant in the order added; one that returns
+    /// [`Flow::Stop`] ends the run with [`Termination::StoppedByObserver`] after that sample.
+    pub fn observer(mut self, observer: &'a mut dyn ChainObserver<T>) -> Self {
+        self.observers.push(observer);
+        self
+    }
     /// The state at t = 0 (default: at rest with every joint on its reference θ_d(0), when the
     /// plant has [`MultiPlant::kinematics`]; the zero state otherwise).
     pub fn initial_state(mut self, x0: &[T]) -> Self {
@@ -226,7 +274,18 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             self.controller.torques(cast(t), &x, &r, &mut u);
             sim.stats.samples += 1;
             let finite = u.iter().all(|v| v.is_finite());
-            if k % every == 0 || k == periods || !finite {
+            let sample = ChainSample {
+                k,
+                t,
+                state: &x,
+                reference: &r,
+                torques: &u,
+            };
+            let mut stop = false;
+            for o in self.observers.iter_mut() {
+                stop |= o.observe(&sample) == Flow::Stop;
+            }
+            if k % every == 0 || k == periods || !finite || stop {
                 sim.record.push(t, &x, &u, &r.theta, kin);
             }
             if !finite {
@@ -235,6 +294,10 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                     time: t,
                     reason: format!("non-finite torque u = {}", to_f64(bad)),
                 };
+                break;
+            }
+            if stop {
+                sim.termination = Termination::StoppedByObserver { time: t };
                 break;
             }
             if k == periods {

@@ -274,3 +274,50 @@ fn the_rigid_computed_torque_tracks_a_rigid_chain_in_gravity_to_the_sample_and_h
         "{coarse}° at 1 ms, {fine}° at 0.25 ms"
     );
 }
+
+#[test]
+fn an_observer_sees_every_sample_and_can_stop_a_chain_run() {
+    use flexarm_sim::Flow;
+    use flexarm_sim::chain::ChainSample;
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2; 2], 8.0).unwrap();
+    let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+    let mut seen = Vec::new();
+    let mut watch = |s: &ChainSample<'_, f64>| {
+        seen.push((s.k, s.t, s.state[1], s.torques[1], s.reference.theta[1]));
+        if s.state[1] > std::f64::consts::FRAC_PI_4 {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    };
+    let sim = ChainSimulation::builder(&model, &mut law, &motion)
+        .observer(&mut watch)
+        .settings(Settings {
+            duration: 10.0,
+            ..Settings::default()
+        })
+        .run()
+        .unwrap();
+    let stop = match sim.termination {
+        flexarm_sim::Termination::StoppedByObserver { time } => time,
+        other => panic!("{other:?}"),
+    };
+    // The elbow's reference reaches 45° at 4 s (half the cycloid); the joint follows within
+    // the sample-and-hold error, so the stop comes within a few samples of 4 s.
+    assert!((stop - 4.0).abs() < 0.01, "stopped at {stop}");
+    // Every sample was seen once, in order, with what the record holds.
+    assert_eq!(seen.len(), sim.stats.samples);
+    assert_eq!(sim.record.len(), seen.len());
+    for (k, (i, t, th2, u2, r2)) in seen.iter().enumerate() {
+        assert_eq!((*i, *t), (k, sim.record.t[k]));
+        assert_eq!(*th2, sim.record.state(k)[1]);
+        assert_eq!(*u2, sim.record.torque(k)[1]);
+        assert_eq!(*r2, sim.record.reference(k)[1]);
+    }
+    assert!(
+        seen[seen.len() - 2].2 <= std::f64::consts::FRAC_PI_4
+            && seen[seen.len() - 1].2 > std::f64::consts::FRAC_PI_4
+    );
+}
