@@ -364,25 +364,7 @@ fn bad_chain_scenarios_name_the_key() {
         ),
     ];
     let root = scratch("chain-bad-run");
-    for (i, (body, needles)) in cases.iter().enumerate() {
-        let file = root.join(format!("bad{i}.toml"));
-        std::fs::write(&file, body).unwrap();
-        let out = root.join(format!("out{i}"));
-        let (code, _, err) = flexarm(&[
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 1, "case {i}: {err}");
-        for n in *needles {
-            assert!(
-                err.contains(n),
-                "case {i}: error does not name `{n}`: {err}"
-            );
-        }
-        assert!(!out.exists(), "case {i}: an output directory was left");
-    }
+    assert_runs_refused(&root, &cases);
     // A chain's --animate writes the chain's page; `flexarm plot` draws its figures.
     let out = root.join("animated");
     let (code, _, err) = flexarm(&[
@@ -488,20 +470,7 @@ fn a_tip_line_moves_the_rigid_tip_on_the_line_and_the_flexible_one_close_to_it()
             &["trajectory.start_xy", "required"],
         ),
     ];
-    for (i, (body, needles)) in cases.iter().enumerate() {
-        let bad = root.join(format!("bad{i}.toml"));
-        std::fs::write(&bad, body).unwrap();
-        let (code, _, err) = flexarm(&[
-            "run",
-            bad.to_str().unwrap(),
-            "--out",
-            root.join(format!("o{i}")).to_str().unwrap(),
-        ]);
-        assert_eq!(code, 1, "case {i}: {err}");
-        for n in *needles {
-            assert!(err.contains(n), "case {i}: no `{n}` in {err}");
-        }
-    }
+    assert_runs_refused(&root, &cases);
 }
 
 #[test]
@@ -566,4 +535,28 @@ fn a_run_beyond_small_deflections_warns() {
         err.contains(&format!("deflected to {:.0} % of its length", 100.0 * r)),
         "{err}"
     );
+}
+
+/// Each case's text written into `root` and run: exit 1, an error naming every needle and the
+/// file, and no output directory left.
+fn assert_runs_refused(root: &std::path::Path, cases: &[(String, &[&str])]) {
+    for (i, (body, needles)) in cases.iter().enumerate() {
+        let file = root.join(format!("bad{i}.toml"));
+        std::fs::write(&file, body).unwrap();
+        let out = root.join(format!("out{i}"));
+        let (code, _, err) = flexarm(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "case {i}: {err}");
+        for n in needles.iter().chain(&[file.to_str().unwrap()]) {
+            assert!(
+                err.contains(n),
+                "case {i}: error does not name `{n}`: {err}"
+            );
+        }
+        assert!(!out.exists(), "case {i}: an output directory was left");
+    }
 }
