@@ -560,3 +560,45 @@ fn assert_runs_refused(root: &std::path::Path, cases: &[(String, &[&str])]) {
         assert!(!out.exists(), "case {i}: an output directory was left");
     }
 }
+
+#[test]
+fn a_one_link_chain_file_runs_as_the_same_arm_file() {
+    // The same arm as an `[arm]` file and as a one-link chain file, both under the default law
+    // (joint inversion), integrator and settings: the runs agree column by column (measured
+    // 1.7e-15 at most).
+    let root = scratch("chain-one-link-run");
+    let (arm, chain) = (root.join("arm.toml"), root.join("chain.toml"));
+    std::fs::write(&arm, "[arm]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\npayload_mass = 0.1\npayload_inertia = 0.0005\nhub_inertia = 0.1\n[trajectory]\nend_deg = 60.0\nduration = 3.0\n").unwrap();
+    std::fs::write(&chain, "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nhub_inertia = 0.1\n[payload]\nmass = 0.1\ninertia = 0.0005\n[trajectory]\nend_deg = [60.0]\nduration = 3.0\n").unwrap();
+    let run = |file: &std::path::Path, name: &str| {
+        let out = root.join(name);
+        let (code, _, err) = flexarm(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        csv_columns(&std::fs::read_to_string(out.join("trajectory.csv")).unwrap())
+    };
+    let (a, c) = (run(&arm, "arm"), run(&chain, "chain"));
+    assert_eq!(a["t"].len(), c["t"].len());
+    for (one, many) in [
+        ("theta", "theta_1"),
+        ("delta_1", "delta_1_1"),
+        ("delta_2", "delta_1_2"),
+        ("theta_dot", "theta_dot_1"),
+        ("delta_dot_1", "delta_dot_1_1"),
+        ("theta_ref", "theta_ref_1"),
+        ("torque", "torque_1"),
+        ("tip_x", "tip_x"),
+        ("tip_x_ref", "tip_x_ref"),
+    ] {
+        let worst = a[one]
+            .iter()
+            .zip(&c[many])
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f64, f64::max);
+        assert!(worst < 1e-12, "{one} vs {many}: {worst:e}");
+    }
+}
