@@ -355,6 +355,19 @@ impl Chain {
             gravity: self.gravity,
         }
     }
+    /// A copy with every link's number of modes set to `modes` (validated as by
+    /// [`ChainBuilder::build`]).
+    ///
+    /// # Errors
+    /// [`ChainError::InvalidParameter`] (`link[0].modes`) beyond [`MAX_LINK_MODES`].
+    pub fn with_modes(&self, modes: usize) -> Result<Self, ChainError> {
+        ChainBuilder {
+            links: self.links.iter().map(|l| l.with_modes(modes)).collect(),
+            payload: self.payload,
+            gravity: self.gravity,
+        }
+        .build()
+    }
     /// Number of links n.
     pub fn len(&self) -> usize {
         self.links.len()
@@ -448,9 +461,25 @@ impl Chain {
     /// If `i` is not below [`Chain::len`].
     #[track_caller]
     pub fn link_modes(&self, i: usize) -> Result<ModalQuantities, ChainError> {
+        Ok(self.link_problem(i)?.1)
+    }
+
+    /// Link i's mode shapes and modal quantities, from one solution of its eigenproblem.
+    ///
+    /// # Errors
+    /// [`ChainError::Modes`].
+    ///
+    /// # Panics
+    /// If `i` is not below [`Chain::len`].
+    #[track_caller]
+    pub fn link_problem(&self, i: usize) -> Result<(ModeShapes, ModalQuantities), ChainError> {
         let beam = self.link_beam(i)?;
-        ModalQuantities::try_new(&beam, &self.link_shapes(i)?)
-            .map_err(|source| self.modes_error(i, source))
+        let l = &self.links[i];
+        let shapes = ModeShapes::for_beam(&beam, l.basis, l.modes)
+            .map_err(|source| self.modes_error(i, source))?;
+        let q = ModalQuantities::try_new(&beam, &shapes)
+            .map_err(|source| self.modes_error(i, source))?;
+        Ok((shapes, q))
     }
 
     fn modes_error(&self, i: usize, source: flexarm_modes::ModesError) -> ChainError {

@@ -234,8 +234,7 @@ impl<T: Scalar> FlexibleChain<T> {
     pub fn new(chain: &Chain) -> Result<Self, ChainError> {
         let mut links = Vec::with_capacity(chain.len());
         for (i, l) in chain.links().iter().enumerate() {
-            let shapes = chain.link_shapes(i)?;
-            let q = chain.link_modes(i)?;
+            let (shapes, q) = chain.link_problem(i)?;
             let (len, rho) = (l.length(), l.mass_per_length());
             let m = l.modes();
             let mut mass_phi = vec![0.0; m * m];

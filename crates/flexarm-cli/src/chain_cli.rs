@@ -22,11 +22,7 @@ fn with_modes(chain: &Chain, modes: Option<u64>) -> AnyResult<Chain> {
             format!("--modes {m}: a chain's links take at most {MAX_LINK_MODES} modes").into(),
         );
     }
-    let mut c = chain.clone();
-    for (i, l) in chain.links().iter().enumerate() {
-        c = c.with_link(i, l.with_modes(m as usize))?;
-    }
-    Ok(c)
+    Ok(chain.with_modes(m as usize)?)
 }
 
 /// Prints the modes of the chain read from `path` (a table, or one JSON object with `--json`).

@@ -4,10 +4,9 @@
 //! the zero dynamics of joint inversion. Every number is computed here.
 
 use flexarm::chain::{Chain, FlexibleChain, joint_zero_dynamics, natural_frequencies};
-use flexarm::control::{
-    ChainJointInversion, ChainPd, ChainPdFeedforward, Gains, JointCycloidal, MultiController,
-};
-use flexarm::sim::chain::{ChainMetrics, ChainSimulation};
+use flexarm::control::{Gains, JointCycloidal};
+use flexarm::sim::chain::ChainMetrics;
+use flexarm::sim::scenario::{ChainControllerKind, ChainMotion, ChainScenario};
 use flexarm::sim::{Settings, Termination};
 use flexarm_plot::figures::{Figure, Series};
 use std::f64::consts::FRAC_PI_2;
@@ -58,32 +57,34 @@ pub struct TwoLink {
     pub runs: Vec<ChainRun>,
 }
 
+/// The move of both joints 0 → 90° in `duration` under `law`, at rest at the start, run as a
+/// chain scenario for `duration` + 2 s.
 fn run(
     chain: &Chain,
-    law: &'static str,
+    law: ChainControllerKind,
     duration: f64,
     sample_time: f64,
 ) -> Result<ChainRun, String> {
-    let model = FlexibleChain::<f64>::new(chain).map_err(|e| e.to_string())?;
-    let g = Gains::de_luca_siciliano_1989();
-    let mut controller: Box<dyn MultiController<f64>> = match law {
-        "pd" => Box::new(ChainPd::new(chain, g).map_err(|e| e.to_string())?),
-        "pd-feedforward" => Box::new(ChainPdFeedforward::new(chain, g).map_err(|e| e.to_string())?),
-        _ => Box::new(ChainJointInversion::new(model.clone(), g)),
-    };
-    let motion =
-        JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2; 2], duration).map_err(|e| e.to_string())?;
-    let sim = ChainSimulation::builder(&model, controller.as_mut(), &motion)
-        .settings(Settings {
+    let scenario = ChainScenario {
+        chain: chain.clone(),
+        initial_theta: vec![0.0; 2],
+        initial_theta_dot: vec![0.0; 2],
+        motion: ChainMotion::Joints(
+            JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2; 2], duration)
+                .map_err(|e| e.to_string())?,
+        ),
+        controller: law,
+        gains: Gains::de_luca_siciliano_1989(),
+        settings: Settings {
             duration: duration + 2.0,
             sample_time,
             ..Settings::default()
-        })
-        .run()
-        .map_err(|e| e.to_string())?;
+        },
+    };
+    let sim = scenario.run().map_err(|e| e.to_string())?;
     let metrics = sim.metrics();
     Ok(ChainRun {
-        law,
+        law: law.as_str(),
         duration,
         sample_time,
         termination: sim.termination.clone(),
@@ -91,14 +92,6 @@ fn run(
         metrics,
         rhs_evaluations: sim.stats.rhs_evaluations,
     })
-}
-
-fn with_modes(chain: &Chain, m: usize) -> Result<Chain, String> {
-    let mut c = chain.clone();
-    for (i, l) in chain.links().iter().enumerate() {
-        c = c.with_link(i, l.with_modes(m)).map_err(|e| e.to_string())?;
-    }
-    Ok(c)
 }
 
 /// Computes the section's numbers (the runs in parallel).
@@ -127,7 +120,7 @@ pub fn measure() -> Result<TwoLink, String> {
     let mut convergence = Vec::new();
     let mut joint_inertias = Vec::new();
     for m in [2, 4, 8] {
-        let c = with_modes(&chain, m)?;
+        let c = chain.with_modes(m).map_err(|e| e.to_string())?;
         let f = natural_frequencies(&c, &[0.0, 0.0]).map_err(|e| e.to_string())?;
         convergence.push((m, f.locked_hz, f.free_hz));
         let model = FlexibleChain::<f64>::new(&c).map_err(|e| e.to_string())?;
@@ -139,13 +132,14 @@ pub fn measure() -> Result<TwoLink, String> {
     }
     let rigid = FlexibleChain::<f64>::new(&chain.rigid()).map_err(|e| e.to_string())?;
     let br = rigid.inertia(&[0.0, 0.0]).map_err(|e| e.to_string())?;
-    let cases: [(&'static str, f64, f64); 6] = [
-        ("pd", 2.0, 1e-3),
-        ("pd-feedforward", 2.0, 1e-3),
-        ("joint-inversion", 2.0, 1e-3),
-        ("pd", 2.0, 2e-5),
-        ("pd-feedforward", 2.0, 2e-5),
-        ("joint-inversion", 8.0, 1e-3),
+    use ChainControllerKind::{JointInversion, Pd, PdFeedforward};
+    let cases: [(ChainControllerKind, f64, f64); 6] = [
+        (Pd, 2.0, 1e-3),
+        (PdFeedforward, 2.0, 1e-3),
+        (JointInversion, 2.0, 1e-3),
+        (Pd, 2.0, 2e-5),
+        (PdFeedforward, 2.0, 2e-5),
+        (JointInversion, 8.0, 1e-3),
     ];
     let runs = std::thread::scope(|scope| {
         let handles: Vec<_> = cases

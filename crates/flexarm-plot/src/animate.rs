@@ -58,9 +58,7 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
         .collect::<Result<_, _>>()?;
     let stride = t.len().div_ceil(MAX_FRAMES).max(1);
     let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<f64>>();
-    let xi: Vec<f64> = (0..POINTS)
-        .map(|j| j as f64 / (POINTS - 1) as f64)
-        .collect();
+    let xi = points();
     let phi: Vec<Vec<f64>> = plant
         .shapes()
         .shapes()
@@ -78,14 +76,7 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
                 .abs()
         })
         .collect();
-    let w_max = tip.iter().copied().fold(0.0, f64::max);
-    let magnification = if w_max > 0.0 {
-        let raw = (0.1 * length / w_max).clamp(1.0, 1e6);
-        let p = 10f64.powf(raw.log10().floor());
-        (raw / p).round() * p
-    } else {
-        1.0
-    };
+    let magnification = magnification(tip.iter().copied().fold(0.0, f64::max), length);
     Ok(serde_json::json!({
         "length": length,
         "xi": xi,
@@ -125,9 +116,7 @@ fn chain_animation_data(
     let t = need("t".into())?;
     let stride = t.len().div_ceil(MAX_FRAMES).max(1);
     let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<f64>>();
-    let xi: Vec<f64> = (0..POINTS)
-        .map(|j| j as f64 / (POINTS - 1) as f64)
-        .collect();
+    let xi = points();
     let mut links = Vec::new();
     let mut w_max = 0.0f64;
     for (i, l) in chain.links().iter().enumerate() {
@@ -162,15 +151,7 @@ fn chain_animation_data(
         .iter()
         .map(|l| l.length())
         .fold(f64::INFINITY, f64::min);
-    let magnification = if w_max > 0.1 * shortest {
-        1.0
-    } else if w_max > 0.0 {
-        let raw = (0.1 * shortest / w_max).clamp(1.0, 1e6);
-        let p = 10f64.powf(raw.log10().floor());
-        (raw / p).round() * p
-    } else {
-        1.0
-    };
+    let magnification = magnification(w_max, shortest);
     let reach: f64 = chain.links().iter().map(|l| l.length()).sum();
     Ok(serde_json::json!({
         "chain": true,
@@ -182,6 +163,25 @@ fn chain_animation_data(
         "magnification": magnification,
         "title": title,
     }))
+}
+
+/// ξ_j = j/(POINTS − 1), the points along a link where its shape is drawn.
+fn points() -> Vec<f64> {
+    (0..POINTS)
+        .map(|j| j as f64 / (POINTS - 1) as f64)
+        .collect()
+}
+
+/// The magnification that draws the largest deflection `w_max` as a tenth of `length`: between
+/// 1 and 1e6, rounded to one significant digit (1 without deflection).
+fn magnification(w_max: f64, length: f64) -> f64 {
+    if w_max > 0.0 {
+        let raw = (0.1 * length / w_max).clamp(1.0, 1e6);
+        let p = 10f64.powf(raw.log10().floor());
+        (raw / p).round() * p
+    } else {
+        1.0
+    }
 }
 
 /// The page for the run in `dir`, titled `title`.

@@ -592,22 +592,8 @@ impl<'a, T: Scalar> Engine<'a, T> {
 
     /// Why the state x ends a run as diverged, if it does.
     fn check_state(&self, x: &[T], settings: &Settings) -> Option<String> {
-        let norm = x
-            .iter()
-            .map(|v| {
-                let v = to_f64(*v);
-                v * v
-            })
-            .sum::<f64>()
-            .sqrt();
-        if !norm.is_finite() || x.iter().any(|v| !v.is_finite()) {
-            return Some("non-finite state".to_string());
-        }
-        if norm > settings.max_state_norm {
-            return Some(format!(
-                "state norm {norm:e} exceeds {:e}",
-                settings.max_state_norm
-            ));
+        if let Some(reason) = crate::settings::state_divergence(x, settings) {
+            return Some(reason);
         }
         if let Some(a) = &self.arm {
             let w = to_f64(a.tip_deflection(x));

@@ -229,6 +229,33 @@ fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
     }
 }
 
+/// Why the state `x` ends a run as diverged by the settings' state bounds, if it does: a
+/// non-finite entry or norm, or a norm above [`Settings::max_state_norm`] (each loop adds its
+/// plant's own checks, such as a tip deflection).
+pub(crate) fn state_divergence<T: flexarm_dynamics::Scalar>(
+    x: &[T],
+    settings: &Settings,
+) -> Option<String> {
+    let norm = x
+        .iter()
+        .map(|v| {
+            let v = flexarm_dynamics::to_f64(*v);
+            v * v
+        })
+        .sum::<f64>()
+        .sqrt();
+    if !norm.is_finite() || x.iter().any(|v| !v.is_finite()) {
+        return Some("non-finite state".to_string());
+    }
+    if norm > settings.max_state_norm {
+        return Some(format!(
+            "state norm {norm:e} exceeds {:e}",
+            settings.max_state_norm
+        ));
+    }
+    None
+}
+
 impl Settings {
     /// The plant-evaluation budget of a run of a plant with `state_dim` states:
     /// [`Settings::max_rhs_evaluations`], or [`DEFAULT_WORK`] / `state_dim`.

@@ -141,15 +141,6 @@ fn fe_frequencies(chain: &Chain, theta2: f64, ne: usize, locked: bool, count: us
         .collect()
 }
 
-fn with_modes(chain: &Chain, m: usize) -> Chain {
-    let [a, b] = [chain.links()[0], chain.links()[1]];
-    chain
-        .with_link(0, a.with_modes(m))
-        .unwrap()
-        .with_link(1, b.with_modes(m))
-        .unwrap()
-}
-
 #[test]
 fn the_finite_element_model_converges() {
     // The reference itself: 40 and 80 elements agree to 1e-7 on the lowest four (measured 6e-8
@@ -179,7 +170,8 @@ fn locked_and_free_frequencies_converge_to_the_finite_element_models_at_every_el
             let fe = fe_frequencies(&benchmark, theta2, 80, locked, 4);
             let mut previous = f64::INFINITY;
             for m in [2, 4, 8] {
-                let f = natural_frequencies(&with_modes(&benchmark, m), &[0.3, theta2]).unwrap();
+                let f =
+                    natural_frequencies(&benchmark.with_modes(m).unwrap(), &[0.3, theta2]).unwrap();
                 let ours = if locked { &f.locked_hz } else { &f.free_hz };
                 let mut worst = 0.0f64;
                 for (o, e) in ours.iter().zip(&fe) {

@@ -312,25 +312,24 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 sim.termination = Termination::SolverFailed { time: t, reason };
                 break;
             }
-            if let Some(reason) = check_state(&x, &settings, kin, &lengths) {
+            // A run that stops here keeps the state reached at t1 as its last sample (when it
+            // is still finite), with the torques the law would apply there.
+            let end = match check_state(&x, &settings, kin, &lengths) {
+                Some(reason) => Some(Termination::Diverged { time: t1, reason }),
+                None if evals.get() > budget => Some(Termination::BudgetExceeded {
+                    time: t1,
+                    limit: budget,
+                }),
+                None => None,
+            };
+            if let Some(end) = end {
                 if x.iter().all(|v| v.is_finite()) {
                     self.trajectory.sample_joints(cast(t1), &mut r);
                     self.controller.torques(cast(t1), &x, &r, &mut u);
                     sim.stats.samples += 1;
                     sim.record.push(t1, &x, &u, &r.theta, kin);
                 }
-                sim.termination = Termination::Diverged { time: t1, reason };
-                break;
-            }
-            if evals.get() > budget {
-                self.trajectory.sample_joints(cast(t1), &mut r);
-                self.controller.torques(cast(t1), &x, &r, &mut u);
-                sim.stats.samples += 1;
-                sim.record.push(t1, &x, &u, &r.theta, kin);
-                sim.termination = Termination::BudgetExceeded {
-                    time: t1,
-                    limit: budget,
-                };
+                sim.termination = end;
                 break;
             }
         }
@@ -348,15 +347,8 @@ fn check_state<T: Scalar>(
     kin: Option<&dyn flexarm_dynamics::ChainKinematics<T>>,
     lengths: &[f64],
 ) -> Option<String> {
-    let norm = x.iter().map(|v| to_f64(*v).powi(2)).sum::<f64>().sqrt();
-    if !norm.is_finite() || x.iter().any(|v| !v.is_finite()) {
-        return Some("non-finite state".into());
-    }
-    if norm > settings.max_state_norm {
-        return Some(format!(
-            "state norm {norm:e} exceeds {:e}",
-            settings.max_state_norm
-        ));
+    if let Some(reason) = crate::settings::state_divergence(x, settings) {
+        return Some(reason);
     }
     if let Some(k) = kin {
         for (i, (w, l)) in k.tip_deflections(x).iter().zip(lengths).enumerate() {

@@ -3,7 +3,7 @@
 use super::ChainSimulation;
 use crate::Termination;
 use crate::decimal::push_shortest;
-use flexarm_dynamics::{Scalar, to_f64};
+use flexarm_dynamics::Scalar;
 use serde::Serialize;
 use std::path::Path;
 
@@ -263,25 +263,8 @@ pub fn chain_csv(record: &ChainRecord<f64>, modes: &[usize]) -> String {
 /// The summary object of a chain run: its [`ChainMetrics`] under their field names (non-finite
 /// ones `null`), the work counters and how it ended (`diverged`, `divergence_time`,
 /// `solver_failed`, `stop_reason`, as for one link).
-pub fn chain_summary_json<T: Scalar>(sim: &ChainSimulation<T>) -> serde_json::Value {
-    let real = ChainRecord {
-        state_dim: sim.record.state_dim,
-        joints: sim.record.joints,
-        lengths: sim.record.lengths.clone(),
-        t: sim.record.t.clone(),
-        states: sim.record.states.iter().map(|v| to_f64(*v)).collect(),
-        torques: sim.record.torques.iter().map(|v| to_f64(*v)).collect(),
-        theta_ref: sim.record.theta_ref.iter().map(|v| to_f64(*v)).collect(),
-        tip: sim.record.tip.iter().map(|p| p.map(to_f64)).collect(),
-        tip_ref: sim.record.tip_ref.iter().map(|p| p.map(to_f64)).collect(),
-        deflection_ratio: sim
-            .record
-            .deflection_ratio
-            .iter()
-            .map(|v| to_f64(*v))
-            .collect(),
-    };
-    let m = ChainMetrics::of(&real, sim.trajectory_end);
+pub fn chain_summary_json(sim: &ChainSimulation<f64>) -> serde_json::Value {
+    let m = sim.metrics();
     let t = &sim.termination;
     let diverged = matches!(t, Termination::Diverged { .. });
     let mut v = serde_json::to_value(&m).unwrap_or_default();

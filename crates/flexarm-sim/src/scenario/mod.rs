@@ -29,7 +29,9 @@ mod file;
 mod parse;
 mod shaping;
 
-pub use chain::{ChainControllerKind, ChainScenario, is_chain_text, parse_chain, read_chain};
+pub use chain::{
+    ChainControllerKind, ChainMotion, ChainScenario, is_chain_text, parse_chain, read_chain,
+};
 pub use estimation::{DEFAULT_OBSERVER_RADIUS, DEFAULT_PROCESS_NOISE};
 pub use file::{
     ArmTable, MAX_DATA_BYTES, MAX_INPUT_BYTES, MAX_TABLE_MODES, parse_arm, read, read_arm,
