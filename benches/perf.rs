@@ -262,6 +262,19 @@ fn chain(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The same law and trajectory family within the model's range: the first 4 s of the 8 s
+    // move (link 1's tip deflects to 3 % of its length; the 2 s move above takes it to 99 %,
+    // where B is nearly singular, see REPORT.md "Two links").
+    let slow = JointCycloidal::new(&[0.0, 0.0], &[std::f64::consts::FRAC_PI_2; 2], 8.0).unwrap();
+    g.bench_function("run_4s_joint_inversion_8s_move", |b| {
+        b.iter(|| {
+            let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+            ChainSimulation::builder(&model, &mut law, &slow)
+                .settings(settings)
+                .run()
+                .unwrap()
+        })
+    });
     // PD + the rigid computed torque with the rate loop stable (T_s = 20 µs is 50 times the
     // samples of the 1 ms run; the 1 ms run diverges, see REPORT.md): for the law's cost.
     g.bench_function("run_4s_pd_feedforward_1ms_until_divergence", |b| {

@@ -31,6 +31,7 @@ mod chain;
 mod error;
 mod linear;
 mod model;
+mod sweep;
 
 pub use chain::{Chain, ChainBuilder, Link, MAX_LINK_MODES, MAX_LINKS, Payload};
 pub use error::ChainError;

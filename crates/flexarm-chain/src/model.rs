@@ -1,5 +1,6 @@
 //! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
 
+use crate::sweep::{Scratch, Workspace, dot, ldl_in_place, ldl_solve};
 use crate::{Chain, ChainError};
 use flexarm_modes::{Scalar, cast};
 use nalgebra::{DMatrix, DVector};
@@ -32,6 +33,8 @@ pub(crate) struct LinkTerms<T> {
     pub hub_mass: T,
     /// Index of δ_{i,1} in q.
     pub offset: usize,
+    /// Index of θ_i in chain order (θ₁, δ₁, θ₂, δ₂, …; see `sweep.rs`): i + Σ_{k<i} m_k.
+    pub base: usize,
     /// The f64 shapes, for deflections along the link.
     pub shapes: flexarm_modes::ModeShapes,
 }
@@ -71,16 +74,12 @@ pub struct FlexibleChain<T: Scalar> {
     chain: Chain,
     pub(crate) links: Vec<LinkTerms<T>>,
     pub(crate) dof: usize,
-    payload_mass: T,
-    payload_inertia: T,
-    gravity: T,
+    pub(crate) payload_mass: T,
+    pub(crate) payload_inertia: T,
+    pub(crate) gravity: T,
     scratch: Scratch<T>,
-    /// Per link, the coordinates its base moves with (θ₁ … θ_i and the modes of the links
-    /// before it); the last entry, every coordinate (the payload's).
-    active: Vec<Vec<usize>>,
-    /// For each entry of `active`, its pairs (j, k), k at or before j in the list, with the
-    /// index of B's lower-triangle entry (row-major) they add to.
-    pairs: Vec<Vec<(usize, usize, usize)>>,
+    /// For each coordinate of q, its index in the sweep's chain order.
+    pub(crate) chain_index: Vec<usize>,
 }
 
 /// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
@@ -92,126 +91,6 @@ pub struct ChainTerms<T: Scalar> {
     pub inertia: DMatrix<T>,
     /// h = c(q, q̇) + Kδ + Fδ̇ + ∇U(q), N entries: B q̈ + h = Sτ.
     pub bias: DVector<T>,
-}
-
-/// The buffers of one evaluation of the equations, kept between evaluations so that the
-/// right-hand side allocates nothing.
-#[derive(Debug, Clone)]
-pub(crate) struct Workspace<T: Scalar> {
-    a: Vec<T>,
-    jx: Vec<T>,
-    jy: Vec<T>,
-    v: Vec<T>,
-    u: Vec<T>,
-    /// B's lower triangle, row by row (see `sweep`).
-    b: Vec<T>,
-    h: DVector<T>,
-    /// The reciprocals 1/D of an LDLᵀ factor's diagonal.
-    inv: Vec<T>,
-    /// A factor of a diagonal block of B (joint inversion's B_δδ), rows of its lower triangle.
-    c: Vec<T>,
-    /// A right-hand side of the same size.
-    r: Vec<T>,
-}
-
-impl<T: Scalar> Workspace<T> {
-    fn new(n: usize) -> Self {
-        Self {
-            a: vec![T::zero(); n],
-            jx: vec![T::zero(); n],
-            jy: vec![T::zero(); n],
-            v: vec![T::zero(); n],
-            u: vec![T::zero(); n],
-            b: vec![T::zero(); n * n],
-            h: DVector::zeros(n),
-            inv: vec![T::zero(); n],
-            c: vec![T::zero(); n * n],
-            r: vec![T::zero(); n],
-        }
-    }
-}
-
-/// The model's own workspace for [`FlexibleChain::rhs`] behind a lock, so that the model stays
-/// `Sync`; an evaluation that finds it taken (another thread using the same model) uses a fresh
-/// one. A clone starts with its own.
-struct Scratch<T: Scalar>(std::sync::Mutex<Workspace<T>>, usize);
-
-impl<T: Scalar> Scratch<T> {
-    fn new(n: usize) -> Self {
-        Self(std::sync::Mutex::new(Workspace::new(n)), n)
-    }
-}
-
-impl<T: Scalar> Clone for Scratch<T> {
-    fn clone(&self) -> Self {
-        Self::new(self.1)
-    }
-}
-
-impl<T: Scalar> std::fmt::Debug for Scratch<T> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Scratch")
-    }
-}
-
-/// B = L D Lᵀ in place in the lower triangle of the n × n buffer `b` stored row by row (entry
-/// (i, k), i ≥ k, at `i * n + k`; the upper triangle is not read): L's strict lower part
-/// replaces B's, and `inv` receives 1/D (unit diagonal of L implied). False if B is not
-/// numerically positive definite (some D_i ≤ 0). Written here because nalgebra's Cholesky
-/// consumes its matrix and the right-hand side must not allocate; the square-root-free form
-/// shortens the dependency chain of the small factorization, and rows are contiguous, so every
-/// inner product runs over two slices.
-fn ldl_in_place<T: Scalar>(b: &mut [T], n: usize, inv: &mut [T]) -> bool {
-    for i in 0..n {
-        let (done, rest) = b.split_at_mut(i * n);
-        let row = &mut rest[..=i];
-        // row[k] holds (L D)_{ik} while the row is built, L_{ik} once it is.
-        for j in 0..i {
-            let lj = &done[j * n..j * n + j];
-            let s = row[..j]
-                .iter()
-                .zip(lj)
-                .fold(T::zero(), |s, (&x, &y)| s + x * y);
-            row[j] -= s;
-        }
-        let mut d = row[i];
-        for (j, r) in row[..i].iter_mut().enumerate() {
-            let l = *r * inv[j];
-            d -= l * *r;
-            *r = l;
-        }
-        if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
-            return false;
-        }
-        row[i] = d;
-        inv[i] = T::one() / d;
-    }
-    true
-}
-
-/// x ← (L D Lᵀ)⁻¹ x for the factor of [`ldl_in_place`].
-fn ldl_solve<T: Scalar>(l: &[T], n: usize, inv: &[T], x: &mut [T]) {
-    for i in 0..n {
-        let s = l[i * n..i * n + i]
-            .iter()
-            .zip(&x[..i])
-            .fold(T::zero(), |s, (&a, &b)| s + a * b);
-        x[i] -= s;
-    }
-    for (xi, &d) in x.iter_mut().zip(inv) {
-        *xi *= d;
-    }
-    // Lᵀ x = y by columns of Lᵀ, i.e. rows of L.
-    for i in (0..n).rev() {
-        let xi = x[i];
-        for (xk, &lik) in x[..i].iter_mut().zip(&l[i * n..i * n + i]) {
-            *xk -= lik * xi;
-        }
-    }
-}
-
-fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
-    a.iter().zip(b).fold(T::zero(), |s, (&x, &y)| s + x * y)
 }
 
 impl<T: Scalar> FlexibleChain<T> {
@@ -296,30 +175,17 @@ impl<T: Scalar> FlexibleChain<T> {
                 hub_inertia: cast(l.hub_inertia()),
                 hub_mass: cast(l.hub_mass()),
                 offset: chain.delta_offset(i),
+                base: i + chain.links()[..i].iter().map(|l| l.modes()).sum::<usize>(),
                 shapes,
             });
         }
-        let n = chain.dof();
-        let mut active = Vec::with_capacity(chain.len() + 1);
-        let mut current: Vec<usize> = Vec::with_capacity(n);
+        let mut chain_index = vec![0; chain.dof()];
         for (i, l) in links.iter().enumerate() {
-            current.push(i);
-            active.push(current.clone());
-            current.extend(l.offset..l.offset + l.tip_value.len());
+            chain_index[i] = l.base;
+            for k in 0..l.tip_value.len() {
+                chain_index[l.offset + k] = l.base + 1 + k;
+            }
         }
-        active.push(current);
-        let pairs = active
-            .iter()
-            .map(|set| {
-                let mut v = Vec::with_capacity(set.len() * (set.len() + 1) / 2);
-                for (p, &j) in set.iter().enumerate() {
-                    for &k in &set[..=p] {
-                        v.push((j.max(k) * n + j.min(k), j, k));
-                    }
-                }
-                v
-            })
-            .collect();
         Ok(Self {
             chain: chain.clone(),
             links,
@@ -328,8 +194,7 @@ impl<T: Scalar> FlexibleChain<T> {
             payload_inertia: cast(chain.payload().inertia),
             gravity: cast(chain.gravity()),
             scratch: Scratch::new(chain.dof()),
-            active,
-            pairs,
+            chain_index,
         })
     }
 
@@ -380,11 +245,10 @@ impl<T: Scalar> FlexibleChain<T> {
         self.check_len("qdot", qdot)?;
         let mut ws = Workspace::new(self.dof);
         self.sweep(&mut ws, q, qdot);
-        let n = self.dof;
-        let b = DMatrix::from_fn(n, n, |i, k| ws.b[i.max(k) * n + i.min(k)]);
+        let (n, c) = (self.dof, &self.chain_index);
         Ok(ChainTerms {
-            inertia: b,
-            bias: ws.h,
+            inertia: DMatrix::from_fn(n, n, |i, k| ws.b_at(c[i], c[k])),
+            bias: DVector::from_fn(n, |i, _| ws.h[c[i]]),
         })
     }
 
@@ -423,7 +287,7 @@ impl<T: Scalar> FlexibleChain<T> {
 
     /// q̈ into `out` with the buffers of `ws` (sizes checked by the callers); false if B is not
     /// positive definite.
-    fn accelerations_in(
+    pub(crate) fn accelerations_in(
         &self,
         ws: &mut Workspace<T>,
         q: &[T],
@@ -432,22 +296,12 @@ impl<T: Scalar> FlexibleChain<T> {
         out: &mut [T],
     ) -> bool {
         self.sweep(ws, q, qdot);
-        for (o, &h) in out.iter_mut().zip(ws.h.iter()) {
-            *o = -h;
-        }
-        for (o, &t) in out.iter_mut().zip(tau) {
-            *o += t;
-        }
-        let n = self.dof;
-        if !ldl_in_place(&mut ws.b, n, &mut ws.inv) {
-            return false;
-        }
-        ldl_solve(&ws.b, n, &ws.inv, out);
-        true
+        let Workspace { b, h, inv, r, .. } = ws;
+        self.solve_in_chain_order(b, h, inv, r, tau, out)
     }
 
     /// Runs `f` with the model's own workspace (a fresh one when another thread holds it).
-    fn with_scratch<R>(&self, f: impl FnOnce(&mut Workspace<T>) -> R) -> R {
+    pub(crate) fn with_scratch<R>(&self, f: impl FnOnce(&mut Workspace<T>) -> R) -> R {
         match self.scratch.0.try_lock() {
             Ok(mut ws) => f(&mut ws),
             Err(_) => f(&mut Workspace::new(self.dof)),
@@ -471,14 +325,13 @@ impl<T: Scalar> FlexibleChain<T> {
             self.check_len(what, v)?;
         }
         self.check_len("out", out)?;
-        let n = self.dof;
+        let c = &self.chain_index;
         self.with_scratch(|ws| {
             self.sweep(ws, q, qdot);
-            let b = &ws.b;
-            for (i, o) in out.iter_mut().enumerate() {
-                let mut v = ws.h[i];
-                for (k, &a) in qddot.iter().enumerate() {
-                    v += b[i.max(k) * n + i.min(k)] * a;
+            for (o, &ci) in out.iter_mut().zip(c) {
+                let mut v = ws.h[ci];
+                for (&ck, &a) in c.iter().zip(qddot) {
+                    v += ws.b_at(ci, ck) * a;
                 }
                 *o = v;
             }
@@ -514,18 +367,24 @@ impl<T: Scalar> FlexibleChain<T> {
             }
         }
         let (n, flex) = (self.dof, self.dof - nj);
+        let ci = &self.chain_index;
         let ok = self.with_scratch(|ws| {
             self.sweep(ws, q, qdot);
             let Workspace {
                 b, h, c, r, inv, ..
             } = ws;
-            let at = |i: usize, k: usize| b[i.max(k) * n + i.min(k)];
+            // B and h in the model's order.
+            let at = |i: usize, k: usize| {
+                let (i, k) = (ci[i], ci[k]);
+                b[i.max(k) * n + i.min(k)]
+            };
+            let h = |i: usize| h[ci[i]];
             // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
             for i in 0..flex {
                 for k in 0..=i {
                     c[i * flex + k] = at(nj + i, nj + k);
                 }
-                let mut v = h[nj + i];
+                let mut v = h(nj + i);
                 for (k, &ak) in a.iter().enumerate() {
                     v += at(nj + i, k) * ak;
                 }
@@ -538,7 +397,7 @@ impl<T: Scalar> FlexibleChain<T> {
                 ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
             }
             for (i, t) in tau.iter_mut().enumerate() {
-                let mut v = h[i];
+                let mut v = h(i);
                 for (k, &ak) in a.iter().enumerate() {
                     v += at(i, k) * ak;
                 }
@@ -558,7 +417,9 @@ impl<T: Scalar> FlexibleChain<T> {
 
     /// ẋ = (q̇, q̈) for the state x = (q, q̇) and joint torques τ (n entries). A state at which
     /// B is not positive definite (far outside the small-deflection range) gives NaN
-    /// accelerations, which the simulator reports as a divergence.
+    /// accelerations, which the simulator reports as a divergence. No allocation: chains of up
+    /// to ten coordinates N run on stack arrays of constant size, longer ones on the model's
+    /// own workspace (allocated once).
     ///
     /// # Panics
     /// If `x` or `dx` does not have 2N entries or `tau` n entries.
@@ -578,7 +439,7 @@ impl<T: Scalar> FlexibleChain<T> {
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dx.split_at_mut(n);
         dq.copy_from_slice(qd);
-        let ok = self.with_scratch(|ws| self.accelerations_in(ws, q, qd, tau, dqd));
+        let ok = self.accelerations_fast(q, qd, tau, dqd);
         if !ok {
             dqd.fill(cast(f64::NAN));
         }
@@ -687,128 +548,6 @@ impl<T: Scalar> FlexibleChain<T> {
     pub fn tip_position(&self, q: &[T]) -> Result<[T; 2], ChainError> {
         let points = self.joint_positions(q)?;
         Ok(points[points.len() - 1])
-    }
-
-    /// The one sweep from the base: B into the lower triangle of `ws.b`, stored row
-    /// by row (entry (i, k), i ≥ k, at `i * N + k`; the rest is not written), and h into `ws.h`.
-    ///
-    /// Link i's terms involve only the coordinates its base moves with (θ₁ … θ_i and the
-    /// modes of links before it, kept in `self.active`, with their pairs in `self.pairs`) and its own modes, so each product runs
-    /// over those; every point mass at r_i (hub and link) enters B as one product.
-    fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
-        let n = self.dof;
-        let zero = T::zero();
-        let two: T = cast(2.0);
-        let g = self.gravity;
-        let Workspace {
-            a,
-            jx,
-            jy,
-            v,
-            u,
-            b,
-            h,
-            ..
-        } = ws;
-        for x in [&mut *a, &mut *jx, &mut *jy] {
-            x.fill(zero);
-        }
-        b.fill(zero);
-        h.fill(zero);
-        let b = b.as_mut_slice();
-        let h = h.as_mut_slice();
-        let (mut alpha, mut alpha_dot) = (zero, zero);
-        // The part of r̈_i that does not depend on q̈.
-        let (mut bx, mut by) = (zero, zero);
-        for (i, l) in self.links.iter().enumerate() {
-            let m = l.tip_value.len();
-            let (off, end) = (l.offset, l.offset + m);
-            let (dl, ddl) = (&q[off..end], &qd[off..end]);
-            a[i] += T::one();
-            let active = &self.active[i];
-            alpha += q[i];
-            alpha_dot += qd[i];
-            let (sn, cs) = alpha.sin_cos();
-            let (ex, ey, nx, ny) = (cs, sn, -sn, cs);
-            let ad = alpha_dot;
-            // Every mass at r_i: the hub's, and the link's as if there.
-            let mass = l.hub_mass + l.mass;
-            let w0 = dot(&l.sigma0, dl);
-            let w0d = dot(&l.sigma0, ddl);
-            // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
-            let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
-            {
-                // v = J_rᵀ p, u = J_rᵀ n on the active coordinates.
-                for &j in active.iter() {
-                    v[j] = jx[j] * px + jy[j] * py;
-                    u[j] = jx[j] * nx + jy[j] * ny;
-                }
-                // m J_rᵀJ_r + (v aᵀ + a vᵀ) + (Jh + J₀) a aᵀ, the rotor turning with the frame.
-                let c_aa = l.hub_inertia + l.second;
-                for &(at, j, k) in &self.pairs[i] {
-                    b[at] += mass * (jx[j] * jx[k] + jy[j] * jy[k])
-                        + v[j] * a[k]
-                        + a[j] * v[k]
-                        + c_aa * a[j] * a[k];
-                }
-                // The link's own modes (indices above every active one): the cross terms
-                // J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
-                for kk in 0..m {
-                    let row = off + kk;
-                    for &j in active.iter() {
-                        b[row * n + j] += u[j] * l.sigma0[kk] + a[j] * l.sigma1[kk];
-                    }
-                    for k2 in 0..=kk {
-                        b[row * n + off + k2] += l.mass_phi[kk * m + k2];
-                    }
-                }
-            }
-            // Velocity-product terms: the masses at r_i, the distributed part of ∫Jᵀ(J̇q̇) dm
-            // (the link's own α̇²∫ρA w² terms cancel against the omitted energy term, see the
-            // type's docs), and gravity.
-            let fx = mass * bx - ad * ad * (l.first * ex + w0 * nx) - two * ad * w0d * ex;
-            let fy = mass * (by + g) - ad * ad * (l.first * ey + w0 * ny) - two * ad * w0d * ey;
-            let moment = px * bx + py * (by + g);
-            let normal = nx * bx + ny * (by + g);
-            for &j in active.iter() {
-                h[j] += jx[j] * fx + jy[j] * fy + a[j] * moment;
-            }
-            for k in 0..m {
-                h[off + k] += l.sigma0[k] * normal + l.stiffness[k] * dl[k] + l.damping[k] * ddl[k];
-            }
-            // Advance to r_{i+1} = r_i + l e + w(l) n.
-            let d = dot(&l.tip_value, dl);
-            let dd = dot(&l.tip_value, ddl);
-            let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
-            for &j in active.iter() {
-                let aj = a[j];
-                jx[j] += qx * aj;
-                jy[j] += qy * aj;
-            }
-            for k in 0..m {
-                jx[off + k] += nx * l.tip_value[k];
-                jy[off + k] += ny * l.tip_value[k];
-                // The next frame turns with this link's tip slope.
-                a[off + k] += l.tip_slope[k];
-            }
-            bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
-            by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
-            alpha += dot(&l.tip_slope, dl);
-            alpha_dot += dot(&l.tip_slope, ddl);
-        }
-        // The payload: its mass at the tip, its inertia turning with the tip's frame.
-        let (mp, jp) = (self.payload_mass, self.payload_inertia);
-        let last = self.links.len();
-        if mp != zero || jp != zero {
-            for &(at, j, k) in &self.pairs[last] {
-                b[at] += mp * (jx[j] * jx[k] + jy[j] * jy[k]) + jp * a[j] * a[k];
-            }
-        }
-        if mp != zero {
-            for &j in &self.active[last] {
-                h[j] += mp * (jx[j] * bx + jy[j] * (by + g));
-            }
-        }
     }
 }
 

@@ -82,6 +82,8 @@ fn the_undamped_unforced_chain_conserves_energy_to_1e_9_over_10_s() {
             .with_gravity(9.81)
             .unwrap(),
         three_links(9.81),
+        // N = 12, above the sizes the right-hand side runs on stack arrays: its heap path.
+        three_links(9.81).with_modes(3).unwrap(),
     ] {
         let dof = chain.dof();
         let x0 = moving_state(dof, chain.len());
@@ -104,4 +106,42 @@ fn with_torques_and_damping_the_energy_changes_by_the_work_done() {
     let x0 = moving_state(chain.dof(), 2);
     let err = balance_error(&chain, &x0, &[0.4, -0.1]);
     assert!(err < 1e-9, "power balance error {err:e}");
+}
+
+/// The right-hand side runs on stack arrays of constant size for N ≤ 10 and on the model's heap
+/// workspace above; `accelerations` always on a fresh heap workspace. Both must give the same
+/// q̈ (to rounding) at states with every coordinate moving, for every size from 1 to 15.
+#[test]
+fn the_right_hand_side_is_the_same_on_stack_arrays_and_on_the_heap_workspace() {
+    let mut sizes = Vec::new();
+    for (base, modes) in [
+        (Chain::two_link_benchmark().unwrap(), 0..=4),
+        (three_links(9.81), 0..=4),
+    ] {
+        for m in modes {
+            let chain = base.with_modes(m).unwrap();
+            let model = FlexibleChain::<f64>::new(&chain).unwrap();
+            let (dof, n) = (chain.dof(), chain.len());
+            let x = moving_state(dof, n);
+            let tau: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
+            let mut dx = vec![0.0; 2 * dof];
+            model.rhs(&x, &tau, &mut dx);
+            let qdd = model.accelerations(&x[..dof], &x[dof..], &tau).unwrap();
+            let scale = qdd.amax();
+            for (i, (a, b)) in dx[dof..].iter().zip(qdd.iter()).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-12 * scale,
+                    "N = {dof}, q̈[{i}]: {a} from rhs, {b} from accelerations"
+                );
+            }
+            assert_eq!(&dx[..dof], &x[dof..], "N = {dof}: q̇");
+            sizes.push(dof);
+        }
+    }
+    sizes.sort_unstable();
+    assert!(
+        sizes.contains(&1) || sizes.iter().any(|&n| n <= 10),
+        "{sizes:?}"
+    );
+    assert!(sizes.iter().any(|&n| n > 10), "a heap-path size: {sizes:?}");
 }

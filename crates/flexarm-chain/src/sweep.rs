@@ -1,0 +1,455 @@
+//! The equations' terms in one sweep from the base to the tip, and the small LDLᵀ
+//! factorization that solves them: the right-hand side's inner loop.
+//!
+//! **Chain order.** Inside the sweep the coordinates are numbered along the chain,
+//! θ₁, δ₁, θ₂, δ₂, …, θ_n, δ_n (the model's q is θ₁ … θ_n, δ₁ … δ_n; for one link the two
+//! orders agree). In chain order everything link i's base moves with (θ₁ … θ_i and the modes of
+//! the links before it) is the leading block [0, p_i), p_i = i + Σ_{k<i} m_k, and link i's own
+//! modes follow at [p_i, p_i + m_i): every product of the sweep runs over contiguous slices,
+//! which the compiler vectorizes and checks once, instead of over index lists.
+//!
+//! **Fixed sizes.** For a chain of N ≤ [`FIXED_MAX`] coordinates the right-hand side runs the
+//! same sweep, factorization and solve on stack arrays of the constant size N ([`Fixed`]): no
+//! lock and no heap workspace, and every length the compiler sees is a constant (the sweep is
+//! inlined into each size's instance). Larger chains use the model's heap [`Workspace`].
+//! BENCHMARKS.md ("Two links") has the effect on the two-link benchmark.
+
+use crate::FlexibleChain;
+use flexarm_modes::{Scalar, cast};
+
+/// The buffers of one evaluation of the equations, kept between evaluations so that the
+/// right-hand side allocates nothing. Vectors of N entries in chain order (see the module's
+/// docs) unless said otherwise.
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace<T: Scalar> {
+    /// ∂α/∂q of the current link's frame.
+    a: Vec<T>,
+    /// ∂r/∂q of the current joint, x and y.
+    jx: Vec<T>,
+    jy: Vec<T>,
+    v: Vec<T>,
+    u: Vec<T>,
+    /// B's lower triangle, row by row: entry (i, k), i ≥ k, at `i * N + k` (the upper
+    /// triangle is not written).
+    pub b: Vec<T>,
+    /// h = c + Kδ + Fδ̇ + ∇U.
+    pub h: Vec<T>,
+    /// The reciprocals 1/D of an LDLᵀ factor's diagonal.
+    pub inv: Vec<T>,
+    /// A factor of a diagonal block of B (joint inversion's B_δδ), rows of its lower triangle.
+    pub c: Vec<T>,
+    /// A right-hand side of N entries.
+    pub r: Vec<T>,
+}
+
+/// The sweep's buffers, borrowed from a [`Workspace`] or a [`Fixed`]: vectors of N entries
+/// and B's N × N row-major lower triangle.
+pub(crate) struct Parts<'w, T> {
+    a: &'w mut [T],
+    jx: &'w mut [T],
+    jy: &'w mut [T],
+    v: &'w mut [T],
+    u: &'w mut [T],
+    b: &'w mut [T],
+    h: &'w mut [T],
+}
+
+impl<T: Scalar> Workspace<T> {
+    fn parts(&mut self) -> Parts<'_, T> {
+        Parts {
+            a: &mut self.a,
+            jx: &mut self.jx,
+            jy: &mut self.jy,
+            v: &mut self.v,
+            u: &mut self.u,
+            b: &mut self.b,
+            h: &mut self.h,
+        }
+    }
+
+    pub fn new(n: usize) -> Self {
+        Self {
+            a: vec![T::zero(); n],
+            jx: vec![T::zero(); n],
+            jy: vec![T::zero(); n],
+            v: vec![T::zero(); n],
+            u: vec![T::zero(); n],
+            b: vec![T::zero(); n * n],
+            h: vec![T::zero(); n],
+            inv: vec![T::zero(); n],
+            c: vec![T::zero(); n * n],
+            r: vec![T::zero(); n],
+        }
+    }
+
+    /// B's entry (i, k) in chain order, either triangle.
+    #[inline]
+    pub fn b_at(&self, i: usize, k: usize) -> T {
+        let n = self.h.len();
+        self.b[i.max(k) * n + i.min(k)]
+    }
+}
+
+/// The largest N for which [`FlexibleChain::rhs`] runs on stack arrays of constant size
+/// ([`Fixed`]; see the module's docs): two links with up to four modes each, three with up
+/// to two.
+pub(crate) const FIXED_MAX: usize = 10;
+
+/// The buffers of one evaluation for N coordinates, N a constant (see the module's docs).
+pub(crate) struct Fixed<T, const N: usize> {
+    a: [T; N],
+    jx: [T; N],
+    jy: [T; N],
+    v: [T; N],
+    u: [T; N],
+    b: [[T; N]; N],
+    h: [T; N],
+    inv: [T; N],
+    r: [T; N],
+}
+
+impl<T: Scalar, const N: usize> Fixed<T, N> {
+    #[inline(always)]
+    fn new() -> Self {
+        let z = T::zero();
+        Self {
+            a: [z; N],
+            jx: [z; N],
+            jy: [z; N],
+            v: [z; N],
+            u: [z; N],
+            b: [[z; N]; N],
+            h: [z; N],
+            inv: [z; N],
+            r: [z; N],
+        }
+    }
+}
+
+/// The model's own workspace for [`FlexibleChain::rhs`] behind a lock, so that the model stays
+/// `Sync`; an evaluation that finds it taken (another thread using the same model) uses a fresh
+/// one. A clone starts with its own.
+pub(crate) struct Scratch<T: Scalar>(pub std::sync::Mutex<Workspace<T>>, usize);
+
+impl<T: Scalar> Scratch<T> {
+    pub fn new(n: usize) -> Self {
+        Self(std::sync::Mutex::new(Workspace::new(n)), n)
+    }
+}
+
+impl<T: Scalar> Clone for Scratch<T> {
+    fn clone(&self) -> Self {
+        Self::new(self.1)
+    }
+}
+
+impl<T: Scalar> std::fmt::Debug for Scratch<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
+/// B = L D Lᵀ in place in the lower triangle of the n × n buffer `b` stored row by row (entry
+/// (i, k), i ≥ k, at `i * n + k`; the upper triangle is not read): L's strict lower part
+/// replaces B's, and `inv` receives 1/D (unit diagonal of L implied). False if B is not
+/// numerically positive definite (some D_i ≤ 0). Written here because nalgebra's Cholesky
+/// consumes its matrix and the right-hand side must not allocate; the square-root-free form
+/// shortens the dependency chain of the small factorization, and rows are contiguous, so every
+/// inner product runs over two slices.
+#[inline(always)]
+pub(crate) fn ldl_in_place<T: Scalar>(b: &mut [T], n: usize, inv: &mut [T]) -> bool {
+    for i in 0..n {
+        let (done, rest) = b.split_at_mut(i * n);
+        let row = &mut rest[..=i];
+        // row[k] holds (L D)_{ik} while the row is built, L_{ik} once it is.
+        for j in 0..i {
+            let lj = &done[j * n..j * n + j];
+            let s = row[..j]
+                .iter()
+                .zip(lj)
+                .fold(T::zero(), |s, (&x, &y)| s + x * y);
+            row[j] -= s;
+        }
+        let mut d = row[i];
+        for (j, r) in row[..i].iter_mut().enumerate() {
+            let l = *r * inv[j];
+            d -= l * *r;
+            *r = l;
+        }
+        if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
+            return false;
+        }
+        row[i] = d;
+        inv[i] = T::one() / d;
+    }
+    true
+}
+
+/// x ← (L D Lᵀ)⁻¹ x for the factor of [`ldl_in_place`].
+#[inline(always)]
+pub(crate) fn ldl_solve<T: Scalar>(l: &[T], n: usize, inv: &[T], x: &mut [T]) {
+    for i in 0..n {
+        let s = l[i * n..i * n + i]
+            .iter()
+            .zip(&x[..i])
+            .fold(T::zero(), |s, (&a, &b)| s + a * b);
+        x[i] -= s;
+    }
+    for (xi, &d) in x.iter_mut().zip(inv) {
+        *xi *= d;
+    }
+    // Lᵀ x = y by columns of Lᵀ, i.e. rows of L.
+    for i in (0..n).rev() {
+        let xi = x[i];
+        for (xk, &lik) in x[..i].iter_mut().zip(&l[i * n..i * n + i]) {
+            *xk -= lik * xi;
+        }
+    }
+}
+
+pub(crate) fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
+    a.iter().zip(b).fold(T::zero(), |s, (&x, &y)| s + x * y)
+}
+
+/// B's rows 0 … p − 1 (lower triangle) += m JᵀJ + (v aᵀ + a vᵀ) + c a aᵀ over the leading p
+/// coordinates: a body of mass m whose points move with the frame (r, α) of Jacobians
+/// J = (jx, jy) and a, first moment v (through J) and moment of inertia c about r.
+#[inline(always)]
+fn add_body<T: Scalar>(b: &mut [T], n: usize, body: (T, T), jac: (&[T], &[T], &[T]), v: &[T]) {
+    let (mass, c) = body;
+    let (jx, jy, a) = jac;
+    for (j, (((&xj, &yj), &aj), &vj)) in jx.iter().zip(jy).zip(a).zip(v).enumerate() {
+        let row = &mut b[j * n..=j * n + j];
+        let (mx, my, ca) = (mass * xj, mass * yj, c * aj);
+        for ((((r, &xk), &yk), &ak), &vk) in row.iter_mut().zip(jx).zip(jy).zip(a).zip(v) {
+            *r += mx * xk + my * yk + vj * ak + aj * vk + ca * ak;
+        }
+    }
+}
+
+impl<T: Scalar> FlexibleChain<T> {
+    /// The one sweep from the base: B into the lower triangle of `ws.b` and h into `ws.h`, both
+    /// in chain order (see the module's docs), for q and q̇ in the model's order.
+    ///
+    /// Link i's terms involve only the coordinates its base moves with (the leading p_i in
+    /// chain order) and its own modes, so each product runs over those; every point mass at
+    /// r_i (hub and link) enters B with the link's distributed mass as one body.
+    pub(crate) fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
+        self.sweep_into(ws.parts(), q, qd);
+    }
+
+    /// q̈ for the state (q, q̇) and torques τ into `out` (model order): on stack buffers of
+    /// constant size for N ≤ [`FIXED_MAX`], on the model's own workspace otherwise; false if
+    /// B is not positive definite. Lengths are the caller's to check.
+    pub(crate) fn accelerations_fast(&self, q: &[T], qd: &[T], tau: &[T], out: &mut [T]) -> bool {
+        const _: () = assert!(FIXED_MAX == 10, "one arm per size below");
+        match self.dof {
+            1 => self.accelerations_fixed::<1>(q, qd, tau, out),
+            2 => self.accelerations_fixed::<2>(q, qd, tau, out),
+            3 => self.accelerations_fixed::<3>(q, qd, tau, out),
+            4 => self.accelerations_fixed::<4>(q, qd, tau, out),
+            5 => self.accelerations_fixed::<5>(q, qd, tau, out),
+            6 => self.accelerations_fixed::<6>(q, qd, tau, out),
+            7 => self.accelerations_fixed::<7>(q, qd, tau, out),
+            8 => self.accelerations_fixed::<8>(q, qd, tau, out),
+            9 => self.accelerations_fixed::<9>(q, qd, tau, out),
+            10 => self.accelerations_fixed::<10>(q, qd, tau, out),
+            _ => self.with_scratch(|ws| self.accelerations_in(ws, q, qd, tau, out)),
+        }
+    }
+
+    /// q̈ for the state (q, q̇) and torques τ into `out` (model order), on stack buffers of
+    /// the constant size N = [`FlexibleChain::dof`] (see the module's docs); false if B is
+    /// not positive definite.
+    ///
+    /// # Panics
+    /// If N is not the model's number of coordinates.
+    #[track_caller]
+    fn accelerations_fixed<const N: usize>(
+        &self,
+        q: &[T],
+        qd: &[T],
+        tau: &[T],
+        out: &mut [T],
+    ) -> bool {
+        assert_eq!(N, self.dof, "the fixed size is the model's");
+        let mut ws = Fixed::<T, N>::new();
+        let Fixed {
+            a,
+            jx,
+            jy,
+            v,
+            u,
+            b,
+            h,
+            inv,
+            r,
+        } = &mut ws;
+        let b = b.as_flattened_mut();
+        self.sweep_into(
+            Parts {
+                a,
+                jx,
+                jy,
+                v,
+                u,
+                b,
+                h,
+            },
+            q,
+            qd,
+        );
+        self.solve_in_chain_order(b, h, inv, r, tau, out)
+    }
+
+    /// q̈ from B (chain order, lower triangle) and h after a sweep: Sτ − h in chain order,
+    /// solved there by LDLᵀ and written into `out` in the model's order; false if B is not
+    /// positive definite. `b` is overwritten by its factor, `r` by the solution.
+    #[inline(always)]
+    pub(crate) fn solve_in_chain_order(
+        &self,
+        b: &mut [T],
+        h: &[T],
+        inv: &mut [T],
+        r: &mut [T],
+        tau: &[T],
+        out: &mut [T],
+    ) -> bool {
+        for (ri, &hi) in r.iter_mut().zip(h) {
+            *ri = -hi;
+        }
+        for (l, &t) in self.links.iter().zip(tau) {
+            r[l.base] += t;
+        }
+        let n = r.len();
+        if !ldl_in_place(b, n, inv) {
+            return false;
+        }
+        ldl_solve(b, n, inv, r);
+        for (o, &c) in out.iter_mut().zip(&self.chain_index) {
+            *o = r[c];
+        }
+        true
+    }
+
+    /// The sweep on borrowed buffers (inlined into each caller, so that for [`Fixed`]
+    /// buffers every length is a constant).
+    #[inline(always)]
+    fn sweep_into(&self, parts: Parts<'_, T>, q: &[T], qd: &[T]) {
+        let zero = T::zero();
+        let two: T = cast(2.0);
+        let g = self.gravity;
+        let Parts {
+            a,
+            jx,
+            jy,
+            v,
+            u,
+            b,
+            h,
+        } = parts;
+        let n = h.len();
+        for x in [&mut *a, &mut *jx, &mut *jy, &mut *h] {
+            x.fill(zero);
+        }
+        b.fill(zero);
+        let (mut alpha, mut alpha_dot) = (zero, zero);
+        // The part of r̈_i that does not depend on q̈.
+        let (mut bx, mut by) = (zero, zero);
+        for (i, l) in self.links.iter().enumerate() {
+            let m = l.tip_value.len();
+            let (dl, ddl) = (&q[l.offset..l.offset + m], &qd[l.offset..l.offset + m]);
+            // θ_i is the last of the p coordinates link i's base moves with; its own modes
+            // follow.
+            let p = l.base + 1;
+            a[l.base] += T::one();
+            alpha_dot += qd[i];
+            let (sn, cs) = if i == 0 && g == zero {
+                // In the horizontal plane B and h do not depend on θ₁: turning the whole
+                // chain turns every Jacobian, moment arm and acceleration of the sweep alike,
+                // and it uses only their inner products. Link 1's frame is then the reference
+                // (α₁ = 0), one sin/cos fewer.
+                (zero, T::one())
+            } else {
+                alpha += q[i];
+                alpha.sin_cos()
+            };
+            let (ex, ey, nx, ny) = (cs, sn, -sn, cs);
+            let ad = alpha_dot;
+            // Every mass at r_i: the hub's, and the link's as if there.
+            let mass = l.hub_mass + l.mass;
+            let w0 = dot(&l.sigma0, dl);
+            let w0d = dot(&l.sigma0, ddl);
+            // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
+            let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
+            let (jxp, jyp, ap) = (&jx[..p], &jy[..p], &a[..p]);
+            // v = J_rᵀ p, u = J_rᵀ n on the leading coordinates.
+            for (((vj, uj), &xj), &yj) in v[..p].iter_mut().zip(&mut u[..p]).zip(jxp).zip(jyp) {
+                *vj = xj * px + yj * py;
+                *uj = xj * nx + yj * ny;
+            }
+            // m J_rᵀJ_r + (v aᵀ + a vᵀ) + (Jh + J₀) a aᵀ, the rotor turning with the frame.
+            add_body(
+                b,
+                n,
+                (mass, l.hub_inertia + l.second),
+                (jxp, jyp, ap),
+                &v[..p],
+            );
+            // The link's own modes: the cross terms J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
+            for kk in 0..m {
+                let row = &mut b[(p + kk) * n..=(p + kk) * n + p + kk];
+                let (s0, s1) = (l.sigma0[kk], l.sigma1[kk]);
+                for ((r, &uj), &aj) in row[..p].iter_mut().zip(&u[..p]).zip(&a[..p]) {
+                    *r += uj * s0 + aj * s1;
+                }
+                for (r, &mk) in row[p..].iter_mut().zip(&l.mass_phi[kk * m..=kk * m + kk]) {
+                    *r += mk;
+                }
+            }
+            // Velocity-product terms: the masses at r_i, the distributed part of ∫Jᵀ(J̇q̇) dm
+            // (the link's own α̇²∫ρA w² terms cancel against the omitted energy term, see the
+            // model's docs), and gravity.
+            let fx = mass * bx - ad * ad * (l.first * ex + w0 * nx) - two * ad * w0d * ex;
+            let fy = mass * (by + g) - ad * ad * (l.first * ey + w0 * ny) - two * ad * w0d * ey;
+            let moment = px * bx + py * (by + g);
+            let normal = nx * bx + ny * (by + g);
+            for (((hj, &xj), &yj), &aj) in h[..p].iter_mut().zip(jxp).zip(jyp).zip(ap) {
+                *hj += xj * fx + yj * fy + aj * moment;
+            }
+            for (k, hk) in h[p..p + m].iter_mut().enumerate() {
+                *hk += l.sigma0[k] * normal + l.stiffness[k] * dl[k] + l.damping[k] * ddl[k];
+            }
+            // Advance to r_{i+1} = r_i + l e + w(l) n.
+            let d = dot(&l.tip_value, dl);
+            let dd = dot(&l.tip_value, ddl);
+            let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
+            for ((xj, yj), &aj) in jx[..p].iter_mut().zip(&mut jy[..p]).zip(&a[..p]) {
+                *xj += qx * aj;
+                *yj += qy * aj;
+            }
+            for k in 0..m {
+                jx[p + k] += nx * l.tip_value[k];
+                jy[p + k] += ny * l.tip_value[k];
+                // The next frame turns with this link's tip slope.
+                a[p + k] += l.tip_slope[k];
+            }
+            bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
+            by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
+            alpha += dot(&l.tip_slope, dl);
+            alpha_dot += dot(&l.tip_slope, ddl);
+        }
+        // The payload: its mass at the tip, its inertia turning with the tip's frame (every
+        // coordinate moves it).
+        let (mp, jp) = (self.payload_mass, self.payload_inertia);
+        if mp != zero || jp != zero {
+            v.fill(zero);
+            add_body(b, n, (mp, jp), (jx, jy, a), v);
+        }
+        if mp != zero {
+            for ((hj, &xj), &yj) in h.iter_mut().zip(&*jx).zip(&*jy) {
+                *hj += mp * (xj * bx + yj * (by + g));
+            }
+        }
+    }
+}
