@@ -80,15 +80,24 @@ const NON_STIFF_RESET: u32 = 6;
 /// jumps at every sample, so the FSAL stage k1 = f(t_k, x_k) is recomputed at the start of
 /// every call (the last stage of the previous period used the old u); `hinit` runs only at
 /// the very first call. A step never crosses the end of the interval: the last one is cut to
-/// land on it, and the proposal it was cut from is remembered for the next period (a cut step
-/// is short, so its own proposal would restart the next period too small). Generic over the
+/// land on it. The next period starts with the proposal the controller made after the first
+/// accepted step of this one: every period begins just after a jump of the held input, where
+/// the local error may differ from the rest of the period, so the proposal made at the
+/// period's start is the one that fits the next start (a cut last step is short, and its own
+/// proposal would restart the next period too small; the proposal it was cut from, the rule
+/// of an earlier version, was made where the solution is smoothest). Generic over the
 /// scalar like the RK4 path (the stages in T, the error norm and the step-size logic on the
 /// f64 values), and allocation-free per period: the 7 stage vectors and the temporaries are
-/// allocated once. Measured on that run: 2.2 ms, but 44 039 RHS evaluations (6673 steps for
-/// 4000 periods, none rejected): the carried PI proposal settles where the error is about
-/// 0.45, just below T_s while a 1 ms step has an error near 0.5, so such periods take a
-/// ~0.97 ms step and a short remainder, where the per-period solver's fresh `hinit` (≥ T_s
-/// there) took a single 1 ms step (accepted, error < 1). Two deviations from ode_solvers are
+/// allocated once. Measured on that run (with the earlier rule): 2.2 ms, but 44 039 RHS
+/// evaluations (6673 steps for 4000 periods, none rejected): the carried PI proposal settles
+/// where the error is about 0.45, just below T_s while a 1 ms step has an error near 0.5, so
+/// such periods take a ~0.97 ms step and a short remainder, where the per-period solver's
+/// fresh `hinit` (≥ T_s there) took a single 1 ms step (accepted, error < 1). The start rule's
+/// effect (RHS evaluations, earlier rule → this one): the paper's one-link runs 323 818 →
+/// 329 008 in all (+1.6 %; joint inversion 44 039 → 44 693); the two-link benchmark under
+/// joint inversion 94 877 → 88 427 for the 2 s move (2 445 → 34 rejected steps: the earlier
+/// rule's proposal failed at the start of nearly every period) and 65 405 → 51 137 for the
+/// first 4 s of the 8 s move. Two deviations from ode_solvers are
 /// deliberate: the controller's memory (fac_old, the rejection flag) is carried over instead
 /// of reset at every period, and every rejected step is counted (ode_solvers does not count
 /// those before the first accepted step of a call).
@@ -289,6 +298,9 @@ impl<T: Scalar> Dopri5<T> {
         let h_max = sys.period();
         let mut t = a;
         let (mut attempts, mut accepted, mut stiff, mut non_stiff) = (0u32, 0u32, 0u32, 0u32);
+        // The controller's proposal after the first accepted step of this interval: the step
+        // size its error asks for at the interval's start, where the next interval starts too.
+        let mut start_proposal = None;
         loop {
             if attempts > MAX_STEPS {
                 return Err(format!(
@@ -329,14 +341,13 @@ impl<T: Scalar> Dopri5<T> {
                 x.copy_from_slice(&self.y1);
                 self.k.swap(0, 6);
                 t += h;
+                let start = *start_proposal.get_or_insert(h_new);
                 if last {
-                    // A step cut to land on b: carry the proposal it was cut from (or its
-                    // own, if larger) into the next period.
-                    self.h = if h < proposal {
-                        h_new.max(proposal).min(h_max)
-                    } else {
-                        h_new
-                    };
+                    // The next interval starts where this one did, just after a jump of the
+                    // held input: with the proposal made at this interval's start (neither
+                    // the cut last step's own, which is short, nor the one it was cut from,
+                    // made where the solution is smoothest).
+                    self.h = start.min(h_max);
                     return Ok(());
                 }
             } else {
