@@ -1,6 +1,6 @@
 //! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
 
-use crate::sweep::{Scratch, Workspace, dot, ldl_in_place, ldl_solve};
+use crate::sweep::{Accelerations, Buffers, Job, Scratch, Workspace, dot, ldl_in_place, ldl_solve};
 use crate::{Chain, ChainError};
 use flexarm_modes::{Scalar, cast};
 use nalgebra::{DMatrix, DVector};
@@ -296,8 +296,7 @@ impl<T: Scalar> FlexibleChain<T> {
         out: &mut [T],
     ) -> bool {
         self.sweep(ws, q, qdot);
-        let Workspace { b, h, inv, r, .. } = ws;
-        self.solve_in_chain_order(b, h, inv, r, tau, out)
+        self.solve_in_chain_order(ws.buffers(), tau, out)
     }
 
     /// Runs `f` with the model's own workspace (a fresh one when another thread holds it).
@@ -366,49 +365,7 @@ impl<T: Scalar> FlexibleChain<T> {
                 });
             }
         }
-        let (n, flex) = (self.dof, self.dof - nj);
-        let ci = &self.chain_index;
-        let ok = self.with_scratch(|ws| {
-            self.sweep(ws, q, qdot);
-            let Workspace {
-                b, h, c, r, inv, ..
-            } = ws;
-            // B and h in the model's order.
-            let at = |i: usize, k: usize| {
-                let (i, k) = (ci[i], ci[k]);
-                b[i.max(k) * n + i.min(k)]
-            };
-            let h = |i: usize| h[ci[i]];
-            // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
-            for i in 0..flex {
-                for k in 0..=i {
-                    c[i * flex + k] = at(nj + i, nj + k);
-                }
-                let mut v = h(nj + i);
-                for (k, &ak) in a.iter().enumerate() {
-                    v += at(nj + i, k) * ak;
-                }
-                r[i] = -v;
-            }
-            if flex > 0 {
-                if !ldl_in_place(&mut c[..flex * flex], flex, &mut inv[..flex]) {
-                    return false;
-                }
-                ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
-            }
-            for (i, t) in tau.iter_mut().enumerate() {
-                let mut v = h(i);
-                for (k, &ak) in a.iter().enumerate() {
-                    v += at(i, k) * ak;
-                }
-                for (k, &dk) in r[..flex].iter().enumerate() {
-                    v += at(i, nj + k) * dk;
-                }
-                *t = v;
-            }
-            true
-        });
-        if ok {
+        if self.with_buffers(JointInversion { q, qdot, a, tau }) {
             Ok(())
         } else {
             Err(ChainError::NotPositiveDefinite)
@@ -439,7 +396,12 @@ impl<T: Scalar> FlexibleChain<T> {
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dx.split_at_mut(n);
         dq.copy_from_slice(qd);
-        let ok = self.accelerations_fast(q, qd, tau, dqd);
+        let ok = self.with_buffers(Accelerations {
+            q,
+            qd,
+            tau,
+            out: dqd,
+        });
         if !ok {
             dqd.fill(cast(f64::NAN));
         }
@@ -548,6 +510,64 @@ impl<T: Scalar> FlexibleChain<T> {
     pub fn tip_position(&self, q: &[T]) -> Result<[T; 2], ChainError> {
         let points = self.joint_positions(q)?;
         Ok(points[points.len() - 1])
+    }
+}
+
+/// Joint inversion's torques ([`FlexibleChain::joint_inversion_torques`], lengths checked
+/// there) on a [`Buffers`]; false if B_δδ is not positive definite.
+struct JointInversion<'a, T> {
+    q: &'a [T],
+    qdot: &'a [T],
+    a: &'a [T],
+    tau: &'a mut [T],
+}
+
+impl<T: Scalar> Job<T> for JointInversion<'_, T> {
+    type Out = bool;
+    #[inline(always)]
+    fn run(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>) -> bool {
+        let Self { q, qdot, a, tau } = self;
+        let nj = model.links.len();
+        let (n, flex) = (model.dof, model.dof - nj);
+        let ci = &model.chain_index;
+        model.sweep_into(&mut w, q, qdot);
+        let Buffers {
+            b, h, c, r, inv, ..
+        } = w;
+        // B and h in the model's order.
+        let at = |i: usize, k: usize| {
+            let (i, k) = (ci[i], ci[k]);
+            b[i.max(k) * n + i.min(k)]
+        };
+        let h = |i: usize| h[ci[i]];
+        // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
+        for i in 0..flex {
+            for k in 0..=i {
+                c[i * flex + k] = at(nj + i, nj + k);
+            }
+            let mut v = h(nj + i);
+            for (k, &ak) in a.iter().enumerate() {
+                v += at(nj + i, k) * ak;
+            }
+            r[i] = -v;
+        }
+        if flex > 0 {
+            if !ldl_in_place(&mut c[..flex * flex], flex, &mut inv[..flex]) {
+                return false;
+            }
+            ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
+        }
+        for (i, t) in tau.iter_mut().enumerate() {
+            let mut v = h(i);
+            for (k, &ak) in a.iter().enumerate() {
+                v += at(i, k) * ak;
+            }
+            for (k, &dk) in r[..flex].iter().enumerate() {
+                v += at(i, nj + k) * dk;
+            }
+            *t = v;
+        }
+        true
     }
 }
 

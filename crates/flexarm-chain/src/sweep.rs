@@ -42,21 +42,40 @@ pub(crate) struct Workspace<T: Scalar> {
     pub r: Vec<T>,
 }
 
-/// The sweep's buffers, borrowed from a [`Workspace`] or a [`Fixed`]: vectors of N entries
-/// and B's N × N row-major lower triangle.
-pub(crate) struct Parts<'w, T> {
+/// The buffers of one evaluation, borrowed from a [`Workspace`] or a [`Fixed`]: vectors of N
+/// entries and two N × N row-major buffers (fields as [`Workspace`]'s).
+pub(crate) struct Buffers<'w, T> {
     a: &'w mut [T],
     jx: &'w mut [T],
     jy: &'w mut [T],
     v: &'w mut [T],
     u: &'w mut [T],
-    b: &'w mut [T],
-    h: &'w mut [T],
+    pub b: &'w mut [T],
+    pub h: &'w mut [T],
+    pub inv: &'w mut [T],
+    pub c: &'w mut [T],
+    pub r: &'w mut [T],
 }
 
 impl<T: Scalar> Workspace<T> {
-    fn parts(&mut self) -> Parts<'_, T> {
-        Parts {
+    /// The buffers for a sweep: the ones it accumulates into (a, jx, jy, b, h) zeroed.
+    pub fn cleared(&mut self) -> Buffers<'_, T> {
+        let zero = T::zero();
+        for x in [
+            &mut self.a,
+            &mut self.jx,
+            &mut self.jy,
+            &mut self.h,
+            &mut self.b,
+        ] {
+            x.fill(zero);
+        }
+        self.buffers()
+    }
+
+    /// The buffers as they are.
+    pub fn buffers(&mut self) -> Buffers<'_, T> {
+        Buffers {
             a: &mut self.a,
             jx: &mut self.jx,
             jy: &mut self.jy,
@@ -64,6 +83,9 @@ impl<T: Scalar> Workspace<T> {
             u: &mut self.u,
             b: &mut self.b,
             h: &mut self.h,
+            inv: &mut self.inv,
+            c: &mut self.c,
+            r: &mut self.r,
         }
     }
 
@@ -105,6 +127,7 @@ pub(crate) struct Fixed<T, const N: usize> {
     b: [[T; N]; N],
     h: [T; N],
     inv: [T; N],
+    c: [[T; N]; N],
     r: [T; N],
 }
 
@@ -121,8 +144,50 @@ impl<T: Scalar, const N: usize> Fixed<T, N> {
             b: [[z; N]; N],
             h: [z; N],
             inv: [z; N],
+            c: [[z; N]; N],
             r: [z; N],
         }
+    }
+
+    #[inline(always)]
+    fn buffers(&mut self) -> Buffers<'_, T> {
+        Buffers {
+            a: &mut self.a,
+            jx: &mut self.jx,
+            jy: &mut self.jy,
+            v: &mut self.v,
+            u: &mut self.u,
+            b: self.b.as_flattened_mut(),
+            h: &mut self.h,
+            inv: &mut self.inv,
+            c: self.c.as_flattened_mut(),
+            r: &mut self.r,
+        }
+    }
+}
+
+/// Work done on a [`Buffers`] by [`FlexibleChain::with_buffers`]; `run` is inlined into each
+/// size's instance.
+pub(crate) trait Job<T: Scalar> {
+    type Out;
+    fn run(self, model: &FlexibleChain<T>, w: Buffers<'_, T>) -> Self::Out;
+}
+
+/// q̈ for the state (q, q̇) and torques τ into `out` (model order); false if B is not
+/// positive definite. Lengths are the caller's to check.
+pub(crate) struct Accelerations<'a, T> {
+    pub q: &'a [T],
+    pub qd: &'a [T],
+    pub tau: &'a [T],
+    pub out: &'a mut [T],
+}
+
+impl<T: Scalar> Job<T> for Accelerations<'_, T> {
+    type Out = bool;
+    #[inline(always)]
+    fn run(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>) -> bool {
+        model.sweep_into(&mut w, self.q, self.qd);
+        model.solve_in_chain_order(w, self.tau, self.out)
     }
 }
 
@@ -235,87 +300,38 @@ impl<T: Scalar> FlexibleChain<T> {
     /// chain order) and its own modes, so each product runs over those; every point mass at
     /// r_i (hub and link) enters B with the link's distributed mass as one body.
     pub(crate) fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
-        self.sweep_into(ws.parts(), q, qd);
+        self.sweep_into(&mut ws.cleared(), q, qd);
     }
 
-    /// q̈ for the state (q, q̇) and torques τ into `out` (model order): on stack buffers of
-    /// constant size for N ≤ [`FIXED_MAX`], on the model's own workspace otherwise; false if
-    /// B is not positive definite. Lengths are the caller's to check.
-    pub(crate) fn accelerations_fast(&self, q: &[T], qd: &[T], tau: &[T], out: &mut [T]) -> bool {
+    /// Runs `job` on buffers for this model's N: stack arrays of constant size for
+    /// N ≤ [`FIXED_MAX`] (see the module's docs), the model's own workspace otherwise. A trait
+    /// rather than a closure so that the job is inlined into every size's arm (a closure
+    /// called from eleven arms is not, and its lengths stop being constants).
+    #[inline(always)]
+    pub(crate) fn with_buffers<J: Job<T>>(&self, job: J) -> J::Out {
         const _: () = assert!(FIXED_MAX == 10, "one arm per size below");
         match self.dof {
-            1 => self.accelerations_fixed::<1>(q, qd, tau, out),
-            2 => self.accelerations_fixed::<2>(q, qd, tau, out),
-            3 => self.accelerations_fixed::<3>(q, qd, tau, out),
-            4 => self.accelerations_fixed::<4>(q, qd, tau, out),
-            5 => self.accelerations_fixed::<5>(q, qd, tau, out),
-            6 => self.accelerations_fixed::<6>(q, qd, tau, out),
-            7 => self.accelerations_fixed::<7>(q, qd, tau, out),
-            8 => self.accelerations_fixed::<8>(q, qd, tau, out),
-            9 => self.accelerations_fixed::<9>(q, qd, tau, out),
-            10 => self.accelerations_fixed::<10>(q, qd, tau, out),
-            _ => self.with_scratch(|ws| self.accelerations_in(ws, q, qd, tau, out)),
+            1 => job.run(self, Fixed::<T, 1>::new().buffers()),
+            2 => job.run(self, Fixed::<T, 2>::new().buffers()),
+            3 => job.run(self, Fixed::<T, 3>::new().buffers()),
+            4 => job.run(self, Fixed::<T, 4>::new().buffers()),
+            5 => job.run(self, Fixed::<T, 5>::new().buffers()),
+            6 => job.run(self, Fixed::<T, 6>::new().buffers()),
+            7 => job.run(self, Fixed::<T, 7>::new().buffers()),
+            8 => job.run(self, Fixed::<T, 8>::new().buffers()),
+            9 => job.run(self, Fixed::<T, 9>::new().buffers()),
+            10 => job.run(self, Fixed::<T, 10>::new().buffers()),
+            _ => self.with_scratch(|ws| job.run(self, ws.cleared())),
         }
-    }
-
-    /// q̈ for the state (q, q̇) and torques τ into `out` (model order), on stack buffers of
-    /// the constant size N = [`FlexibleChain::dof`] (see the module's docs); false if B is
-    /// not positive definite.
-    ///
-    /// # Panics
-    /// If N is not the model's number of coordinates.
-    #[track_caller]
-    fn accelerations_fixed<const N: usize>(
-        &self,
-        q: &[T],
-        qd: &[T],
-        tau: &[T],
-        out: &mut [T],
-    ) -> bool {
-        assert_eq!(N, self.dof, "the fixed size is the model's");
-        let mut ws = Fixed::<T, N>::new();
-        let Fixed {
-            a,
-            jx,
-            jy,
-            v,
-            u,
-            b,
-            h,
-            inv,
-            r,
-        } = &mut ws;
-        let b = b.as_flattened_mut();
-        self.sweep_into(
-            Parts {
-                a,
-                jx,
-                jy,
-                v,
-                u,
-                b,
-                h,
-            },
-            q,
-            qd,
-        );
-        self.solve_in_chain_order(b, h, inv, r, tau, out)
     }
 
     /// q̈ from B (chain order, lower triangle) and h after a sweep: Sτ − h in chain order,
     /// solved there by LDLᵀ and written into `out` in the model's order; false if B is not
     /// positive definite. `b` is overwritten by its factor, `r` by the solution.
     #[inline(always)]
-    pub(crate) fn solve_in_chain_order(
-        &self,
-        b: &mut [T],
-        h: &[T],
-        inv: &mut [T],
-        r: &mut [T],
-        tau: &[T],
-        out: &mut [T],
-    ) -> bool {
-        for (ri, &hi) in r.iter_mut().zip(h) {
+    pub(crate) fn solve_in_chain_order(&self, w: Buffers<'_, T>, tau: &[T], out: &mut [T]) -> bool {
+        let Buffers { b, h, inv, r, .. } = w;
+        for (ri, &hi) in r.iter_mut().zip(h.iter()) {
             *ri = -hi;
         }
         for (l, &t) in self.links.iter().zip(tau) {
@@ -332,14 +348,15 @@ impl<T: Scalar> FlexibleChain<T> {
         true
     }
 
-    /// The sweep on borrowed buffers (inlined into each caller, so that for [`Fixed`]
-    /// buffers every length is a constant).
+    /// The sweep on borrowed buffers, whose a, jx, jy, b and h must be zero ([`Fixed::new`],
+    /// [`Workspace::cleared`]); inlined into each caller, so that for [`Fixed`] buffers every
+    /// length is a constant.
     #[inline(always)]
-    fn sweep_into(&self, parts: Parts<'_, T>, q: &[T], qd: &[T]) {
+    pub(crate) fn sweep_into(&self, w: &mut Buffers<'_, T>, q: &[T], qd: &[T]) {
         let zero = T::zero();
         let two: T = cast(2.0);
         let g = self.gravity;
-        let Parts {
+        let Buffers {
             a,
             jx,
             jy,
@@ -347,12 +364,9 @@ impl<T: Scalar> FlexibleChain<T> {
             u,
             b,
             h,
-        } = parts;
+            ..
+        } = w;
         let n = h.len();
-        for x in [&mut *a, &mut *jx, &mut *jy, &mut *h] {
-            x.fill(zero);
-        }
-        b.fill(zero);
         let (mut alpha, mut alpha_dot) = (zero, zero);
         // The part of r̈_i that does not depend on q̈.
         let (mut bx, mut by) = (zero, zero);
@@ -443,11 +457,18 @@ impl<T: Scalar> FlexibleChain<T> {
         // coordinate moves it).
         let (mp, jp) = (self.payload_mass, self.payload_inertia);
         if mp != zero || jp != zero {
-            v.fill(zero);
-            add_body(b, n, (mp, jp), (jx, jy, a), v);
+            for (j, ((&xj, &yj), &aj)) in jx.iter().zip(jy.iter()).zip(a.iter()).enumerate() {
+                let row = &mut b[j * n..=j * n + j];
+                let (mx, my, ja) = (mp * xj, mp * yj, jp * aj);
+                for (((r, &xk), &yk), &ak) in
+                    row.iter_mut().zip(jx.iter()).zip(jy.iter()).zip(a.iter())
+                {
+                    *r += mx * xk + my * yk + ja * ak;
+                }
+            }
         }
         if mp != zero {
-            for ((hj, &xj), &yj) in h.iter_mut().zip(&*jx).zip(&*jy) {
+            for ((hj, &xj), &yj) in h.iter_mut().zip(jx.iter()).zip(jy.iter()) {
                 *hj += mp * (xj * bx + yj * (by + g));
             }
         }

@@ -119,6 +119,8 @@ pub struct Dopri5<T> {
     y1: Vec<T>,
     /// The argument of stage 6, for the stiffness test.
     y_stiff: Vec<T>,
+    /// The error estimate's components Σ_j e_j k_j (f64).
+    err: Vec<f64>,
     /// `DP_A` in T.
     a: [[T; 6]; 6],
     /// The step size proposed for the next step; 0 before the first call (→ `hinit`).
@@ -145,6 +147,7 @@ impl<T: Scalar> Dopri5<T> {
             k: Default::default(),
             y1: Vec::new(),
             y_stiff: Vec::new(),
+            err: Vec::new(),
             a: DP_A.map(|row| row.map(cast)),
             h: 0.0,
             fac_old: 1e-4,
@@ -159,6 +162,7 @@ impl<T: Scalar> Dopri5<T> {
             self.k = std::array::from_fn(|_| vec![T::zero(); n]);
             self.y1 = vec![T::zero(); n];
             self.y_stiff = vec![T::zero(); n];
+            self.err = vec![0.0; n];
         }
     }
 
@@ -212,12 +216,18 @@ impl<T: Scalar> Dopri5<T> {
         for s in 1..7 {
             let (done, rest) = self.k.split_at_mut(s);
             let row = &self.a[s - 1];
-            for (i, (y1, xi)) in self.y1.iter_mut().zip(x).enumerate() {
-                let mut acc = row[0] * done[0][i];
-                for (aj, kj) in row[1..s].iter().zip(&done[1..]) {
-                    acc += *aj * kj[i];
+            // y1 = x + h Σ_j a_sj k_j, stage by stage over whole vectors (contiguous loops the
+            // compiler vectorizes), each component summed in the order j = 1, 2, … as before.
+            for (y1, &k0) in self.y1.iter_mut().zip(&done[0]) {
+                *y1 = row[0] * k0;
+            }
+            for (&aj, kj) in row[1..s].iter().zip(&done[1..]) {
+                for (y1, &k) in self.y1.iter_mut().zip(kj) {
+                    *y1 += aj * k;
                 }
-                *y1 = *xi + hh * acc;
+            }
+            for (y1, &xi) in self.y1.iter_mut().zip(x) {
+                *y1 = xi + hh * *y1;
             }
             sys.rhs(t + h * DP_C[s], &self.y1, &mut rest[0]);
             if s == 5 {
@@ -228,14 +238,19 @@ impl<T: Scalar> Dopri5<T> {
 
     /// The error norm of the step of size h from x to y1 (ode_solvers' formula, on the f64
     /// values).
-    fn error_norm(&self, x: &[T], h: f64) -> f64 {
+    fn error_norm(&mut self, x: &[T], h: f64) -> f64 {
         let n = x.len();
-        let mut sum = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for (ej, kj) in DP_E.iter().zip(&self.k) {
-                e += *ej * to_f64(kj[i]);
+        // Σ_j e_j k_j stage by stage over whole vectors, each component summed in the order
+        // j = 1, 2, … (as component by component).
+        let err = &mut self.err;
+        err.fill(0.0);
+        for (&ej, kj) in DP_E.iter().zip(&self.k) {
+            for (e, &k) in err.iter_mut().zip(kj) {
+                *e += ej * to_f64(k);
             }
+        }
+        let mut sum = 0.0;
+        for (i, &e) in self.err.iter().enumerate() {
             let e = e * h;
             let sc = self.scale(to_f64(x[i]).abs().max(to_f64(self.y1[i]).abs()));
             sum += (e / sc) * (e / sc);
