@@ -12,7 +12,7 @@
 //! same sweep, factorization and solve on stack arrays of the constant size N ([`Fixed`]): no
 //! lock and no heap workspace, and every length the compiler sees is a constant (the sweep is
 //! inlined into each size's instance). Larger chains use the model's heap [`Workspace`].
-//! BENCHMARKS.md ("Two links") has the effect on the two-link benchmark.
+//! BENCHMARKS.md (section "Chains") has the effect on the two-link benchmark.
 
 use crate::FlexibleChain;
 use flexarm_modes::{Scalar, cast};
