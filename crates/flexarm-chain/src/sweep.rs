@@ -218,34 +218,35 @@ impl<T: Scalar> std::fmt::Debug for Scratch<T> {
 /// (i, k), i ≥ k, at `i * n + k`; the upper triangle is not read): L's strict lower part
 /// replaces B's, and `inv` receives 1/D (unit diagonal of L implied). False if B is not
 /// numerically positive definite (some D_i ≤ 0). Written here because nalgebra's Cholesky
-/// consumes its matrix and the right-hand side must not allocate; the square-root-free form
-/// shortens the dependency chain of the small factorization, and rows are contiguous, so every
-/// inner product runs over two slices.
+/// consumes its matrix and the right-hand side must not allocate. Right-looking (Golub & Van
+/// Loan, *Matrix Computations*, §4.1, column by column: each pivot's column scales, then updates
+/// the trailing rows): the updates of one column are independent of each other, so the chain
+/// of dependent operations from one pivot to the next is a division, two products and a
+/// difference; the square-root-free form keeps a square root off that chain. On the two-link
+/// benchmark's 6 × 6 B this ran the right-hand side 6 % faster than the left-looking
+/// (row-by-row inner products) form (BENCHMARKS.md, section "Chains").
 #[inline(always)]
 pub(crate) fn ldl_in_place<T: Scalar>(b: &mut [T], n: usize, inv: &mut [T]) -> bool {
-    for i in 0..n {
-        let (done, rest) = b.split_at_mut(i * n);
-        let row = &mut rest[..=i];
-        // row[k] holds (L D)_{ik} while the row is built, L_{ik} once it is.
-        for j in 0..i {
-            let lj = &done[j * n..j * n + j];
-            let s = row[..j]
-                .iter()
-                .zip(lj)
-                .fold(T::zero(), |s, (&x, &y)| s + x * y);
-            row[j] -= s;
-        }
-        let mut d = row[i];
-        for (j, r) in row[..i].iter_mut().enumerate() {
-            let l = *r * inv[j];
-            d -= l * *r;
-            *r = l;
-        }
+    for k in 0..n {
+        let d = b[k * n + k];
         if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
             return false;
         }
-        row[i] = d;
-        inv[i] = T::one() / d;
+        let ik = T::one() / d;
+        inv[k] = ik;
+        // Column k below the pivot, (L D)_{jk}, into inv[k+1..] (free until their pivots).
+        for j in k + 1..n {
+            inv[j] = b[j * n + k];
+        }
+        let (_, col) = inv.split_at_mut(k + 1);
+        for i in k + 1..n {
+            let l = col[i - k - 1] * ik;
+            let row = &mut b[i * n..=i * n + i];
+            for (r, &t) in row[k + 1..].iter_mut().zip(&col[..i - k]) {
+                *r -= l * t;
+            }
+            row[k] = l;
+        }
     }
     true
 }
@@ -471,6 +472,70 @@ impl<T: Scalar> FlexibleChain<T> {
             for ((hj, &xj), &yj) in h.iter_mut().zip(jx.iter()).zip(jy.iter()) {
                 *hj += mp * (xj * bx + yj * (by + g));
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ldl_in_place, ldl_solve};
+    use nalgebra::{DMatrix, DVector};
+
+    /// A deterministic, well-spread sequence in (−1, 1) (no random-number crate needed).
+    fn entries(seed: usize, len: usize) -> Vec<f64> {
+        (0..len)
+            .map(|i| (1.0 + (seed * 131 + i * 17) as f64 * 0.618_033_988_749_895).sin())
+            .collect()
+    }
+
+    /// The factor against nalgebra's Cholesky decomposition (an independent method): the
+    /// solve of random symmetric positive definite systems and the reconstruction L D Lᵀ = B.
+    #[test]
+    fn ldl_agrees_with_choleskys_solve_and_reconstructs_b() {
+        for n in 1..=12 {
+            let m = DMatrix::from_vec(n, n, entries(n, n * n));
+            let a = m.transpose() * &m + DMatrix::identity(n, n) * 0.1;
+            let rhs = DVector::from_vec(entries(n + 100, n));
+            let expected = a.clone().cholesky().expect("positive definite").solve(&rhs);
+            let mut b: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+            // The upper triangle is not read: poison it.
+            for i in 0..n {
+                for k in i + 1..n {
+                    b[i * n + k] = f64::NAN;
+                }
+            }
+            let mut inv = vec![0.0; n];
+            assert!(ldl_in_place(&mut b, n, &mut inv), "n = {n}");
+            let mut x = rhs.as_slice().to_vec();
+            ldl_solve(&b, n, &inv, &mut x);
+            let err = (DVector::from_vec(x) - &expected).norm() / expected.norm();
+            assert!(err < 1e-12, "n = {n}: relative error {err:e}");
+            // L D Lᵀ, L unit lower triangular.
+            let l = DMatrix::from_fn(n, n, |i, k| match i.cmp(&k) {
+                std::cmp::Ordering::Greater => b[i * n + k],
+                std::cmp::Ordering::Equal => 1.0,
+                std::cmp::Ordering::Less => 0.0,
+            });
+            let d = DMatrix::from_diagonal(&DVector::from_iterator(n, inv.iter().map(|v| 1.0 / v)));
+            let back = &l * d * l.transpose();
+            let err = (back - &a).norm() / a.norm();
+            assert!(err < 1e-14, "n = {n}: reconstruction error {err:e}");
+        }
+    }
+
+    /// Not positive definite (a negative pivot after elimination, a zero, a NaN): false.
+    #[test]
+    fn ldl_refuses_what_is_not_positive_definite() {
+        // [[1, 2], [2, 1]]: the second pivot is 1 − 4 = −3.
+        let cases: [(usize, Vec<f64>); 4] = [
+            (2, vec![1.0, 0.0, 2.0, 1.0]),
+            (2, vec![1.0, 0.0, 1.0, 1.0]),
+            (1, vec![f64::NAN]),
+            (3, vec![4.0, 0.0, 0.0, 1.0, 2.0, 0.0, 1.0, f64::NAN, 3.0]),
+        ];
+        for (n, mut b) in cases {
+            let mut inv = vec![0.0; n];
+            assert!(!ldl_in_place(&mut b, n, &mut inv), "{b:?}");
         }
     }
 }
