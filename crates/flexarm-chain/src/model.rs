@@ -457,17 +457,23 @@ impl<T: Scalar> FlexibleChain<T> {
     /// [`ChainError::DimensionMismatch`] unless `q` has N entries.
     pub fn joint_positions(&self, q: &[T]) -> Result<Vec<[T; 2]>, ChainError> {
         self.check_len("q", q)?;
+        let mut out = vec![[T::zero(); 2]];
+        self.walk_joints(q, |r| out.push(r));
+        Ok(out)
+    }
+
+    /// r₂, …, r_{n+1} from the base (r_{i+1} = r_i + l_i e_i + w_i(l_i) n_i) handed to `f` in
+    /// turn; q has N entries (the caller's to check).
+    fn walk_joints(&self, q: &[T], mut f: impl FnMut([T; 2])) {
         let (mut alpha, mut r) = (T::zero(), [T::zero(); 2]);
-        let mut out = vec![r];
         for (i, l) in self.links.iter().enumerate() {
             alpha += q[i];
             let (s, c) = alpha.sin_cos();
             let d = dot(&l.tip_value, &q[l.offset..l.offset + l.tip_value.len()]);
             r = [r[0] + l.length * c - d * s, r[1] + l.length * s + d * c];
-            out.push(r);
+            f(r);
             alpha += dot(&l.tip_slope, &q[l.offset..l.offset + l.tip_value.len()]);
         }
-        Ok(out)
     }
 
     /// Link i's deflection w_i(x) = Σ_j φ_{ij}(x/l_i) δ_{ij} at abscissa x ∈ [0, l_i] (length
@@ -508,8 +514,10 @@ impl<T: Scalar> FlexibleChain<T> {
     /// # Errors
     /// [`ChainError::DimensionMismatch`] unless `q` has N entries.
     pub fn tip_position(&self, q: &[T]) -> Result<[T; 2], ChainError> {
-        let points = self.joint_positions(q)?;
-        Ok(points[points.len() - 1])
+        self.check_len("q", q)?;
+        let mut r = [T::zero(); 2];
+        self.walk_joints(q, |p| r = p);
+        Ok(r)
     }
 }
 
@@ -608,10 +616,29 @@ impl<T: Scalar> flexarm_dynamics::ChainKinematics<T> for FlexibleChain<T> {
     /// If `x` does not have 2N entries.
     #[track_caller]
     fn tip_deflections(&self, x: &[T]) -> Vec<T> {
+        let mut out = vec![T::zero(); self.links.len()];
+        flexarm_dynamics::ChainKinematics::tip_deflections_into(self, x, &mut out);
+        out
+    }
+    /// [`FlexibleChain::tip_position`] of the state's q (no allocation).
+    ///
+    /// # Panics
+    /// If `x` does not have 2N entries.
+    #[track_caller]
+    fn tip_position(&self, x: &[T]) -> [T; 2] {
         assert_eq!(x.len(), 2 * self.dof, "a state of the chain");
-        self.links
-            .iter()
-            .map(|l| dot(&l.tip_value, &x[l.offset..l.offset + l.tip_value.len()]))
-            .collect()
+        self.tip_position(&x[..self.dof]).expect("q has N entries")
+    }
+    /// No allocation.
+    ///
+    /// # Panics
+    /// If `x` does not have 2N entries or `out` n.
+    #[track_caller]
+    fn tip_deflections_into(&self, x: &[T], out: &mut [T]) {
+        assert_eq!(x.len(), 2 * self.dof, "a state of the chain");
+        assert_eq!(out.len(), self.links.len(), "one deflection per link");
+        for (o, l) in out.iter_mut().zip(&self.links) {
+            *o = dot(&l.tip_value, &x[l.offset..l.offset + l.tip_value.len()]);
+        }
     }
 }

@@ -75,6 +75,28 @@ pub trait ChainKinematics<T: Scalar> {
     fn joint_positions(&self, x: &[T]) -> Vec<[T; 2]>;
     /// Each link's tip deflection w_i(l_i) in its own frame at the state x (n entries).
     fn tip_deflections(&self, x: &[T]) -> Vec<T>;
+    /// The tip r_{n+1} in the base frame at the state x: by default the last point of
+    /// [`ChainKinematics::joint_positions`]. The simulator calls this once per recorded sample;
+    /// override it to skip the joints and the allocation.
+    ///
+    /// # Panics
+    /// If `joint_positions` returns no point (its contract is n + 1).
+    #[track_caller]
+    fn tip_position(&self, x: &[T]) -> [T; 2] {
+        *self
+            .joint_positions(x)
+            .last()
+            .expect("joint_positions returns n + 1 points")
+    }
+    /// [`ChainKinematics::tip_deflections`] written into `out` (n entries). The simulator calls
+    /// this once per sample; override it to skip the allocation.
+    ///
+    /// # Panics
+    /// If `out` does not have as many entries as `tip_deflections` returns.
+    #[track_caller]
+    fn tip_deflections_into(&self, x: &[T], out: &mut [T]) {
+        out.copy_from_slice(&self.tip_deflections(x));
+    }
 }
 
 /// A one-input [`Plant`] seen as a [`MultiPlant`] with one input.

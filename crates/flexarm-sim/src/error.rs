@@ -98,6 +98,19 @@ pub enum SimError {
         /// Why.
         reason: &'static str,
     },
+    /// A plant's [`flexarm_dynamics::ChainKinematics`] disagrees with itself at the initial
+    /// state: n link lengths need n + 1 joint and tip points and n tip deflections.
+    #[error(
+        "the plant's chain kinematics are inconsistent: {lengths} link lengths, {points} joint and tip points (expected {lengths} + 1), {deflections} tip deflections (expected {lengths})"
+    )]
+    KinematicsMismatch {
+        /// The number of link lengths n.
+        lengths: usize,
+        /// The number of points `joint_positions` returns.
+        points: usize,
+        /// The number of entries `tip_deflections` returns.
+        deflections: usize,
+    },
     /// A run of a sweep could not be set up for its parameter value.
     #[error("refused: {reason}")]
     Refused {

@@ -137,3 +137,62 @@ fn the_velocity_terms_are_the_christoffel_terms_of_the_inertia_matrix() {
         }
     }
 }
+
+/// The joints, the tip and the link-tip deflections of `ChainKinematics` (the allocating
+/// methods and the allocation-free ones the simulator calls) against the kinematics of
+/// points: each frame turned by the joint angles and the tip slopes evaluated from the mode
+/// shapes, r_{i+1} = r_i + l e + w(l) n.
+#[test]
+fn the_tip_and_the_deflections_are_those_of_the_points() {
+    use flexarm_dynamics::ChainKinematics;
+    let mut rng = Lcg(5);
+    for chain in [Chain::two_link_benchmark().unwrap(), three_links(0.0)] {
+        let model = FlexibleChain::<f64>::new(&chain).unwrap();
+        let n = model.dof();
+        for _ in 0..5 {
+            let mut x = rng.vec(2 * n, 0.05);
+            for th in &mut x[..chain.len()] {
+                *th *= 30.0;
+            }
+            let (mut alpha, mut r) = (0.0_f64, [0.0_f64; 2]);
+            let (mut points, mut tips) = (vec![r], Vec::new());
+            for (i, link) in chain.links().iter().enumerate() {
+                let shapes = chain.link_shapes(i).unwrap();
+                let off = chain.delta_offset(i);
+                let d = &x[off..off + link.modes()];
+                let (mut w, mut slope) = (0.0, 0.0);
+                for (s, &dj) in shapes.shapes().iter().zip(d) {
+                    let v = s.eval(1.0).unwrap();
+                    w += dj * v.value;
+                    slope += dj * v.slope / link.length();
+                }
+                alpha += x[i];
+                let (sn, cs) = alpha.sin_cos();
+                r = [
+                    r[0] + link.length() * cs - w * sn,
+                    r[1] + link.length() * sn + w * cs,
+                ];
+                points.push(r);
+                tips.push(w);
+                alpha += slope;
+            }
+            let got = ChainKinematics::joint_positions(&model, &x);
+            assert_eq!(got, model.joint_positions(&x[..n]).unwrap());
+            assert_eq!(got.len(), chain.len() + 1);
+            for (p, q) in got.iter().zip(&points) {
+                assert!((p[0] - q[0]).abs() < 1e-13 && (p[1] - q[1]).abs() < 1e-13);
+            }
+            assert_eq!(
+                ChainKinematics::tip_position(&model, &x),
+                *got.last().unwrap()
+            );
+            assert_eq!(model.tip_position(&x[..n]).unwrap(), *got.last().unwrap());
+            let mut into = vec![f64::NAN; chain.len()];
+            model.tip_deflections_into(&x, &mut into);
+            assert_eq!(into, ChainKinematics::tip_deflections(&model, &x));
+            for (a, b) in into.iter().zip(&tips) {
+                assert!((a - b).abs() < 1e-14, "{a} vs {b}");
+            }
+        }
+    }
+}

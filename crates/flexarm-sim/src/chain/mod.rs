@@ -203,7 +203,9 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
     /// Only for a run that cannot start: [`SimError::InvalidSetting`] and [`SimError::Budget`]
     /// for the settings, [`SimError::DimensionMismatch`] when the law's state size, the
     /// reference's joints or x₀ do not fit the plant, [`SimError::InvalidInitialState`] for a
-    /// non-finite x₀. A run that starts is `Ok` however it ends ([`ChainSimulation::termination`]).
+    /// non-finite x₀, [`SimError::KinematicsMismatch`] for a plant whose kinematics disagree
+    /// with themselves at x₀. A run that starts is `Ok` however it ends
+    /// ([`ChainSimulation::termination`]).
     pub fn run_with<I: Integrator<T> + ?Sized>(
         mut self,
         integrator: &mut I,
@@ -254,6 +256,16 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 x0
             }
         };
+        if let Some(k) = kin {
+            let (points, deflections) = (k.joint_positions(&x).len(), k.tip_deflections(&x).len());
+            if points != lengths.len() + 1 || deflections != lengths.len() {
+                return Err(SimError::KinematicsMismatch {
+                    lengths: lengths.len(),
+                    points,
+                    deflections,
+                });
+            }
+        }
         let periods = settings.periods();
         let (ts, every) = (settings.sample_time, settings.record_every);
         let budget = settings.rhs_budget(ns);
@@ -268,6 +280,8 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
         };
         let evals = Cell::new(0u64);
         let mut u = vec![T::zero(); nu];
+        // Each link's tip deflection at the current state (kinematics only), reused per sample.
+        let mut deflections = vec![T::zero(); lengths.len()];
         for k in 0..=periods {
             let t = k as f64 * ts;
             self.trajectory.sample_joints(cast(t), &mut r);
@@ -286,7 +300,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 stop |= o.observe(&sample) == Flow::Stop;
             }
             if k % every == 0 || k == periods || !finite || stop {
-                sim.record.push(t, &x, &u, &r.theta, kin);
+                sim.record.push(t, &x, &u, &r.theta, kin, &mut deflections);
             }
             if !finite {
                 let bad = u.iter().find(|v| !v.is_finite()).copied().unwrap_or(u[0]);
@@ -314,7 +328,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             }
             // A run that stops here keeps the state reached at t1 as its last sample (when it
             // is still finite), with the torques the law would apply there.
-            let end = match check_state(&x, &settings, kin, &lengths) {
+            let end = match check_state(&x, &settings, kin, &lengths, &mut deflections) {
                 Some(reason) => Some(Termination::Diverged { time: t1, reason }),
                 None if evals.get() > budget => Some(Termination::BudgetExceeded {
                     time: t1,
@@ -327,7 +341,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                     self.trajectory.sample_joints(cast(t1), &mut r);
                     self.controller.torques(cast(t1), &x, &r, &mut u);
                     sim.stats.samples += 1;
-                    sim.record.push(t1, &x, &u, &r.theta, kin);
+                    sim.record.push(t1, &x, &u, &r.theta, kin, &mut deflections);
                 }
                 sim.termination = end;
                 break;
@@ -346,12 +360,14 @@ fn check_state<T: Scalar>(
     settings: &Settings,
     kin: Option<&dyn flexarm_dynamics::ChainKinematics<T>>,
     lengths: &[f64],
+    deflections: &mut [T],
 ) -> Option<String> {
     if let Some(reason) = crate::settings::state_divergence(x, settings) {
         return Some(reason);
     }
     if let Some(k) = kin {
-        for (i, (w, l)) in k.tip_deflections(x).iter().zip(lengths).enumerate() {
+        k.tip_deflections_into(x, deflections);
+        for (i, (w, l)) in deflections.iter().zip(lengths).enumerate() {
             let w = to_f64(*w);
             if w.abs() > settings.max_tip_deflection_ratio * l {
                 return Some(format!(

@@ -39,6 +39,8 @@ pub struct ChainRecord<T = f64> {
 
 impl<T: Scalar> ChainRecord<T> {
     pub(crate) fn new(state_dim: usize, joints: usize, lengths: Vec<f64>, capacity: usize) -> Self {
+        // The kinematic columns exist only for plants with kinematics (lengths given).
+        let kinematic = if lengths.is_empty() { 0 } else { capacity };
         Self {
             state_dim,
             joints,
@@ -47,9 +49,9 @@ impl<T: Scalar> ChainRecord<T> {
             states: Vec::with_capacity(capacity * state_dim),
             torques: Vec::with_capacity(capacity * joints),
             theta_ref: Vec::with_capacity(capacity * joints),
-            tip: Vec::new(),
-            tip_ref: Vec::new(),
-            deflection_ratio: Vec::new(),
+            tip: Vec::with_capacity(kinematic),
+            tip_ref: Vec::with_capacity(kinematic),
+            deflection_ratio: Vec::with_capacity(kinematic),
         }
     }
 
@@ -60,17 +62,14 @@ impl<T: Scalar> ChainRecord<T> {
         u: &[T],
         theta_ref: &[T],
         kin: Option<&dyn flexarm_dynamics::ChainKinematics<T>>,
+        deflections: &mut [T],
     ) {
-        let positions = kin.map(|k| k.joint_positions(x));
-        let deflections = kin.map(|k| k.tip_deflections(x));
         self.t.push(t);
         self.states.extend_from_slice(x);
         self.torques.extend_from_slice(u);
         self.theta_ref.extend_from_slice(theta_ref);
-        if let Some(p) = positions
-            && let Some(&tip) = p.last()
-        {
-            self.tip.push(tip);
+        if let Some(k) = kin {
+            self.tip.push(k.tip_position(x));
             let (mut a, mut r) = (T::zero(), [T::zero(); 2]);
             for (th, &l) in theta_ref.iter().zip(&self.lengths) {
                 a += *th;
@@ -79,8 +78,9 @@ impl<T: Scalar> ChainRecord<T> {
             }
             self.tip_ref.push(r);
         }
-        if let Some(w) = deflections {
-            let ratio = w
+        if let Some(k) = kin {
+            k.tip_deflections_into(x, deflections);
+            let ratio = deflections
                 .iter()
                 .zip(&self.lengths)
                 .map(|(w, &l)| w.abs() / flexarm_dynamics::cast::<T>(l))

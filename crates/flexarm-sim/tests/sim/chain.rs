@@ -321,3 +321,86 @@ fn an_observer_sees_every_sample_and_can_stop_a_chain_run() {
             && seen[seen.len() - 1].2 > std::f64::consts::FRAC_PI_4
     );
 }
+
+/// A user's chain plant that forwards the model and implements only the three required
+/// methods of `ChainKinematics` (the defaults supply `tip_position` and
+/// `tip_deflections_into`), optionally with one tip deflection too many.
+struct UserChain {
+    model: FlexibleChain<f64>,
+    extra_deflection: bool,
+}
+
+impl flexarm_dynamics::MultiPlant<f64> for UserChain {
+    fn state_dim(&self) -> usize {
+        self.model.state_dim()
+    }
+    fn inputs(&self) -> usize {
+        self.model.links()
+    }
+    fn rhs_inputs(&self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        self.model.rhs_inputs(t, x, u, dx);
+    }
+    fn kinematics(&self) -> Option<&dyn flexarm_dynamics::ChainKinematics<f64>> {
+        Some(self)
+    }
+}
+
+impl flexarm_dynamics::ChainKinematics<f64> for UserChain {
+    fn link_lengths(&self) -> Vec<f64> {
+        flexarm_dynamics::ChainKinematics::link_lengths(&self.model)
+    }
+    fn joint_positions(&self, x: &[f64]) -> Vec<[f64; 2]> {
+        flexarm_dynamics::ChainKinematics::joint_positions(&self.model, x)
+    }
+    fn tip_deflections(&self, x: &[f64]) -> Vec<f64> {
+        let mut w = flexarm_dynamics::ChainKinematics::tip_deflections(&self.model, x);
+        if self.extra_deflection {
+            w.push(0.0);
+        }
+        w
+    }
+}
+
+/// The trait's default `tip_position` and `tip_deflections_into` (through the allocating
+/// methods) record the same run as the model's own overrides, bit for bit; kinematics that
+/// disagree with themselves are refused before the run.
+#[test]
+fn a_user_chain_with_only_the_required_kinematics_records_the_same_run() {
+    use flexarm_dynamics::MultiPlant as _;
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2; 2], 8.0).unwrap();
+    let settings = Settings {
+        duration: 2.0,
+        ..Settings::default()
+    };
+    let run = |plant: &dyn flexarm_dynamics::MultiPlant<f64>| {
+        let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+        ChainSimulation::builder(plant, &mut law, &motion)
+            .settings(settings)
+            .run()
+    };
+    let own = run(&model).unwrap();
+    let user = UserChain {
+        model: model.clone(),
+        extra_deflection: false,
+    };
+    assert_eq!(user.inputs(), 2);
+    let theirs = run(&user).unwrap();
+    assert_eq!(own.record.len(), 2001);
+    assert_eq!(own.record, theirs.record);
+    // The tip moved (the comparison is not of two empty columns).
+    assert!(own.record.tip.last().unwrap()[1] > 0.1);
+    let broken = UserChain {
+        model: model.clone(),
+        extra_deflection: true,
+    };
+    match run(&broken) {
+        Err(flexarm_sim::SimError::KinematicsMismatch {
+            lengths: 2,
+            points: 3,
+            deflections: 3,
+        }) => {}
+        other => panic!("{:?}", other.map(|s| s.termination)),
+    }
+}
