@@ -537,25 +537,23 @@ impl<T: Scalar> Job<T> for JointInversion<'_, T> {
         let Self { q, qdot, a, tau } = self;
         let nj = model.links.len();
         let (n, flex) = (model.dof, model.dof - nj);
-        let ci = &model.chain_index;
         model.sweep_into(&mut w, q, qdot);
         let Buffers {
             b, h, c, r, inv, ..
         } = w;
-        // B and h in the model's order.
-        let at = |i: usize, k: usize| {
-            let (i, k) = (ci[i], ci[k]);
-            b[i.max(k) * n + i.min(k)]
-        };
-        let h = |i: usize| h[ci[i]];
+        // In chain order (`sweep.rs`) the joints sit at their links' `base`, the deflections,
+        // in the model's order, at increasing indices: the δ rows' entries of B's lower
+        // triangle are read directly, a θ column through the symmetry.
+        let (ci, b) = (&model.chain_index[nj..], &*b);
+        let sym = |i: usize, k: usize| b[i.max(k) * n + i.min(k)];
         // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
-        for i in 0..flex {
-            for k in 0..=i {
-                c[i * flex + k] = at(nj + i, nj + k);
+        for (i, &fi) in ci.iter().enumerate() {
+            for (ck, &fk) in c[i * flex..=i * flex + i].iter_mut().zip(ci) {
+                *ck = b[fi * n + fk];
             }
-            let mut v = h(nj + i);
-            for (k, &ak) in a.iter().enumerate() {
-                v += at(nj + i, k) * ak;
+            let mut v = h[fi];
+            for (l, &ak) in model.links.iter().zip(a) {
+                v += sym(fi, l.base) * ak;
             }
             r[i] = -v;
         }
@@ -565,13 +563,14 @@ impl<T: Scalar> Job<T> for JointInversion<'_, T> {
             }
             ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
         }
-        for (i, t) in tau.iter_mut().enumerate() {
-            let mut v = h(i);
-            for (k, &ak) in a.iter().enumerate() {
-                v += at(i, k) * ak;
+        for (t, li) in tau.iter_mut().zip(&model.links) {
+            let ti = li.base;
+            let mut v = h[ti];
+            for (l, &ak) in model.links.iter().zip(a) {
+                v += sym(ti, l.base) * ak;
             }
-            for (k, &dk) in r[..flex].iter().enumerate() {
-                v += at(i, nj + k) * dk;
+            for (&fk, &dk) in ci.iter().zip(&r[..flex]) {
+                v += sym(ti, fk) * dk;
             }
             *t = v;
         }

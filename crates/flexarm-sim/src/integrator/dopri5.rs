@@ -127,6 +127,8 @@ pub struct Dopri5<T> {
     h: f64,
     /// The PI controller's memory: the error of the last accepted step (≥ 1e-4).
     fac_old: f64,
+    /// fac_old^(−β), set with it ([`Dopri5::set_fac_old`]).
+    fac_old_pow: f64,
     /// Whether the last step was rejected (the next accepted one may not grow the step).
     reject: bool,
     /// Whether k1 holds f at the start of the coming segment ([`Integrator::restart`] ran).
@@ -151,6 +153,7 @@ impl<T: Scalar> Dopri5<T> {
             a: DP_A.map(|row| row.map(cast)),
             h: 0.0,
             fac_old: 1e-4,
+            fac_old_pow: 1e-4_f64.powf(-PI_BETA),
             reject: false,
             restarted: false,
         })
@@ -164,6 +167,12 @@ impl<T: Scalar> Dopri5<T> {
             self.y_stiff = vec![T::zero(); n];
             self.err = vec![0.0; n];
         }
+    }
+
+    /// The PI controller's memory of the last accepted error, with its power fac_old^(−β).
+    fn set_fac_old(&mut self, fac_old: f64) {
+        self.fac_old = fac_old;
+        self.fac_old_pow = fac_old.powf(-PI_BETA);
     }
 
     /// The error scale atol + rtol·|y| of a component of magnitude |y|.
@@ -262,11 +271,12 @@ impl<T: Scalar> Dopri5<T> {
     /// accepted, and the next step size.
     fn control(&mut self, err: f64, h: f64, h_max: f64) -> (bool, f64) {
         let fac11 = err.powf(PI_ALPHA);
-        let mut fac = fac11 * self.fac_old.powf(-PI_BETA);
+        // fac_old^(−β) is computed when fac_old changes (one `powf` per step fewer).
+        let mut fac = fac11 * self.fac_old_pow;
         fac = PI_FACC2.max(PI_FACC1.min(fac / PI_SAFETY));
         let mut h_new = h / fac;
         if err <= 1.0 {
-            self.fac_old = err.max(1e-4);
+            self.set_fac_old(err.max(1e-4));
             if h_new.abs() > h_max {
                 h_new = h_max;
             }
@@ -403,7 +413,7 @@ impl<T: Scalar> Integrator<T> for Dopri5<T> {
 
     fn reset(&mut self) {
         self.h = 0.0;
-        self.fac_old = 1e-4;
+        self.set_fac_old(1e-4);
         self.reject = false;
         self.restarted = false;
     }
