@@ -73,23 +73,40 @@ fn moving_state(model_dof: usize, n: usize) -> Vec<f64> {
     x
 }
 
+/// ½q̇ᵀBq̇ + ½δᵀKδ + U of the undamped, unforced `chain` from a state with every coordinate
+/// moving stays constant to 1e-9 relative over 10 s (a tight solver). One test per chain, so
+/// that the test harness runs them in parallel.
+fn conserves_energy(chain: Chain) {
+    let dof = chain.dof();
+    let x0 = moving_state(dof, chain.len());
+    let err = balance_error(&chain, &x0, &vec![0.0; chain.len()]);
+    assert!(err < 1e-9, "{} links: energy drift {err:e}", chain.len());
+}
+
 #[test]
-fn the_undamped_unforced_chain_conserves_energy_to_1e_9_over_10_s() {
-    for chain in [
-        Chain::two_link_benchmark().unwrap(),
+fn the_undamped_unforced_benchmark_chain_conserves_energy_to_1e_9_over_10_s() {
+    conserves_energy(Chain::two_link_benchmark().unwrap());
+}
+
+#[test]
+fn the_undamped_unforced_benchmark_chain_in_gravity_conserves_energy_to_1e_9_over_10_s() {
+    conserves_energy(
         Chain::two_link_benchmark()
             .unwrap()
             .with_gravity(9.81)
             .unwrap(),
-        three_links(9.81),
-        // N = 12, above the sizes the right-hand side runs on stack arrays: its heap path.
-        three_links(9.81).with_modes(3).unwrap(),
-    ] {
-        let dof = chain.dof();
-        let x0 = moving_state(dof, chain.len());
-        let err = balance_error(&chain, &x0, &vec![0.0; chain.len()]);
-        assert!(err < 1e-9, "{} links: energy drift {err:e}", chain.len());
-    }
+    );
+}
+
+#[test]
+fn the_undamped_unforced_three_link_chain_conserves_energy_to_1e_9_over_10_s() {
+    conserves_energy(three_links(9.81));
+}
+
+/// N = 12, above the sizes the right-hand side runs on stack arrays: its heap path.
+#[test]
+fn the_undamped_unforced_twelve_coordinate_chain_conserves_energy_to_1e_9_over_10_s() {
+    conserves_energy(three_links(9.81).with_modes(3).unwrap());
 }
 
 #[test]
