@@ -1,6 +1,8 @@
 //! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
 
-use crate::sweep::{Accelerations, Buffers, Job, Scratch, Workspace, dot, ldl_in_place, ldl_solve};
+use crate::sweep::{
+    Accelerations, Buffers, Job, Layout, Scratch, Workspace, dot, ldl_in_place, ldl_solve,
+};
 use crate::{Chain, ChainError};
 use flexarm_modes::{Scalar, cast};
 use nalgebra::{DMatrix, DVector};
@@ -80,6 +82,9 @@ pub struct FlexibleChain<T: Scalar> {
     scratch: Scratch<T>,
     /// For each coordinate of q, its index in the sweep's chain order.
     pub(crate) chain_index: Vec<usize>,
+    /// The number of modes of every link when all links have the same, for the sweep's
+    /// constant-size instances (`sweep.rs`).
+    pub(crate) uniform_modes: Option<usize>,
 }
 
 /// The velocity-independent and velocity-dependent terms of the equations at (q, q̇).
@@ -195,6 +200,12 @@ impl<T: Scalar> FlexibleChain<T> {
             gravity: cast(chain.gravity()),
             scratch: Scratch::new(chain.dof()),
             chain_index,
+            uniform_modes: match chain.links() {
+                [first, rest @ ..] if rest.iter().all(|l| l.modes() == first.modes()) => {
+                    Some(first.modes())
+                }
+                _ => None,
+            },
         })
     }
 
@@ -375,8 +386,8 @@ impl<T: Scalar> FlexibleChain<T> {
     /// ẋ = (q̇, q̈) for the state x = (q, q̇) and joint torques τ (n entries). A state at which
     /// B is not positive definite (far outside the small-deflection range) gives NaN
     /// accelerations, which the simulator reports as a divergence. No allocation: chains of up
-    /// to ten coordinates N run on stack arrays of constant size, longer ones on the model's
-    /// own workspace (allocated once).
+    /// to three links with the same number of modes each and up to ten coordinates N run on
+    /// stack arrays of constant size, others on the model's own workspace (allocated once).
     ///
     /// # Panics
     /// If `x` or `dx` does not have 2N entries or `tau` n entries.
@@ -533,11 +544,11 @@ struct JointInversion<'a, T> {
 impl<T: Scalar> Job<T> for JointInversion<'_, T> {
     type Out = bool;
     #[inline(always)]
-    fn run(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>) -> bool {
+    fn run<S: Layout>(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>, sizes: S) -> bool {
         let Self { q, qdot, a, tau } = self;
         let nj = model.links.len();
         let (n, flex) = (model.dof, model.dof - nj);
-        model.sweep_into(&mut w, q, qdot);
+        model.sweep_into(&mut w, q, qdot, sizes);
         let Buffers {
             b, h, c, r, inv, ..
         } = w;

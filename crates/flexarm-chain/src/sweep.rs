@@ -8,11 +8,15 @@
 //! modes follow at [p_i, p_i + m_i): every product of the sweep runs over contiguous slices,
 //! which the compiler vectorizes and checks once, instead of over index lists.
 //!
-//! **Fixed sizes.** For a chain of N ≤ [`FIXED_MAX`] coordinates the right-hand side runs the
-//! same sweep, factorization and solve on stack arrays of the constant size N ([`Fixed`]): no
-//! lock and no heap workspace, and every length the compiler sees is a constant (the sweep is
-//! inlined into each size's instance). Larger chains use the model's heap [`Workspace`].
-//! BENCHMARKS.md (section "Chains") has the effect on the two-link benchmark.
+//! **Fixed sizes.** For a chain of one, two or three links with the same number of modes M
+//! each and N ≤ [`FIXED_MAX`] coordinates, the right-hand side and joint inversion's torques
+//! run the same sweep, factorization and solve on stack arrays of the constant size N
+//! ([`Fixed`]) with the chain's sizes as constants ([`Uniform`]): no lock and no heap
+//! workspace, and every length and loop count the compiler sees is a constant (the sweep is
+//! inlined into each (L, M) instance, and its loops unroll). Other chains use the model's heap
+//! [`Workspace`] and the sizes it holds ([`Dynamic`]); both give the same numbers, bit for bit
+//! (the same operations in the same order). BENCHMARKS.md (section "Chains") has the effect on
+//! the two-link benchmark.
 
 use crate::FlexibleChain;
 use flexarm_modes::{Scalar, cast};
@@ -113,9 +117,76 @@ impl<T: Scalar> Workspace<T> {
 }
 
 /// The largest N for which [`FlexibleChain::rhs`] runs on stack arrays of constant size
-/// ([`Fixed`]; see the module's docs): two links with up to four modes each, three with up
-/// to two.
+/// ([`Fixed`]; see the module's docs): one or two links with up to four modes each, three with
+/// up to two.
 pub(crate) const FIXED_MAX: usize = 10;
+
+/// Where the sweep finds a chain's sizes: the number of links, each link's modes, and the
+/// positions of its coordinates in chain order (`base`, θ_i's index) and in the model's order
+/// (`offset`, its first mode's index). [`Dynamic`] reads them from the model; [`Uniform`]
+/// states them as constants for chains whose links all have the same number of modes, so that
+/// in its instances every loop of the sweep has a constant trip count and unrolls.
+pub(crate) trait Layout: Copy {
+    /// The number of links, given the model's `n`.
+    fn links(self, n: usize) -> usize;
+    /// Link i's number of modes, given the model's `m`.
+    fn modes(self, m: usize) -> usize;
+    /// θ_i's index in chain order, given the model's.
+    fn base(self, i: usize, base: usize) -> usize;
+    /// Link i's first mode's index in the model's order, given the model's.
+    fn offset(self, i: usize, offset: usize) -> usize;
+}
+
+/// The sizes as the model holds them.
+#[derive(Clone, Copy)]
+pub(crate) struct Dynamic;
+
+impl Layout for Dynamic {
+    #[inline(always)]
+    fn links(self, n: usize) -> usize {
+        n
+    }
+    #[inline(always)]
+    fn modes(self, m: usize) -> usize {
+        m
+    }
+    #[inline(always)]
+    fn base(self, _i: usize, base: usize) -> usize {
+        base
+    }
+    #[inline(always)]
+    fn offset(self, _i: usize, offset: usize) -> usize {
+        offset
+    }
+}
+
+/// L links of M modes each: θ_i at i (M + 1) in chain order, link i's modes at L + i M in the
+/// model's order. Only for such a chain (checked in debug builds).
+#[derive(Clone, Copy)]
+pub(crate) struct Uniform<const L: usize, const M: usize>;
+
+impl<const L: usize, const M: usize> Layout for Uniform<L, M> {
+    #[inline(always)]
+    fn links(self, n: usize) -> usize {
+        debug_assert_eq!(n, L);
+        L
+    }
+    #[inline(always)]
+    fn modes(self, m: usize) -> usize {
+        debug_assert_eq!(m, M);
+        M
+    }
+    #[inline(always)]
+    fn base(self, i: usize, base: usize) -> usize {
+        debug_assert_eq!(base, i * (M + 1));
+        i * (M + 1)
+    }
+    #[inline(always)]
+    fn offset(self, i: usize, offset: usize) -> usize {
+        debug_assert_eq!(offset, L + i * M);
+        L + i * M
+    }
+}
 
 /// The buffers of one evaluation for N coordinates, N a constant (see the module's docs).
 pub(crate) struct Fixed<T, const N: usize> {
@@ -170,7 +241,7 @@ impl<T: Scalar, const N: usize> Fixed<T, N> {
 /// size's instance.
 pub(crate) trait Job<T: Scalar> {
     type Out;
-    fn run(self, model: &FlexibleChain<T>, w: Buffers<'_, T>) -> Self::Out;
+    fn run<S: Layout>(self, model: &FlexibleChain<T>, w: Buffers<'_, T>, sizes: S) -> Self::Out;
 }
 
 /// q̈ for the state (q, q̇) and torques τ into `out` (model order); false if B is not
@@ -185,8 +256,8 @@ pub(crate) struct Accelerations<'a, T> {
 impl<T: Scalar> Job<T> for Accelerations<'_, T> {
     type Out = bool;
     #[inline(always)]
-    fn run(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>) -> bool {
-        model.sweep_into(&mut w, self.q, self.qd);
+    fn run<S: Layout>(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>, sizes: S) -> bool {
+        model.sweep_into(&mut w, self.q, self.qd, sizes);
         model.solve_in_chain_order(w, self.tau, self.out)
     }
 }
@@ -301,28 +372,34 @@ impl<T: Scalar> FlexibleChain<T> {
     /// chain order) and its own modes, so each product runs over those; every point mass at
     /// r_i (hub and link) enters B with the link's distributed mass as one body.
     pub(crate) fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
-        self.sweep_into(&mut ws.cleared(), q, qd);
+        self.sweep_into(&mut ws.cleared(), q, qd, Dynamic);
     }
 
-    /// Runs `job` on buffers for this model's N: stack arrays of constant size for
-    /// N ≤ [`FIXED_MAX`] (see the module's docs), the model's own workspace otherwise. A trait
-    /// rather than a closure so that the job is inlined into every size's arm (a closure
-    /// called from eleven arms is not, and its lengths stop being constants).
+    /// Runs `job` on buffers for this model: for a chain of up to three links with the same
+    /// number of modes each and N ≤ [`FIXED_MAX`] coordinates, on stack arrays of constant size
+    /// with the sizes as constants ([`Uniform`]; see the module's docs), otherwise on the
+    /// model's own workspace. A trait rather than a closure so that the job is inlined into
+    /// every arm (a closure called from a dozen arms is not, and its lengths stop being
+    /// constants).
     #[inline(always)]
     pub(crate) fn with_buffers<J: Job<T>>(&self, job: J) -> J::Out {
-        const _: () = assert!(FIXED_MAX == 10, "one arm per size below");
-        match self.dof {
-            1 => job.run(self, Fixed::<T, 1>::new().buffers()),
-            2 => job.run(self, Fixed::<T, 2>::new().buffers()),
-            3 => job.run(self, Fixed::<T, 3>::new().buffers()),
-            4 => job.run(self, Fixed::<T, 4>::new().buffers()),
-            5 => job.run(self, Fixed::<T, 5>::new().buffers()),
-            6 => job.run(self, Fixed::<T, 6>::new().buffers()),
-            7 => job.run(self, Fixed::<T, 7>::new().buffers()),
-            8 => job.run(self, Fixed::<T, 8>::new().buffers()),
-            9 => job.run(self, Fixed::<T, 9>::new().buffers()),
-            10 => job.run(self, Fixed::<T, 10>::new().buffers()),
-            _ => self.with_scratch(|ws| job.run(self, ws.cleared())),
+        const _: () = assert!(FIXED_MAX == 10, "the arms below cover N ≤ 10");
+        // Each arm: L links of M modes, N = L (M + 1).
+        match (self.links.len(), self.uniform_modes) {
+            (1, Some(0)) => job.run(self, Fixed::<T, 1>::new().buffers(), Uniform::<1, 0>),
+            (1, Some(1)) => job.run(self, Fixed::<T, 2>::new().buffers(), Uniform::<1, 1>),
+            (1, Some(2)) => job.run(self, Fixed::<T, 3>::new().buffers(), Uniform::<1, 2>),
+            (1, Some(3)) => job.run(self, Fixed::<T, 4>::new().buffers(), Uniform::<1, 3>),
+            (1, Some(4)) => job.run(self, Fixed::<T, 5>::new().buffers(), Uniform::<1, 4>),
+            (2, Some(0)) => job.run(self, Fixed::<T, 2>::new().buffers(), Uniform::<2, 0>),
+            (2, Some(1)) => job.run(self, Fixed::<T, 4>::new().buffers(), Uniform::<2, 1>),
+            (2, Some(2)) => job.run(self, Fixed::<T, 6>::new().buffers(), Uniform::<2, 2>),
+            (2, Some(3)) => job.run(self, Fixed::<T, 8>::new().buffers(), Uniform::<2, 3>),
+            (2, Some(4)) => job.run(self, Fixed::<T, 10>::new().buffers(), Uniform::<2, 4>),
+            (3, Some(0)) => job.run(self, Fixed::<T, 3>::new().buffers(), Uniform::<3, 0>),
+            (3, Some(1)) => job.run(self, Fixed::<T, 6>::new().buffers(), Uniform::<3, 1>),
+            (3, Some(2)) => job.run(self, Fixed::<T, 9>::new().buffers(), Uniform::<3, 2>),
+            _ => self.with_scratch(|ws| job.run(self, ws.cleared(), Dynamic)),
         }
     }
 
@@ -353,7 +430,13 @@ impl<T: Scalar> FlexibleChain<T> {
     /// [`Workspace::cleared`]); inlined into each caller, so that for [`Fixed`] buffers every
     /// length is a constant.
     #[inline(always)]
-    pub(crate) fn sweep_into(&self, w: &mut Buffers<'_, T>, q: &[T], qd: &[T]) {
+    pub(crate) fn sweep_into<S: Layout>(
+        &self,
+        w: &mut Buffers<'_, T>,
+        q: &[T],
+        qd: &[T],
+        sizes: S,
+    ) {
         let zero = T::zero();
         let two: T = cast(2.0);
         let g = self.gravity;
@@ -371,13 +454,21 @@ impl<T: Scalar> FlexibleChain<T> {
         let (mut alpha, mut alpha_dot) = (zero, zero);
         // The part of r̈_i that does not depend on q̈.
         let (mut bx, mut by) = (zero, zero);
-        for (i, l) in self.links.iter().enumerate() {
-            let m = l.tip_value.len();
-            let (dl, ddl) = (&q[l.offset..l.offset + m], &qd[l.offset..l.offset + m]);
+        for (i, l) in self.links[..sizes.links(self.links.len())]
+            .iter()
+            .enumerate()
+        {
+            let m = sizes.modes(l.tip_value.len());
+            let (base, offset) = (sizes.base(i, l.base), sizes.offset(i, l.offset));
+            // The link's terms as slices of its m modes (constant lengths for `Uniform`).
+            let (sigma0, sigma1, mass_phi) = (&l.sigma0[..m], &l.sigma1[..m], &l.mass_phi[..m * m]);
+            let (stiffness, damping) = (&l.stiffness[..m], &l.damping[..m]);
+            let (tip_value, tip_slope) = (&l.tip_value[..m], &l.tip_slope[..m]);
+            let (dl, ddl) = (&q[offset..offset + m], &qd[offset..offset + m]);
             // θ_i is the last of the p coordinates link i's base moves with; its own modes
             // follow.
-            let p = l.base + 1;
-            a[l.base] += T::one();
+            let p = base + 1;
+            a[base] += T::one();
             alpha_dot += qd[i];
             let (sn, cs) = if i == 0 && g == zero {
                 // In the horizontal plane B and h do not depend on θ₁: turning the whole
@@ -393,8 +484,8 @@ impl<T: Scalar> FlexibleChain<T> {
             let ad = alpha_dot;
             // Every mass at r_i: the hub's, and the link's as if there.
             let mass = l.hub_mass + l.mass;
-            let w0 = dot(&l.sigma0, dl);
-            let w0d = dot(&l.sigma0, ddl);
+            let w0 = dot(sigma0, dl);
+            let w0d = dot(sigma0, ddl);
             // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
             let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
             let (jxp, jyp, ap) = (&jx[..p], &jy[..p], &a[..p]);
@@ -414,11 +505,11 @@ impl<T: Scalar> FlexibleChain<T> {
             // The link's own modes: the cross terms J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
             for kk in 0..m {
                 let row = &mut b[(p + kk) * n..=(p + kk) * n + p + kk];
-                let (s0, s1) = (l.sigma0[kk], l.sigma1[kk]);
+                let (s0, s1) = (sigma0[kk], sigma1[kk]);
                 for ((r, &uj), &aj) in row[..p].iter_mut().zip(&u[..p]).zip(&a[..p]) {
                     *r += uj * s0 + aj * s1;
                 }
-                for (r, &mk) in row[p..].iter_mut().zip(&l.mass_phi[kk * m..=kk * m + kk]) {
+                for (r, &mk) in row[p..].iter_mut().zip(&mass_phi[kk * m..=kk * m + kk]) {
                     *r += mk;
                 }
             }
@@ -433,26 +524,26 @@ impl<T: Scalar> FlexibleChain<T> {
                 *hj += xj * fx + yj * fy + aj * moment;
             }
             for (k, hk) in h[p..p + m].iter_mut().enumerate() {
-                *hk += l.sigma0[k] * normal + l.stiffness[k] * dl[k] + l.damping[k] * ddl[k];
+                *hk += sigma0[k] * normal + stiffness[k] * dl[k] + damping[k] * ddl[k];
             }
             // Advance to r_{i+1} = r_i + l e + w(l) n.
-            let d = dot(&l.tip_value, dl);
-            let dd = dot(&l.tip_value, ddl);
+            let d = dot(tip_value, dl);
+            let dd = dot(tip_value, ddl);
             let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
             for ((xj, yj), &aj) in jx[..p].iter_mut().zip(&mut jy[..p]).zip(&a[..p]) {
                 *xj += qx * aj;
                 *yj += qy * aj;
             }
             for k in 0..m {
-                jx[p + k] += nx * l.tip_value[k];
-                jy[p + k] += ny * l.tip_value[k];
+                jx[p + k] += nx * tip_value[k];
+                jy[p + k] += ny * tip_value[k];
                 // The next frame turns with this link's tip slope.
-                a[p + k] += l.tip_slope[k];
+                a[p + k] += tip_slope[k];
             }
             bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
             by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
-            alpha += dot(&l.tip_slope, dl);
-            alpha_dot += dot(&l.tip_slope, ddl);
+            alpha += dot(tip_slope, dl);
+            alpha_dot += dot(tip_slope, ddl);
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame (every
         // coordinate moves it).

@@ -125,18 +125,43 @@ fn with_torques_and_damping_the_energy_changes_by_the_work_done() {
     assert!(err < 1e-9, "power balance error {err:e}");
 }
 
-/// The right-hand side runs on stack arrays of constant size for N ≤ 10 and on the model's heap
-/// workspace above; `accelerations` always on a fresh heap workspace. Both must give the same
-/// q̈ (to rounding) at states with every coordinate moving, for every size from 1 to 15.
+/// The right-hand side runs on stack arrays of constant size, with the sizes as constants,
+/// for chains of up to three links of M modes each and N ≤ 10, and on the model's heap
+/// workspace otherwise; `accelerations` always on a fresh heap workspace. Both must give the
+/// same q̈ (to rounding) at states with every coordinate moving: one, two and three links
+/// with 0 to 4 modes each (N from 1 to 15) and chains whose links have different numbers of
+/// modes.
 #[test]
 fn the_right_hand_side_is_the_same_on_stack_arrays_and_on_the_heap_workspace() {
     let mut sizes = Vec::new();
-    for (base, modes) in [
-        (Chain::two_link_benchmark().unwrap(), 0..=4),
+    let benchmark = Chain::two_link_benchmark().unwrap();
+    let one_link = Chain::builder()
+        .link(benchmark.links()[0].clone())
+        .build()
+        .unwrap();
+    let mixed = |c: &Chain, modes: &[usize]| {
+        let mut c = c.clone();
+        for (i, &m) in modes.iter().enumerate() {
+            c = c.with_link(i, c.links()[i].clone().with_modes(m)).unwrap();
+        }
+        c
+    };
+    let uneven = [
+        mixed(&benchmark, &[2, 1]),
+        mixed(&benchmark, &[0, 3]),
+        mixed(&three_links(9.81), &[1, 2, 1]),
+    ];
+    let uniform = [
+        (one_link, 0..=4),
+        (benchmark.clone(), 0..=4),
         (three_links(9.81), 0..=4),
-    ] {
-        for m in modes {
-            let chain = base.with_modes(m).unwrap();
+    ];
+    let chains = uniform
+        .into_iter()
+        .flat_map(|(base, modes)| modes.map(move |m| base.with_modes(m).unwrap()))
+        .chain(uneven);
+    {
+        for chain in chains {
             let model = FlexibleChain::<f64>::new(&chain).unwrap();
             let (dof, n) = (chain.dof(), chain.len());
             let x = moving_state(dof, n);
