@@ -136,13 +136,13 @@ fn the_right_hand_side_is_the_same_on_stack_arrays_and_on_the_heap_workspace() {
     let mut sizes = Vec::new();
     let benchmark = Chain::two_link_benchmark().unwrap();
     let one_link = Chain::builder()
-        .link(benchmark.links()[0].clone())
+        .link(benchmark.links()[0])
         .build()
         .unwrap();
     let mixed = |c: &Chain, modes: &[usize]| {
         let mut c = c.clone();
         for (i, &m) in modes.iter().enumerate() {
-            c = c.with_link(i, c.links()[i].clone().with_modes(m)).unwrap();
+            c = c.with_link(i, c.links()[i].with_modes(m)).unwrap();
         }
         c
     };
