@@ -135,10 +135,7 @@ fn with_torques_and_damping_the_energy_changes_by_the_work_done() {
 fn the_right_hand_side_is_the_same_on_stack_arrays_and_on_the_heap_workspace() {
     let mut sizes = Vec::new();
     let benchmark = Chain::two_link_benchmark().unwrap();
-    let one_link = Chain::builder()
-        .link(benchmark.links()[0])
-        .build()
-        .unwrap();
+    let one_link = Chain::builder().link(benchmark.links()[0]).build().unwrap();
     let mixed = |c: &Chain, modes: &[usize]| {
         let mut c = c.clone();
         for (i, &m) in modes.iter().enumerate() {
