@@ -1,7 +1,7 @@
 //! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
 
 use crate::sweep::{
-    Accelerations, Buffers, Job, Layout, Scratch, Workspace, dot, ldl_in_place, ldl_solve,
+    Accelerations, Buffers, Job, Layout, Scratch, Workspace, dot, ldl_in_place, ldl_solve, lower_at,
 };
 use crate::{Chain, ChainError};
 use flexarm_modes::{Scalar, cast};
@@ -298,7 +298,7 @@ impl<T: Scalar> FlexibleChain<T> {
 
     /// q̈ into `out` with the buffers of `ws` (sizes checked by the callers); false if B is not
     /// positive definite.
-    pub(crate) fn accelerations_in(
+    fn accelerations_in(
         &self,
         ws: &mut Workspace<T>,
         q: &[T],
@@ -556,7 +556,7 @@ impl<T: Scalar> Job<T> for JointInversion<'_, T> {
         // in the model's order, at increasing indices: the δ rows' entries of B's lower
         // triangle are read directly, a θ column through the symmetry.
         let (ci, b) = (&model.chain_index[nj..], &*b);
-        let sym = |i: usize, k: usize| b[i.max(k) * n + i.min(k)];
+        let sym = |i: usize, k: usize| lower_at(b, n, i, k);
         // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
         for (i, &fi) in ci.iter().enumerate() {
             for (ck, &fk) in c[i * flex..=i * flex + i].iter_mut().zip(ci) {

@@ -111,9 +111,15 @@ impl<T: Scalar> Workspace<T> {
     /// B's entry (i, k) in chain order, either triangle.
     #[inline]
     pub fn b_at(&self, i: usize, k: usize) -> T {
-        let n = self.h.len();
-        self.b[i.max(k) * n + i.min(k)]
+        lower_at(&self.b, self.h.len(), i, k)
     }
+}
+
+/// Entry (i, k), either triangle, of the symmetric n × n matrix whose lower triangle `b` holds
+/// row by row (entry (i, k), i ≥ k, at `i * n + k`).
+#[inline(always)]
+pub(crate) fn lower_at<T: Copy>(b: &[T], n: usize, i: usize, k: usize) -> T {
+    b[i.max(k) * n + i.min(k)]
 }
 
 /// The largest N for which [`FlexibleChain::rhs`] runs on stack arrays of constant size
@@ -546,7 +552,9 @@ impl<T: Scalar> FlexibleChain<T> {
             alpha_dot += dot(tip_slope, ddl);
         }
         // The payload: its mass at the tip, its inertia turning with the tip's frame (every
-        // coordinate moves it).
+        // coordinate moves it). `add_body` without the first-moment terms, which are zero for
+        // a point mass (written out rather than called with a zero vector: two products fewer
+        // per entry on the hot path).
         let (mp, jp) = (self.payload_mass, self.payload_inertia);
         if mp != zero || jp != zero {
             for (j, ((&xj, &yj), &aj)) in jx.iter().zip(jy.iter()).zip(a.iter()).enumerate() {

@@ -2,7 +2,7 @@
 //! frequencies, against the exact beam of `flexarm zeros --exact`, the one-link `[arm]` files
 //! and loads computed by hand; input errors naming the key.
 
-use crate::common::{flexarm, scratch};
+use crate::common::{flexarm, flexarm_run, scratch};
 use serde_json::Value;
 
 fn floats(v: &Value) -> Vec<f64> {
@@ -211,12 +211,7 @@ fn csv_columns(text: &str) -> std::collections::HashMap<String, Vec<f64>> {
 fn a_chain_run_writes_its_columns_and_metrics_that_the_csv_reproduces() {
     let root = scratch("chain-run");
     let out = root.join("run");
-    let (code, stdout, err) = flexarm(&[
-        "run",
-        "scenarios/two_link.toml",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, stdout, err) = flexarm_run("scenarios/two_link.toml", &out, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(
         stdout.contains("joint-inversion") && stdout.contains("4001 samples"),
@@ -301,12 +296,7 @@ fn a_diverging_chain_run_keeps_its_partial_record_and_exits_3() {
     .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
     std::fs::write(&file, text).unwrap();
     let out = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = flexarm_run(&file, &out, &[]);
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("diverged at t = "), "{err}");
     let summary: Value =
@@ -367,13 +357,7 @@ fn bad_chain_scenarios_name_the_key() {
     assert_runs_refused(&root, &cases);
     // A chain's --animate writes the chain's page; `flexarm plot` draws its figures.
     let out = root.join("animated");
-    let (code, _, err) = flexarm(&[
-        "run",
-        "scenarios/two_link.toml",
-        "--out",
-        out.to_str().unwrap(),
-        "--animate",
-    ]);
+    let (code, _, err) = flexarm_run("scenarios/two_link.toml", &out, &["--animate"]);
     assert_eq!(code, 0, "{err}");
     let html = std::fs::read_to_string(out.join("animation.html")).unwrap();
     assert!(
@@ -418,12 +402,7 @@ fn a_tip_line_moves_the_rigid_tip_on_the_line_and_the_flexible_one_close_to_it()
     let file = root.join("line.toml");
     std::fs::write(&file, tip_line_scenario()).unwrap();
     let out = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = flexarm_run(&file, &out, &[]);
     assert_eq!(code, 0, "{err}");
     let c = csv_columns(&std::fs::read_to_string(out.join("trajectory.csv")).unwrap());
     for (k, &t) in c["t"].iter().enumerate() {
@@ -501,12 +480,7 @@ fn a_chain_of_rigid_links_has_no_frequencies_and_runs() {
     ]);
     assert_eq!(v["chain"]["locked_frequencies_hz"], serde_json::json!([]));
     let out = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = flexarm_run(&file, &out, &[]);
     assert_eq!(code, 0, "{err}");
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -520,12 +494,7 @@ fn a_run_beyond_small_deflections_warns() {
     // summary.json says how far, and stderr warns with the same number.
     let root = scratch("chain-warn");
     let out = root.join("run");
-    let (code, _, err) = flexarm(&[
-        "run",
-        "scenarios/two_link.toml",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = flexarm_run("scenarios/two_link.toml", &out, &[]);
     assert_eq!(code, 0, "{err}");
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -544,12 +513,7 @@ fn assert_runs_refused(root: &std::path::Path, cases: &[(String, &[&str])]) {
         let file = root.join(format!("bad{i}.toml"));
         std::fs::write(&file, body).unwrap();
         let out = root.join(format!("out{i}"));
-        let (code, _, err) = flexarm(&[
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, _, err) = flexarm_run(&file, &out, &[]);
         assert_eq!(code, 1, "case {i}: {err}");
         for n in needles.iter().chain(&[file.to_str().unwrap()]) {
             assert!(
@@ -572,12 +536,7 @@ fn a_one_link_chain_file_runs_as_the_same_arm_file() {
     std::fs::write(&chain, "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nhub_inertia = 0.1\n[payload]\nmass = 0.1\ninertia = 0.0005\n[trajectory]\nend_deg = [60.0]\nduration = 3.0\n").unwrap();
     let run = |file: &std::path::Path, name: &str| {
         let out = root.join(name);
-        let (code, _, err) = flexarm(&[
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, _, err) = flexarm_run(file, &out, &[]);
         assert_eq!(code, 0, "{err}");
         csv_columns(&std::fs::read_to_string(out.join("trajectory.csv")).unwrap())
     };

@@ -55,6 +55,9 @@ impl<T: Scalar> ChainRecord<T> {
         }
     }
 
+    /// Appends the sample at t: state, torques, reference and, with kinematics, the tip, the
+    /// rigid reference tip and the largest relative link-tip deflection (`deflections`, n
+    /// entries, is the caller's buffer for the link-tip deflections).
     pub(crate) fn push(
         &mut self,
         t: f64,
@@ -77,8 +80,6 @@ impl<T: Scalar> ChainRecord<T> {
                 r = [r[0] + l * a.cos(), r[1] + l * a.sin()];
             }
             self.tip_ref.push(r);
-        }
-        if let Some(k) = kin {
             k.tip_deflections_into(x, deflections);
             let ratio = deflections
                 .iter()

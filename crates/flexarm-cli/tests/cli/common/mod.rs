@@ -30,6 +30,24 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     root
 }
 
+/// Runs `flexarm run SCENARIO --out OUT EXTRA…`: (exit code, stdout, stderr) as [`flexarm`].
+#[allow(dead_code)] // not every test file uses it
+pub fn flexarm_run(
+    scenario: impl AsRef<std::path::Path>,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> (i32, String, String) {
+    let scenario = scenario.as_ref();
+    let mut args = vec![
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    flexarm(&args)
+}
+
 /// Writes the scenario `toml` into `root/s.toml` and runs `flexarm run` on it into
 /// `root/run` with the `extra` arguments; panics unless it succeeds. Returns the run directory.
 #[allow(dead_code)] // not every test file uses it
@@ -37,14 +55,7 @@ pub fn run_scenario(root: &std::path::Path, toml: &str, extra: &[&str]) -> std::
     let scenario = root.join("s.toml");
     std::fs::write(&scenario, toml).expect("the scenario is written");
     let run = root.join("run");
-    let mut args = vec![
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let (code, _, err) = flexarm(&args);
+    let (code, _, err) = flexarm_run(&scenario, &run, extra);
     assert_eq!(code, 0, "{err}");
     run
 }
