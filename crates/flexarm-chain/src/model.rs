@@ -19,10 +19,21 @@ pub(crate) struct LinkTerms<T> {
     pub second: T,
     /// ∫ρA φ_j dx = ρA l ∫φ_j dξ.
     pub sigma0: Vec<T>,
-    /// ∫ρA x φ_j dx = ρA l² ∫ξφ_j dξ (the paper's σ_j).
-    pub sigma1: Vec<T>,
-    /// ∫ρA φ_jφ_k dx, row-major m × m.
-    pub mass_phi: Vec<T>,
+    /// The body the link carries rigidly at its tip, in its tip frame: the payload (m_p, J_p)
+    /// for the last link, nothing (0, 0) for the others (the next hub and links enter at the
+    /// next link's step of the sweep, `sweep.rs`).
+    pub tip_mass: T,
+    pub tip_inertia: T,
+    /// The coefficients of B's entries in the rows of the link's own modes, with the tip body
+    /// folded in (m_t, J_t = `tip_mass`, `tip_inertia`): against the translation of r_i along n,
+    /// σ₀ + m_t φ(l); against the frame's turn, σ₁ + m_t l φ(l) + J_t φ'(l), σ₁ = ∫ρA x φ dx =
+    /// ρA l² ∫ξφ dξ (the paper's σ_j); among the modes, ∫ρA φφᵀ dx + m_t φ(l)φ(l)ᵀ +
+    /// J_t φ'(l)φ'(l)ᵀ, row-major m × m.
+    pub row_translation: Vec<T>,
+    pub row_turn: Vec<T>,
+    pub row_modes: Vec<T>,
+    /// m_t φ(l).
+    pub tip_body_value: Vec<T>,
     /// φ_j(l).
     pub tip_value: Vec<T>,
     /// dφ_j/dx at l (physical slope: φ'_je/l).
@@ -77,7 +88,6 @@ pub struct FlexibleChain<T: Scalar> {
     pub(crate) links: Vec<LinkTerms<T>>,
     pub(crate) dof: usize,
     pub(crate) payload_mass: T,
-    pub(crate) payload_inertia: T,
     pub(crate) gravity: T,
     scratch: Scratch<T>,
     /// For each coordinate of q, its index in the sweep's chain order.
@@ -165,16 +175,44 @@ impl<T: Scalar> FlexibleChain<T> {
                 }
             }
             let cv = |v: &[f64]| v.iter().map(|&x| cast::<T>(x)).collect::<Vec<T>>();
+            // The payload rides on the last link's tip: its terms in that link's mode rows are
+            // constants (see `row_translation`).
+            let (mt, jt) = if i + 1 == chain.len() {
+                (chain.payload().mass, chain.payload().inertia)
+            } else {
+                (0.0, 0.0)
+            };
+            let slope: Vec<f64> = q.tip_slope.iter().map(|s| s / len).collect();
+            let tv = &q.tip_value;
+            let row_translation: Vec<f64> =
+                sigma0.iter().zip(tv).map(|(s, v)| s + mt * v).collect();
+            let row_turn: Vec<f64> = q
+                .sigma
+                .iter()
+                .zip(tv)
+                .zip(&slope)
+                .map(|((s, v), d)| s + mt * len * v + jt * d)
+                .collect();
+            let mut row_modes = mass_phi;
+            for j in 0..m {
+                for k in 0..m {
+                    row_modes[j * m + k] += mt * tv[j] * tv[k] + jt * slope[j] * slope[k];
+                }
+            }
             links.push(LinkTerms {
                 length: cast(len),
                 mass: cast(rho * len),
                 first: cast(rho * len * len / 2.0),
                 second: cast(rho * len.powi(3) / 3.0),
                 sigma0: cv(&sigma0),
-                sigma1: cv(&q.sigma),
-                mass_phi: cv(&mass_phi),
+                tip_mass: cast(mt),
+                tip_inertia: cast(jt),
+                row_translation: cv(&row_translation),
+                row_turn: cv(&row_turn),
+                row_modes: cv(&row_modes),
+                tip_body_value: cv(&tv.iter().map(|v| mt * v).collect::<Vec<_>>()),
                 tip_value: cv(&q.tip_value),
-                tip_slope: cv(&q.tip_slope.iter().map(|s| s / len).collect::<Vec<_>>()),
+                tip_slope: cv(&slope),
                 stiffness: cv(&q.stiffness),
                 damping: cv(&damping),
                 hub_inertia: cast(l.hub_inertia()),
@@ -196,7 +234,6 @@ impl<T: Scalar> FlexibleChain<T> {
             links,
             dof: chain.dof(),
             payload_mass: cast(chain.payload().mass),
-            payload_inertia: cast(chain.payload().inertia),
             gravity: cast(chain.gravity()),
             scratch: Scratch::new(chain.dof()),
             chain_index,

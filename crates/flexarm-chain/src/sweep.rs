@@ -376,7 +376,8 @@ impl<T: Scalar> FlexibleChain<T> {
     ///
     /// Link i's terms involve only the coordinates its base moves with (the leading p_i in
     /// chain order) and its own modes, so each product runs over those; every point mass at
-    /// r_i (hub and link) enters B with the link's distributed mass as one body.
+    /// r_i (hub and link) and the body the link carries rigidly at its tip (the payload, for
+    /// the last link) enter B with the link's distributed mass as one rigid body about r_i.
     pub(crate) fn sweep(&self, ws: &mut Workspace<T>, q: &[T], qd: &[T]) {
         self.sweep_into(&mut ws.cleared(), q, qd, Dynamic);
     }
@@ -467,7 +468,9 @@ impl<T: Scalar> FlexibleChain<T> {
             let m = sizes.modes(l.tip_value.len());
             let (base, offset) = (sizes.base(i, l.base), sizes.offset(i, l.offset));
             // The link's terms as slices of its m modes (constant lengths for `Uniform`).
-            let (sigma0, sigma1, mass_phi) = (&l.sigma0[..m], &l.sigma1[..m], &l.mass_phi[..m * m]);
+            let sigma0 = &l.sigma0[..m];
+            let (row_translation, row_turn) = (&l.row_translation[..m], &l.row_turn[..m]);
+            let (row_modes, tip_body) = (&l.row_modes[..m * m], &l.tip_body_value[..m]);
             let (stiffness, damping) = (&l.stiffness[..m], &l.damping[..m]);
             let (tip_value, tip_slope) = (&l.tip_value[..m], &l.tip_slope[..m]);
             let (dl, ddl) = (&q[offset..offset + m], &qd[offset..offset + m]);
@@ -488,54 +491,75 @@ impl<T: Scalar> FlexibleChain<T> {
             };
             let (ex, ey, nx, ny) = (cs, sn, -sn, cs);
             let ad = alpha_dot;
-            // Every mass at r_i: the hub's, and the link's as if there.
-            let mass = l.hub_mass + l.mass;
+            // The tip, r_{i+1} = r_i + l e + w(l) n: its offset from r_i and the part of its
+            // acceleration that does not depend on q̈.
+            let d = dot(tip_value, dl);
+            let dd = dot(tip_value, ddl);
+            let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
+            let tbx = bx - ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
+            let tby = by - ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
+            // Every mass at r_i (the hub's, and the link's as if there) and the body the link
+            // carries at its tip (m_t, J_t: the payload on the last link, see `LinkTerms`). On
+            // the coordinates r_i moves with, that body moves rigidly with the link's frame at
+            // the offset (qx, qy), so it joins the link's as one rigid body about r_i: mass
+            // m + m_t, first moment (through the frame's turn) ∂/∂α of ∫ρA(x e + w n) plus
+            // m_t (qx, qy), moment of inertia Jh + J₀ + J_t + m_t |(qx, qy)|².
+            let (mt, jt) = (l.tip_mass, l.tip_inertia);
+            let mass = l.hub_mass + l.mass + mt;
             let w0 = dot(sigma0, dl);
             let w0d = dot(sigma0, ddl);
-            // ∫ρA (x n − w e) dx, the moment arm of the link about r_i.
-            let (px, py) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
+            // ∫ρA (x n − w e) dx + m_t (qx, qy), the body's moment arm about r_i.
+            let (px, py) = (
+                l.first * nx - w0 * ex + mt * qx,
+                l.first * ny - w0 * ey + mt * qy,
+            );
             let (jxp, jyp, ap) = (&jx[..p], &jy[..p], &a[..p]);
             // v = J_rᵀ p, u = J_rᵀ n on the leading coordinates.
             for (((vj, uj), &xj), &yj) in v[..p].iter_mut().zip(&mut u[..p]).zip(jxp).zip(jyp) {
                 *vj = xj * px + yj * py;
                 *uj = xj * nx + yj * ny;
             }
-            // m J_rᵀJ_r + (v aᵀ + a vᵀ) + (Jh + J₀) a aᵀ, the rotor turning with the frame.
-            add_body(
-                b,
-                n,
-                (mass, l.hub_inertia + l.second),
-                (jxp, jyp, ap),
-                &v[..p],
-            );
-            // The link's own modes: the cross terms J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ.
+            // m J_rᵀJ_r + (v aᵀ + a vᵀ) + c a aᵀ, the rotor turning with the frame.
+            let c = l.hub_inertia + l.second + jt + mt * (qx * qx + qy * qy);
+            add_body(b, n, (mass, c), (jxp, jyp, ap), &v[..p]);
+            // The link's own modes (`LinkTerms::row_translation`): the cross terms
+            // J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ, with the tip body's (its Jacobian on mode k is
+            // φ_k(l) n, turning by φ_k'(l); n·(qx, qy) = l), all constant coefficients.
             for kk in 0..m {
                 let row = &mut b[(p + kk) * n..=(p + kk) * n + p + kk];
-                let (s0, s1) = (sigma0[kk], sigma1[kk]);
+                let (s0, s1) = (row_translation[kk], row_turn[kk]);
                 for ((r, &uj), &aj) in row[..p].iter_mut().zip(&u[..p]).zip(&a[..p]) {
                     *r += uj * s0 + aj * s1;
                 }
-                for (r, &mk) in row[p..].iter_mut().zip(&mass_phi[kk * m..=kk * m + kk]) {
+                for (r, &mk) in row[p..].iter_mut().zip(&row_modes[kk * m..=kk * m + kk]) {
                     *r += mk;
                 }
             }
             // Velocity-product terms: the masses at r_i, the distributed part of ∫Jᵀ(J̇q̇) dm
             // (the link's own α̇²∫ρA w² terms cancel against the omitted energy term, see the
-            // model's docs), and gravity.
-            let fx = mass * bx - ad * ad * (l.first * ex + w0 * nx) - two * ad * w0d * ex;
-            let fy = mass * (by + g) - ad * ad * (l.first * ey + w0 * ny) - two * ad * w0d * ey;
-            let moment = px * bx + py * (by + g);
+            // model's docs), the tip body's m_t (r̈_{i+1} without q̈), and gravity.
+            let fx = (l.hub_mass + l.mass) * bx + mt * tbx
+                - ad * ad * (l.first * ex + w0 * nx)
+                - two * ad * w0d * ex;
+            let fy = (l.hub_mass + l.mass) * (by + g) + mt * (tby + g)
+                - ad * ad * (l.first * ey + w0 * ny)
+                - two * ad * w0d * ey;
+            let moment = (l.first * nx - w0 * ex) * bx
+                + (l.first * ny - w0 * ey) * (by + g)
+                + mt * (qx * tbx + qy * (tby + g));
             let normal = nx * bx + ny * (by + g);
             for (((hj, &xj), &yj), &aj) in h[..p].iter_mut().zip(jxp).zip(jyp).zip(ap) {
                 *hj += xj * fx + yj * fy + aj * moment;
             }
+            // On mode k the tip body adds m_t φ_k(l) n·(r̈_{i+1} − g) = m_t φ_k(l)(normal − α̇² d).
+            let tip_normal = -ad * ad * d;
             for (k, hk) in h[p..p + m].iter_mut().enumerate() {
-                *hk += sigma0[k] * normal + stiffness[k] * dl[k] + damping[k] * ddl[k];
+                *hk += row_translation[k] * normal
+                    + tip_body[k] * tip_normal
+                    + stiffness[k] * dl[k]
+                    + damping[k] * ddl[k];
             }
-            // Advance to r_{i+1} = r_i + l e + w(l) n.
-            let d = dot(tip_value, dl);
-            let dd = dot(tip_value, ddl);
-            let (qx, qy) = (l.length * nx - d * ex, l.length * ny - d * ey);
+            // Advance to r_{i+1}.
             for ((xj, yj), &aj) in jx[..p].iter_mut().zip(&mut jy[..p]).zip(&a[..p]) {
                 *xj += qx * aj;
                 *yj += qy * aj;
@@ -546,31 +570,9 @@ impl<T: Scalar> FlexibleChain<T> {
                 // The next frame turns with this link's tip slope.
                 a[p + k] += tip_slope[k];
             }
-            bx += -ad * ad * (l.length * ex + d * nx) - two * ad * dd * ex;
-            by += -ad * ad * (l.length * ey + d * ny) - two * ad * dd * ey;
+            (bx, by) = (tbx, tby);
             alpha += dot(tip_slope, dl);
             alpha_dot += dot(tip_slope, ddl);
-        }
-        // The payload: its mass at the tip, its inertia turning with the tip's frame (every
-        // coordinate moves it). `add_body` without the first-moment terms, which are zero for
-        // a point mass (written out rather than called with a zero vector: two products fewer
-        // per entry on the hot path).
-        let (mp, jp) = (self.payload_mass, self.payload_inertia);
-        if mp != zero || jp != zero {
-            for (j, ((&xj, &yj), &aj)) in jx.iter().zip(jy.iter()).zip(a.iter()).enumerate() {
-                let row = &mut b[j * n..=j * n + j];
-                let (mx, my, ja) = (mp * xj, mp * yj, jp * aj);
-                for (((r, &xk), &yk), &ak) in
-                    row.iter_mut().zip(jx.iter()).zip(jy.iter()).zip(a.iter())
-                {
-                    *r += mx * xk + my * yk + ja * ak;
-                }
-            }
-        }
-        if mp != zero {
-            for ((hj, &xj), &yj) in h.iter_mut().zip(jx.iter()).zip(jy.iter()) {
-                *hj += mp * (xj * bx + yj * (by + g));
-            }
         }
     }
 }
