@@ -142,5 +142,4 @@ fn check_page(name: &str, scenario: &str) {
     let moved = la.symmetric_difference(&lb).count();
     eprintln!("link pixels {} and {}, {moved} differ", la.len(), lb.len());
     assert!(moved > la.len().min(lb.len()), "{moved}");
-    let _ = std::fs::remove_dir_all(&root);
 }

@@ -378,7 +378,8 @@ pub(crate) fn check_paper_output(dir: &std::path::Path, out: &str, err: &str) {
         .expect("the benchmark move's row");
     let cells: Vec<&str> = line.split('|').map(str::trim).collect();
     let joint: Vec<f64> = cells[5].split(", ").map(|v| v.parse().unwrap()).collect();
-    let run_dir = crate::common::scratch("paper-two-link").join("run");
+    let scratch = crate::common::scratch("paper-two-link");
+    let run_dir = scratch.join("run");
     let (code, _, run_err) = crate::common::flexarm(&[
         "run",
         "scenarios/two_link.toml",

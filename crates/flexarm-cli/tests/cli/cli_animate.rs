@@ -76,5 +76,4 @@ fn embedded_data_round_trips_to_the_csv() {
         err.contains("scenario.toml") && err.contains("flexarm run"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&root);
 }

@@ -91,7 +91,6 @@ fn recovers_ei_payload_and_damping_from_a_noisy_record() {
     for f in ["identify.json", "fit_theta.svg", "fit_tip_deflection.svg"] {
         assert!(out.join(f).is_file(), "{f} written");
     }
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 /// θ alone (1 % noise on θ, no tip channel): the payload still sets the rigid inertia and is
@@ -123,7 +122,6 @@ fn a_record_of_theta_alone_identifies_what_theta_can() {
         }
     }
     assert!(v["residual_rms"]["tip_deflection"].is_null());
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -155,5 +153,4 @@ fn bad_records_and_keys_are_refused_with_the_file_line_and_column() {
     let (code, _, err) = flexarm(&["identify", "/nonexistent/r.csv", "--fit", "payload_mass"]);
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent/r.csv"), "{err}");
-    let _ = std::fs::remove_dir_all(&root);
 }

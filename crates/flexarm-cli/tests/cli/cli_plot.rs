@@ -45,5 +45,4 @@ fn plot_writes_the_figures_of_a_run() {
         err.contains("trajectory.csv") && err.contains("line 203"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&root);
 }

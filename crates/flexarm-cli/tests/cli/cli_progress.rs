@@ -23,5 +23,4 @@ fn no_progress_bar_when_not_a_terminal() {
     assert!(err.is_empty(), "stderr: {err:?}");
     assert!(!out.contains('\r') && !out.contains('█'), "{out:?}");
     assert_eq!(out.lines().count(), 1, "{out}");
-    let _ = std::fs::remove_dir_all(&root);
 }

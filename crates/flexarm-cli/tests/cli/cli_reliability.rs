@@ -50,15 +50,11 @@ fn flexarm_env(args: &[&str], env: &[(&str, &str)]) -> Output {
 }
 
 /// A scratch directory of its own for each test, removed on drop.
-struct Scratch(PathBuf);
+struct Scratch(crate::common::Scratch);
 
 impl Scratch {
     fn new(tag: &str) -> Self {
-        let d =
-            std::env::temp_dir().join(format!("flexarm-reliability-{}-{tag}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        Scratch(d)
+        Scratch(crate::common::scratch(&format!("reliability-{tag}")))
     }
     fn file(&self, name: &str, body: &str) -> PathBuf {
         let p = self.0.join(name);
@@ -75,12 +71,6 @@ impl Scratch {
             .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
             .collect();
         assert!(left.is_empty(), "left behind: {left:?}");
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 

@@ -51,7 +51,6 @@ fn json_has_every_metric_with_a_derivative_per_parameter() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]

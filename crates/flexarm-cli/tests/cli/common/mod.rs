@@ -21,13 +21,38 @@ pub fn flexarm(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// A fresh, empty scratch directory for one test (`name` and the process id in its name).
+/// A test's scratch directory, removed with everything in it when the value is dropped (at
+/// the end of the test, passed or failed); a [`Path`](std::path::Path) through `Deref`.
 #[allow(dead_code)] // not every test file uses it
-pub fn scratch(name: &str) -> std::path::PathBuf {
+pub struct Scratch(std::path::PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A fresh, empty scratch directory for one test (`name` and the process id in its name),
+/// removed when the returned value is dropped: bind it for the whole test.
+#[allow(dead_code)] // not every test file uses it
+pub fn scratch(name: &str) -> Scratch {
     let root = std::env::temp_dir().join(format!("flexarm-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root).expect("a scratch directory");
-    root
+    Scratch(root)
 }
 
 /// Runs `flexarm run SCENARIO --out OUT EXTRA…`: (exit code, stdout, stderr) as [`flexarm`].
