@@ -275,6 +275,37 @@ fn chain(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The same two runs at looser tolerances, for what the tolerance costs (the accuracy of
+    // each against a tight reference: `cargo run --release --example chain_tolerance`).
+    for (name, trajectory, rtol, atol) in [
+        (
+            "run_4s_joint_inversion_rtol1e-8_atol1e-8",
+            &motion,
+            1e-8,
+            1e-8,
+        ),
+        (
+            "run_4s_joint_inversion_8s_move_atol1e-10",
+            &slow,
+            1e-9,
+            1e-10,
+        ),
+    ] {
+        let loose = Settings {
+            solver: Solver::Dopri5 { rtol, atol },
+            ..settings
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut law =
+                    ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+                ChainSimulation::builder(&model, &mut law, trajectory)
+                    .settings(loose)
+                    .run()
+                    .unwrap()
+            })
+        });
+    }
     // PD + the rigid computed torque with the rate loop stable (T_s = 20 µs is 50 times the
     // samples of the 1 ms run; the 1 ms run diverges, see REPORT.md): for the law's cost.
     g.bench_function("run_4s_pd_feedforward_1ms_until_divergence", |b| {
