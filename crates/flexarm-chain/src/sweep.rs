@@ -508,11 +508,10 @@ impl<T: Scalar> FlexibleChain<T> {
             let mass = l.hub_mass + l.mass + mt;
             let w0 = dot(sigma0, dl);
             let w0d = dot(sigma0, ddl);
-            // ∫ρA (x n − w e) dx + m_t (qx, qy), the body's moment arm about r_i.
-            let (px, py) = (
-                l.first * nx - w0 * ex + mt * qx,
-                l.first * ny - w0 * ey + mt * qy,
-            );
+            // ∫ρA (x n − w e) dx, the link's moment arm about r_i, and with m_t (qx, qy) the
+            // body's.
+            let (lx, ly) = (l.first * nx - w0 * ex, l.first * ny - w0 * ey);
+            let (px, py) = (lx + mt * qx, ly + mt * qy);
             let (jxp, jyp, ap) = (&jx[..p], &jy[..p], &a[..p]);
             // v = J_rᵀ p, u = J_rᵀ n on the leading coordinates.
             for (((vj, uj), &xj), &yj) in v[..p].iter_mut().zip(&mut u[..p]).zip(jxp).zip(jyp) {
@@ -544,9 +543,7 @@ impl<T: Scalar> FlexibleChain<T> {
             let fy = (l.hub_mass + l.mass) * (by + g) + mt * (tby + g)
                 - ad * ad * (l.first * ey + w0 * ny)
                 - two * ad * w0d * ey;
-            let moment = (l.first * nx - w0 * ex) * bx
-                + (l.first * ny - w0 * ey) * (by + g)
-                + mt * (qx * tbx + qy * (tby + g));
+            let moment = lx * bx + ly * (by + g) + mt * (qx * tbx + qy * (tby + g));
             let normal = nx * bx + ny * (by + g);
             for (((hj, &xj), &yj), &aj) in h[..p].iter_mut().zip(jxp).zip(jyp).zip(ap) {
                 *hj += xj * fx + yj * fy + aj * moment;
