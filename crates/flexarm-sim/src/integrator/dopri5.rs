@@ -222,23 +222,22 @@ impl<T: Scalar> Dopri5<T> {
     /// in y1 and f there in k7.
     fn stages(&mut self, sys: &Held<'_, T>, x: &[T], t: f64, h: f64) {
         let hh: T = cast(h);
-        for s in 1..7 {
+        for (s, &c) in DP_C.iter().enumerate().skip(1) {
             let (done, rest) = self.k.split_at_mut(s);
             let row = &self.a[s - 1];
-            // y1 = x + h Σ_j a_sj k_j, stage by stage over whole vectors (contiguous loops the
-            // compiler vectorizes), each component summed in the order j = 1, 2, … as before.
-            for (y1, &k0) in self.y1.iter_mut().zip(&done[0]) {
-                *y1 = row[0] * k0;
+            // y1 = x + h Σ_j a_sj k_j in one pass over the components, the stage count a
+            // constant in each arm (so the sum unrolls and the pass vectorizes), each
+            // component summed in the order j = 1, 2, …
+            let y1 = &mut self.y1;
+            match s {
+                1 => stage_argument::<T, 1>(y1, x, done, row, hh),
+                2 => stage_argument::<T, 2>(y1, x, done, row, hh),
+                3 => stage_argument::<T, 3>(y1, x, done, row, hh),
+                4 => stage_argument::<T, 4>(y1, x, done, row, hh),
+                5 => stage_argument::<T, 5>(y1, x, done, row, hh),
+                _ => stage_argument::<T, 6>(y1, x, done, row, hh),
             }
-            for (&aj, kj) in row[1..s].iter().zip(&done[1..]) {
-                for (y1, &k) in self.y1.iter_mut().zip(kj) {
-                    *y1 += aj * k;
-                }
-            }
-            for (y1, &xi) in self.y1.iter_mut().zip(x) {
-                *y1 = xi + hh * *y1;
-            }
-            sys.rhs(t + h * DP_C[s], &self.y1, &mut rest[0]);
+            sys.rhs(t + h * c, &self.y1, &mut rest[0]);
             if s == 5 {
                 self.y_stiff.copy_from_slice(&self.y1);
             }
@@ -249,14 +248,15 @@ impl<T: Scalar> Dopri5<T> {
     /// values).
     fn error_norm(&mut self, x: &[T], h: f64) -> f64 {
         let n = x.len();
-        // Σ_j e_j k_j stage by stage over whole vectors, each component summed in the order
-        // j = 1, 2, … (as component by component).
-        let err = &mut self.err;
-        err.fill(0.0);
-        for (&ej, kj) in DP_E.iter().zip(&self.k) {
-            for (e, &k) in err.iter_mut().zip(kj) {
-                *e += ej * to_f64(k);
+        // Σ_j e_j k_j in one pass over the components, each summed from 0 in the order
+        // j = 1, 2, … (the zero weight e_2 included, as before).
+        let k: [&[T]; 7] = std::array::from_fn(|j| &self.k[j][..n]);
+        for (i, e) in self.err[..n].iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (&ej, kj) in DP_E.iter().zip(&k) {
+                s += ej * to_f64(kj[i]);
             }
+            *e = s;
         }
         let mut sum = 0.0;
         for (i, &e) in self.err.iter().enumerate() {
@@ -380,6 +380,27 @@ impl<T: Scalar> Dopri5<T> {
             }
             self.h = h_new;
         }
+    }
+}
+
+/// y1 = x + hh Σ_{j<S} row_j k_j, component by component, the sum in the order j = 1, 2, …
+#[inline(always)]
+fn stage_argument<T: Scalar, const S: usize>(
+    y1: &mut [T],
+    x: &[T],
+    k: &[Vec<T>],
+    row: &[T; 6],
+    hh: T,
+) {
+    let n = y1.len();
+    let x = &x[..n];
+    let k: [&[T]; S] = std::array::from_fn(|j| &k[j][..n]);
+    for (i, (y, &xi)) in y1.iter_mut().zip(x).enumerate() {
+        let mut s = row[0] * k[0][i];
+        for j in 1..S {
+            s += row[j] * k[j][i];
+        }
+        *y = xi + hh * s;
     }
 }
 
