@@ -24,16 +24,15 @@ pub(crate) struct LinkTerms<T> {
     /// next link's step of the sweep, `sweep.rs`).
     pub tip_mass: T,
     pub tip_inertia: T,
-    /// The coefficients of B's entries in the rows of the link's own modes, with the tip body
-    /// folded in (m_t, J_t = `tip_mass`, `tip_inertia`): against the translation of r_i along n,
-    /// σ₀ + m_t φ(l); against the frame's turn, σ₁ + m_t l φ(l) + J_t φ'(l), σ₁ = ∫ρA x φ dx =
-    /// ρA l² ∫ξφ dξ (the paper's σ_j); among the modes, ∫ρA φφᵀ dx + m_t φ(l)φ(l)ᵀ +
-    /// J_t φ'(l)φ'(l)ᵀ, row-major m × m.
-    pub row_translation: Vec<T>,
-    pub row_turn: Vec<T>,
-    pub row_modes: Vec<T>,
-    /// m_t φ(l).
-    pub tip_body_value: Vec<T>,
+    /// The per-mode constants the sweep reads, in one vector so that it slices them once per
+    /// link (`sweep.rs`, [`crate::sweep::ModeTerms`] names the parts): σ₀, the two row
+    /// coefficients, m_t φ(l), k, f, φ(l), φ'(l) (m entries each), then the mode block
+    /// (m × m). The row coefficients are those of B's entries in the rows of the link's own
+    /// modes with the tip body folded in (m_t, J_t = `tip_mass`, `tip_inertia`): against the
+    /// translation of r_i along n, σ₀ + m_t φ(l); against the frame's turn,
+    /// σ₁ + m_t l φ(l) + J_t φ'(l), σ₁ = ∫ρA x φ dx = ρA l² ∫ξφ dξ (the paper's σ_j); the mode
+    /// block ∫ρA φφᵀ dx + m_t φ(l)φ(l)ᵀ + J_t φ'(l)φ'(l)ᵀ, row-major.
+    pub sweep_terms: Vec<T>,
     /// φ_j(l).
     pub tip_value: Vec<T>,
     /// dφ_j/dx at l (physical slope: φ'_je/l).
@@ -207,10 +206,18 @@ impl<T: Scalar> FlexibleChain<T> {
                 sigma0: cv(&sigma0),
                 tip_mass: cast(mt),
                 tip_inertia: cast(jt),
-                row_translation: cv(&row_translation),
-                row_turn: cv(&row_turn),
-                row_modes: cv(&row_modes),
-                tip_body_value: cv(&tv.iter().map(|v| mt * v).collect::<Vec<_>>()),
+                sweep_terms: cv(&[
+                    &sigma0[..],
+                    &row_translation,
+                    &row_turn,
+                    &tv.iter().map(|v| mt * v).collect::<Vec<_>>(),
+                    &q.stiffness,
+                    &damping,
+                    tv,
+                    &slope,
+                    &row_modes,
+                ]
+                .concat()),
                 tip_value: cv(&q.tip_value),
                 tip_slope: cv(&slope),
                 stiffness: cv(&q.stiffness),

@@ -243,6 +243,42 @@ impl<T: Scalar, const N: usize> Fixed<T, N> {
     }
 }
 
+/// A link's per-mode constants as the sweep reads them (`LinkTerms::sweep_terms`, split): m
+/// entries each, `row_modes` m × m.
+pub(crate) struct ModeTerms<'a, T> {
+    sigma0: &'a [T],
+    row_translation: &'a [T],
+    row_turn: &'a [T],
+    tip_body: &'a [T],
+    stiffness: &'a [T],
+    damping: &'a [T],
+    tip_value: &'a [T],
+    tip_slope: &'a [T],
+    row_modes: &'a [T],
+}
+
+impl<'a, T> ModeTerms<'a, T> {
+    /// The parts of `packed` for m modes: one bounds check for the whole (`m` a constant in
+    /// the sweep's fixed-size instances, so the splits cost nothing).
+    #[inline(always)]
+    fn of(packed: &'a [T], m: usize) -> Self {
+        let packed = &packed[..8 * m + m * m];
+        let (v, row_modes) = packed.split_at(8 * m);
+        let part = |k: usize| &v[k * m..(k + 1) * m];
+        Self {
+            sigma0: part(0),
+            row_translation: part(1),
+            row_turn: part(2),
+            tip_body: part(3),
+            stiffness: part(4),
+            damping: part(5),
+            tip_value: part(6),
+            tip_slope: part(7),
+            row_modes,
+        }
+    }
+}
+
 /// Work done on a [`Buffers`] by [`FlexibleChain::with_buffers`]; `run` is inlined into each
 /// size's instance.
 pub(crate) trait Job<T: Scalar> {
@@ -468,11 +504,17 @@ impl<T: Scalar> FlexibleChain<T> {
             let m = sizes.modes(l.tip_value.len());
             let (base, offset) = (sizes.base(i, l.base), sizes.offset(i, l.offset));
             // The link's terms as slices of its m modes (constant lengths for `Uniform`).
-            let sigma0 = &l.sigma0[..m];
-            let (row_translation, row_turn) = (&l.row_translation[..m], &l.row_turn[..m]);
-            let (row_modes, tip_body) = (&l.row_modes[..m * m], &l.tip_body_value[..m]);
-            let (stiffness, damping) = (&l.stiffness[..m], &l.damping[..m]);
-            let (tip_value, tip_slope) = (&l.tip_value[..m], &l.tip_slope[..m]);
+            let ModeTerms {
+                sigma0,
+                row_translation,
+                row_turn,
+                tip_body,
+                stiffness,
+                damping,
+                tip_value,
+                tip_slope,
+                row_modes,
+            } = ModeTerms::of(&l.sweep_terms, m);
             let (dl, ddl) = (&q[offset..offset + m], &qd[offset..offset + m]);
             // θ_i is the last of the p coordinates link i's base moves with; its own modes
             // follow.
