@@ -175,7 +175,7 @@ impl<T: Scalar> FlexibleChain<T> {
             }
             let cv = |v: &[f64]| v.iter().map(|&x| cast::<T>(x)).collect::<Vec<T>>();
             // The payload rides on the last link's tip: its terms in that link's mode rows are
-            // constants (see `row_translation`).
+            // constants (see `LinkTerms::sweep_terms`).
             let (mt, jt) = if i + 1 == chain.len() {
                 (chain.payload().mass, chain.payload().inertia)
             } else {

@@ -427,21 +427,30 @@ impl<T: Scalar> FlexibleChain<T> {
     #[inline(always)]
     pub(crate) fn with_buffers<J: Job<T>>(&self, job: J) -> J::Out {
         const _: () = assert!(FIXED_MAX == 10, "the arms below cover N ≤ 10");
-        // Each arm: L links of M modes, N = L (M + 1).
+        // L links of M modes each on stack buffers of N = L (M + 1) coordinates.
+        macro_rules! fixed {
+            ($l:literal, $m:literal) => {
+                job.run(
+                    self,
+                    Fixed::<T, { $l * ($m + 1) }>::new().buffers(),
+                    Uniform::<$l, $m>,
+                )
+            };
+        }
         match (self.links.len(), self.uniform_modes) {
-            (1, Some(0)) => job.run(self, Fixed::<T, 1>::new().buffers(), Uniform::<1, 0>),
-            (1, Some(1)) => job.run(self, Fixed::<T, 2>::new().buffers(), Uniform::<1, 1>),
-            (1, Some(2)) => job.run(self, Fixed::<T, 3>::new().buffers(), Uniform::<1, 2>),
-            (1, Some(3)) => job.run(self, Fixed::<T, 4>::new().buffers(), Uniform::<1, 3>),
-            (1, Some(4)) => job.run(self, Fixed::<T, 5>::new().buffers(), Uniform::<1, 4>),
-            (2, Some(0)) => job.run(self, Fixed::<T, 2>::new().buffers(), Uniform::<2, 0>),
-            (2, Some(1)) => job.run(self, Fixed::<T, 4>::new().buffers(), Uniform::<2, 1>),
-            (2, Some(2)) => job.run(self, Fixed::<T, 6>::new().buffers(), Uniform::<2, 2>),
-            (2, Some(3)) => job.run(self, Fixed::<T, 8>::new().buffers(), Uniform::<2, 3>),
-            (2, Some(4)) => job.run(self, Fixed::<T, 10>::new().buffers(), Uniform::<2, 4>),
-            (3, Some(0)) => job.run(self, Fixed::<T, 3>::new().buffers(), Uniform::<3, 0>),
-            (3, Some(1)) => job.run(self, Fixed::<T, 6>::new().buffers(), Uniform::<3, 1>),
-            (3, Some(2)) => job.run(self, Fixed::<T, 9>::new().buffers(), Uniform::<3, 2>),
+            (1, Some(0)) => fixed!(1, 0),
+            (1, Some(1)) => fixed!(1, 1),
+            (1, Some(2)) => fixed!(1, 2),
+            (1, Some(3)) => fixed!(1, 3),
+            (1, Some(4)) => fixed!(1, 4),
+            (2, Some(0)) => fixed!(2, 0),
+            (2, Some(1)) => fixed!(2, 1),
+            (2, Some(2)) => fixed!(2, 2),
+            (2, Some(3)) => fixed!(2, 3),
+            (2, Some(4)) => fixed!(2, 4),
+            (3, Some(0)) => fixed!(3, 0),
+            (3, Some(1)) => fixed!(3, 1),
+            (3, Some(2)) => fixed!(3, 2),
             _ => self.with_scratch(|ws| job.run(self, ws.cleared(), Dynamic)),
         }
     }
@@ -563,7 +572,7 @@ impl<T: Scalar> FlexibleChain<T> {
             // m J_rᵀJ_r + (v aᵀ + a vᵀ) + c a aᵀ, the rotor turning with the frame.
             let c = l.hub_inertia + l.second + jt + mt * (qx * qx + qy * qy);
             add_body(b, n, (mass, c), (jxp, jyp, ap), &v[..p]);
-            // The link's own modes (`LinkTerms::row_translation`): the cross terms
+            // The link's own modes (`LinkTerms::sweep_terms`): the cross terms
             // J_rᵀ n σ₀ᵀ + a σ₁ᵀ and ∫ρA φφᵀ, with the tip body's (its Jacobian on mode k is
             // φ_k(l) n, turning by φ_k'(l); n·(qx, qy) = l), all constant coefficients.
             for kk in 0..m {
