@@ -52,7 +52,6 @@ fn deviation(
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = FlexibleChain::<f64>::new(&Chain::two_link_benchmark()?)?;
-    let dopri5 = |rtol, atol| Solver::Dopri5 { rtol, atol };
     for duration in [2.0, 8.0] {
         let motion = JointCycloidal::new(&[0.0; 2], &[FRAC_PI_2; 2], duration)?;
         let reference = run(
@@ -67,22 +66,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "{duration} s move, the first 4 s (reference: {} RHS evaluations)",
             reference.stats.rhs_evaluations
         );
-        for solver in [
-            dopri5(1e-9, 1e-12),
-            dopri5(1e-9, 1e-10),
-            dopri5(1e-8, 1e-8),
-            dopri5(1e-6, 1e-9),
-        ] {
-            let sim = run(&model, &motion, solver)?;
+        for (rtol, atol) in [(1e-9, 1e-12), (1e-9, 1e-10), (1e-8, 1e-8), (1e-6, 1e-9)] {
+            let sim = run(&model, &motion, Solver::Dopri5 { rtol, atol })?;
             let tip = deviation(&sim, &reference, |s, k| s.record.tip[k].to_vec());
             let joints = model.chain().len();
             let theta = deviation(&sim, &reference, |s, k| {
                 s.record.state(k)[..joints].to_vec()
             });
             let torque = deviation(&sim, &reference, |s, k| s.record.torque(k).to_vec());
-            let Solver::Dopri5 { rtol, atol } = solver else {
-                unreachable!()
-            };
             println!(
                 "  Dopri5 rtol {rtol:e} atol {atol:e}: {:>6} RHS evaluations, max |tip - ref| {tip:.1e} m, \
                  max |theta - ref| {:.1e} deg, max |tau - ref| {torque:.1e} N m",
