@@ -2,7 +2,6 @@
 //! plant modes, controller kind "none"), checked through the files it writes.
 
 use flexarm::dynamics::{Arm, FlexibleArm};
-use std::path::PathBuf;
 use std::process::Command;
 
 /// The workspace root: the binary runs there, so that the repository's relative paths
@@ -10,13 +9,11 @@ use std::process::Command;
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
 /// A run directory and scenario file of its own, removed on drop.
-struct Case(PathBuf);
+struct Case(crate::common::Scratch);
 
 impl Case {
     fn new(tag: &str, scenario: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("flexarm-compose-{}-{tag}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
+        let d = crate::common::scratch(&format!("compose-{tag}"));
         std::fs::write(d.join("s.toml"), scenario).unwrap();
         Case(d)
     }
@@ -44,12 +41,6 @@ impl Case {
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect();
         (header, rows)
-    }
-}
-
-impl Drop for Case {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 
