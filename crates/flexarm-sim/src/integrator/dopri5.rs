@@ -79,28 +79,36 @@ const NON_STIFF_RESET: u32 = 6;
 /// controller's memory and its workspace from one period to the next. The held torque u
 /// jumps at every sample, so the FSAL stage k1 = f(t_k, x_k) is recomputed at the start of
 /// every call (the last stage of the previous period used the old u); `hinit` runs only at
-/// the very first call. A step never crosses the end of the interval: the last one is cut to
-/// land on it. The next period starts with the proposal the controller made after the first
-/// accepted step of this one: every period begins just after a jump of the held input, where
-/// the local error may differ from the rest of the period, so the proposal made at the
-/// period's start is the one that fits the next start (a cut last step is short, and its own
-/// proposal would restart the next period too small; the proposal it was cut from, the rule
-/// of an earlier version, was made where the solution is smoothest). Generic over the
-/// scalar like the RK4 path (the stages in T, the error norm and the step-size logic on the
-/// f64 values), and allocation-free per period: the 7 stage vectors and the temporaries are
-/// allocated once. Measured on that run (with the earlier rule): 2.2 ms, but 44 039 RHS
-/// evaluations (6673 steps for 4000 periods, none rejected): the carried PI proposal settles
-/// where the error is about 0.45, just below T_s while a 1 ms step has an error near 0.5, so
-/// such periods take a ~0.97 ms step and a short remainder, where the per-period solver's
-/// fresh `hinit` (≥ T_s there) took a single 1 ms step (accepted, error < 1). The start rule's
-/// effect (RHS evaluations, earlier rule → this one): the paper's one-link runs 323 818 →
-/// 329 008 in all (+1.6 %; joint inversion 44 039 → 44 693); the two-link benchmark under
-/// joint inversion 94 877 → 88 427 for the 2 s move (2 445 → 34 rejected steps: the earlier
-/// rule's proposal failed at the start of nearly every period) and 65 405 → 51 137 for the
-/// first 4 s of the 8 s move. Two deviations from ode_solvers are
-/// deliberate: the controller's memory (fac_old, the rejection flag) is carried over instead
-/// of reset at every period, and every rejected step is counted (ode_solvers does not count
-/// those before the first accepted step of a call).
+/// the very first call. Generic over the scalar like the RK4 path (the stages in T, the error
+/// norm and the step-size logic on the f64 values), and allocation-free per period: the 7
+/// stage vectors and the temporaries are allocated once.
+///
+/// How the steps meet the interval's end, where ode_solvers' code (which has a single end)
+/// has no rule to copy. A step never crosses the end: the n = ⌈rest / (1.01·proposal)⌉ steps
+/// that cover the rest of the interval are taken equal ([`landing_step`]), and an accepted
+/// step so shortened is judged by the controller as the step it proposed ([`Dopri5::control`]).
+/// The next period starts with the proposal the controller made after the first accepted step
+/// of this one: every period begins just after a jump of the held input, where the local error
+/// is larger than in the rest of the period (for a mode much faster than the input changes,
+/// its acceleration about its quasi-static deflection is the held input's ripple, largest at
+/// the ends of the period), so the proposal made at the period's start is the one that fits
+/// the next start.
+///
+/// What the rules did (RHS evaluations at rtol 1e-9, atol 1e-12). An earlier version cut the
+/// last step of each period to land on its end and started the next period with the proposal
+/// that step was cut from: on the paper's 4 s joint-inversion run 44 039 evaluations (6673
+/// steps for 4000 periods, none rejected; the carried proposal settled just below T_s, so
+/// each period took a ~0.97 ms step and a short remainder). The start rule: the paper's
+/// one-link runs 323 818 → 329 008 in all (joint inversion 44 039 → 44 693), the two-link
+/// benchmark under joint inversion 94 877 → 88 427 for the 2 s move (2 445 → 34 rejected
+/// steps: the earlier proposal failed at the start of nearly every period) and 65 405 →
+/// 51 137 for the first 4 s of the 8 s move. Equal steps with the shortened ones judged as
+/// the proposal (before, the last step of a period was cut short and its small error entered
+/// the controller's memory): joint inversion 44 693 → 39 107, PD 40 871 → 35 903, the
+/// two-link 2 s move 88 427 → 82 091, the 8 s move's first 4 s 51 137 → 50 393. Two more
+/// deviations from ode_solvers are deliberate: the controller's memory (fac_old, the
+/// rejection flag) is carried over instead of reset at every period, and every rejected step
+/// is counted (ode_solvers does not count those before the first accepted step of a call).
 ///
 /// ```
 /// use flexarm_sim::Dopri5;
@@ -272,8 +280,31 @@ impl<T: Scalar> Dopri5<T> {
     }
 
     /// ode_solvers' `Controller::accept`: whether the step of size h with error `err` is
-    /// accepted, and the next step size.
-    fn control(&mut self, err: f64, h: f64, h_max: f64) -> (bool, f64) {
+    /// accepted, and the next step size; h was shortened from the controller's `proposal` to
+    /// land on the interval's end ([`landing_step`]) when h < proposal.
+    ///
+    /// One deviation: an accepted step shortened to no less than half the proposal is judged
+    /// as the proposal, with the error min(1, err·(proposal/h)⁵) the proposal would have had
+    /// by the h⁵ law the controller's own proposals assume (the error estimate of a 5(4) pair
+    /// is O(h⁵)), capped at 1 because the step was accepted: an extrapolation alone does not
+    /// shrink the next proposal below what an error of 1 at the proposal asks for (uncapped,
+    /// the two-link benchmark's 2 s move took 85 823 evaluations instead of 82 091). An
+    /// accepted step shorter than half the proposal (a short piece between breakpoints)
+    /// leaves the proposal and the controller's memory as they were. Without this the
+    /// shortened steps' small errors enter the PI controller's memory (fac_old, whose power
+    /// −β damps the next step's growth) and the next steps come out shorter than the error
+    /// allows; keeping the memory of full steps only did less (42 893 evaluations on the
+    /// paper's joint-inversion run against 39 107 this way, 44 693 before either).
+    fn control(&mut self, err: f64, (h, proposal): (f64, f64), h_max: f64) -> (bool, f64) {
+        let (err, h) = if err <= 1.0 && h < proposal {
+            if 2.0 * h < proposal {
+                self.reject = false;
+                return (true, proposal);
+            }
+            ((err * (proposal / h).powi(5)).min(1.0), proposal)
+        } else {
+            (err, h)
+        };
         let fac11 = err.powf(PI_ALPHA);
         // fac_old^(−β) is computed when fac_old changes (one `powf` per step fewer).
         let mut fac = fac11 * self.fac_old_pow;
@@ -323,7 +354,7 @@ impl<T: Scalar> Dopri5<T> {
         stats: &mut Stats,
     ) -> Result<(), String> {
         // ode_solvers' h_max is the length of its interval, here the period (the steps are
-        // cut at the end of a shorter interval anyway).
+        // shortened to the end of a shorter interval anyway).
         let h_max = sys.period();
         let mut t = a;
         let (mut attempts, mut accepted, mut stiff, mut non_stiff) = (0u32, 0u32, 0u32, 0u32);
@@ -340,16 +371,11 @@ impl<T: Scalar> Dopri5<T> {
                 return Err(format!("Stopped at x = {t}. Step size underflow."));
             }
             let proposal = self.h;
-            // ode_solvers' rule: a step that would end within 1 % of b is stretched to b.
-            let (h, last) = if t + 1.01 * proposal - b > 0.0 {
-                (b - t, true)
-            } else {
-                (proposal, false)
-            };
+            let (h, last) = landing_step(b - t, proposal);
             attempts += 1;
             self.stages(sys, x, t, h);
             let err = self.error_norm(x, h);
-            let (ok, h_new) = self.control(err, h, h_max);
+            let (ok, h_new) = self.control(err, (h, proposal), h_max);
             if ok {
                 accepted += 1;
                 stats.solver_steps += 1;
@@ -373,9 +399,8 @@ impl<T: Scalar> Dopri5<T> {
                 let start = *start_proposal.get_or_insert(h_new);
                 if last {
                     // The next interval starts where this one did, just after a jump of the
-                    // held input: with the proposal made at this interval's start (neither
-                    // the cut last step's own, which is short, nor the one it was cut from,
-                    // made where the solution is smoothest).
+                    // held input: with the proposal made at this interval's start, not with
+                    // the last step's, made where the error is smaller (see the type's docs).
                     self.h = start.min(h_max);
                     return Ok(());
                 }
@@ -384,6 +409,20 @@ impl<T: Scalar> Dopri5<T> {
             }
             self.h = h_new;
         }
+    }
+}
+
+/// The next step from t towards the interval's end, `rest` = b − t ahead, the controller
+/// proposing `proposal`: (h, whether it lands on b). ode_solvers' rule, a step that would end
+/// within 1 % of b is stretched to b; otherwise the n = ⌈rest / (1.01·proposal)⌉ steps that
+/// cover the rest are taken equal, h = rest / n, instead of n − 1 proposals and a short
+/// remainder (which costs the same number of steps, and whose small error misled the
+/// controller: see [`Dopri5::control`]).
+fn landing_step(rest: f64, proposal: f64) -> (f64, bool) {
+    if 1.01 * proposal - rest > 0.0 {
+        (rest, true)
+    } else {
+        (rest / (rest / (1.01 * proposal)).ceil(), false)
     }
 }
 
