@@ -590,25 +590,32 @@ impl<T: Scalar> Job<T> for JointInversion<'_, T> {
     #[inline(always)]
     fn run<S: Layout>(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>, sizes: S) -> bool {
         let Self { q, qdot, a, tau } = self;
-        let nj = model.links.len();
-        let (n, flex) = (model.dof, model.dof - nj);
         model.sweep_into(&mut w, q, qdot, sizes);
         let Buffers {
             b, h, c, r, inv, ..
         } = w;
+        // The sizes as the layout states them (constants for `Uniform`, so that the loops
+        // below unroll and their indices fold).
+        let n = h.len();
+        let links = &model.links[..sizes.links(model.links.len())];
+        let nj = links.len();
+        let flex = n - nj;
         // In chain order (`sweep.rs`) the joints sit at their links' `base`, the deflections,
-        // in the model's order, at increasing indices: the δ rows' entries of B's lower
+        // in the model's order, at increasing positions: the δ rows' entries of B's lower
         // triangle are read directly, a θ column through the symmetry.
-        let (ci, b) = (&model.chain_index[nj..], &*b);
+        let b = &*b;
         let sym = |i: usize, k: usize| lower_at(b, n, i, k);
+        let pos = |j: usize| sizes.position(j, &model.chain_index);
+        let joint = |i: usize| sizes.base(i, links[i].base);
         // B_δδ into c (rows of its lower triangle), −(B_δθ a + h_δ) into r.
-        for (i, &fi) in ci.iter().enumerate() {
-            for (ck, &fk) in c[i * flex..=i * flex + i].iter_mut().zip(ci) {
-                *ck = b[fi * n + fk];
+        for i in 0..flex {
+            let fi = pos(nj + i);
+            for (k, ck) in c[i * flex..=i * flex + i].iter_mut().enumerate() {
+                *ck = b[fi * n + pos(nj + k)];
             }
             let mut v = h[fi];
-            for (l, &ak) in model.links.iter().zip(a) {
-                v += sym(fi, l.base) * ak;
+            for (l, &ak) in a[..nj].iter().enumerate() {
+                v += sym(fi, joint(l)) * ak;
             }
             r[i] = -v;
         }
@@ -618,14 +625,14 @@ impl<T: Scalar> Job<T> for JointInversion<'_, T> {
             }
             ldl_solve(&c[..flex * flex], flex, &inv[..flex], &mut r[..flex]);
         }
-        for (t, li) in tau.iter_mut().zip(&model.links) {
-            let ti = li.base;
+        for (i, t) in tau[..nj].iter_mut().enumerate() {
+            let ti = joint(i);
             let mut v = h[ti];
-            for (l, &ak) in model.links.iter().zip(a) {
-                v += sym(ti, l.base) * ak;
+            for (l, &ak) in a[..nj].iter().enumerate() {
+                v += sym(ti, joint(l)) * ak;
             }
-            for (&fk, &dk) in ci.iter().zip(&r[..flex]) {
-                v += sym(ti, fk) * dk;
+            for (k, &dk) in r[..flex].iter().enumerate() {
+                v += sym(ti, pos(nj + k)) * dk;
             }
             *t = v;
         }

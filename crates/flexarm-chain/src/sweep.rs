@@ -141,6 +141,9 @@ pub(crate) trait Layout: Copy {
     fn base(self, i: usize, base: usize) -> usize;
     /// Link i's first mode's index in the model's order, given the model's.
     fn offset(self, i: usize, offset: usize) -> usize;
+    /// The position in chain order of the model's coordinate j, given the model's table
+    /// (`FlexibleChain::chain_index`, read only by [`Dynamic`]).
+    fn position(self, j: usize, table: &[usize]) -> usize;
 }
 
 /// The sizes as the model holds them.
@@ -163,6 +166,10 @@ impl Layout for Dynamic {
     #[inline(always)]
     fn offset(self, _i: usize, offset: usize) -> usize {
         offset
+    }
+    #[inline(always)]
+    fn position(self, j: usize, table: &[usize]) -> usize {
+        table[j]
     }
 }
 
@@ -191,6 +198,18 @@ impl<const L: usize, const M: usize> Layout for Uniform<L, M> {
     fn offset(self, i: usize, offset: usize) -> usize {
         debug_assert_eq!(offset, L + i * M);
         L + i * M
+    }
+    /// θ_j at j (M + 1); link i's mode k (model index L + i M + k) at i (M + 1) + 1 + k.
+    #[inline(always)]
+    fn position(self, j: usize, table: &[usize]) -> usize {
+        let p = if j < L {
+            j * (M + 1)
+        } else {
+            let d = j - L;
+            (d / M) * (M + 1) + 1 + d % M
+        };
+        debug_assert_eq!(p, table[j]);
+        p
     }
 }
 
