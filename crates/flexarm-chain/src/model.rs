@@ -1,7 +1,8 @@
 //! The assumed-mode model of a planar flexible chain: B(q) q̈ + c(q, q̇) + Kδ + Fδ̇ + ∇U(q) = Sτ.
 
 use crate::sweep::{
-    Accelerations, Buffers, Job, Layout, Scratch, Workspace, dot, ldl_in_place, ldl_solve, lower_at,
+    Accelerations, Buffers, Dynamic, Job, Layout, Scratch, Workspace, dot, ldl_in_place, ldl_solve,
+    lower_at,
 };
 use crate::{Chain, ChainError};
 use flexarm_modes::{Scalar, cast};
@@ -351,7 +352,7 @@ impl<T: Scalar> FlexibleChain<T> {
         out: &mut [T],
     ) -> bool {
         self.sweep(ws, q, qdot);
-        self.solve_in_chain_order(ws.buffers(), tau, out)
+        self.solve_in_chain_order(ws.buffers(), tau, out, Dynamic)
     }
 
     /// Runs `f` with the model's own workspace (a fresh one when another thread holds it).

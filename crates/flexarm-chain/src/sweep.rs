@@ -319,7 +319,7 @@ impl<T: Scalar> Job<T> for Accelerations<'_, T> {
     #[inline(always)]
     fn run<S: Layout>(self, model: &FlexibleChain<T>, mut w: Buffers<'_, T>, sizes: S) -> bool {
         model.sweep_into(&mut w, self.q, self.qd, sizes);
-        model.solve_in_chain_order(w, self.tau, self.out)
+        model.solve_in_chain_order(w, self.tau, self.out, sizes)
     }
 }
 
@@ -478,21 +478,28 @@ impl<T: Scalar> FlexibleChain<T> {
     /// solved there by LDLᵀ and written into `out` in the model's order; false if B is not
     /// positive definite. `b` is overwritten by its factor, `r` by the solution.
     #[inline(always)]
-    pub(crate) fn solve_in_chain_order(&self, w: Buffers<'_, T>, tau: &[T], out: &mut [T]) -> bool {
+    pub(crate) fn solve_in_chain_order<S: Layout>(
+        &self,
+        w: Buffers<'_, T>,
+        tau: &[T],
+        out: &mut [T],
+        sizes: S,
+    ) -> bool {
         let Buffers { b, h, inv, r, .. } = w;
         for (ri, &hi) in r.iter_mut().zip(h.iter()) {
             *ri = -hi;
         }
-        for (l, &t) in self.links.iter().zip(tau) {
-            r[l.base] += t;
+        let links = &self.links[..sizes.links(self.links.len())];
+        for ((i, l), &t) in links.iter().enumerate().zip(tau) {
+            r[sizes.base(i, l.base)] += t;
         }
         let n = r.len();
         if !ldl_in_place(b, n, inv) {
             return false;
         }
         ldl_solve(b, n, inv, r);
-        for (o, &c) in out.iter_mut().zip(&self.chain_index) {
-            *o = r[c];
+        for (j, o) in out[..n].iter_mut().enumerate() {
+            *o = r[sizes.position(j, &self.chain_index)];
         }
         true
     }
