@@ -1,7 +1,7 @@
 //! The chain linearized about a state: state-space matrices and natural frequencies.
 
 use crate::{Chain, ChainError, FlexibleChain};
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use num_dual::Dual64;
 
 /// ẋ ≈ A (x − x₀) + B_u (τ − τ₀) + f(x₀, τ₀): the Jacobians of [`FlexibleChain::rhs`] at
@@ -72,7 +72,11 @@ pub fn linearize(chain: &Chain, x0: &[f64], tau0: &[f64]) -> Result<Linearizatio
 }
 
 /// Natural frequencies (Hz) of the chain at rest in the configuration with joint angles θ and
-/// no deflection, without gravity: the undamped elastic chain's own vibration.
+/// no deflection, without gravity: the undamped elastic chain's own vibration. Those of the
+/// chain's m_i assumed modes per link (Rayleigh–Ritz): upper bounds on the beams' that
+/// converge from above as the modes grow, the lowest fastest and the highest one or two of
+/// each list the least (on the two-link benchmark at two modes per link the highest free one is
+/// 29.3 Hz against 22.1 Hz converged).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frequencies {
     /// Joints locked (θ fixed): the roots of det(K − ω² B_δδ(q₀)) = 0, Σm_i of them,
@@ -83,18 +87,70 @@ pub struct Frequencies {
     pub free_hz: Vec<f64>,
 }
 
-/// The eigenvalues λ of K v = λ B v (B symmetric positive definite) by the Cholesky reduction
-/// L⁻¹ K L⁻ᵀ, increasing.
-fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+/// The eigenvalues λ of K v = λ M v, K = diag(`k`) positive and M symmetric positive
+/// definite, increasing, the lowest and the highest to about machine precision relative to
+/// themselves.
+///
+/// Either symmetric reduction alone loses the far end of a wide spectrum: through M's Cholesky
+/// factor (C = L⁻¹ K L⁻ᵀ, λ = eig C) the symmetric eigensolver's error is about ε·λ_max in
+/// every λ, a relative ε·λ_max/λ_min in the lowest; through K (C = K^(−1/2) M K^(−1/2),
+/// μ = 1/λ) it is ε·λ/λ_min, worst in the highest. So both are solved, and each λ (the same
+/// index in both increasing lists) is taken from the reduction whose relative error bound is
+/// the smaller there, the one through K below √(λ_min λ_max), the one through M above (Golub
+/// & Van Loan, *Matrix Computations*, §8.7, on the symmetric-definite problem and its
+/// conditioning). A chain of sixteen links or a heavy payload spreads λ over ten decades and
+/// more; with the M reduction alone its lowest frequencies were off by up to 1e-5. In the
+/// middle of such a spectrum with M far from well conditioned (a payload a million times the
+/// links' mass) neither bound is small, and the roots there are as good as M's own rounding
+/// allows (in that case up to 5e-10 relative locked and 4e-7 free, measured against 60-digit
+/// arithmetic on the same B and K).
+fn pencil_eigenvalues(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    let low = k_reduced(k, m)?;
+    if low.is_empty() {
+        return Ok(low);
+    }
+    let high = cholesky_reduced(&DMatrix::from_diagonal(&DVector::from_column_slice(k)), m)?;
+    Ok(either_end(low, &high))
+}
+
+/// The eigenvalues λ of K v = λ M v (K = diag(`k`) positive, M symmetric positive definite)
+/// through K: λ = 1/μ, μ the eigenvalues of K^(−1/2) M K^(−1/2), increasing.
+fn k_reduced(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    let n = k.len();
     // A chain without modes has no flexible problem (nalgebra refuses an empty matrix).
-    if k.nrows() == 0 {
+    if n == 0 {
         return Ok(Vec::new());
     }
-    // A non-finite entry would keep the symmetric QR iteration from converging.
-    if k.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+    // A non-finite entry would keep the symmetric QR iteration from converging; a modal
+    // stiffness is positive for every beam basis.
+    if m.iter().any(|v| !v.is_finite()) || k.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         return Err(ChainError::NotPositiveDefinite);
     }
-    let l = b
+    let s: Vec<f64> = k.iter().map(|v| 1.0 / v.sqrt()).collect();
+    let c = DMatrix::from_fn(n, n, |i, j| s[i] * m[(i, j)] * s[j]);
+    let mut lambda: Vec<f64> = symmetric_eigenvalues(c)
+        .into_iter()
+        .map(|mu| 1.0 / mu)
+        .collect();
+    lambda.sort_by(f64::total_cmp);
+    if lambda.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(ChainError::NotPositiveDefinite);
+    }
+    Ok(lambda)
+}
+
+/// The eigenvalues of a symmetric matrix (symmetrized against rounding), increasing.
+fn symmetric_eigenvalues(c: DMatrix<f64>) -> Vec<f64> {
+    let c = (&c + c.transpose()) * 0.5;
+    let mut ev: Vec<f64> = SymmetricEigen::new(c).eigenvalues.iter().copied().collect();
+    ev.sort_by(f64::total_cmp);
+    ev
+}
+
+/// The eigenvalues λ of K v = λ M v (M symmetric positive definite) through M's Cholesky
+/// factor, L⁻¹ K L⁻ᵀ with M = L Lᵀ, increasing.
+fn cholesky_reduced(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
+    let l = m
         .clone()
         .cholesky()
         .ok_or(ChainError::NotPositiveDefinite)?
@@ -105,10 +161,19 @@ fn generalized_eigenvalues(k: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Vec<f64
     let c = l
         .solve_lower_triangular(&li_k.transpose())
         .ok_or(ChainError::NotPositiveDefinite)?;
-    let c = (&c + c.transpose()) * 0.5;
-    let mut ev: Vec<f64> = SymmetricEigen::new(c).eigenvalues.iter().copied().collect();
-    ev.sort_by(f64::total_cmp);
-    Ok(ev)
+    Ok(symmetric_eigenvalues(c))
+}
+
+/// The same roots from the reduction through K (`low`, accurate at the low end) and through M
+/// (the last `low.len()` of `high`, accurate at the high end): each from the one whose
+/// relative error bound is the smaller, `low` up to √(λ_min λ_max).
+fn either_end(low: Vec<f64>, high: &[f64]) -> Vec<f64> {
+    let high = &high[high.len() - low.len()..];
+    let middle = (low[0] * high[high.len() - 1]).sqrt();
+    low.into_iter()
+        .zip(high)
+        .map(|(lk, &lm)| if lk <= middle { lk } else { lm })
+        .collect()
 }
 
 /// The gravity-free model of `chain` and its B(q₀) at the joint angles `theta` (n entries) with
@@ -151,22 +216,45 @@ fn hz(lambda: f64) -> f64 {
 /// ```
 pub fn natural_frequencies(chain: &Chain, theta: &[f64]) -> Result<Frequencies, ChainError> {
     let (model, b) = at_rest(chain, theta)?;
-    let (n, dof) = (model.links(), model.dof());
-    let mut k = DMatrix::zeros(dof, dof);
-    for (i, l) in model.links.iter().enumerate() {
-        for (j, &kj) in model.stiffness(i).iter().enumerate() {
-            k[(l.offset + j, l.offset + j)] = kj;
-        }
+    // A non-finite entry would keep the symmetric QR iteration from converging.
+    if b.iter().any(|v| !v.is_finite()) {
+        return Err(ChainError::NotPositiveDefinite);
     }
+    let (n, dof) = (model.links(), model.dof());
     let flex = dof - n;
-    let locked = generalized_eigenvalues(
-        &k.view((n, n), (flex, flex)).into_owned(),
-        &b.view((n, n), (flex, flex)).into_owned(),
-    )?;
-    let free = generalized_eigenvalues(&k, &b)?;
+    let k: Vec<f64> = (0..n)
+        .flat_map(|i| model.stiffness(i).iter().copied())
+        .collect();
+    let (b_tt, b_dt, b_dd) = (
+        b.view((0, 0), (n, n)),
+        b.view((n, 0), (flex, n)),
+        b.view((n, n), (flex, flex)).into_owned(),
+    );
+    let locked = pencil_eigenvalues(&k, &b_dd)?;
+    // Torque-free joints: det(diag(0, K) − ω² B) = 0 without its n rigid-body zeros. The joint
+    // rows carry no stiffness (B_θθ θ̈ + B_θδ δ̈ = 0), so its non-zero roots are exactly those of
+    // K − ω² M with the joints condensed out, M = B_δδ − B_δθ B_θθ⁻¹ B_θδ, which the reduction
+    // through K solves accurately at the low end; the high end comes from the whole pencil
+    // through B's Cholesky factor (the condensation's own rounding, where M is much lighter
+    // than B_δδ, would otherwise enter it).
+    let free = if flex == 0 {
+        Vec::new()
+    } else {
+        let chol = b_tt
+            .into_owned()
+            .cholesky()
+            .ok_or(ChainError::NotPositiveDefinite)?;
+        let reduced = &b_dd - b_dt * chol.solve(&b_dt.transpose());
+        let low = k_reduced(&k, &reduced)?;
+        let mut k_full = DMatrix::zeros(dof, dof);
+        for (i, &kj) in k.iter().enumerate() {
+            k_full[(n + i, n + i)] = kj;
+        }
+        either_end(low, &cholesky_reduced(&k_full, &b)?)
+    };
     Ok(Frequencies {
         locked_hz: locked.into_iter().map(hz).collect(),
-        free_hz: free.into_iter().skip(n).map(hz).collect(),
+        free_hz: free.into_iter().map(hz).collect(),
     })
 }
 

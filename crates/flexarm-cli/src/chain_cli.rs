@@ -39,14 +39,15 @@ pub(crate) fn run_chain_modes(
     for i in 0..chain.len() {
         let q = chain.link_modes(i).map_err(|e| in_file(&label, e))?;
         let (tip_mass, tip_inertia) = chain.tip_load(i);
-        links.push((q, tip_mass, tip_inertia));
+        links.push((q, tip_mass, tip_inertia, chain.links()[i].basis()));
     }
     let f = natural_frequencies(&chain, theta).map_err(|e| in_file(&label, e))?;
     if json {
         let links: Vec<_> = links
             .iter()
-            .map(|(q, m, j)| {
+            .map(|(q, m, j, basis)| {
                 json!({
+                    "mode_basis": basis.to_string(),
                     "beta": q.beta,
                     "frequencies_hz": q.frequency_hz,
                     "stiffness": q.stiffness,
@@ -72,7 +73,7 @@ pub(crate) fn run_chain_modes(
         chain.len(),
         chain.dof()
     );
-    for (i, ((q, m, j), l)) in links.iter().zip(chain.links()).enumerate() {
+    for (i, ((q, m, j, _), l)) in links.iter().zip(chain.links()).enumerate() {
         say!(
             "link {} (l = {}, rhoA = {}, EI = {}): {} basis carrying M = {m:.6}, J = {j:.6} at its tip",
             i + 1,

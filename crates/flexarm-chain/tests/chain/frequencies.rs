@@ -228,3 +228,94 @@ fn each_links_modes_carry_everything_beyond_it() {
         assert!((a / b - 1.0).abs() < 1e-12, "{a} vs {b}");
     }
 }
+
+/// λ = ω² of the pencil K v = λ M v nearest to `sigma` by a second method: inverse iteration
+/// on the unreduced pencil, (K − σM) v ← M v, then the Rayleigh quotient vᵀKv / vᵀMv, whose
+/// error is quadratic in the vector's (so about ε relative to λ itself, at either end of the
+/// spectrum, unlike a reduction to a standard symmetric problem).
+fn rayleigh_refined(k: &DMatrix<f64>, m: &DMatrix<f64>, sigma: f64) -> f64 {
+    let lu = (k - m * sigma).lu();
+    let mut v = nalgebra::DVector::from_fn(k.nrows(), |i, _| 1.0 + 0.1 * (i as f64).sin());
+    for _ in 0..4 {
+        v = lu
+            .solve(&(m * &v))
+            .expect("K − σM is invertible near a simple root");
+        v /= v.norm();
+    }
+    (v.transpose() * k * &v)[(0, 0)] / (v.transpose() * m * &v)[(0, 0)]
+}
+
+/// The frequencies stay exact across a spectrum spread over many decades: a three-link chain
+/// carrying a 1000-tonne payload (its lowest locked and free modes some 10⁵ times slower than
+/// its highest), every frequency against the Rayleigh quotient of inverse iteration on the
+/// unreduced pencils (locked: K and B_δδ; free: diag(0, K) and the whole B). Solving through
+/// B's Cholesky factor alone, as an earlier version did, put the lowest ones off by 3e-8
+/// relative here at two modes per link (1e-5 at more modes).
+#[test]
+fn frequencies_are_the_pencils_roots_across_a_wide_spectrum() {
+    let chain = Chain::builder()
+        .link(
+            Link::new(0.6, 0.3, 2.0)
+                .with_modes(3)
+                .with_hub_inertia(0.05),
+        )
+        .link(
+            Link::new(0.4, 0.2, 0.8)
+                .with_modes(2)
+                .with_hub_inertia(0.02)
+                .with_hub_mass(0.5),
+        )
+        .link(
+            Link::new(0.3, 0.15, 0.5)
+                .with_modes(4)
+                .with_hub_inertia(0.01)
+                .with_hub_mass(0.3),
+        )
+        .payload(flexarm_chain::Payload {
+            mass: 1.0e6,
+            inertia: 1.0e3,
+        })
+        .build()
+        .expect("valid chain");
+    let theta = [0.0, 0.5, 0.5];
+    let f = natural_frequencies(&chain, &theta).expect("frequencies");
+    let model = flexarm_chain::FlexibleChain::<f64>::new(&chain).expect("model");
+    let (n, dof) = (chain.len(), chain.dof());
+    let mut q = vec![0.0; dof];
+    q[..n].copy_from_slice(&theta);
+    let b = model.inertia(&q).expect("B");
+    let mut k = DMatrix::zeros(dof, dof);
+    let mut at = n;
+    for i in 0..n {
+        for &kj in model.stiffness(i) {
+            k[(at, at)] = kj;
+            at += 1;
+        }
+    }
+    let flex = dof - n;
+    let (k_dd, b_dd) = (
+        k.view((n, n), (flex, flex)).into_owned(),
+        b.view((n, n), (flex, flex)).into_owned(),
+    );
+    let omega2 = |hz: f64| (2.0 * std::f64::consts::PI * hz).powi(2);
+    let spread = omega2(f.locked_hz[flex - 1]) / omega2(f.locked_hz[0]);
+    assert!(spread > 1e9, "the spectrum is not wide: {spread:e}");
+    // The three payload-dominated locked modes (below 0.02 Hz, the rest above 4 Hz) to about ε
+    // (the quotient's own accuracy); every root to 1e-5 (in the middle of this spectrum the
+    // quotient of a vector with payload-sized components is itself good to 1e-9–1e-6 only).
+    for (what, list, kk, mm, exact) in [
+        ("locked", &f.locked_hz, &k_dd, &b_dd, 3),
+        ("free", &f.free_hz, &k, &b, 0),
+    ] {
+        assert_eq!(list.len(), flex, "{what}");
+        for (i, &hz) in list.iter().enumerate() {
+            let lambda = omega2(hz);
+            let err = (lambda / rayleigh_refined(kk, mm, lambda) - 1.0).abs();
+            let tolerance = if i < exact { 1e-13 } else { 1e-5 };
+            assert!(
+                err < tolerance,
+                "{what} {i}: {hz} Hz, relative error {err:e} in ω²"
+            );
+        }
+    }
+}

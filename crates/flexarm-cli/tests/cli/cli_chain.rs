@@ -24,6 +24,9 @@ fn the_two_link_benchmarks_links_carry_everything_beyond_them() {
     let v = json(&["modes", "--arm", "scenarios/two_link.toml", "--json"]);
     let links = v["links"].as_array().unwrap();
     assert_eq!(links.len(), 2);
+    for link in links {
+        assert_eq!(link["mode_basis"], "clamped-mass");
+    }
     // Link 1 carries the elbow hub (1 kg, 0.1 kg m²), link 2 (0.1 kg; 0.2·0.5³/3 about the
     // elbow) and the payload (0.1 kg at 0.5 m; 0.0005 kg m²).
     let m1 = links[0]["tip_mass"].as_f64().unwrap();
