@@ -85,8 +85,8 @@ const NON_STIFF_RESET: u32 = 6;
 ///
 /// How the steps meet the interval's end, where ode_solvers' code (which has a single end)
 /// has no rule to copy. A step never crosses the end: the n = ⌈rest / (1.01·proposal)⌉ steps
-/// that cover the rest of the interval are taken equal ([`landing_step`]), and an accepted
-/// step so shortened is judged by the controller as the step it proposed ([`Dopri5::control`]).
+/// that cover the rest of the interval are taken equal (`landing_step`), and an accepted
+/// step so shortened is judged by the controller as the step it proposed (`Dopri5::control`).
 /// The next period starts with the proposal the controller made after the first accepted step
 /// of this one: every period begins just after a jump of the held input, where the local error
 /// is larger than in the rest of the period (for a mode much faster than the input changes,
