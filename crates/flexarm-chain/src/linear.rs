@@ -114,7 +114,10 @@ fn pencil_eigenvalues(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainErro
 }
 
 /// The eigenvalues λ of K v = λ M v (K = diag(`k`) positive, M symmetric positive definite)
-/// through K: λ = 1/μ, μ the eigenvalues of K^(−1/2) M K^(−1/2), increasing.
+/// through K: λ = 1/μ, μ the eigenvalues of K^(−1/2) M K^(−1/2) by decreasing μ, so
+/// increasing λ. Only the low end is accurate: the smallest μ (the highest λ) carry an error
+/// of about ε·μ_max and may come out as noise, even zero or negative, which [`either_end`]
+/// does not take.
 fn k_reduced(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
     let n = k.len();
     // A chain without modes has no flexible problem (nalgebra refuses an empty matrix).
@@ -128,15 +131,11 @@ fn k_reduced(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
     }
     let s: Vec<f64> = k.iter().map(|v| 1.0 / v.sqrt()).collect();
     let c = DMatrix::from_fn(n, n, |i, j| s[i] * m[(i, j)] * s[j]);
-    let mut lambda: Vec<f64> = symmetric_eigenvalues(c)
-        .into_iter()
-        .map(|mu| 1.0 / mu)
-        .collect();
-    lambda.sort_by(f64::total_cmp);
-    if lambda.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+    let mu = symmetric_eigenvalues(c);
+    if !(mu[n - 1].is_finite() && mu[n - 1] > 0.0) {
         return Err(ChainError::NotPositiveDefinite);
     }
-    Ok(lambda)
+    Ok(mu.into_iter().rev().map(|mu| 1.0 / mu).collect())
 }
 
 /// The eigenvalues of a symmetric matrix (symmetrized against rounding), increasing.
@@ -166,13 +165,27 @@ fn cholesky_reduced(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<f64>, Chai
 
 /// The same roots from the reduction through K (`low`, accurate at the low end) and through M
 /// (the last `low.len()` of `high`, accurate at the high end): each from the one whose
-/// relative error bound is the smaller, `low` up to √(λ_min λ_max).
+/// relative error bound, estimated from its own value, is the smaller: ε·μ_max/μ = ε·μ_max·λ
+/// through K, ε·λ_max/|λ| through M. Where both are accurate the choice changes at
+/// √(λ_min λ_max); where one side's value is rounding noise (of size ε·μ_max in μ, ε·λ_max in
+/// λ), its own estimate is 1 or more, so the other side's is taken.
 fn either_end(low: Vec<f64>, high: &[f64]) -> Vec<f64> {
     let high = &high[high.len() - low.len()..];
-    let middle = (low[0] * high[high.len() - 1]).sqrt();
+    let (mu_max, lambda_max) = (1.0 / low[0], high[high.len() - 1].abs());
     low.into_iter()
         .zip(high)
-        .map(|(lk, &lm)| if lk <= middle { lk } else { lm })
+        .map(|(lk, &lm)| {
+            let through_k = if lk > 0.0 && lk.is_finite() {
+                mu_max * lk
+            } else {
+                f64::INFINITY
+            };
+            if through_k < lambda_max / lm.abs() {
+                lk
+            } else {
+                lm
+            }
+        })
         .collect()
 }
 
