@@ -489,9 +489,9 @@ impl<T: Scalar> FlexibleChain<T> {
         for (ri, &hi) in r.iter_mut().zip(h.iter()) {
             *ri = -hi;
         }
-        let links = &self.links[..sizes.links(self.links.len())];
-        for ((i, l), &t) in links.iter().enumerate().zip(tau) {
-            r[sizes.base(i, l.base)] += t;
+        let nj = sizes.links(self.links.len());
+        for (i, &t) in tau[..nj].iter().enumerate() {
+            r[sizes.position(i, &self.chain_index)] += t;
         }
         let n = r.len();
         if !ldl_in_place(b, n, inv) {
