@@ -64,6 +64,17 @@ const STIFF_EVERY: u32 = 1000;
 const STIFF_THRESHOLD: f64 = 3.25;
 const STIFF_MAX: u32 = 15;
 const NON_STIFF_RESET: u32 = 6;
+/// How far the steps that cover the rest of a hold interval may exceed the controller's
+/// proposal ([`landing_step`]): 1.1, just below 1 / [`PI_SAFETY`]. The proposal aims, by the
+/// h⁵ law of the error estimate, at an error of about 0.9⁵ ≈ 0.6 (the safety factor keeps
+/// rejections rare), so a step up to 1/0.9 times as long is predicted to pass (error ≤ 1).
+/// After a rejected step ode_solvers' (and Hairer's DOPRI5's) 1 %: a rejection shrinks the
+/// step by at least the safety factor, and a stretch of 1/0.9 could undo that and retry the
+/// same step forever.
+const LANDING_STRETCH: f64 = 1.1;
+const LANDING_STRETCH_AFTER_REJECTION: f64 = 1.01;
+// Even the normal stretch could not undo a rejection's shrink (barely).
+const _: () = assert!(LANDING_STRETCH * PI_SAFETY < 1.0);
 
 /// Our own Dormand–Prince 5(4) integrator ([`Solver::Dopri5`]), kept across the hold intervals.
 ///
@@ -74,8 +85,8 @@ const NON_STIFF_RESET: u32 = 6;
 /// atol 1e-12) that was 6.4 ms of which the 37 980 RHS evaluations took ~1.5 ms: about 3/4
 /// of the run time was that overhead. This stepper is the same method — the same tableau, the
 /// same error norm sqrt(mean((errᵢ / (atol + rtol·max(|y0ᵢ|, |y1ᵢ|)))²)), the same PI
-/// controller and rejection logic, the same `hinit`, the same "stretch the step by up to 1 %
-/// to land on the end" rule and the same failure limits — but it keeps its step size, the
+/// controller and rejection logic, the same `hinit` and the same failure limits — but it
+/// lands on each interval's end by its own rule (below) and keeps its step size, the
 /// controller's memory and its workspace from one period to the next. The held torque u
 /// jumps at every sample, so the FSAL stage k1 = f(t_k, x_k) is recomputed at the start of
 /// every call (the last stage of the previous period used the old u); `hinit` runs only at
@@ -84,9 +95,11 @@ const NON_STIFF_RESET: u32 = 6;
 /// stage vectors and the temporaries are allocated once.
 ///
 /// How the steps meet the interval's end, where ode_solvers' code (which has a single end)
-/// has no rule to copy. A step never crosses the end: the n = ⌈rest / (1.01·proposal)⌉ steps
-/// that cover the rest of the interval are taken equal (`landing_step`), and an accepted
-/// step so shortened is judged by the controller as the step it proposed (`Dopri5::control`).
+/// has no rule to copy (it stretches a step by up to 1 % to land on its end). A step never
+/// crosses the end: the n = ⌈rest / (1.1·proposal)⌉ steps that cover the rest of the interval
+/// are taken equal (`landing_step`; 1.01 instead of 1.1 right after a rejection), and an
+/// accepted step so shortened is judged by the controller as the step it proposed
+/// (`Dopri5::control`).
 /// The next period starts with the proposal the controller made after the first accepted step
 /// of this one: every period begins just after a jump of the held input, where the local error
 /// is larger than in the rest of the period (for a mode much faster than the input changes,
@@ -105,7 +118,13 @@ const NON_STIFF_RESET: u32 = 6;
 /// 51 137 for the first 4 s of the 8 s move. Equal steps with the shortened ones judged as
 /// the proposal (before, the last step of a period was cut short and its small error entered
 /// the controller's memory): joint inversion 44 693 → 39 107, PD 40 871 → 35 903, the
-/// two-link 2 s move 88 427 → 82 091, the 8 s move's first 4 s 51 137 → 50 393. Two more
+/// two-link 2 s move 88 427 → 82 091, the 8 s move's first 4 s 51 137 → 50 393. Up to 1.1
+/// times the proposal instead of 1.01 (the proposal is 0.9 times the step predicted to meet
+/// the tolerance exactly): joint inversion 39 107 → 31 349 (the proposal had settled at
+/// 0.92–0.99 T_s, so most periods took two steps where one passes; still none rejected), PD
+/// 35 903 → 28 457, the 2 s move 82 091 → 77 399 (63 → 114 rejected steps), the 8 s move
+/// 50 393 → 49 199; 1/0.9 itself and 1.15 saved a few per cent more evaluations but tripled
+/// the rejections on some runs, 1.2 quintupled them. Two more
 /// deviations from ode_solvers are deliberate: the controller's memory (fac_old, the
 /// rejection flag) is carried over instead of reset at every period, and every rejected step
 /// is counted (ode_solvers does not count those before the first accepted step of a call).
@@ -371,7 +390,12 @@ impl<T: Scalar> Dopri5<T> {
                 return Err(format!("Stopped at x = {t}. Step size underflow."));
             }
             let proposal = self.h;
-            let (h, last) = landing_step(b - t, proposal);
+            let stretch = if self.reject {
+                LANDING_STRETCH_AFTER_REJECTION
+            } else {
+                LANDING_STRETCH
+            };
+            let (h, last) = landing_step(b - t, proposal, stretch);
             attempts += 1;
             self.stages(sys, x, t, h);
             let err = self.error_norm(x, h);
@@ -413,16 +437,17 @@ impl<T: Scalar> Dopri5<T> {
 }
 
 /// The next step from t towards the interval's end, `rest` = b − t ahead, the controller
-/// proposing `proposal`: (h, whether it lands on b). ode_solvers' rule, a step that would end
-/// within 1 % of b is stretched to b; otherwise the n = ⌈rest / (1.01·proposal)⌉ steps that
-/// cover the rest are taken equal, h = rest / n, instead of n − 1 proposals and a short
-/// remainder (which costs the same number of steps, and whose small error misled the
-/// controller: see [`Dopri5::control`]).
-fn landing_step(rest: f64, proposal: f64) -> (f64, bool) {
-    if 1.01 * proposal - rest > 0.0 {
+/// proposing `proposal`: (h, whether it lands on b). A step that would end within
+/// `stretch`·proposal of b is stretched to b (ode_solvers' rule with its 1 % widened, see
+/// [`LANDING_STRETCH`]); otherwise the n = ⌈rest / (stretch·proposal)⌉ steps that cover the
+/// rest are taken equal, h = rest / n, instead of n − 1 proposals and a short remainder
+/// (which costs the same number of steps, and whose small error misled the controller: see
+/// [`Dopri5::control`]).
+fn landing_step(rest: f64, proposal: f64, stretch: f64) -> (f64, bool) {
+    if stretch * proposal - rest > 0.0 {
         (rest, true)
     } else {
-        (rest / (rest / (1.01 * proposal)).ceil(), false)
+        (rest / (rest / (stretch * proposal)).ceil(), false)
     }
 }
 
@@ -487,5 +512,50 @@ impl<T: Scalar> Integrator<T> for Dopri5<T> {
             rtol: self.rtol,
             atol: self.atol,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Dopri5, LANDING_STRETCH, LANDING_STRETCH_AFTER_REJECTION, landing_step};
+
+    /// The steps cover the rest exactly in n equal pieces, none longer than stretch ×
+    /// proposal, and n is the fewest that do (n − 1 pieces would each be longer).
+    #[test]
+    fn landing_steps_are_the_fewest_equal_ones_within_the_stretch() {
+        for stretch in [LANDING_STRETCH, LANDING_STRETCH_AFTER_REJECTION] {
+            for i in 1..400 {
+                let rest = 1e-3;
+                let proposal = rest * (0.003 * i as f64);
+                let (h, last) = landing_step(rest, proposal, stretch);
+                let n = (rest / h).round();
+                assert!((n * h - rest).abs() <= 1e-12 * rest, "{rest} / {h} = {n}?");
+                assert!(
+                    h <= stretch * proposal * (1.0 + 1e-12),
+                    "{h} > {stretch} {proposal}"
+                );
+                assert_eq!(last, n == 1.0);
+                if n > 1.0 {
+                    assert!(rest / (n - 1.0) > stretch * proposal, "{n} steps, n − 1 do");
+                }
+            }
+        }
+    }
+
+    /// A rejected step is retried shorter: the controller shrinks it by at least its safety
+    /// factor, more than the stretch after a rejection can undo, so a step whose error stays
+    /// just above 1 cannot be retried at the same size forever (with the stretch of 1/0.9 or
+    /// more it could: the interval's rest would be taken again and again).
+    #[test]
+    fn a_rejected_step_is_retried_shorter() {
+        for err in [1.0 + 1e-12, 1.001, 1.5, 10.0, 1e6] {
+            for rest in [1e-3, 3.7e-4] {
+                let mut d = Dopri5::<f64>::new(1e-9, 1e-12).expect("valid tolerances");
+                let (ok, h_new) = d.control(err, (rest, rest), 1e-3);
+                assert!(!ok && d.reject, "err {err} accepted");
+                let (h, _) = landing_step(rest, h_new, LANDING_STRETCH_AFTER_REJECTION);
+                assert!(h < rest * (1.0 - 1e-3), "err {err}: retried {h} of {rest}");
+            }
+        }
     }
 }
