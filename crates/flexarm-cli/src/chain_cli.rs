@@ -132,13 +132,16 @@ pub(crate) fn run_chain(
             .collect::<Vec<_>>()
             .join(", ")
     };
+    // A phase the run did not reach (it stopped before the move ended) has no value: "none",
+    // as `summary.json`'s null.
+    let optional = |v: Option<f64>| v.map_or_else(|| "none".to_string(), |e| format!("{e:.6}"));
     say!(
-        "{label}: {} samples, {}, joint errors ({}) deg, max tip error during {:.6}, after {:.6}, max |u| ({}), solver {}",
+        "{label}: {} samples, {}, joint errors ({}) deg, max tip error during {}, after {}, max |u| ({}), solver {}",
         sim.stats.samples,
         scenario.controller.as_str(),
         per_joint(&m.joint_error_deg),
-        m.max_tip_error_during.unwrap_or(f64::NAN),
-        m.max_tip_error_after.unwrap_or(f64::NAN),
+        optional(m.max_tip_error_during),
+        optional(m.max_tip_error_after),
         per_joint(&m.abs_torque),
         sim.solver.map_or("custom", |s| s.name())
     );

@@ -299,12 +299,18 @@ fn a_diverging_chain_run_keeps_its_partial_record_and_exits_3() {
     .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
     std::fs::write(&file, text).unwrap();
     let out = root.join("run");
-    let (code, _, err) = flexarm_run(&file, &out, &[]);
+    let (code, said, err) = flexarm_run(&file, &out, &[]);
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("diverged at t = "), "{err}");
+    // It stopped during the move: the residual phase has no value, said as such (not NaN).
+    assert!(
+        said.contains("after none") && !said.contains("NaN"),
+        "{said}"
+    );
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["diverged"], Value::Bool(true));
+    assert!(summary["max_tip_error_after"].is_null(), "{summary}");
     let rows = std::fs::read_to_string(out.join("trajectory.csv"))
         .unwrap()
         .lines()
