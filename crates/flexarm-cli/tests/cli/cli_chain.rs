@@ -166,7 +166,13 @@ fn bad_chain_files_name_the_key() {
         ),
         (
             format!("{link}[trajectory]\nstart_deg = [inf]\n"),
-            &["trajectory.start_deg"],
+            &["`trajectory.start_deg[0]`", "inf"],
+        ),
+        (
+            format!(
+                "{link}[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nhub_inertia = 0.1\n[initial]\ntheta = [0.1, nan]\n"
+            ),
+            &["`initial.theta[1]`", "NaN"],
         ),
         (format!("gravity = nan\n{link}"), &["gravity", "NaN"]),
         (

@@ -127,6 +127,10 @@ fn plant_modes_actuator_and_sensors_shape_the_csv() {
 fn new_keys_are_checked_by_name() {
     let cases: &[(&str, &[&str])] = &[
         ("[initial]\ndelta = [0.1]\n", &["initial.delta", "2"]),
+        (
+            "[initial]\ndelta_dot = [0.0, inf]\n",
+            &["`initial.delta_dot[1]` = inf"],
+        ),
         ("[initial]\ntheta = nan\n", &["initial.theta"]),
         ("[plant]\nmodes = 1\n", &["plant.modes"]),
         (

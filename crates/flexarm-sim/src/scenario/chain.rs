@@ -343,9 +343,9 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
         }
         match v
             .iter()
-            .find(|&&a| !(a.is_finite() && (a * scale).is_finite()))
+            .position(|&a| !(a.is_finite() && (a * scale).is_finite()))
         {
-            Some(bad) => Err(ctx.invalid(key, bad, "must be finite")),
+            Some(i) => Err(ctx.invalid(&format!("{key}[{i}]"), v[i], "must be finite")),
             None => Ok(v.iter().map(|a| a * scale).collect()),
         }
     };

@@ -398,10 +398,10 @@ fn initial_state(
                     },
                 ));
             }
-            if let Some(bad) = v.iter().find(|d| !(d.is_finite() && d.abs() <= 1e9)) {
+            if let Some(i) = v.iter().position(|d| !(d.is_finite() && d.abs() <= 1e9)) {
                 return Err(ctx.invalid(
-                    key,
-                    bad,
+                    &format!("{key}[{i}]"),
+                    v[i],
                     "entries must be finite, at most 1e9 in magnitude",
                 ));
             }

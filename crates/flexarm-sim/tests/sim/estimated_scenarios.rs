@@ -242,7 +242,7 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
         ),
         (
             "[controller]\nkind = \"lqr\"\nq = [1.0, 1.0, 1.0, 1.0, 1.0, -1.0]\n".to_string(),
-            &["`controller.q` = -1"],
+            &["`controller.q[5]` = -1"],
         ),
         (
             "[controller]\nkind = \"lqr\"\nr = 0.0\n".to_string(),
