@@ -341,13 +341,13 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
                 format!("must have one entry per link ({n})"),
             ));
         }
-        match v
-            .iter()
-            .position(|&a| !(a.is_finite() && (a * scale).is_finite()))
-        {
-            Some(i) => Err(ctx.invalid(&format!("{key}[{i}]"), v[i], "must be finite")),
-            None => Ok(v.iter().map(|a| a * scale).collect()),
-        }
+        ctx.entries(
+            key,
+            v,
+            |a| a.is_finite() && (a * scale).is_finite(),
+            "must be finite",
+        )?;
+        Ok(v.iter().map(|a| a * scale).collect())
     };
     let initial = file.initial.unwrap_or_default();
     let trajectory = file.trajectory.unwrap_or_default();

@@ -235,13 +235,12 @@ pub(crate) fn lqr_weights(
                     format!("needs 2 arm.modes + 2 = {n} weights, in the state order (theta, delta_1.., theta_dot, delta_dot_1..)"),
                 ));
             }
-            if let Some(i) = q.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(ctx.invalid(
-                    &format!("controller.q[{i}]"),
-                    q[i],
-                    "every weight must be finite and >= 0",
-                ));
-            }
+            ctx.entries(
+                "controller.q",
+                q,
+                |v| v.is_finite() && v >= 0.0,
+                "every weight must be finite and >= 0",
+            )?;
             q.clone()
         }
     };

@@ -336,6 +336,22 @@ impl Ctx<'_> {
         }
     }
 
+    /// `Ok` if every entry of the array `v` at `key` passes `ok`, else the error naming the
+    /// first that does not as `key[i]`, with its value and `reason` (the one check of the
+    /// entries of a number array).
+    pub fn entries(
+        &self,
+        key: &str,
+        v: &[f64],
+        ok: impl Fn(f64) -> bool,
+        reason: &str,
+    ) -> Result<(), ScenarioError> {
+        match v.iter().position(|&x| !ok(x)) {
+            Some(i) => Err(self.invalid(&format!("{key}[{i}]"), v[i], reason)),
+            None => Ok(()),
+        }
+    }
+
     /// Deserializes `text`, reporting the `table.key` path, the line and the decoder's message.
     pub fn parse<T: serde::de::DeserializeOwned>(&self, text: &str) -> Result<T, ScenarioError> {
         let de = toml::Deserializer::new(text);

@@ -398,13 +398,12 @@ fn initial_state(
                     },
                 ));
             }
-            if let Some(i) = v.iter().position(|d| !(d.is_finite() && d.abs() <= 1e9)) {
-                return Err(ctx.invalid(
-                    &format!("{key}[{i}]"),
-                    v[i],
-                    "entries must be finite, at most 1e9 in magnitude",
-                ));
-            }
+            ctx.entries(
+                key,
+                v,
+                |d| d.is_finite() && d.abs() <= 1e9,
+                "entries must be finite, at most 1e9 in magnitude",
+            )?;
             x[offset..offset + v.len()].copy_from_slice(v);
         }
     }
