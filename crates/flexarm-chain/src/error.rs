@@ -1,6 +1,7 @@
 //! The error type of `flexarm-chain`.
 
 use flexarm_modes::ModesError;
+use std::fmt::Write;
 
 /// Everything that can go wrong when building or evaluating a chain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,9 +29,13 @@ pub enum ChainError {
         /// What the parameter must satisfy.
         reason: &'static str,
     },
-    /// The clamped-mass eigenproblem of a link failed.
+    /// The clamped-mass eigenproblem of a link failed. The message names the parameters in the
+    /// chain's terms: `link[i].length`, `link[i].mass_per_length`, `link[i].flexural_rigidity`
+    /// for the link's own, "the tip mass" and "the tip inertia" for the load it carries
+    /// (everything beyond it), where the eigenproblem's own error names one-link parameters.
     #[error(
-        "the modes of `link[{link}]` (tip mass {tip_mass:e}, tip inertia {tip_inertia:e}): {source}"
+        "the modes of `link[{link}]` (tip mass {tip_mass:e}, tip inertia {tip_inertia:e}): {}",
+        in_chain_terms(*.link, .source)
     )]
     Modes {
         /// Zero-based link index.
@@ -69,4 +74,53 @@ pub enum ChainError {
     /// far outside the model's small-deflection range).
     #[error("the inertia matrix B(q) is not positive definite at this configuration")]
     NotPositiveDefinite,
+}
+
+/// A link's parameter as a chain file names it: the beam's own keys under `link[i]`, the load
+/// at its tip (the eigenproblem's `payload_mass`, `payload_inertia`) as what it is in a chain.
+fn chain_name(link: usize, key: &str) -> String {
+    match key {
+        "payload_mass" => "the tip mass".to_string(),
+        "payload_inertia" => "the tip inertia".to_string(),
+        own => format!("`link[{link}].{own}`"),
+    }
+}
+
+/// The eigenproblem's error for link `link` with its parameters named as in a chain file
+/// ([`chain_name`]); errors that name no parameter as they are.
+fn in_chain_terms(link: usize, source: &ModesError) -> String {
+    match source {
+        ModesError::DegenerateParameters {
+            quantity,
+            value,
+            requirement,
+            parameters,
+        } => {
+            let mut s = String::new();
+            for (i, (k, v)) in parameters.iter().enumerate() {
+                let sep = if i == 0 { "" } else { ", " };
+                let _ = write!(s, "{sep}{} = {v:e}", chain_name(link, k));
+            }
+            format!("{s} give {quantity} = {value:e}, which must be {requirement}")
+        }
+        ModesError::NonFinite {
+            quantity,
+            value,
+            mass_ratio,
+            inertia_ratio,
+            keys,
+        } => {
+            let names: Vec<String> = keys.iter().map(|k| chain_name(link, k)).collect();
+            format!(
+                "{quantity} = {value:e} is not finite: {} too extreme for f64 (dimensionless tip load \
+                 M_L/(rho_A L) = {mass_ratio:e}, J_L/(rho_A L^3) = {inertia_ratio:e})",
+                if names.is_empty() {
+                    "the link's parameters are".to_string()
+                } else {
+                    format!("{} are", names.join(", "))
+                }
+            )
+        }
+        other => other.to_string(),
+    }
 }

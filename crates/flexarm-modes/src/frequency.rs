@@ -316,7 +316,7 @@ fn roots_with(
     let f = |b: f64| frequency_equation_scaled(b, mass_ratio, inertia_ratio);
     let nan = |b: f64, v: f64| {
         non_finite(
-            format!("the frequency equation at beta = {b}"),
+            format!("the frequency equation at beta = {b:e}"),
             v,
             mass_ratio,
             inertia_ratio,
@@ -493,7 +493,7 @@ mod tests {
         let mut fa = f(a);
         if fa.is_nan() {
             return Err(non_finite(
-                format!("the frequency equation at beta = {a}"),
+                format!("the frequency equation at beta = {a:e}"),
                 fa,
                 m,
                 j,
@@ -506,7 +506,7 @@ mod tests {
             let fb = f(b);
             if fb.is_nan() {
                 return Err(non_finite(
-                    format!("the frequency equation at beta = {b}"),
+                    format!("the frequency equation at beta = {b:e}"),
                     fb,
                     m,
                     j,

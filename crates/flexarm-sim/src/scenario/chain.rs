@@ -11,6 +11,7 @@ use flexarm_control::{
     ChainJointInversion, ChainPd, ChainPdFeedforward, Elbow, Gains, JointCycloidal, JointReference,
     JointTrajectory, MultiController, TipLine,
 };
+use flexarm_dynamics::modes::ModesError;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -256,6 +257,18 @@ fn chain_error(ctx: &Ctx<'_>, e: ChainError, links: usize) -> ScenarioError {
         ChainError::InvalidParameter { key, value, reason } => ctx.invalid(&key, value, reason),
         ChainError::NoLinks => ctx.invalid("link", "[]", "a chain needs at least one [[link]]"),
         ChainError::TooManyLinks { requested, .. } => ctx.invalid("link", requested, &e),
+        // Derived only from the link's own length, ρA and EI: those keys alone.
+        ChainError::Modes {
+            link,
+            source: ModesError::DegenerateParameters { ref parameters, .. },
+            ..
+        } if parameters.iter().all(|(k, _)| !k.starts_with("payload")) => {
+            let keys: Vec<String> = parameters
+                .iter()
+                .map(|(k, _)| format!("link[{link}].{k}"))
+                .collect();
+            ctx.invalid(&keys.join(", "), "(as given)", &e)
+        }
         ChainError::Modes { link, .. } | ChainError::NonFinite { link, .. } => {
             ctx.invalid(&link_keys(link, links), "(as given)", &e)
         }
