@@ -2,7 +2,7 @@
 //! problem and the natural frequencies of the linearized chain at its initial configuration)
 //! and `flexarm run CHAIN.toml` (the run directory of a chain).
 
-use super::{AnyResult, in_file};
+use super::{AnyResult, in_file, summary_number};
 use flexarm::chain::{Chain, MAX_LINK_MODES, natural_frequencies};
 use flexarm::sim::scenario::ChainScenario;
 use serde_json::json;
@@ -128,13 +128,13 @@ pub(crate) fn run_chain(
     let m = sim.metrics();
     let per_joint = |v: &[f64]| {
         v.iter()
-            .map(|e| format!("{e:.6}"))
+            .map(|&e| summary_number(e))
             .collect::<Vec<_>>()
             .join(", ")
     };
     // A phase the run did not reach (it stopped before the move ended) has no value: "none",
     // as `summary.json`'s null.
-    let optional = |v: Option<f64>| v.map_or_else(|| "none".to_string(), |e| format!("{e:.6}"));
+    let optional = |v: Option<f64>| v.map_or_else(|| "none".to_string(), summary_number);
     say!(
         "{label}: {} samples, {}, joint errors ({}) deg, max tip error during {}, after {}, max |u| ({}), solver {}",
         sim.stats.samples,

@@ -300,6 +300,18 @@ fn install_panic_hook() {
 type AnyResult<T> = Result<T, Box<dyn std::error::Error>>;
 
 /// `label: message`, unless the message already names `label` (most file errors do).
+/// A number of a run's one-line summary: six decimals, as the summary has always printed
+/// them, except beyond 1e9 in magnitude (a run driven far outside any arm's range, e.g. by a
+/// huge `gravity`), where fixed notation would print hundreds of digits: there six significant
+/// decimals in scientific notation.
+fn summary_number(x: f64) -> String {
+    if x.abs() >= 1e9 {
+        format!("{x:.6e}")
+    } else {
+        format!("{x:.6}")
+    }
+}
+
 fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     let message = e.to_string();
     if message.contains(label) {
@@ -641,13 +653,15 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     dir.publish()?;
     let m = sim.metrics();
     say!(
-        "{}: {} samples, max joint error {:.6} deg, max output error {:.6} deg, max tip-x error {:.6}, max |u| {:.6}, solver {}",
+        "{}: {} samples, max joint error {} deg, max output error {} deg, max tip-x error {}, max |u| {}, solver {}",
         path.display(),
         sim.stats.samples,
-        m.max_joint_error_deg,
-        m.max_output_error_deg,
-        m.max_tip_x_error.unwrap_or(f64::NAN),
-        m.max_abs_torque,
+        summary_number(m.max_joint_error_deg),
+        summary_number(m.max_output_error_deg),
+        // A plant that is not an arm has no tip: "none", as `summary.json`'s null.
+        m.max_tip_x_error
+            .map_or_else(|| "none".to_string(), summary_number),
+        summary_number(m.max_abs_torque),
         sim.solver.map_or("custom", |s| s.name())
     );
     // An exhausted budget is reported as a solver failure, with its whole message.

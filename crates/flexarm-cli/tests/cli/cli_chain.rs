@@ -576,3 +576,79 @@ fn a_one_link_chain_file_runs_as_the_same_arm_file() {
         assert!(worst < 1e-12, "{one} vs {many}: {worst:e}");
     }
 }
+
+#[test]
+fn a_links_eigenproblem_error_names_the_chains_keys_not_the_arm_table() {
+    // Each parameter admissible, their product not: ρA L underflows to 0 (only the link's own
+    // two keys are to blame); a payload so heavy that the first link's frequency equation
+    // overflows (the load beyond the link, which its tip carries).
+    let base = "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n";
+    let cases: [(String, &[&str]); 3] = [
+        (
+            format!(
+                "{base}[[link]]\nlength = 5e-324\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n"
+            ),
+            &[
+                "`link[1].mass_per_length, link[1].length` = (as given)",
+                "`link[1].length` = 5e-324",
+                "the link mass rho_A L = 0e0",
+            ],
+        ),
+        (
+            format!("{base}[payload]\nmass = 1e300\n"),
+            &[
+                "payload.mass",
+                "the tip mass",
+                "`link[0].length`",
+                "not finite",
+            ],
+        ),
+        (
+            // With the elbow hub and link 2 the first link's tip also carries an inertia, and
+            // its frequency equation fails at a tiny β, said in scientific notation.
+            format!(
+                "{base}[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nhub_mass = 1.0\n[payload]\nmass = 1e300\ninertia = 0.0005\n"
+            ),
+            &[
+                "the tip mass, the tip inertia",
+                "at beta = 1.3",
+                "e-76 = NaN",
+            ],
+        ),
+    ];
+    let root = scratch("chain-modes-error");
+    for (i, (body, needles)) in cases.iter().enumerate() {
+        let file = root.join(format!("bad{i}.toml"));
+        std::fs::write(&file, body).unwrap();
+        let (code, _, err) = flexarm(&["modes", "--arm", file.to_str().unwrap()]);
+        assert_eq!(code, 1, "case {i}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "case {i}: does not say `{n}`: {err}");
+        }
+        // A chain file has no `[arm]` table (the one-link eigenproblem's own wording).
+        assert!(!err.contains("[arm]"), "case {i}: {err}");
+    }
+}
+
+#[test]
+fn a_runs_summary_line_prints_huge_values_in_scientific_notation() {
+    // A gravity of 1e300 m/s²: finite, so accepted, and the solver stops at once with torques
+    // of order 1e295 N·m, which six fixed decimals would spell in hundreds of digits.
+    let root = scratch("chain-huge-summary");
+    let file = root.join("huge.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .unwrap();
+    std::fs::write(&file, format!("gravity = 1e300\n{text}")).unwrap();
+    let (_, said, err) = flexarm_run(&file, &root.join("run"), &[]);
+    let line = said
+        .lines()
+        .find(|l| l.contains("max |u| ("))
+        .unwrap_or_else(|| panic!("no summary line: {said}\n{err}"));
+    let torques = line.split("max |u| (").nth(1).unwrap();
+    let first: f64 = torques.split([',', ')']).next().unwrap().parse().unwrap();
+    assert!(first > 1e200 && torques.contains("e29"), "{line}");
+    assert!(line.len() < 400, "{} characters: {line}", line.len());
+}
