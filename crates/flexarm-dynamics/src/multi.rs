@@ -56,6 +56,15 @@ pub trait MultiPlant<T: Scalar> {
     /// [`Plant::enter_segment`]. Default: nothing.
     fn enter_segment(&self, _t: f64) {}
 
+    /// The work of one evaluation of f in the unit of the simulator's work budget (plant
+    /// evaluations × state size: the default budget, 2.5·10⁸, is a few seconds on one core),
+    /// so that a plant whose evaluation costs more than a pass over its state gets
+    /// proportionally fewer evaluations before a run stops with its budget spent. Default: the
+    /// state size (a right-hand side linear in it, as the one-link arm's).
+    fn evaluation_work(&self) -> f64 {
+        self.state_dim() as f64
+    }
+
     /// The chain layout of the state, if the plant is a planar chain of links (see
     /// [`ChainKinematics`]); the simulator then records the tip and stops a run whose link
     /// deflects beyond its length. Default `None`.

@@ -260,8 +260,21 @@ impl Settings {
     /// The plant-evaluation budget of a run of a plant with `state_dim` states:
     /// [`Settings::max_rhs_evaluations`], or [`DEFAULT_WORK`] / `state_dim`.
     pub fn rhs_budget(&self, state_dim: usize) -> u64 {
+        self.rhs_budget_for_work(state_dim as f64)
+    }
+
+    /// The plant-evaluation budget of a run of a plant whose evaluation costs `work` units
+    /// (`MultiPlant::evaluation_work`; the state size for a plain right-hand side):
+    /// [`Settings::max_rhs_evaluations`], or [`DEFAULT_WORK`] / `work`, at least 1.
+    ///
+    /// ```
+    /// let s = flexarm_sim::Settings::default();
+    /// assert_eq!(s.rhs_budget_for_work(12.0), s.rhs_budget(12));
+    /// assert_eq!(s.rhs_budget_for_work(2.5e6), 100);
+    /// ```
+    pub fn rhs_budget_for_work(&self, work: f64) -> u64 {
         self.max_rhs_evaluations
-            .unwrap_or((DEFAULT_WORK / state_dim.max(1) as f64) as u64)
+            .unwrap_or((DEFAULT_WORK / work.max(1.0)) as u64)
             .max(1)
     }
 
@@ -275,6 +288,17 @@ impl Settings {
     /// [`MAX_RECORDED_VALUES`] or, for [`Solver::Rk4`], its plant evaluations (four per substep)
     /// exceed [`Settings::rhs_budget`].
     pub fn validate_for(&self, state_dim: usize) -> Result<(), SimError> {
+        self.validate_for_work(state_dim, state_dim as f64)
+    }
+
+    /// [`Settings::validate_for`] for a plant whose evaluation costs `work` units of the budget
+    /// (`MultiPlant::evaluation_work`): RK4's evaluations are checked against
+    /// [`Settings::rhs_budget_for_work`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Settings::validate_for`].
+    pub fn validate_for_work(&self, state_dim: usize, work: f64) -> Result<(), SimError> {
         self.validate()?;
         let samples = self.duration / self.sample_time;
         let recorded = (samples / self.record_every as f64).ceil() + 2.0;
@@ -290,7 +314,7 @@ impl Settings {
         }
         if let Solver::Rk4 { .. } = self.solver {
             let evals = self.plan(None, false, state_dim).evaluations;
-            let budget = self.rhs_budget(state_dim) as f64;
+            let budget = self.rhs_budget_for_work(work) as f64;
             if evals > budget {
                 return Err(SimError::Budget {
                     setting: "substeps",

@@ -23,9 +23,20 @@ use std::cell::Cell;
 
 /// The plant with its n inputs held at `u` over a hold interval, as the one-input plant the
 /// integrators advance (its own input is never read).
+///
+/// It also keeps the run's budget inside the interval: once the run's evaluations (counted by
+/// [`Held`] before each call) would pass `budget`, f is no longer evaluated: dx = 0 (finite and
+/// cheap, so that any integrator finishes the interval in a few steps), the call is not
+/// counted, and `spent` is set; the run then ends with [`Termination::BudgetExceeded`] at the
+/// interval's start. (Checked only between intervals, one interval of a stiff chain of many
+/// coordinates could take hours: up to ode_solvers' step limit of evaluations of a dense
+/// N × N factorization each.)
 struct HeldInputs<'a, T: Scalar> {
     plant: &'a dyn MultiPlant<T>,
     u: &'a [T],
+    evals: &'a Cell<u64>,
+    budget: u64,
+    spent: &'a Cell<bool>,
 }
 
 impl<T: Scalar> Plant<T> for HeldInputs<'_, T> {
@@ -33,6 +44,13 @@ impl<T: Scalar> Plant<T> for HeldInputs<'_, T> {
         self.plant.state_dim()
     }
     fn rhs(&self, t: T, x: &[T], _u: T, dx: &mut [T]) {
+        let n = self.evals.get();
+        if n > self.budget {
+            self.evals.set(n - 1);
+            self.spent.set(true);
+            dx.fill(T::zero());
+            return;
+        }
         self.plant.rhs_inputs(t, x, self.u, dx);
     }
     fn breakpoints(&self) -> &[f64] {
@@ -213,7 +231,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
         let plant = self.plant;
         let (ns, nu) = (plant.state_dim(), plant.inputs());
         let settings = self.settings;
-        settings.validate_for(ns)?;
+        settings.validate_for_work(ns, plant.evaluation_work())?;
         for (wanted, got) in [
             (self.controller.state_dim(), ns),
             (Some(self.trajectory.joints()), nu),
@@ -268,7 +286,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
         }
         let periods = settings.periods();
         let (ts, every) = (settings.sample_time, settings.record_every);
-        let budget = settings.rhs_budget(ns);
+        let budget = settings.rhs_budget_for_work(plant.evaluation_work());
         self.controller.reset();
         integrator.reset();
         let mut sim = ChainSimulation {
@@ -279,6 +297,9 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             solver: integrator.solver(),
         };
         let evals = Cell::new(0u64);
+        let spent = Cell::new(false);
+        // The state at the start of the current interval (restored if its budget runs out).
+        let mut x_start = x.clone();
         let mut u = vec![T::zero(); nu];
         // Each link's tip deflection at the current state (kinematics only), reused per sample.
         let mut deflections = vec![T::zero(); lengths.len()];
@@ -318,24 +339,38 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 break;
             }
             let t1 = (k + 1) as f64 * ts;
-            let adapter = HeldInputs { plant, u: &u };
+            x_start.copy_from_slice(&x);
+            let adapter = HeldInputs {
+                plant,
+                u: &u,
+                evals: &evals,
+                budget,
+                spent: &spent,
+            };
             let held = Held::new(&adapter, T::zero(), ts, &evals);
             let step =
                 crate::integrator::advance_hold(integrator, &held, &mut x, (t, t1), &mut sim.stats);
+            if spent.get() {
+                // The budget ran out inside the interval: the run ends at its start, where the
+                // record has (or now gets) the last sample the plant really reached.
+                x.copy_from_slice(&x_start);
+                if k % every != 0 {
+                    sim.record.push(t, &x, &u, &r.theta, kin, &mut deflections);
+                }
+                sim.termination = Termination::BudgetExceeded {
+                    time: t,
+                    limit: budget,
+                };
+                break;
+            }
             if let Err(reason) = step {
                 sim.termination = Termination::SolverFailed { time: t, reason };
                 break;
             }
             // A run that stops here keeps the state reached at t1 as its last sample (when it
             // is still finite), with the torques the law would apply there.
-            let end = match check_state(&x, &settings, kin, &lengths, &mut deflections) {
-                Some(reason) => Some(Termination::Diverged { time: t1, reason }),
-                None if evals.get() > budget => Some(Termination::BudgetExceeded {
-                    time: t1,
-                    limit: budget,
-                }),
-                None => None,
-            };
+            let end = check_state(&x, &settings, kin, &lengths, &mut deflections)
+                .map(|reason| Termination::Diverged { time: t1, reason });
             if let Some(end) = end {
                 if x.iter().all(|v| v.is_finite()) {
                     self.trajectory.sample_joints(cast(t1), &mut r);

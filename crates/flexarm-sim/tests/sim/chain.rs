@@ -404,3 +404,92 @@ fn a_user_chain_with_only_the_required_kinematics_records_the_same_run() {
         other => panic!("{:?}", other.map(|s| s.termination)),
     }
 }
+
+/// A plant that counts its own evaluations and declares a work per evaluation.
+struct Costly {
+    model: FlexibleChain<f64>,
+    work: f64,
+    calls: std::cell::Cell<u64>,
+}
+
+impl flexarm_dynamics::MultiPlant<f64> for Costly {
+    fn state_dim(&self) -> usize {
+        self.model.state_dim()
+    }
+    fn inputs(&self) -> usize {
+        self.model.links()
+    }
+    fn rhs_inputs(&self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        self.calls.set(self.calls.get() + 1);
+        self.model.rhs_inputs(t, x, u, dx);
+    }
+    fn evaluation_work(&self) -> f64 {
+        self.work
+    }
+}
+
+/// The budget runs out inside a hold interval: the plant is not evaluated once more than the
+/// budget allows, and the run ends at that interval's start with the state the plant really
+/// reached there (the same, bit for bit, as an unlimited run's at that sample), not one
+/// advanced by the integrator after the budget was spent. A plant's declared work per
+/// evaluation divides the default budget.
+#[test]
+fn a_chain_runs_budget_stops_it_inside_an_interval_at_the_last_state_reached() {
+    let chain = Chain::two_link_benchmark().unwrap();
+    let model = FlexibleChain::<f64>::new(&chain).unwrap();
+    let motion = JointCycloidal::new(&[0.0, 0.0], &[FRAC_PI_2; 2], 8.0).unwrap();
+    let run = |plant: &dyn flexarm_dynamics::MultiPlant<f64>, settings: Settings| {
+        let mut law = ChainJointInversion::new(model.clone(), Gains::de_luca_siciliano_1989());
+        ChainSimulation::builder(plant, &mut law, &motion)
+            .settings(settings)
+            .run()
+            .unwrap()
+    };
+    let short = Settings {
+        duration: 0.2,
+        ..Settings::default()
+    };
+    let full = run(&model, short);
+    assert!(matches!(
+        full.termination,
+        flexarm_sim::Termination::Completed
+    ));
+    // 1 001 evaluations: not a multiple of any interval's count, so the budget runs out
+    // inside one (the benchmark takes about 13 per 1 ms interval on this move).
+    for (settings, work, limit) in [
+        (
+            Settings {
+                max_rhs_evaluations: Some(1_001),
+                ..short
+            },
+            12.0,
+            1_001,
+        ),
+        (short, flexarm_sim::settings::DEFAULT_WORK / 1_001.0, 1_001),
+    ] {
+        let plant = Costly {
+            model: model.clone(),
+            work,
+            calls: std::cell::Cell::new(0),
+        };
+        let cut = run(&plant, settings);
+        let t = match cut.termination {
+            flexarm_sim::Termination::BudgetExceeded { time, limit: l } => {
+                assert_eq!(l, limit);
+                time
+            }
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(plant.calls.get(), limit);
+        assert_eq!(cut.stats.rhs_evaluations, limit);
+        let k = cut.record.len() - 1;
+        assert_eq!(cut.record.t[k], t);
+        let j = (t / 1e-3).round() as usize;
+        assert!(j > 10 && j < 190, "stopped at {t}");
+        assert_eq!(full.record.t[j], t);
+        assert_eq!(cut.record.state(k), full.record.state(j));
+        assert_eq!(cut.record.torque(k), full.record.torque(j));
+        // The samples before are the unlimited run's too, and none is repeated.
+        assert_eq!(cut.record.t[..], full.record.t[..=j]);
+    }
+}
