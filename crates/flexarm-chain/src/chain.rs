@@ -381,6 +381,24 @@ impl Chain {
     pub fn dof(&self) -> usize {
         self.links.len() + self.links.iter().map(Link::modes).sum::<usize>()
     }
+    /// The work of one evaluation of the chain's right-hand side in the unit of the
+    /// simulator's work budget (plant evaluations × state size), 2N + N³/200 for N = [`Chain::dof`]
+    /// coordinates: the state, and the dense N × N LDLᵀ factorization of B(q) (N³/3
+    /// multiply-adds), which dominates from a few dozen coordinates on. Calibrated on measured
+    /// evaluations: the two-link benchmark (N = 6, about 0.12 µs, 13 units) and sixteen links
+    /// of fifty modes (N = 816, about 30 ms, 2.7·10⁶ units) cost about 10 ns per unit, as the
+    /// one-link arm's evaluation does per state entry. `FlexibleChain`'s
+    /// `MultiPlant::evaluation_work`.
+    ///
+    /// ```
+    /// let chain = flexarm_chain::Chain::two_link_benchmark()?;
+    /// assert_eq!(chain.evaluation_work(), 12.0 + 216.0 / 200.0);
+    /// # Ok::<(), flexarm_chain::ChainError>(())
+    /// ```
+    pub fn evaluation_work(&self) -> f64 {
+        let n = self.dof() as f64;
+        2.0 * n + n * n * n / 200.0
+    }
     /// Index in q of link i's first modal amplitude.
     pub fn delta_offset(&self, i: usize) -> usize {
         self.links.len() + self.links[..i].iter().map(Link::modes).sum::<usize>()

@@ -656,15 +656,10 @@ impl<T: Scalar> flexarm_dynamics::MultiPlant<T> for FlexibleChain<T> {
     fn rhs_inputs(&self, _t: T, x: &[T], u: &[T], dx: &mut [T]) {
         self.rhs(x, u, dx);
     }
-    /// 2N + N³/200 for N coordinates: the state, and the dense N × N LDLᵀ factorization of
-    /// B(q) (N³/3 multiply-adds), which dominates from a few dozen coordinates on. Calibrated
-    /// on this model's measured evaluations: the two-link benchmark (N = 6, about 0.12 µs,
-    /// 13 units) and sixteen links of fifty modes (N = 816, about 30 ms, 2.7·10⁶ units) cost
-    /// about 10 ns per unit, as the one-link arm's evaluation per state entry; with the state
-    /// size alone the second chain's default budget would have been an hour and more.
+    /// [`Chain::evaluation_work`]: 2N + N³/200 for N coordinates (with the state size alone,
+    /// sixteen links of fifty modes would have had an hour and more of default budget).
     fn evaluation_work(&self) -> f64 {
-        let n = self.dof as f64;
-        2.0 * n + n * n * n / 200.0
+        self.chain().evaluation_work()
     }
     fn kinematics(&self) -> Option<&dyn flexarm_dynamics::ChainKinematics<T>> {
         Some(self)

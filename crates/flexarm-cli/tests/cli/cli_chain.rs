@@ -652,3 +652,34 @@ fn a_runs_summary_line_prints_huge_values_in_scientific_notation() {
     assert!(first > 1e200 && torques.contains("e29"), "{line}");
     assert!(line.len() < 400, "{} characters: {line}", line.len());
 }
+
+#[test]
+fn an_rk4_chain_run_is_held_to_the_budget_of_its_evaluations_work() {
+    // Three links of 30 modes: N = 93 coordinates, each evaluation factoring a 93 × 93 B(q),
+    // 2N + N³/200 = 4 207.8 units of the budget instead of the state size's 186: 59 413
+    // evaluations by default instead of 1.34·10⁶. RK4 at 5 substeps over 4 s needs 80 000,
+    // refused before the run with the work's limit.
+    let link = |i: usize| {
+        format!(
+            "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nmodes = 30\nhub_inertia = 0.1\n{}",
+            if i > 0 { "hub_mass = 1.0\n" } else { "" }
+        )
+    };
+    let chain: String = (0..3).map(link).collect();
+    let body = format!(
+        "{chain}[controller]\nkind = \"none\"\n[simulation]\nduration = 4.0\nsolver = \"rk4\"\nsubsteps = 5\n"
+    );
+    let root = scratch("chain-rk4-work");
+    assert_runs_refused(
+        &root,
+        &[(
+            body,
+            &[
+                "`simulation`",
+                "RK4 evaluations",
+                "= 8e4",
+                "limit of 5.9413e4",
+            ],
+        )],
+    );
+}

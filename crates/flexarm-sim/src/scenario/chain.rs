@@ -502,7 +502,7 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
         ));
     }
     settings
-        .validate_for(2 * chain.dof())
+        .validate_for_work(2 * chain.dof(), chain.evaluation_work())
         .map_err(|e| ctx.invalid("simulation", "(its keys)", e))?;
     Ok(ChainScenario {
         chain,
