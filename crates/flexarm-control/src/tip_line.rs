@@ -98,14 +98,14 @@ impl TipLine {
         let margin = MARGIN * reach;
         if far > reach - margin {
             return Err(ControlError::InvalidParameter {
-                name: "tip point",
+                name: "farthest distance of the line from the base",
                 value: far,
                 reason: "the line leaves the workspace: every point must be within l1 + l2 of the base (less a margin of 1e-3 of it)",
             });
         }
         if near < (lengths[0] - lengths[1]).abs() + margin {
             return Err(ControlError::InvalidParameter {
-                name: "tip point",
+                name: "nearest distance of the line from the base",
                 value: near,
                 reason: "the line comes closer to the base than |l1 - l2| (plus a margin of 1e-3 of l1 + l2)",
             });

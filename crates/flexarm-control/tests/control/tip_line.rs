@@ -72,12 +72,22 @@ fn rates_and_accelerations_are_the_derivatives_of_the_angles() {
 
 #[test]
 fn lines_outside_the_workspace_are_refused() {
-    for (start, end) in [
-        ([0.6, 0.2], [0.95, 0.0]),   // beyond l₁ + l₂ = 0.9
-        ([0.5, 0.05], [-0.5, 0.05]), // through |p| < |l₁ − l₂| = 0.1 near the base
+    // The distance the message names is the one that breaks the bound: the far end's |p| =
+    // 0.95, the foot of the perpendicular from the base at |p| = 0.05.
+    for (start, end, said) in [
+        (
+            [0.6, 0.2],
+            [0.95, 0.0],
+            "`farthest distance of the line from the base` = 0.95",
+        ), // beyond l₁ + l₂ = 0.9
+        (
+            [0.5, 0.05],
+            [-0.5, 0.05],
+            "`nearest distance of the line from the base` = 0.05",
+        ), // through |p| < |l₁ − l₂| = 0.1 near the base
     ] {
         let e = TipLine::new(L, start, end, 2.0, Elbow::Left).unwrap_err();
-        assert!(e.to_string().contains("tip point"), "{e}");
+        assert!(e.to_string().contains(said), "{e}");
     }
     assert!(TipLine::new([0.5, -1.0], [0.6, 0.2], [0.2, 0.7], 2.0, Elbow::Left).is_err());
     assert!(TipLine::new(L, [0.6, 0.2], [0.2, 0.7], 0.0, Elbow::Left).is_err());
