@@ -242,11 +242,20 @@ fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioErr
         } => {
             let (key, value) = match setting {
                 "duration" => {
+                    // Both keys make the count; tiny and huge values in scientific notation
+                    // (a sample time of 5e-324 in fixed notation is 324 characters).
+                    let show = |x: f64| {
+                        if x != 0.0 && (x.abs() < 1e-4 || x.abs() >= 1e16) {
+                            format!("{x:e}")
+                        } else {
+                            x.to_string()
+                        }
+                    };
                     return ctx.invalid(
-                        "simulation.duration",
-                        s.duration,
+                        "simulation.duration, simulation.sample_time",
+                        format!("{} / {}", show(s.duration), show(s.sample_time)),
                         format!("simulation.duration / simulation.sample_time = {requested:e} samples exceeds the limit of {limit:e}; {hint}"),
-                    )
+                    );
                 }
                 "record_every" => ("simulation.record_every".to_string(), s.record_every as f64),
                 "substeps" => ("simulation.substeps".to_string(), requested),

@@ -68,6 +68,12 @@ fn scenario_budget_errors_name_the_key_and_the_limit() {
         e.contains("simulation.duration / simulation.sample_time") && e.contains("1e7"),
         "{e}"
     );
+    // Both keys make the count, and the error names both with their values (the default
+    // duration, 4 s).
+    assert!(
+        e.contains("`simulation.duration, simulation.sample_time` = 4 / 1e-12"),
+        "{e}"
+    );
     let e = err_of("[simulation]\nduration = 1e9\n");
     assert!(
         e.contains("simulation.duration") && e.contains("1e12"),
