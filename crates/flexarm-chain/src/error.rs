@@ -121,6 +121,11 @@ fn in_chain_terms(link: usize, source: &ModesError) -> String {
                 }
             )
         }
+        ModesError::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => format!("{} = {value}: {reason}", chain_name(link, field)),
         other => other.to_string(),
     }
 }

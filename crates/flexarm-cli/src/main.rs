@@ -299,11 +299,10 @@ fn install_panic_hook() {
 
 type AnyResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-/// `label: message`, unless the message already names `label` (most file errors do).
 /// A number of a run's one-line summary: six decimals, as the summary has always printed
 /// them, except beyond 1e9 in magnitude (a run driven far outside any arm's range, e.g. by a
-/// huge `gravity`), where fixed notation would print hundreds of digits: there six significant
-/// decimals in scientific notation.
+/// huge `gravity`), where fixed notation would print hundreds of digits: there six decimals in
+/// scientific notation (`1.234568e9`).
 fn summary_number(x: f64) -> String {
     if x.abs() >= 1e9 {
         format!("{x:.6e}")
@@ -312,6 +311,7 @@ fn summary_number(x: f64) -> String {
     }
 }
 
+/// `label: message`, unless the message already names `label` (most file errors do).
 fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     let message = e.to_string();
     if message.contains(label) {

@@ -196,9 +196,12 @@ pub struct Settings {
     /// Record every k-th sample (and always the first and the last; default 1: every sample).
     pub record_every: usize,
     /// End the run with [`crate::Termination::BudgetExceeded`] (keeping the partial trajectory)
-    /// after this many plant evaluations; fixed-step runs that would need more are refused
-    /// before they start.
-    /// `None` (the default): [`DEFAULT_WORK`] / state size ([`Settings::rhs_budget`]).
+    /// after this many plant evaluations (a one-link run at the first sample past them; a
+    /// chain run, `ChainSimulation`, before it evaluates the plant once more, at the start of
+    /// that hold interval); fixed-step runs that would need more are refused before they start.
+    /// `None` (the default): [`DEFAULT_WORK`] / state size ([`Settings::rhs_budget`]), for a
+    /// chain run [`DEFAULT_WORK`] / the plant's `MultiPlant::evaluation_work`
+    /// ([`Settings::rhs_budget_for_work`]).
     pub max_rhs_evaluations: Option<u64>,
 }
 

@@ -583,7 +583,7 @@ fn a_links_eigenproblem_error_names_the_chains_keys_not_the_arm_table() {
     // two keys are to blame); a payload so heavy that the first link's frequency equation
     // overflows (the load beyond the link, which its tip carries).
     let base = "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n";
-    let cases: [(String, &[&str]); 3] = [
+    let cases: [(String, &[&str]); 4] = [
         (
             format!(
                 "{base}[[link]]\nlength = 5e-324\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n"
@@ -614,6 +614,14 @@ fn a_links_eigenproblem_error_names_the_chains_keys_not_the_arm_table() {
                 "at beta = 1.3",
                 "e-76 = NaN",
             ],
+        ),
+        (
+            // A second link of 1e103 m: the inertia link 1's tip carries overflows, which
+            // the eigenproblem refuses as a parameter (its payload inertia).
+            format!(
+                "{base}[[link]]\nlength = 1e103\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n"
+            ),
+            &["tip inertia inf): the tip inertia = inf: must be finite"],
         ),
     ];
     let root = scratch("chain-modes-error");

@@ -30,7 +30,9 @@ use std::cell::Cell;
 /// counted, and `spent` is set; the run then ends with [`Termination::BudgetExceeded`] at the
 /// interval's start. (Checked only between intervals, one interval of a stiff chain of many
 /// coordinates could take hours: up to ode_solvers' step limit of evaluations of a dense
-/// N × N factorization each.)
+/// N × N factorization each.) The count is [`Held::rhs`]'s, made before it calls this plant:
+/// an integrator that calls `Held::plant` directly is held to the budget only between
+/// intervals.
 struct HeldInputs<'a, T: Scalar> {
     plant: &'a dyn MultiPlant<T>,
     u: &'a [T],
@@ -46,7 +48,7 @@ impl<T: Scalar> Plant<T> for HeldInputs<'_, T> {
     fn rhs(&self, t: T, x: &[T], _u: T, dx: &mut [T]) {
         let n = self.evals.get();
         if n > self.budget {
-            self.evals.set(n - 1);
+            self.evals.set(n.saturating_sub(1));
             self.spent.set(true);
             dx.fill(T::zero());
             return;
@@ -340,6 +342,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             }
             let t1 = (k + 1) as f64 * ts;
             x_start.copy_from_slice(&x);
+            let steps_before = (sim.stats.solver_steps, sim.stats.rejected_steps);
             let adapter = HeldInputs {
                 plant,
                 u: &u,
@@ -354,6 +357,7 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                 // The budget ran out inside the interval: the run ends at its start, where the
                 // record has (or now gets) the last sample the plant really reached.
                 x.copy_from_slice(&x_start);
+                (sim.stats.solver_steps, sim.stats.rejected_steps) = steps_before;
                 if k % every != 0 {
                     sim.record.push(t, &x, &u, &r.theta, kin, &mut deflections);
                 }

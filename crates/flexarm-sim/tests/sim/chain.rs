@@ -454,8 +454,9 @@ fn a_chain_runs_budget_stops_it_inside_an_interval_at_the_last_state_reached() {
         full.termination,
         flexarm_sim::Termination::Completed
     ));
-    // 1 001 evaluations: not a multiple of any interval's count, so the budget runs out
-    // inside one (the benchmark takes about 13 per 1 ms interval on this move).
+    // 1 001 evaluations, at about 13 per 1 ms interval on this move: the budget runs out
+    // inside an interval unless it happens to end one (then the next interval's first call
+    // is refused), either way before the plant is called a 1 002nd time.
     for (settings, work, limit) in [
         (
             Settings {
@@ -491,5 +492,35 @@ fn a_chain_runs_budget_stops_it_inside_an_interval_at_the_last_state_reached() {
         assert_eq!(cut.record.torque(k), full.record.torque(j));
         // The samples before are the unlimited run's too, and none is repeated.
         assert_eq!(cut.record.t[..], full.record.t[..=j]);
+    }
+    // Recording every 7th sample, the sample the run ends at is recorded once, after the
+    // last multiple of 7 before it (or as that multiple, when it is one).
+    for limit in [1_001, 1_200, 1_500] {
+        let cut = run(
+            &model,
+            Settings {
+                max_rhs_evaluations: Some(limit),
+                record_every: 7,
+                ..short
+            },
+        );
+        let t = match cut.termination {
+            flexarm_sim::Termination::BudgetExceeded { time, .. } => time,
+            other => panic!("{other:?}"),
+        };
+        let j = (t / 1e-3).round() as usize;
+        let ks: Vec<usize> = cut
+            .record
+            .t
+            .iter()
+            .map(|t| (t / 1e-3).round() as usize)
+            .collect();
+        let mut want: Vec<usize> = (0..=j).step_by(7).collect();
+        if j % 7 != 0 {
+            want.push(j);
+        }
+        assert_eq!(ks, want, "limit {limit}");
+        let k = cut.record.len() - 1;
+        assert_eq!(cut.record.state(k), full.record.state(j));
     }
 }
