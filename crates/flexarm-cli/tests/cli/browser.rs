@@ -3,7 +3,7 @@
 //! no `chromium` is on PATH (`.ci/run` installs it from the distribution's packages); run
 //! locally with `apt-get install chromium` and `cargo test -p flexarm-cli --test cli browser`.
 
-use crate::common::{run_scenario, scratch};
+use crate::common::{run_scenario, scratch, two_link_text};
 use std::path::Path;
 use std::process::Command;
 
@@ -73,12 +73,7 @@ fn animation_page_renders_in_headless_chromium() {
 
 #[test]
 fn a_chains_animation_page_renders_in_headless_chromium() {
-    let two_link = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap()
-    .replace("duration = 4.0", "duration = 2.0");
+    let two_link = two_link_text().replace("duration = 4.0", "duration = 2.0");
     check_page("browser-chain", &two_link);
 }
 

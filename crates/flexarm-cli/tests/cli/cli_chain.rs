@@ -2,7 +2,7 @@
 //! frequencies, against the exact beam of `flexarm zeros --exact`, the one-link `[arm]` files
 //! and loads computed by hand; input errors naming the key.
 
-use crate::common::{flexarm, flexarm_run, scratch};
+use crate::common::{flexarm, flexarm_run, scratch, two_link_text};
 use serde_json::Value;
 
 fn floats(v: &Value) -> Vec<f64> {
@@ -284,11 +284,7 @@ fn a_chain_run_writes_its_columns_and_metrics_that_the_csv_reproduces() {
     assert_eq!(summary["diverged"], Value::Bool(false));
     assert_eq!(
         std::fs::read_to_string(out.join("scenario.toml")).unwrap(),
-        std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../scenarios/two_link.toml"
-        ))
-        .unwrap()
+        two_link_text()
     );
 }
 
@@ -297,12 +293,7 @@ fn a_diverging_chain_run_keeps_its_partial_record_and_exits_3() {
     // The elbow PD at 1 ms: its rate loop needs T_s below 35 µs (see the simulator's tests).
     let root = scratch("chain-diverge");
     let file = root.join("pd.toml");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap()
-    .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
+    let text = two_link_text().replace("kind = \"joint-inversion\"", "kind = \"pd\"");
     std::fs::write(&file, text).unwrap();
     let out = root.join("run");
     let (code, said, err) = flexarm_run(&file, &out, &[]);
@@ -326,11 +317,7 @@ fn a_diverging_chain_run_keeps_its_partial_record_and_exits_3() {
 
 #[test]
 fn bad_chain_scenarios_name_the_key() {
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap();
+    let base = two_link_text();
     let cases: Vec<(String, &[&str])> = vec![
         (
             base.replace("kind = \"joint-inversion\"", "kind = \"lqr\""),
@@ -399,16 +386,12 @@ fn bad_chain_scenarios_name_the_key() {
 
 /// The benchmark chain's tip on a line in 8 s (`kind = "tip-line"`), a 10 s run.
 fn tip_line_scenario() -> String {
-    std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap()
-    .replace("kind = \"cycloidal\"", "kind = \"tip-line\"")
-    .replace("start_deg = [0.0, 0.0]", "start_xy = [0.8, 0.2]")
-    .replace("end_deg = [90.0, 90.0]", "end_xy = [0.2, 0.7]")
-    .replace("duration = 2.0", "duration = 8.0")
-    .replace("duration = 4.0", "duration = 10.0")
+    two_link_text()
+        .replace("kind = \"cycloidal\"", "kind = \"tip-line\"")
+        .replace("start_deg = [0.0, 0.0]", "start_xy = [0.8, 0.2]")
+        .replace("end_deg = [90.0, 90.0]", "end_xy = [0.2, 0.7]")
+        .replace("duration = 2.0", "duration = 8.0")
+        .replace("duration = 4.0", "duration = 10.0")
 }
 
 #[test]
@@ -473,13 +456,9 @@ fn a_chain_of_rigid_links_has_no_frequencies_and_runs() {
     // and a run of the rigid chain under PD, whose rate loop is then stable at 1 ms.
     let root = scratch("chain-rigid");
     let file = root.join("rigid.toml");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap()
-    .replace("modes = 2", "modes = 0")
-    .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
+    let text = two_link_text()
+        .replace("modes = 2", "modes = 0")
+        .replace("kind = \"joint-inversion\"", "kind = \"pd\"");
     std::fs::write(&file, text).unwrap();
     let v = json(&["modes", "--arm", file.to_str().unwrap(), "--json"]);
     assert_eq!(v["chain"]["locked_frequencies_hz"], serde_json::json!([]));
@@ -644,11 +623,7 @@ fn a_runs_summary_line_prints_huge_values_in_scientific_notation() {
     // of order 1e295 N·m, which six fixed decimals would spell in hundreds of digits.
     let root = scratch("chain-huge-summary");
     let file = root.join("huge.toml");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/two_link.toml"
-    ))
-    .unwrap();
+    let text = two_link_text();
     std::fs::write(&file, format!("gravity = 1e300\n{text}")).unwrap();
     let (_, said, err) = flexarm_run(&file, &root.join("run"), &[]);
     let line = said

@@ -55,6 +55,16 @@ pub fn scratch(name: &str) -> Scratch {
     Scratch(root)
 }
 
+/// The text of `scenarios/two_link.toml`, the two-link benchmark chain file.
+#[allow(dead_code)] // not every test file uses it
+pub fn two_link_text() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/two_link.toml"
+    ))
+    .expect("scenarios/two_link.toml")
+}
+
 /// Runs `flexarm run SCENARIO --out OUT EXTRA…`: (exit code, stdout, stderr) as [`flexarm`].
 #[allow(dead_code)] // not every test file uses it
 pub fn flexarm_run(
