@@ -319,3 +319,46 @@ fn frequencies_are_the_pencils_roots_across_a_wide_spectrum() {
         }
     }
 }
+
+/// A link much stiffer than the rest keeps its own modes in the list where the softer link's
+/// higher modes belong: the list holds the model's Σm_i frequencies, not the chain's lowest
+/// Σm_i (README, section "Chains"). The benchmark's links with link 1's EI 10⁶ times link 2's
+/// and a 0.5 kg elbow hub, bent at 45°, against the finite-element model: with two modes each
+/// the third and fourth locked frequencies are link 1's own (592 and 2318 Hz, measured), where
+/// the beams' are link 2's (40.1 and 92.6 Hz); with one mode on link 1 and four on link 2 the
+/// first four agree (measured within 1.0e-6, the fourth, against 40 elements per link).
+#[test]
+fn a_much_stiffer_links_modes_stand_where_the_softer_links_higher_ones_belong() {
+    let soft = Link::new(0.5, 0.2, 1.0).with_hub_inertia(0.1);
+    let stiff = Link::new(0.5, 0.2, 1e6).with_hub_inertia(0.1);
+    let chain = |m1: usize, m2: usize| {
+        Chain::builder()
+            .link(stiff.with_modes(m1))
+            .link(soft.with_hub_mass(0.5).with_modes(m2))
+            .payload(Chain::two_link_benchmark().unwrap().payload())
+            .build()
+            .unwrap()
+    };
+    let theta2 = std::f64::consts::FRAC_PI_4;
+    let fe = fe_frequencies(&chain(2, 2), theta2, 40, true, 4);
+    // The beams' third and fourth: link 2's, below 100 Hz.
+    assert!(fe[2] < 45.0 && fe[3] < 100.0, "{fe:?}");
+    let even = natural_frequencies(&chain(2, 2), &[0.0, theta2])
+        .unwrap()
+        .locked_hz;
+    for k in 0..2 {
+        assert!((even[k] / fe[k] - 1.0).abs() < 1e-5, "{even:?} vs {fe:?}");
+    }
+    for k in 2..4 {
+        assert!(even[k] > 5.0 * fe[k], "{even:?} vs {fe:?}");
+    }
+    let given = natural_frequencies(&chain(1, 4), &[0.0, theta2])
+        .unwrap()
+        .locked_hz;
+    assert_eq!(given.len(), 5);
+    for k in 0..4 {
+        assert!((given[k] / fe[k] - 1.0).abs() < 1e-5, "{given:?} vs {fe:?}");
+    }
+    // Link 1's one mode last, far above.
+    assert!(given[4] > 500.0, "{given:?}");
+}
