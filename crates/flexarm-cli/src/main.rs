@@ -57,7 +57,7 @@ fn flush_stdout() {
 #[command(
     name = "flexarm",
     version,
-    about = "One-link flexible arms after De Luca & Siciliano (1989)",
+    about = "One-link flexible arms after De Luca & Siciliano (1989), and planar chains of flexible links after De Luca & Siciliano (1991)",
     after_help = "Exit codes: 0 success; 1 invalid input or I/O error; 2 usage error; 3 the simulation diverged or the solver failed (outputs still written); 4 `paper`: a run ended unexpectedly; 70 internal error; 130 interrupted."
 )]
 struct Cli {
@@ -67,9 +67,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Eigenfrequencies, stiffnesses and modal integrals of the arm's assumed modes.
+    /// Eigenfrequencies, stiffnesses and modal integrals of the arm's assumed modes; for a chain
+    /// file, each link's mode problem and the chain's locked and torque-free frequencies.
     Modes {
-        /// Arm file with an `[arm]` table; without it, the paper's benchmark arm.
+        /// Arm file with an `[arm]` table, or a chain file with `[[link]]` tables; without it,
+        /// the paper's benchmark arm.
         #[arg(long)]
         arm: Option<PathBuf>,
         /// Number of modes, 0 to 100000 (default: the arm's `modes` key; 2 for the benchmark
@@ -102,8 +104,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// SVG figures of a run (joint and output error, tip x-error, torque, deflections) from
-    /// RUN_DIR/trajectory.csv, written into RUN_DIR.
+    /// SVG figures of a run (joint and output error, tip x-error, torque, deflections; for a
+    /// chain, every joint's and link's) from RUN_DIR/trajectory.csv, written into RUN_DIR.
     Plot {
         /// A directory written by `flexarm run`.
         run_dir: PathBuf,
@@ -112,7 +114,7 @@ enum Command {
     /// (the scenario as run), with --animate also DIR/animation.html (exit code 3 if the run
     /// diverged or the solver failed).
     Run {
-        /// The scenario (TOML).
+        /// The scenario (TOML): one link (`[arm]`) or a chain (`[[link]]` tables).
         scenario: PathBuf,
         /// Output directory: created if missing; must be empty unless --force.
         #[arg(long)]
@@ -124,7 +126,7 @@ enum Command {
         #[arg(long)]
         animate: bool,
     },
-    /// A self-contained HTML page animating the flexible link of a run (RUN_DIR from
+    /// A self-contained HTML page animating the flexible link (or chain) of a run (RUN_DIR from
     /// `flexarm run`) against the rigid reference: play, pause, scrub, speed, magnification.
     Animate {
         /// A directory written by `flexarm run` (with its scenario.toml).
