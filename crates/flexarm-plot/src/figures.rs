@@ -55,12 +55,36 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
+/// The largest magnitude a figure draws: plotters' tick search loops without end on axis
+/// ranges near f64's overflow (about 9e307), so larger values are refused, not drawn.
+pub const MAX_DRAWN: f64 = 1e300;
+
+/// The axis range of the series' x (`axis` 0) or y (1) values (NaN points are gaps and do not
+/// count), padded by 5 %; an error naming the series for an infinite value or one beyond
+/// [`MAX_DRAWN`] in magnitude.
+fn range(series: &[Series], axis: usize) -> Result<(f64, f64), String> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for p in &s.points {
+            let v = if axis == 0 { p.0 } else { p.1 };
+            if v.is_nan() {
+                continue;
+            }
+            if v.abs() > MAX_DRAWN {
+                return Err(format!(
+                    "the series `{}` has the {} value {v:e} (at x = {:e}): beyond what a figure draws (at most {MAX_DRAWN:e} in magnitude)",
+                    s.name,
+                    ["x", "y"][axis],
+                    p.0
+                ));
+            }
+            (lo, hi) = (lo.min(v), hi.max(v));
+        }
+    }
+    Ok(padded(lo, hi))
+}
+
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -73,15 +97,21 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 impl Figure {
-    /// Renders the figure as SVG text (760 × 460).
+    /// Renders the figure as SVG text (760 × 460); NaN points are gaps in their curve.
+    ///
+    /// # Errors
+    /// A point with an infinite coordinate or one beyond [`MAX_DRAWN`] in magnitude (naming
+    /// its series), or plotters' drawing error.
     pub fn to_svg(&self) -> Result<String, String> {
         let mut svg = String::new();
         {
             let root = SVGBackend::with_string(&mut svg, (760, 460)).into_drawing_area();
             root.fill(&WHITE).map_err(|e| e.to_string())?;
-            let all = || self.series.iter().flat_map(|s| s.points.iter());
-            let (x0, x1) = self.x_range.unwrap_or_else(|| range(all().map(|p| p.0)));
-            let (y0, y1) = range(all().map(|p| p.1));
+            let (x0, x1) = match self.x_range {
+                Some(r) => r,
+                None => range(&self.series, 0)?,
+            };
+            let (y0, y1) = range(&self.series, 1)?;
             let mut chart = ChartBuilder::on(&root)
                 .caption(&self.title, ("sans-serif", 17))
                 .margin(14)

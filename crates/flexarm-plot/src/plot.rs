@@ -43,7 +43,7 @@ impl Columns {
                     names.len()
                 ));
             }
-            for (col, f) in data.iter_mut().zip(&fields) {
+            for ((col, f), name) in data.iter_mut().zip(&fields).zip(&names) {
                 // A run writes finite values only (a diverged run stops before its first
                 // non-finite sample): anything else is not a trajectory of `flexarm run`.
                 let v: f64 = f
@@ -52,8 +52,9 @@ impl Columns {
                     .filter(|v: &f64| v.is_finite())
                     .ok_or_else(|| {
                         format!(
-                            "{shown}: line {}: `{}` is not a finite number",
+                            "{shown}: line {}, column `{}`: `{}` is not a finite number",
                             i + 2,
+                            flexarm_sim::scenario::shorten(name, 80),
                             flexarm_sim::scenario::shorten(f, 80)
                         )
                     })?;
@@ -82,6 +83,22 @@ impl Columns {
             .iter()
             .position(|n| n == name)
             .map(|i| self.data[i].as_slice())
+    }
+
+    /// For a chain's columns (`theta_1`), the first column of a one-link run's that the file
+    /// also has (`theta`, `torque`, …): both would be drawn into the same figure files.
+    fn one_link_column_of_a_chain(&self) -> Option<&str> {
+        const ONE_LINK: [&str; 7] = [
+            "theta",
+            "theta_ref",
+            "output",
+            "output_ref",
+            "torque",
+            "torque_applied",
+            "tip_deflection",
+        ];
+        self.get("theta_1")?;
+        ONE_LINK.into_iter().find(|n| self.get(n).is_some())
     }
 
     /// The columns whose names start with `prefix`, with their names.
@@ -257,6 +274,11 @@ pub fn plot(dir: &Path) -> Result<Vec<(String, String)>, String> {
         )
     })?;
     let columns = Columns::parse(&text, &shown)?;
+    if let Some(mixed) = columns.one_link_column_of_a_chain() {
+        return Err(format!(
+            "{shown}: line 1: the columns of a chain's run (`theta_1`) and of a one-link run (`{mixed}`) in one file: not a trajectory of `flexarm run`"
+        ));
+    }
     let title = dir.file_name().map_or_else(
         || dir.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -269,6 +291,10 @@ pub fn plot(dir: &Path) -> Result<Vec<(String, String)>, String> {
     }
     figures
         .into_iter()
-        .map(|f| f.to_svg().map(|svg| (f.file, svg)))
+        .map(|f| {
+            f.to_svg()
+                .map(|svg| (f.file.clone(), svg))
+                .map_err(|e| format!("{shown}: {}: {e}", f.file))
+        })
         .collect()
 }

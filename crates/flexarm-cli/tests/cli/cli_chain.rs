@@ -382,6 +382,21 @@ fn bad_chain_scenarios_name_the_key() {
         joints.contains("joint 1") && joints.contains("joint 2"),
         "one curve per joint"
     );
+    // A finite tip coordinate near f64's overflow: refused, naming the figure and the series
+    // (plotters' tick search on an end-point error of 1e308 did not end).
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(str::to_string).collect();
+    let col = lines[0].split(',').position(|c| c == "tip_y_ref").unwrap();
+    let mut fields: Vec<&str> = lines[5].split(',').collect();
+    fields[col] = "1e308";
+    lines[5] = fields.join(",");
+    std::fs::write(out.join("trajectory.csv"), lines.join("\n")).unwrap();
+    let (code, _, err) = flexarm(&["plot", out.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("tip_error.svg: the series `tip error` has the y value 1e308"),
+        "{err}"
+    );
 }
 
 /// The benchmark chain's tip on a line in 8 s (`kind = "tip-line"`), a 10 s run.

@@ -754,8 +754,27 @@ fn plot_refuses_data_no_run_writes() {
     for bad in ["NaN", "inf", "-inf"] {
         let mut l = lines.clone();
         l[3] = set(&l[3], theta, bad);
-        cases.push((bad, l.join("\n"), "line 4"));
+        cases.push((bad, l.join("\n"), "line 4, column `theta`"));
     }
+    // Finite, but the joint error in degrees overflows to -inf, or beyond what plotters can
+    // lay out an axis for (its tick search did not end near 1e308).
+    for bad in ["-1e308", "1e301"] {
+        let mut l = lines.clone();
+        l[3] = set(&l[3], theta, bad);
+        cases.push((
+            bad,
+            l.join("\n"),
+            "joint_error.svg: the series `joint error` has the y value",
+        ));
+    }
+    // A chain's column beside the one-link columns: both would write joint_error.svg.
+    let mut l: Vec<String> = lines.iter().map(|r| format!("{r},0")).collect();
+    l[0] = format!("{header},theta_1");
+    cases.push((
+        "mixed columns",
+        l.join("\n"),
+        "of a chain's run (`theta_1`) and of a one-link run (`theta`)",
+    ));
     let mut l = lines.clone();
     l[3] = set(&l[3], 0, "0");
     cases.push(("t backwards", l.join("\n"), "does not increase"));
