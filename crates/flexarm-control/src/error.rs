@@ -7,7 +7,7 @@ use flexarm_dynamics::DynamicsError;
 #[non_exhaustive]
 pub enum ControlError {
     /// A gain or other numeric parameter is non-finite or out of range.
-    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    #[error("invalid parameter `{name}` = {}: {reason}", flexarm_dynamics::modes::shown(*value))]
     InvalidParameter {
         /// Its name (`kp`, `kv`, `duration`, …).
         name: &'static str,

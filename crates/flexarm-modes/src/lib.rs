@@ -70,3 +70,24 @@ pub fn cast<T: Scalar>(x: f64) -> T {
 pub fn to_f64<T: Scalar>(x: T) -> f64 {
     x.to_subset_unchecked()
 }
+
+/// A number as the workspace's error messages print it: Rust's shortest round-trip form
+/// (`0.001`, `2.5`, `12345`) between 1e-4 and 1e16 in magnitude and for 0, and
+/// scientific notation outside (`1e-300`, `6.02e23`), where the fixed form would print
+/// hundreds of digits. Non-finite values print as Rust prints them (`NaN`, `inf`).
+///
+/// ```
+/// use flexarm_modes::shown;
+/// assert_eq!(shown(0.001), "0.001");
+/// assert_eq!(shown(4.0), "4");
+/// assert_eq!(shown(1e-300), "1e-300");
+/// assert_eq!(shown(-2.5e300), "-2.5e300");
+/// assert_eq!(shown(f64::NAN), "NaN");
+/// ```
+pub fn shown(x: f64) -> String {
+    if x.is_finite() && x != 0.0 && (x.abs() < 1e-4 || x.abs() >= 1e16) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}

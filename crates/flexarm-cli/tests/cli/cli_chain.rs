@@ -336,7 +336,29 @@ fn bad_chain_scenarios_name_the_key() {
         ),
         (
             base.replace("sample_time = 0.001", "sample_time = 5.0"),
-            &["simulation.sample_time", "5"],
+            &["simulation.sample_time, simulation.duration", "5 / 4"],
+        ),
+        // Both keys of the two-key check, a tiny value in scientific notation (it was 300
+        // digits, and only sample_time was named).
+        (
+            base.replace("duration = 4.0", "duration = 1e-300"),
+            &[
+                "simulation.sample_time, simulation.duration",
+                "0.001 / 1e-300",
+            ],
+        ),
+        // Rates and angles bounded as one link's: θ̇ = 1e300 gave a NaN torque at t = 0, written
+        // into the CSV; the value in scientific notation (it was 80 digits).
+        (
+            base.replace(
+                "[simulation]",
+                "[initial]\ntheta_dot = [0.0, 1e300]\n\n[simulation]",
+            ),
+            &["initial.theta_dot[1]", "= 1e300", "at most 1e9"],
+        ),
+        (
+            base.replace("end_deg = [90.0, 90.0]", "end_deg = [90.0, -2e9]"),
+            &["trajectory.end_deg[1]", "at most 1e9 deg"],
         ),
         (
             base.replace("duration = 2.0", "duration = 0.0"),

@@ -383,11 +383,15 @@ impl<T: Scalar> Dopri5<T> {
         loop {
             if attempts > MAX_STEPS {
                 return Err(format!(
-                    "Stopped at x = {t}. Need more than {attempts} steps."
+                    "Stopped at x = {}. Need more than {attempts} steps.",
+                    flexarm_dynamics::modes::shown(t)
                 ));
             }
             if 0.1 * self.h.abs() <= f64::EPSILON * t.abs() {
-                return Err(format!("Stopped at x = {t}. Step size underflow."));
+                return Err(format!(
+                    "Stopped at x = {}. Step size underflow.",
+                    flexarm_dynamics::modes::shown(t)
+                ));
             }
             let proposal = self.h;
             let stretch = if self.reject {
@@ -408,7 +412,10 @@ impl<T: Scalar> Dopri5<T> {
                         stiff += 1;
                         non_stiff = 0;
                         if stiff == STIFF_MAX {
-                            return Err(format!("The problem seems to become stiff at x = {t}."));
+                            return Err(format!(
+                                "The problem seems to become stiff at x = {}.",
+                                flexarm_dynamics::modes::shown(t)
+                            ));
                         }
                     } else {
                         non_stiff += 1;

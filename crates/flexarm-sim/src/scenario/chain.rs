@@ -346,6 +346,9 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
     flexarm_chain::natural_frequencies(&chain, &vec![0.0; chain.len()])
         .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
     let n = chain.len();
+    // Angles and rates as one link's (`initial.theta`, `trajectory.start_deg`, …): finite and
+    // at most 1e9 (deg for the trajectory's) in magnitude, so that a run starts from a state
+    // whose torques are finite (`initial.theta_dot = [0, 1e300]` gave a NaN torque at t = 0).
     let angles = |key: &str, v: &[f64], scale: f64| -> Result<Vec<f64>, ScenarioError> {
         if v.len() != n {
             return Err(ctx.invalid(
@@ -354,11 +357,12 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
                 format!("must have one entry per link ({n})"),
             ));
         }
+        let unit = if scale == 1.0 { "" } else { " deg" };
         ctx.entries(
             key,
             v,
-            |a| a.is_finite() && (a * scale).is_finite(),
-            "must be finite",
+            |a| a.is_finite() && a.abs() <= 1e9,
+            &format!("must be finite, at most 1e9{unit} in magnitude"),
         )?;
         Ok(v.iter().map(|a| a * scale).collect())
     };

@@ -312,10 +312,16 @@ pub(crate) struct Ctx<'a> {
 
 impl Ctx<'_> {
     pub fn invalid(&self, key: &str, value: impl ToString, reason: impl ToString) -> ScenarioError {
+        let value = value.to_string();
+        // A number in a fixed form of hundreds of digits (1e300, 5e-324) in scientific notation.
+        let value = match value.parse::<f64>() {
+            Ok(v) if value.len() > 20 => flexarm_dynamics::modes::shown(v),
+            _ => value,
+        };
         ScenarioError::Invalid {
             path: self.path.into(),
             key: key.into(),
-            value: shorten(&value.to_string(), 80),
+            value: shorten(&value, 80),
             reason: shorten(&reason.to_string(), 400),
         }
     }

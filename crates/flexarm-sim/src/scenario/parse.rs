@@ -224,9 +224,13 @@ fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioErr
             value,
             ..
         } if value > s.duration => ctx.invalid(
-            "simulation.sample_time",
-            value,
-            format!("must not exceed simulation.duration = {}", s.duration),
+            "simulation.sample_time, simulation.duration",
+            format!(
+                "{} / {}",
+                flexarm_dynamics::modes::shown(value),
+                flexarm_dynamics::modes::shown(s.duration)
+            ),
+            "the sample time must not exceed the duration",
         ),
         SimError::InvalidSetting {
             name,
@@ -244,13 +248,7 @@ fn setting_error(ctx: &Ctx<'_>, s: &crate::Settings, e: SimError) -> ScenarioErr
                 "duration" => {
                     // Both keys make the count; tiny and huge values in scientific notation
                     // (a sample time of 5e-324 in fixed notation is 324 characters).
-                    let show = |x: f64| {
-                        if x != 0.0 && (x.abs() < 1e-4 || x.abs() >= 1e16) {
-                            format!("{x:e}")
-                        } else {
-                            x.to_string()
-                        }
-                    };
+                    let show = flexarm_dynamics::modes::shown;
                     return ctx.invalid(
                         "simulation.duration, simulation.sample_time",
                         format!("{} / {}", show(s.duration), show(s.sample_time)),
