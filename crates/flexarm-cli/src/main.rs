@@ -397,6 +397,18 @@ fn run(cli: Cli) -> AnyResult<u8> {
             let html =
                 flexarm_plot::animate::animation_html(&run_dir, &run_dir.display().to_string())?;
             let file = out.unwrap_or_else(|| run_dir.join("animation.html"));
+            // The page beside the run's files, never over them (the CSV and the scenario it was
+            // drawn from would be gone).
+            let same = |a: &Path, b: &Path| matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b);
+            for input in ["trajectory.csv", "scenario.toml", "summary.json"] {
+                if same(&file, &run_dir.join(input)) {
+                    return Err(format!(
+                        "cannot write `{}`: it is the run's own {input} (--out names the page to write; the run directory's files stay as they are)",
+                        file.display()
+                    )
+                    .into());
+                }
+            }
             flexarm::sim::io::write_atomic(&file, html.as_bytes())
                 .map_err(|e| format!("cannot write `{}`: {e}", file.display()))?;
             say!("wrote {}", file.display());

@@ -56,6 +56,7 @@ pub fn animation_data(dir: &Path, title: &str) -> Result<serde_json::Value, Stri
     let delta: Vec<Vec<f64>> = (1..=m)
         .map(|i| need(format!("delta_{i}")))
         .collect::<Result<_, _>>()?;
+    beyond_the_scenario(&columns, &csv_shown, &[format!("delta_{}", m + 1)], &shown)?;
     let stride = t.len().div_ceil(MAX_FRAMES).max(1);
     let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<f64>>();
     let xi = points();
@@ -114,6 +115,19 @@ fn chain_animation_data(
             .ok_or_else(|| format!("{csv_shown}: no column `{name}` (the chain of {shown})"))
     };
     let t = need("t".into())?;
+    // A column of a joint or mode the scenario does not have: the two files are not of one run.
+    let n = chain.len();
+    let extra: Vec<String> = std::iter::once(format!("theta_{}", n + 1))
+        .chain(std::iter::once(format!("delta_{}_1", n + 1)))
+        .chain(
+            chain
+                .links()
+                .iter()
+                .enumerate()
+                .map(|(i, l)| format!("delta_{}_{}", i + 1, l.modes() + 1)),
+        )
+        .collect();
+    beyond_the_scenario(&columns, &csv_shown, &extra, shown)?;
     let stride = t.len().div_ceil(MAX_FRAMES).max(1);
     let pick = |v: &[f64]| v.iter().step_by(stride).copied().collect::<Vec<f64>>();
     let xi = points();
@@ -163,6 +177,23 @@ fn chain_animation_data(
         "magnification": magnification,
         "title": title,
     }))
+}
+
+/// An error if the CSV has one of the columns `beyond` (the first joint or mode past the
+/// scenario's): a CSV of a longer chain or more modes than `scenario.toml` says would be drawn
+/// as the scenario's arm, silently, without them.
+fn beyond_the_scenario(
+    columns: &Columns,
+    csv_shown: &str,
+    beyond: &[String],
+    scenario_shown: &str,
+) -> Result<(), String> {
+    match beyond.iter().find(|name| columns.get(name).is_some()) {
+        Some(name) => Err(format!(
+            "{csv_shown}: line 1: the column `{name}` is beyond the joints and modes of {scenario_shown}: the two files are not of one run"
+        )),
+        None => Ok(()),
+    }
 }
 
 /// ξ_j = j/(POINTS − 1), the points along a link where its shape is drawn.

@@ -242,9 +242,19 @@ pub fn summary_json(sim: &Simulation) -> serde_json::Value {
 /// # Errors
 ///
 /// The [`std::io::Error`] of writing the temporary file (the directory of `path` is missing or not
-/// writable, the disk is full, ...) or of renaming it over `path` (e.g. `path` is a directory); the
-/// temporary file is then removed and `path` is left as it was.
+/// writable, the disk is full, ...) or of renaming it over `path`; the temporary file is then
+/// removed and `path` is left as it was. A `path` that exists and is not a regular file (or a
+/// link to one) is refused before anything is written (`InvalidInput`): a directory, a FIFO or
+/// a device such as `/dev/full`, which the rename would otherwise replace by a regular file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    if let Ok(m) = std::fs::metadata(path) {
+        if !m.is_file() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "it exists and is not a regular file (a directory, a FIFO or a device): not replaced",
+            ));
+        }
+    }
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())

@@ -77,3 +77,101 @@ fn embedded_data_round_trips_to_the_csv() {
         "{err}"
     );
 }
+
+/// `--out` naming one of the run's own files, or something that is not a regular file, is
+/// refused and leaves it as it was (the page had replaced the CSV, and a FIFO or a device such
+/// as `/dev/full` by a regular file, with exit 0).
+#[test]
+fn the_page_is_not_written_over_the_runs_files_or_special_files() {
+    let root = scratch("animate-out");
+    let run = run_scenario(
+        &root,
+        "[simulation]\nduration = 0.2\nsolver = \"rk4\"\n",
+        &[],
+    );
+    for input in ["trajectory.csv", "scenario.toml", "summary.json"] {
+        let path = run.join(input);
+        let before = std::fs::read(&path).unwrap();
+        let (code, _, err) = flexarm(&[
+            "animate",
+            run.to_str().unwrap(),
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "{input}: {err}");
+        assert!(
+            err.contains(&format!("the run's own {input}")),
+            "{input}: {err}"
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), before, "{input} unchanged");
+    }
+    let fifo = root.join("fifo");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let (code, _, err) = flexarm(&[
+        "animate",
+        run.to_str().unwrap(),
+        "--out",
+        fifo.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("not a regular file") && err.contains("fifo"),
+        "{err}"
+    );
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+}
+
+/// A CSV with a joint or a mode that the run directory's `scenario.toml` does not have is not
+/// of that run: refused, naming the column (it was drawn as the scenario's arm, without them).
+#[test]
+fn a_csv_with_more_joints_or_modes_than_the_scenario_is_refused() {
+    let root = scratch("animate-extra");
+    // One link: a plant of three modes run, the scenario then without them (two modes).
+    let simulation = "[simulation]\nduration = 0.2\nsolver = \"rk4\"\n";
+    let run = run_scenario(&root, &format!("[plant]\nmodes = 3\n\n{simulation}"), &[]);
+    std::fs::write(run.join("scenario.toml"), simulation).unwrap();
+    let (code, _, err) = flexarm(&["animate", run.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("the column `delta_3` is beyond"), "{err}");
+    // A chain: one link fewer, then one mode fewer on link 1.
+    let two_link = crate::common::two_link_text().replace("duration = 4.0", "duration = 0.2");
+    let root = scratch("animate-extra-chain");
+    let run = run_scenario(&root, &two_link, &[]);
+    let cases = [
+        (one_link_of(&two_link), "`theta_2`"),
+        (
+            two_link.replacen("modes = 2", "modes = 1", 1),
+            "`delta_1_2`",
+        ),
+    ];
+    for (text, column) in cases {
+        std::fs::write(run.join("scenario.toml"), &text).unwrap();
+        let (code, _, err) = flexarm(&["animate", run.to_str().unwrap()]);
+        assert_eq!(code, 1, "{column}: {err}");
+        assert!(
+            err.contains(&format!("the column {column} is beyond")),
+            "{column}: {err}"
+        );
+    }
+}
+
+/// The chain file `text` without its second link (a one-link chain).
+fn one_link_of(text: &str) -> String {
+    let second = text.match_indices("[[link]]").nth(1).unwrap().0;
+    let end = text.find("hub_mass = 1.0\n").unwrap() + "hub_mass = 1.0\n".len();
+    format!("{}{}", &text[..second], &text[end..])
+        .replace("[0.0, 0.0]", "[0.0]")
+        .replace("[90.0, 90.0]", "[90.0]")
+}
