@@ -97,7 +97,8 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 impl Figure {
-    /// Renders the figure as SVG text (760 × 460); NaN points are gaps in their curve.
+    /// Renders the figure as SVG text (760 × 460); a point with a NaN coordinate is a gap in its
+    /// curve.
     ///
     /// # Errors
     /// A point with an infinite coordinate or one beyond [`MAX_DRAWN`] in magnitude (naming
@@ -107,10 +108,9 @@ impl Figure {
         {
             let root = SVGBackend::with_string(&mut svg, (760, 460)).into_drawing_area();
             root.fill(&WHITE).map_err(|e| e.to_string())?;
-            let (x0, x1) = match self.x_range {
-                Some(r) => r,
-                None => range(&self.series, 0)?,
-            };
+            // The x values are checked with a fixed range too.
+            let data_x = range(&self.series, 0)?;
+            let (x0, x1) = self.x_range.unwrap_or(data_x);
             let (y0, y1) = range(&self.series, 1)?;
             let mut chart = ChartBuilder::on(&root)
                 .caption(&self.title, ("sans-serif", 17))
@@ -134,7 +134,10 @@ impl Figure {
                 let color = COLORS[i % COLORS.len()];
                 let line = chart
                     .draw_series(LineSeries::new(
-                        s.points.iter().copied().filter(|p| p.1.is_finite()),
+                        s.points
+                            .iter()
+                            .copied()
+                            .filter(|p| p.0.is_finite() && p.1.is_finite()),
                         color.stroke_width(2),
                     ))
                     .map_err(|e| e.to_string())?;

@@ -45,11 +45,14 @@ impl Columns {
             }
             for ((col, f), name) in data.iter_mut().zip(&fields).zip(&names) {
                 // A run writes finite values only (a diverged run stops before its first
-                // non-finite sample): anything else is not a trajectory of `flexarm run`.
+                // non-finite sample), except NaN in a measurement column `y_i` at a sample
+                // where that reading is not taken (`every` > 1): anything else is not a
+                // trajectory of `flexarm run`.
+                let reading = name.starts_with("y_");
                 let v: f64 = f
                     .parse()
                     .ok()
-                    .filter(|v: &f64| v.is_finite())
+                    .filter(|v: &f64| v.is_finite() || (reading && v.is_nan()))
                     .ok_or_else(|| {
                         format!(
                             "{shown}: line {}, column `{}`: `{}` is not a finite number",
@@ -86,7 +89,8 @@ impl Columns {
     }
 
     /// For a chain's columns (`theta_1`), the first column of a one-link run's that the file
-    /// also has (`theta`, `torque`, …): both would be drawn into the same figure files.
+    /// also has (`theta`, `torque`, …): no run writes both (and `theta` and `torque` would be
+    /// drawn into the chain's `joint_error.svg` and `torque.svg`, one over the other).
     fn one_link_column_of_a_chain(&self) -> Option<&str> {
         const ONE_LINK: [&str; 7] = [
             "theta",

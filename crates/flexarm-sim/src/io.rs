@@ -243,15 +243,31 @@ pub fn summary_json(sim: &Simulation) -> serde_json::Value {
 ///
 /// The [`std::io::Error`] of writing the temporary file (the directory of `path` is missing or not
 /// writable, the disk is full, ...) or of renaming it over `path`; the temporary file is then
-/// removed and `path` is left as it was. A `path` that exists and is not a regular file (or a
-/// link to one) is refused before anything is written (`InvalidInput`): a directory, a FIFO or
-/// a device such as `/dev/full`, which the rename would otherwise replace by a regular file.
+/// removed and `path` is left as it was. A `path` that exists and is not a regular file is
+/// refused before anything is written (`InvalidInput`, naming what it is): a symbolic link
+/// (`/dev/stdout`), a directory, a FIFO, a socket or a device such as `/dev/full`, each of
+/// which the rename would replace by a regular file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    if let Ok(m) = std::fs::metadata(path) {
+    if let Ok(m) = std::fs::symlink_metadata(path) {
         if !m.is_file() {
+            use std::os::unix::fs::FileTypeExt;
+            let t = m.file_type();
+            let kind = if t.is_symlink() {
+                "a symbolic link"
+            } else if t.is_dir() {
+                "a directory"
+            } else if t.is_fifo() {
+                "a FIFO"
+            } else if t.is_socket() {
+                "a socket"
+            } else if t.is_char_device() || t.is_block_device() {
+                "a device"
+            } else {
+                "not a regular file"
+            };
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                "it exists and is not a regular file (a directory, a FIFO or a device): not replaced",
+                format!("it exists and is {kind}, not a regular file: not replaced"),
             ));
         }
     }

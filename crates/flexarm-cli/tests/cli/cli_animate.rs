@@ -120,10 +120,7 @@ fn the_page_is_not_written_over_the_runs_files_or_special_files() {
         fifo.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{err}");
-    assert!(
-        err.contains("not a regular file") && err.contains("fifo"),
-        "{err}"
-    );
+    assert!(err.contains("is a FIFO, not a regular file"), "{err}");
     use std::os::unix::fs::FileTypeExt;
     assert!(
         std::fs::symlink_metadata(&fifo)
