@@ -599,7 +599,7 @@ fn a_links_eigenproblem_error_names_the_chains_keys_not_the_arm_table() {
     // two keys are to blame); a payload so heavy that the first link's frequency equation
     // overflows (the load beyond the link, which its tip carries).
     let base = "[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n";
-    let cases: [(String, &[&str]); 4] = [
+    let cases: [(String, &[&str]); 5] = [
         (
             format!(
                 "{base}[[link]]\nlength = 5e-324\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n"
@@ -637,7 +637,24 @@ fn a_links_eigenproblem_error_names_the_chains_keys_not_the_arm_table() {
             format!(
                 "{base}[[link]]\nlength = 1e103\nmass_per_length = 0.2\nflexural_rigidity = 1.0\n"
             ),
-            &["tip inertia inf): the tip inertia = inf: must be finite"],
+            &[
+                "tip inertia inf): the tip inertia = inf: must be finite",
+                // The one extreme input named as the key, the others listed after.
+                "invalid value for `link[1].length` = 1e103:",
+                "(computed from link[0].length, ",
+            ],
+        ),
+        (
+            // A rotor of 1e20 beside ordinary ones: B is not positive definite in f64; the
+            // error names that key (it listed eleven).
+            format!(
+                "{base}[[link]]\nlength = 0.5\nmass_per_length = 0.2\nflexural_rigidity = 1.0\nhub_inertia = 1e20\n"
+            ),
+            &[
+                "invalid value for `link[1].hub_inertia` = 1e20:",
+                "not positive definite",
+                "link[0].hub_inertia; this one is the most extreme",
+            ],
         ),
     ];
     let root = scratch("chain-modes-error");

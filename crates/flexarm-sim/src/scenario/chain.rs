@@ -227,32 +227,74 @@ pub fn is_chain_text(text: &str) -> bool {
         .is_ok_and(|t| t.contains_key("link"))
 }
 
-/// The keys link i's clamped-mass problem and modal constants depend on: its own, and those of
-/// everything it carries (the links and hubs beyond it, the payload).
-fn link_keys(i: usize, links: usize) -> String {
-    let mut keys: Vec<String> = [
-        "length",
-        "mass_per_length",
-        "flexural_rigidity",
-        "modes",
-        "modal_damping",
+/// The keys link i's clamped-mass problem and modal constants depend on, with their values:
+/// its own, and those of everything it carries (the links and hubs beyond it, the payload).
+fn link_inputs(i: usize, links: &[LinkTable], payload: &PayloadTable) -> Vec<(String, f64)> {
+    let l = &links[i];
+    let mut inputs: Vec<(String, f64)> = [
+        ("length", l.length),
+        ("mass_per_length", l.mass_per_length),
+        ("flexural_rigidity", l.flexural_rigidity),
+        ("modes", l.modes as f64),
+        ("modal_damping", l.modal_damping),
     ]
     .iter()
-    .map(|k| format!("link[{i}].{k}"))
+    .map(|(k, v)| (format!("link[{i}].{k}"), *v))
     .collect();
-    for j in i + 1..links {
-        for k in ["length", "mass_per_length", "hub_mass", "hub_inertia"] {
-            keys.push(format!("link[{j}].{k}"));
+    for (j, b) in links.iter().enumerate().skip(i + 1) {
+        for (k, v) in [
+            ("length", b.length),
+            ("mass_per_length", b.mass_per_length),
+            ("hub_mass", b.hub_mass.unwrap_or(0.0)),
+            ("hub_inertia", b.hub_inertia),
+        ] {
+            inputs.push((format!("link[{j}].{k}"), v));
         }
     }
-    keys.extend(["payload.mass".to_string(), "payload.inertia".to_string()]);
-    keys.join(", ")
+    inputs.push(("payload.mass".into(), payload.mass));
+    inputs.push(("payload.inertia".into(), payload.inertia));
+    inputs
+}
+
+/// The error for a quantity computed from `inputs` that came out unusable: naming the one
+/// input whose magnitude is farthest from 1 when it lies beyond 1e15 or below 1e-15 (a value
+/// like `link[1].length = 1e300` among ordinary ones is the likely cause), the others listed
+/// in the reason; otherwise every input, as given.
+fn derived_error(
+    ctx: &Ctx<'_>,
+    inputs: &[(String, f64)],
+    reason: impl std::fmt::Display,
+) -> ScenarioError {
+    let extreme = inputs
+        .iter()
+        .filter(|(_, v)| *v != 0.0 && v.is_finite())
+        .map(|(k, v)| (k, *v, v.abs().log10().abs()))
+        .filter(|(_, _, decades)| *decades > 15.0)
+        .max_by(|a, b| a.2.total_cmp(&b.2));
+    let all = inputs
+        .iter()
+        .map(|(k, _)| k.as_str())
+        .collect::<Vec<_>>()
+        .join(", ");
+    match extreme {
+        Some((key, value, _)) => ctx.invalid(
+            key,
+            flexarm_dynamics::modes::shown(value),
+            format!("{reason} (computed from {all}; this one is the most extreme)"),
+        ),
+        None => ctx.invalid(&all, "(as given)", reason),
+    }
 }
 
 /// The key a chain-model error concerns (`link[i].key`, `payload.key`, `gravity`), with its
 /// value and reason; an error of a link's eigenproblem or constants names every key they are
 /// computed from.
-fn chain_error(ctx: &Ctx<'_>, e: ChainError, links: usize) -> ScenarioError {
+fn chain_error(
+    ctx: &Ctx<'_>,
+    e: ChainError,
+    links: &[LinkTable],
+    payload: &PayloadTable,
+) -> ScenarioError {
     match e {
         ChainError::InvalidParameter { key, value, reason } => ctx.invalid(&key, value, reason),
         ChainError::NoLinks => ctx.invalid("link", "[]", "a chain needs at least one [[link]]"),
@@ -270,11 +312,16 @@ fn chain_error(ctx: &Ctx<'_>, e: ChainError, links: usize) -> ScenarioError {
             ctx.invalid(&keys.join(", "), "(as given)", &e)
         }
         ChainError::Modes { link, .. } | ChainError::NonFinite { link, .. } => {
-            ctx.invalid(&link_keys(link, links), "(as given)", &e)
+            derived_error(ctx, &link_inputs(link, links, payload), &e)
         }
-        ChainError::NotPositiveDefinite => ctx.invalid(
-            &link_keys(0, links),
-            "(as given)",
+        ChainError::NotPositiveDefinite => derived_error(
+            ctx,
+            // Everything beyond the base, and the first rotor.
+            &[
+                link_inputs(0, links, payload),
+                vec![("link[0].hub_inertia".into(), links[0].hub_inertia)],
+            ]
+            .concat(),
             "the chain's inertia matrix is numerically not positive definite: its parameters are too extreme for f64",
         ),
         other => ctx.invalid("link", "(as given)", other),
@@ -334,17 +381,17 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
         })
         .gravity(file.gravity.unwrap_or(0.0))
         .build()
-        .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
+        .map_err(|e| chain_error(&ctx, e, &file.link, &payload))?;
     // Every link's eigenproblem, so that a file is refused here rather than by a later command.
     for i in 0..chain.len() {
         chain
             .link_modes(i)
-            .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
+            .map_err(|e| chain_error(&ctx, e, &file.link, &payload))?;
     }
     // The model's constants and its inertia matrix in the straight configuration (what every
     // command of a chain builds first).
     flexarm_chain::natural_frequencies(&chain, &vec![0.0; chain.len()])
-        .map_err(|e| chain_error(&ctx, e, file.link.len()))?;
+        .map_err(|e| chain_error(&ctx, e, &file.link, &payload))?;
     let n = chain.len();
     // Angles and rates as one link's (`initial.theta`, `trajectory.start_deg`, …): finite and
     // at most 1e9 (deg for the trajectory's) in magnitude, so that a run starts from a state
