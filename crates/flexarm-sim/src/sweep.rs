@@ -169,6 +169,7 @@ impl Sweep {
     /// (`from`, and `to` when `count` > 1) gives a scenario that can be built.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
         let ctx = Ctx { path };
+        ctx.one_link_only(text)?;
         let mut file: ScenarioFile = ctx.parse(text)?;
         let sweep: SweepTable = file.sweep.take().ok_or_else(|| {
             ctx.invalid("sweep", "(missing)", "a sweep file needs a [sweep] table")

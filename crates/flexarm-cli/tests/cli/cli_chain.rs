@@ -720,3 +720,29 @@ fn an_rk4_chain_run_is_held_to_the_budget_of_its_evaluations_work() {
         )],
     );
 }
+
+/// A chain file given to a command that reads one-link files is refused naming `link` and
+/// saying what it is (serde said "unknown field `link`, expected `arm`").
+#[test]
+fn one_link_commands_say_that_a_chain_file_is_one() {
+    let root = scratch("chain-to-one-link");
+    let file = root.join("two_link.toml");
+    std::fs::write(&file, two_link_text()).unwrap();
+    let f = file.to_str().unwrap();
+    let out = root.join("out");
+    let o = out.to_str().unwrap();
+    for args in [
+        vec!["sweep", f, "--out", o],
+        vec!["stability", "--arm", f],
+        vec!["compare", "--arm", f, "--out", o],
+        vec!["design", "kalman", f],
+    ] {
+        let (code, _, err) = flexarm(&args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(
+            err.contains(f) && err.contains("`link` = [[link]] tables: a chain file"),
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists(), "{args:?}");
+    }
+}

@@ -311,6 +311,20 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// An error naming `link` for a chain file (`[[link]]` tables) given where a one-link file
+    /// is read (a scenario, an arm or a sweep file), which serde would report as "unknown
+    /// field `link`, expected `arm`".
+    pub fn one_link_only(&self, text: &str) -> Result<(), ScenarioError> {
+        if super::is_chain_text(text) {
+            return Err(self.invalid(
+                "link",
+                "[[link]] tables",
+                "a chain file, where this command reads a one-link file (an [arm] table); chain files are read by flexarm run, flexarm modes --arm, and the run directories they write by plot and animate",
+            ));
+        }
+        Ok(())
+    }
+
     pub fn invalid(&self, key: &str, value: impl ToString, reason: impl ToString) -> ScenarioError {
         let value = value.to_string();
         // A number in a fixed form of hundreds of digits (1e300, 5e-324) in scientific notation.
@@ -494,6 +508,7 @@ impl ArmTable {
 /// Both name `path`.
 pub fn parse_arm(text: &str, path: &str) -> Result<Arm, ScenarioError> {
     let ctx = Ctx { path };
+    ctx.one_link_only(text)?;
     let file: ArmOnlyFile = ctx.parse(text)?;
     file.arm.validate(&ctx)
 }

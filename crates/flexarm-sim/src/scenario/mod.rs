@@ -323,6 +323,7 @@ impl Scenario {
     /// unstable open-loop generator).
     pub fn from_toml(text: &str, path: &str) -> Result<Self, ScenarioError> {
         let ctx = Ctx { path };
+        ctx.one_link_only(text)?;
         let file: ScenarioFile = ctx.parse(text)?;
         if file.sweep.is_some() {
             return Err(ctx.invalid(
