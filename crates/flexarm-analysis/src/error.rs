@@ -13,13 +13,13 @@ pub enum AnalysisError {
     #[error(transparent)]
     Beam(#[from] ModesError),
     /// The hub inertia I₀ is negative or non-finite.
-    #[error("hub inertia I_0 = {value} must be finite and >= 0")]
+    #[error("hub inertia I_0 = {} must be finite and >= 0", flexarm_modes::shown(*value))]
     HubInertia {
         /// The rejected value.
         value: f64,
     },
     /// The hub inertia combines with the beam into a non-finite I₀/(ρAL³).
-    #[error("hub inertia ratio I_0 / (rho_A L^3) = {value} is not finite")]
+    #[error("hub inertia ratio I_0 / (rho_A L^3) = {} is not finite", flexarm_modes::shown(*value))]
     HubInertiaRatio {
         /// The non-finite ratio.
         value: f64,
@@ -33,7 +33,7 @@ pub enum AnalysisError {
         length: f64,
     },
     /// A frequency bound that is not finite and > 0.
-    #[error("frequency bound {value} rad/s must be finite and > 0")]
+    #[error("frequency bound {} rad/s must be finite and > 0", flexarm_modes::shown(*value))]
     FrequencyBound {
         /// The rejected bound.
         value: f64,
@@ -47,7 +47,7 @@ pub enum AnalysisError {
         im: f64,
     },
     /// A sample time T_s that is not finite and > 0.
-    #[error("sample time T_s = {value} s must be finite and > 0")]
+    #[error("sample time T_s = {} s must be finite and > 0", flexarm_modes::shown(*value))]
     SampleTime {
         /// The rejected value.
         value: f64,
@@ -70,13 +70,13 @@ pub enum AnalysisError {
         plant: usize,
     },
     /// A finite-difference step that is not finite and > 0.
-    #[error("finite-difference step h = {value} must be finite and > 0")]
+    #[error("finite-difference step h = {} must be finite and > 0", flexarm_modes::shown(*value))]
     Step {
         /// The rejected value.
         value: f64,
     },
     /// The controller's torque is not finite near rest (entry `index` of the gain).
-    #[error("the law's torque is not finite near rest (gain entry {index} = {value})")]
+    #[error("the law's torque is not finite near rest (gain entry {index} = {})", flexarm_modes::shown(*value))]
     NonFiniteGain {
         /// The state entry whose derivative is not finite.
         index: usize,
@@ -98,7 +98,7 @@ pub enum AnalysisError {
         c_gamma: f64,
     },
     /// A Kelvin–Voigt coefficient that is not finite and ≥ 0.
-    #[error("Kelvin-Voigt coefficient c = {value} s must be finite and >= 0")]
+    #[error("Kelvin-Voigt coefficient c = {} s must be finite and >= 0", flexarm_modes::shown(*value))]
     KelvinVoigt {
         /// The rejected value.
         value: f64,

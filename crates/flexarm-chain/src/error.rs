@@ -19,7 +19,7 @@ pub enum ChainError {
         limit: usize,
     },
     /// A parameter is non-finite or outside its admissible range.
-    #[error("invalid `{key}` = {value}: {reason}")]
+    #[error("invalid `{key}` = {}: {reason}", flexarm_modes::shown(*value))]
     InvalidParameter {
         /// The key as a scenario file spells it: `link[i].length` (i from 0), `payload.mass`,
         /// `gravity`.
@@ -125,7 +125,11 @@ fn in_chain_terms(link: usize, source: &ModesError) -> String {
             field,
             value,
             reason,
-        } => format!("{} = {value}: {reason}", chain_name(link, field)),
+        } => format!(
+            "{} = {}: {reason}",
+            chain_name(link, field),
+            flexarm_modes::shown(*value)
+        ),
         other => other.to_string(),
     }
 }

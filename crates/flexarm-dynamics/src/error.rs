@@ -29,7 +29,7 @@ fn list_keys(keys: &[&'static str]) -> String {
 #[non_exhaustive]
 pub enum DynamicsError {
     /// A parameter is non-finite or outside its admissible range.
-    #[error("invalid parameter `{field}` = {value}: {reason}")]
+    #[error("invalid parameter `{field}` = {}: {reason}", flexarm_modes::shown(*value))]
     InvalidParameter {
         /// Name of the parameter (as in the `[arm]` table).
         field: &'static str,

@@ -30,7 +30,7 @@ fn list_keys(keys: &[&'static str]) -> String {
 #[non_exhaustive]
 pub enum ModesError {
     /// A physical parameter is non-finite or outside its admissible range.
-    #[error("invalid parameter `{field}` = {value}: {reason}")]
+    #[error("invalid parameter `{field}` = {}: {reason}", crate::shown(*value))]
     InvalidParameter {
         /// Name of the parameter (as in the `[arm]` table, e.g. `payload_mass`).
         field: &'static str,
@@ -56,7 +56,7 @@ pub enum ModesError {
         beta_max: f64,
     },
     /// Identification targets are inconsistent (lengths differ, non-positive values, ...).
-    #[error("invalid identification target `{field}` = {value}: {reason}")]
+    #[error("invalid identification target `{field}` = {}: {reason}", crate::shown(*value))]
     InvalidTarget {
         /// Which target, e.g. `frequencies_hz[1]`.
         field: String,
