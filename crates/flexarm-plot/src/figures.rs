@@ -72,10 +72,11 @@ fn range(series: &[Series], axis: usize) -> Result<(f64, f64), String> {
             }
             if v.abs() > MAX_DRAWN {
                 return Err(format!(
-                    "the series `{}` has the {} value {v:e} (at x = {:e}): beyond what a figure draws (at most {MAX_DRAWN:e} in magnitude)",
+                    "the series `{}` has the {} value {} (at x = {}): beyond what a figure draws (at most {MAX_DRAWN:e} in magnitude)",
                     s.name,
                     ["x", "y"][axis],
-                    p.0
+                    flexarm_dynamics::modes::shown(v),
+                    flexarm_dynamics::modes::shown(p.0)
                 ));
             }
             (lo, hi) = (lo.min(v), hi.max(v));
