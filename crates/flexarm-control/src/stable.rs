@@ -95,7 +95,8 @@ impl StableInversion {
     ///
     /// # Errors
     /// [`ControlError::InvalidEta`] for η outside (0, L], [`ControlError::InvalidParameter`]
-    /// for a trajectory without a duration or bad options, [`ControlError::Dynamics`] where the
+    /// for a trajectory without a duration, bad options or a model of no modes,
+    /// [`ControlError::Dynamics`] where the
     /// zero dynamics are singular (Γ(η) = 0), and [`ControlError::InvalidParameter`] naming
     /// `max_iterations` if the Picard iteration does not converge.
     ///
@@ -265,6 +266,14 @@ impl StableInversion {
         let length = model.arm().beam().length();
         if !(eta > 0.0 && eta <= length) {
             return Err(ControlError::InvalidEta { eta, length });
+        }
+        if model.modes() == 0 {
+            // nalgebra's eigenvalues of the 0 × 0 zero-dynamics matrix index out of bounds.
+            return Err(ControlError::InvalidParameter {
+                name: "modes",
+                value: 0.0,
+                reason: "stable inversion needs at least one mode: a rigid model has no zero dynamics to split (its joint inversion is the exact inverse)",
+            });
         }
         let duration = trajectory
             .duration()

@@ -266,3 +266,21 @@ fn the_internal_trajectory_decays_after_the_move() {
         assert!(late < 1e-6 * peak, "c = {c}: {late} vs {peak}");
     }
 }
+
+/// A model without modes has no zero dynamics to split: refused as a parameter, not a panic
+/// (nalgebra's eigenvalues of the empty matrix indexed out of bounds, exit 70 from the CLI).
+#[test]
+fn a_model_without_modes_is_refused() {
+    let rigid = Arm::de_luca_siciliano_1989().unwrap().with_modes(0);
+    let arm = FlexibleArm::new(&rigid).unwrap();
+    let e = StableInversion::new(
+        &arm,
+        4.0,
+        &Cycloidal::de_luca_siciliano_1989(),
+        Gains::de_luca_siciliano_1989(),
+        StableOptions::default(),
+    )
+    .err()
+    .expect("refused");
+    assert!(e.to_string().contains("`modes` = 0"), "{e}");
+}
