@@ -323,7 +323,14 @@ pub(crate) fn run_record(a: &RecordArgs) -> AnyResult<()> {
     if !(a.noise.is_finite() && a.noise >= 0.0) {
         return Err(format!(
             "invalid value for `--noise` = {}: must be finite and >= 0",
-            a.noise
+            flexarm::dynamics::modes::shown(a.noise)
+        )
+        .into());
+    }
+    if matches!((a.out.canonicalize(), a.input.canonicalize()), (Ok(o), Ok(i)) if o == i) {
+        return Err(format!(
+            "cannot write `{}`: it is the input record (--out names a new file; the input, e.g. a run's trajectory.csv, stays as it is)",
+            a.out.display()
         )
         .into());
     }
@@ -333,6 +340,22 @@ pub(crate) fn run_record(a: &RecordArgs) -> AnyResult<()> {
     }
     if a.noise > 0.0 {
         record = record.with_noise(a.noise, a.seed);
+        // The noise is a fraction of each channel's RMS, which overflows for values near
+        // f64's limit (θ = 1e300): refused rather than written as inf.
+        let channels = [
+            ("theta", Some(&record.theta)),
+            ("tip_deflection", record.tip_deflection.as_ref()),
+        ];
+        for (name, values) in channels {
+            if let Some(v) = values.and_then(|v| v.iter().find(|x| !x.is_finite())) {
+                return Err(format!(
+                    "invalid value for `--noise` = {}: the noisy `{name}` of {} is {v} (its RMS times the noise is not finite)",
+                    flexarm::dynamics::modes::shown(a.noise),
+                    a.input.display()
+                )
+                .into());
+            }
+        }
     }
     flexarm::sim::io::write_atomic(&a.out, record.to_csv().as_bytes())
         .map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
@@ -346,7 +369,11 @@ pub(crate) fn run_record(a: &RecordArgs) -> AnyResult<()> {
             ", theta only"
         },
         if a.noise > 0.0 {
-            format!(", {} % noise (seed {})", 100.0 * a.noise, a.seed)
+            format!(
+                ", {} % noise (seed {})",
+                flexarm::dynamics::modes::shown(100.0 * a.noise),
+                a.seed
+            )
         } else {
             String::new()
         }

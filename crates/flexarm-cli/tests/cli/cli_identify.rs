@@ -154,3 +154,44 @@ fn bad_records_and_keys_are_refused_with_the_file_line_and_column() {
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent/r.csv"), "{err}");
 }
+
+/// `record` refuses to write over its input (a run's trajectory.csv was replaced by a noisy
+/// four-column record, exit 0) and refuses a noise whose record is not finite (θ = 1e300 made
+/// the channel's RMS overflow: every θ written as -inf).
+#[test]
+fn record_keeps_its_input_and_writes_only_finite_values() {
+    let root = scratch("record-guards");
+    let input = root.join("trajectory.csv");
+    let rows: String = (0..20)
+        .map(|k| format!("{},{},{},{}\n", 0.001 * k as f64, 0.1, 0.01 * k as f64, 0.0))
+        .collect();
+    std::fs::write(&input, format!("t,torque,theta,tip_deflection\n{rows}")).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let i = input.to_str().unwrap();
+    let (code, _, err) = flexarm(&["record", i, "--noise", "0.01", "--out", i]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("it is the input record"), "{err}");
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    let huge = format!("t,torque,theta,tip_deflection\n{rows}").replacen(
+        "0.001,0.1,0.01,0",
+        "0.001,0.1,1e300,0",
+        1,
+    );
+    assert!(huge.contains("1e300"));
+    std::fs::write(&input, huge).unwrap();
+    let out = root.join("noisy.csv");
+    let (code, _, err) = flexarm(&[
+        "record",
+        i,
+        "--noise",
+        "0.01",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("`--noise` = 0.01: the noisy `theta`") && err.contains("not finite"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
