@@ -239,6 +239,28 @@ pub(crate) fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult
     let kv = check_kelvin_voigt(args.kelvin_voigt)?;
     let models = bode::bode(&arm, args.eta, &modes, args.exact, kv, &grid)
         .map_err(|e| in_file(&label, e))?;
+    // ±∞ dB is a point on a zero or an undamped pole; NaN, or no finite point at all, is a
+    // response f64 could not compute (EI or --kelvin-voigt of 1e300 gave NaN in every row).
+    for m in &models {
+        let bad = m
+            .points
+            .iter()
+            .find(|p| p.magnitude_db.is_nan() || p.phase_deg.is_nan());
+        let finite = m.points.iter().any(|p| p.magnitude_db.is_finite());
+        if bad.is_some() || !finite {
+            let at = bad.map_or(String::new(), |p| {
+                format!(
+                    " (NaN at omega = {} rad/s)",
+                    flexarm::dynamics::modes::shown(p.omega)
+                )
+            });
+            return Err(format!(
+                "{label}: the `{}` response cannot be computed in f64{at}: the arm's parameters or --kelvin-voigt are too extreme",
+                m.name
+            )
+            .into());
+        }
+    }
     let title = format!("y(eta) / torque, eta = {} ({label})", args.eta);
     let svg = bode::bode_svg(&models, &title)?;
     let dir = OutputDir::prepare(out, policy)?;

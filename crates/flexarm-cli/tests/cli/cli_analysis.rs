@@ -259,3 +259,27 @@ fn kelvin_voigt_damping_of_the_exact_beam() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A response f64 cannot compute is refused, not written as NaN in every row with exit 0
+/// (a Kelvin–Voigt coefficient of 1e300).
+#[test]
+fn bode_refuses_a_response_that_is_nan() {
+    let root = crate::common::scratch("bode-nan");
+    let out = root.join("b");
+    let (code, _, err) = crate::common::flexarm(&[
+        "bode",
+        "--eta",
+        "1",
+        "--exact",
+        "--kelvin-voigt",
+        "1e300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("the `exact` response cannot be computed in f64"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
