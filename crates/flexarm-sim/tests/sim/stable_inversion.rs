@@ -273,14 +273,14 @@ fn the_internal_trajectory_decays_after_the_move() {
 fn a_model_without_modes_is_refused() {
     let rigid = Arm::de_luca_siciliano_1989().unwrap().with_modes(0);
     let arm = FlexibleArm::new(&rigid).unwrap();
-    let e = StableInversion::new(
+    let Err(e) = StableInversion::new(
         &arm,
         4.0,
         &Cycloidal::de_luca_siciliano_1989(),
         Gains::de_luca_siciliano_1989(),
         StableOptions::default(),
-    )
-    .err()
-    .expect("refused");
+    ) else {
+        panic!("refused");
+    };
     assert!(e.to_string().contains("`modes` = 0"), "{e}");
 }
