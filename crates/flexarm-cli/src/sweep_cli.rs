@@ -274,6 +274,18 @@ fn fields(line: &str) -> Vec<String> {
 
 /// `flexarm sweep merge DIR... --out DIR`.
 pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResult<u8> {
+    // The merged sweep beside its shards, never in place of one (with --force it replaced the
+    // shard, whose shard.json was then gone and the merge could not be run again).
+    if let Ok(o) = out.canonicalize() {
+        if let Some(d) = dirs.iter().find(|d| d.canonicalize().is_ok_and(|d| d == o)) {
+            return Err(format!(
+                "invalid value for `--out` = {}: it is the shard `{}` being merged; write the merged sweep into a directory of its own",
+                out.display(),
+                d.display()
+            )
+            .into());
+        }
+    }
     let mut header: Option<String> = None;
     let mut meta: Option<ShardMeta> = None;
     let mut seen = Vec::new();

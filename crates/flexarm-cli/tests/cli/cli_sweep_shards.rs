@@ -59,6 +59,25 @@ fn merged_shards_are_the_whole_sweep() {
         let b = std::fs::read_to_string(merged.join(name)).unwrap();
         assert!(a == b, "{name} differs");
     }
+    // The merged sweep is not written in place of a shard, even with --force (the shard's
+    // shard.json was gone and the merge could not be run again).
+    let shard_json = std::fs::read(shards[2].join("shard.json")).unwrap();
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        shards[2].to_str().unwrap(),
+        "--out",
+        shards[2].to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("it is the shard"), "{err}");
+    assert_eq!(
+        std::fs::read(shards[2].join("shard.json")).unwrap(),
+        shard_json
+    );
     // A missing shard, a repeated one, and a bad --shard are errors.
     let (code, _, err) = flexarm(&[
         "sweep",
