@@ -157,8 +157,8 @@ enum Command {
         threads: Option<u64>,
         /// Run only shard I of N (1 <= I <= N): the rows whose index is I - 1 modulo N, the same
         /// on every machine; DIR gets their sweep.csv and a shard.json for `sweep merge`.
-        #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
-        shard: Option<String>,
+        #[arg(long, value_name = "I/N", allow_hyphen_values = true, value_parser = sweep_cli::shard_arg)]
+        shard: Option<(usize, usize)>,
     },
     /// Zeros of Gamma(eta), eta*, and the zero dynamics of the link-point output y(eta).
     Stability {
@@ -451,7 +451,6 @@ fn run(cli: Cli) -> AnyResult<u8> {
             let (Some(sweep), Some(out)) = (sweep, out) else {
                 return Err("sweep: give SWEEP.toml and --out DIR".into());
             };
-            let shard = shard.map(|s| sweep_cli::parse_shard(&s)).transpose()?;
             run_sweep(&sweep, &out, Policy::from_force(force), threads, shard)
         }
     }

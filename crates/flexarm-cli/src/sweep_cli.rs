@@ -6,16 +6,16 @@ use flexarm_cli::outdir::{OutputDir, Policy};
 use flexarm_plot::figures::{Figure, Series};
 use std::path::{Path, PathBuf};
 
-/// `I/N` with 1 ≤ I ≤ N.
-pub(crate) fn parse_shard(text: &str) -> AnyResult<(usize, usize)> {
-    let bad = || format!("invalid value --shard {text}: expected I/N with 1 <= I <= N, e.g. 3/8");
+/// `--shard`'s value `I/N` with 1 ≤ I ≤ N (clap's value parser: a bad one is a usage error, exit 2).
+pub(crate) fn shard_arg(text: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("expected I/N with 1 <= I <= N, e.g. 3/8 (got `{text}`)");
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (
         i.trim().parse().map_err(|_| bad())?,
         n.trim().parse().map_err(|_| bad())?,
     );
     if i == 0 || i > n {
-        return Err(bad().into());
+        return Err(bad());
     }
     Ok((i, n))
 }

@@ -108,7 +108,8 @@ fn merged_shards_are_the_whole_sweep() {
             "--out",
             root.join("b").to_str().unwrap(),
         ]);
-        assert_eq!(code, 1, "{bad}");
+        // A usage error, as for the other flags' values out of range.
+        assert_eq!(code, 2, "{bad}");
         assert!(err.contains("--shard"), "{err}");
     }
     let (code, _, err) = flexarm(&[
