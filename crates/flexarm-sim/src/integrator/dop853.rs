@@ -127,7 +127,7 @@ impl<T: Scalar> Integrator<T> for Dop853<T> {
         // Sparse, not Dense: see END_STATE above (and Sparse skips the 3 extra RHS
         // evaluations per step of Dop853's dense output, which nothing here uses).
         s.set_output(OutputType::Sparse);
-        let st = s.integrate().map_err(solver_message)?;
+        let st = s.integrate().map_err(super::solver_message)?;
         stats.solver_steps += st.accepted_steps as u64;
         stats.rejected_steps += st.rejected_steps as u64;
         if let Some(y) = s.y_out().last() {
@@ -143,21 +143,5 @@ impl<T: Scalar> Integrator<T> for Dop853<T> {
             rtol: self.rtol,
             atol: self.atol,
         })
-    }
-}
-
-/// ode_solvers' error in its own words, the time in scientific notation below 1e-4 s (its
-/// fixed form printed a hundred digits), as Dopri5's messages say it.
-fn solver_message(e: ode_solvers::dop_shared::IntegrationError) -> String {
-    use ode_solvers::dop_shared::IntegrationError as E;
-    let at = |x: f64| flexarm_dynamics::modes::shown(x);
-    match e {
-        E::MaxNumStepReached { x, n_step } => {
-            format!("Stopped at x = {}. Need more than {n_step} steps.", at(x))
-        }
-        E::StepSizeUnderflow { x } => format!("Stopped at x = {}. Step size underflow.", at(x)),
-        E::StiffnessDetected { x } => {
-            format!("The problem seems to become stiff at x = {}.", at(x))
-        }
     }
 }

@@ -376,22 +376,20 @@ impl<T: Scalar> Dopri5<T> {
         // shortened to the end of a shorter interval anyway).
         let h_max = sys.period();
         let mut t = a;
+        use ode_solvers::dop_shared::IntegrationError as E;
         let (mut attempts, mut accepted, mut stiff, mut non_stiff) = (0u32, 0u32, 0u32, 0u32);
         // The controller's proposal after the first accepted step of this interval: the step
         // size its error asks for at the interval's start, where the next interval starts too.
         let mut start_proposal = None;
         loop {
             if attempts > MAX_STEPS {
-                return Err(format!(
-                    "Stopped at x = {}. Need more than {attempts} steps.",
-                    flexarm_dynamics::modes::shown(t)
-                ));
+                return Err(super::solver_message(E::MaxNumStepReached {
+                    x: t,
+                    n_step: attempts,
+                }));
             }
             if 0.1 * self.h.abs() <= f64::EPSILON * t.abs() {
-                return Err(format!(
-                    "Stopped at x = {}. Step size underflow.",
-                    flexarm_dynamics::modes::shown(t)
-                ));
+                return Err(super::solver_message(E::StepSizeUnderflow { x: t }));
             }
             let proposal = self.h;
             let stretch = if self.reject {
@@ -412,10 +410,7 @@ impl<T: Scalar> Dopri5<T> {
                         stiff += 1;
                         non_stiff = 0;
                         if stiff == STIFF_MAX {
-                            return Err(format!(
-                                "The problem seems to become stiff at x = {}.",
-                                flexarm_dynamics::modes::shown(t)
-                            ));
+                            return Err(super::solver_message(E::StiffnessDetected { x: t }));
                         }
                     } else {
                         non_stiff += 1;

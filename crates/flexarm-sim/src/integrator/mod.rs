@@ -276,3 +276,20 @@ impl<T: Scalar, I: Integrator<T> + ?Sized> Integrator<T> for &mut I {
         (**self).solver()
     }
 }
+
+/// An integration error in ode_solvers' words, for its Dop853 and for our Dopri5 alike, the
+/// time through [`flexarm_dynamics::modes::shown`] (below 1e-4 s its fixed form printed a
+/// hundred digits).
+pub(crate) fn solver_message(e: ode_solvers::dop_shared::IntegrationError) -> String {
+    use ode_solvers::dop_shared::IntegrationError as E;
+    let at = flexarm_dynamics::modes::shown;
+    match e {
+        E::MaxNumStepReached { x, n_step } => {
+            format!("Stopped at x = {}. Need more than {n_step} steps.", at(x))
+        }
+        E::StepSizeUnderflow { x } => format!("Stopped at x = {}. Step size underflow.", at(x)),
+        E::StiffnessDetected { x } => {
+            format!("The problem seems to become stiff at x = {}.", at(x))
+        }
+    }
+}
