@@ -327,7 +327,7 @@ pub(crate) fn run_record(a: &RecordArgs) -> AnyResult<()> {
         )
         .into());
     }
-    if matches!((a.out.canonicalize(), a.input.canonicalize()), (Ok(o), Ok(i)) if o == i) {
+    if super::same_file(&a.out, &a.input) {
         return Err(format!(
             "cannot write `{}`: it is the input record (--out names a new file; the input, e.g. a run's trajectory.csv, stays as it is)",
             a.out.display()

@@ -313,6 +313,12 @@ fn summary_number(x: f64) -> String {
     }
 }
 
+/// Whether `a` and `b` name the same existing file or directory (an output that would
+/// replace one of a command's inputs).
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
+}
+
 /// `label: message`, unless the message already names `label` (most file errors do).
 fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     let message = e.to_string();
@@ -399,9 +405,8 @@ fn run(cli: Cli) -> AnyResult<u8> {
             let file = out.unwrap_or_else(|| run_dir.join("animation.html"));
             // The page beside the run's files, never over them (the CSV and the scenario it was
             // drawn from would be gone).
-            let same = |a: &Path, b: &Path| matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b);
             for input in ["trajectory.csv", "scenario.toml", "summary.json"] {
-                if same(&file, &run_dir.join(input)) {
+                if same_file(&file, &run_dir.join(input)) {
                     return Err(format!(
                         "cannot write `{}`: it is the run's own {input} (--out names the page to write; the run directory's files stay as they are)",
                         file.display()

@@ -276,15 +276,13 @@ fn fields(line: &str) -> Vec<String> {
 pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResult<u8> {
     // The merged sweep beside its shards, never in place of one (with --force it replaced the
     // shard, whose shard.json was then gone and the merge could not be run again).
-    if let Ok(o) = out.canonicalize() {
-        if let Some(d) = dirs.iter().find(|d| d.canonicalize().is_ok_and(|d| d == o)) {
-            return Err(format!(
-                "invalid value for `--out` = {}: it is the shard `{}` being merged; write the merged sweep into a directory of its own",
-                out.display(),
-                d.display()
-            )
-            .into());
-        }
+    if let Some(d) = dirs.iter().find(|d| super::same_file(out, d)) {
+        return Err(format!(
+            "invalid value for `--out` = {}: it is the shard `{}` being merged; write the merged sweep into a directory of its own",
+            out.display(),
+            d.display()
+        )
+        .into());
     }
     let mut header: Option<String> = None;
     let mut meta: Option<ShardMeta> = None;
