@@ -74,6 +74,13 @@ pub enum ChainError {
     /// far outside the model's small-deflection range).
     #[error("the inertia matrix B(q) is not positive definite at this configuration")]
     NotPositiveDefinite,
+    /// An eigenvalue problem of the linearized chain cannot be solved in f64: a matrix entry is
+    /// not finite, or the QR iteration does not converge within LAPACK's limit
+    /// ([`flexarm_dynamics::linalg`]).
+    #[error(
+        "the eigenvalues of the linearized chain cannot be computed in f64 (an entry is not finite or the QR iteration does not converge): the links' parameters are too extreme"
+    )]
+    Eigen,
 }
 
 /// A link's parameter as a chain file names it: the beam's own keys under `link[i]`, the load

@@ -1,7 +1,7 @@
 //! The chain linearized about a state: state-space matrices and natural frequencies.
 
 use crate::{Chain, ChainError, FlexibleChain};
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
 
 /// ẋ ≈ A (x − x₀) + B_u (τ − τ₀) + f(x₀, τ₀): the Jacobians of [`FlexibleChain::rhs`] at
@@ -131,7 +131,7 @@ fn k_reduced(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
     }
     let s: Vec<f64> = k.iter().map(|v| 1.0 / v.sqrt()).collect();
     let c = DMatrix::from_fn(n, n, |i, j| s[i] * m[(i, j)] * s[j]);
-    let mu = symmetric_eigenvalues(c);
+    let mu = symmetric_eigenvalues(c)?;
     if !(mu[n - 1].is_finite() && mu[n - 1] > 0.0) {
         return Err(ChainError::NotPositiveDefinite);
     }
@@ -139,11 +139,12 @@ fn k_reduced(k: &[f64], m: &DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
 }
 
 /// The eigenvalues of a symmetric matrix (symmetrized against rounding), increasing.
-fn symmetric_eigenvalues(c: DMatrix<f64>) -> Vec<f64> {
+fn symmetric_eigenvalues(c: DMatrix<f64>) -> Result<Vec<f64>, ChainError> {
     let c = (&c + c.transpose()) * 0.5;
-    let mut ev: Vec<f64> = SymmetricEigen::new(c).eigenvalues.iter().copied().collect();
+    let ev = flexarm_dynamics::linalg::symmetric_eigenvalues(c).ok_or(ChainError::Eigen)?;
+    let mut ev: Vec<f64> = ev.iter().copied().collect();
     ev.sort_by(f64::total_cmp);
-    ev
+    Ok(ev)
 }
 
 /// The eigenvalues λ of K v = λ M v (M symmetric positive definite) through M's Cholesky
@@ -160,7 +161,7 @@ fn cholesky_reduced(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<f64>, Chai
     let c = l
         .solve_lower_triangular(&li_k.transpose())
         .ok_or(ChainError::NotPositiveDefinite)?;
-    Ok(symmetric_eigenvalues(c))
+    symmetric_eigenvalues(c)
 }
 
 /// The same roots from the reduction through K (`low`, accurate at the low end) and through M
@@ -327,8 +328,8 @@ pub fn joint_zero_dynamics(chain: &Chain, theta: &[f64]) -> Result<Vec<(f64, f64
             a[(flex + i, flex + j)] = -bf[(i, j)];
         }
     }
-    let mut ev: Vec<(f64, f64)> = a
-        .complex_eigenvalues()
+    let mut ev: Vec<(f64, f64)> = flexarm_dynamics::linalg::complex_eigenvalues(&a)
+        .ok_or(ChainError::Eigen)?
         .iter()
         .map(|c| (c.re, c.im))
         .collect();

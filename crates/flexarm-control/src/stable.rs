@@ -394,24 +394,32 @@ impl Controller<f64> for StableInversion {
     }
 }
 
-/// Eigenvalues Λ and eigenvectors V of a real matrix (eigenvalues from nalgebra, each
-/// eigenvector the right singular vector of A − λI for its smallest singular value: a few
-/// lines for the small matrices here, so no eigensolver is added), and V⁻¹.
+/// Eigenvalues Λ and eigenvectors V of a real matrix (eigenvalues from nalgebra's Hessenberg
+/// QR, each eigenvector the right singular vector of A − λI for its smallest singular value: a
+/// few lines for the small matrices here, so no eigensolver is added; both iterations bounded
+/// by [`flexarm_dynamics::linalg`], which refuses what they cannot converge on), and V⁻¹.
 fn eigen(a: &DMatrix<f64>) -> Result<Modes, ControlError> {
     let n = a.nrows();
-    let lambda: Vec<C> = a.complex_eigenvalues().iter().copied().collect();
+    let lambda = flexarm_dynamics::linalg::complex_eigenvalues(a).ok_or(
+        ControlError::InvalidParameter {
+            name: "zero dynamics",
+            value: f64::NAN,
+            reason: "eigenvalues not computed: a matrix entry is not finite or the QR iteration does not converge (the arm's parameters are too extreme for f64)",
+        },
+    )?;
     let ac = a.map(|x| C::new(x, 0.0));
     let mut v = DMatrix::<C>::zeros(n, n);
     for (i, &l) in lambda.iter().enumerate() {
         let shifted = &ac - DMatrix::<C>::identity(n, n) * l;
-        let svd = shifted.svd(false, true);
-        let vt = svd.v_t.ok_or(ControlError::InvalidParameter {
+        let svd = flexarm_dynamics::linalg::svd(shifted, false, true);
+        let vt = svd.and_then(|s| s.v_t.map(|v| (v, s.singular_values)));
+        let (vt, singular_values) = vt.ok_or(ControlError::InvalidParameter {
             name: "zero dynamics",
             value: i as f64,
-            reason: "eigenvector not computed",
+            reason: "eigenvector not computed (the SVD of A − λI does not converge)",
         })?;
         let (small, _) =
-            svd.singular_values
+            singular_values
                 .iter()
                 .enumerate()
                 .fold(

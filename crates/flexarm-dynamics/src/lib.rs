@@ -28,6 +28,7 @@ mod analysis;
 mod arm;
 mod error;
 mod inverse;
+pub mod linalg;
 mod model;
 mod multi;
 mod output;

@@ -56,6 +56,15 @@ pub enum EstimateError {
     /// An estimator without any measurement.
     #[error("an estimator needs at least one measurement")]
     NoMeasurement,
+    /// The eigenvalues of a matrix cannot be computed in f64: an entry is not finite, or the
+    /// QR iteration does not converge within LAPACK's limit ([`flexarm_dynamics::linalg`]).
+    #[error(
+        "the eigenvalues of {what} cannot be computed in f64 (an entry is not finite or the QR iteration does not converge)"
+    )]
+    Eigen {
+        /// Which matrix.
+        what: &'static str,
+    },
     /// The model of the arm cannot be built or linearized.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),

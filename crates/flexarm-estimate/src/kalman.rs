@@ -107,10 +107,10 @@ impl Filter {
     }
 
     /// The eigenvalues of the estimation error's dynamics, (I − L C) Φ.
-    fn error_eigenvalues(&self) -> Vec<Complex<f64>> {
+    fn error_eigenvalues(&self) -> Result<Vec<Complex<f64>>, EstimateError> {
         let n = self.phi.nrows();
         let m = (DMatrix::identity(n, n) - &self.gain * &self.c) * &self.phi;
-        m.complex_eigenvalues().iter().copied().collect()
+        crate::riccati::eigenvalues(&m, "the estimation error's dynamics (I − K C) Φ")
     }
 }
 
@@ -161,7 +161,7 @@ pub(crate) fn filter_gain(
 /// let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
 /// let sensors = [Measurement::encoder(Some(4096)), Measurement::strain(0.1).noise_std(1e-4)];
 /// let mut kf = Kalman::new(SampledModel::new(&arm, &sensors, 1e-3)?, 0.1)?;
-/// assert!(kf.estimator_eigenvalues().iter().all(|l| l.norm() < 1.0));
+/// assert!(kf.estimator_eigenvalues()?.iter().all(|l| l.norm() < 1.0));
 /// kf.reset(&[0.0; 6]);
 /// let x_hat = kf.update(&[0.001, 0.0], 0.0);
 /// assert!(x_hat[0] > 0.0 && x_hat[0] < 0.001);
@@ -280,7 +280,11 @@ impl Kalman {
         &self.filter.gain
     }
     /// The eigenvalues of (I − K C) Φ, which the estimation error obeys.
-    pub fn estimator_eigenvalues(&self) -> Vec<Complex<f64>> {
+    ///
+    /// # Errors
+    /// [`EstimateError::Eigen`] if they cannot be computed in f64 (not seen for a gain that
+    /// [`Kalman::new`] accepted).
+    pub fn estimator_eigenvalues(&self) -> Result<Vec<Complex<f64>>, EstimateError> {
         self.filter.error_eigenvalues()
     }
     /// The innovation y_k − C x̂⁻_k − D u_{k−1} of the last update (0 for a NaN reading).
@@ -319,7 +323,7 @@ impl Estimator for Kalman {
 /// let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
 /// let sensors = [Measurement::encoder(None), Measurement::strain(0.1)];
 /// let obs = Luenberger::new(&SampledModel::new(&arm, &sensors, 1e-3)?, 0.99)?;
-/// assert!(obs.estimator_eigenvalues().iter().all(|l| l.norm() < 0.99));
+/// assert!(obs.estimator_eigenvalues()?.iter().all(|l| l.norm() < 0.99));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -357,7 +361,10 @@ impl Luenberger {
         &self.filter.gain
     }
     /// The eigenvalues of (I − L C) Φ.
-    pub fn estimator_eigenvalues(&self) -> Vec<Complex<f64>> {
+    ///
+    /// # Errors
+    /// [`EstimateError::Eigen`] if they cannot be computed in f64.
+    pub fn estimator_eigenvalues(&self) -> Result<Vec<Complex<f64>>, EstimateError> {
         self.filter.error_eigenvalues()
     }
 }

@@ -16,7 +16,7 @@ use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 /// let arm = FlexibleArm::<f64>::new(&Arm::de_luca_siciliano_1989()?)?;
 /// let model = SampledModel::new(&arm, &[Measurement::encoder(None)], 1e-3)?;
 /// let lqr = Lqr::new(&model, &[1e4, 1e4, 1e4, 1.0, 1.0, 1.0], 1.0)?;
-/// assert!(lqr.closed_loop_eigenvalues().iter().all(|l| l.norm() < 1.0));
+/// assert!(lqr.closed_loop_eigenvalues()?.iter().all(|l| l.norm() < 1.0));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -90,12 +90,15 @@ impl Lqr {
         &self.k
     }
     /// The eigenvalues of Φ − Γ K_lqr.
-    pub fn closed_loop_eigenvalues(&self) -> Vec<Complex<f64>> {
-        (&self.phi - &self.gamma * &self.k)
-            .complex_eigenvalues()
-            .iter()
-            .copied()
-            .collect()
+    ///
+    /// # Errors
+    /// [`EstimateError::Eigen`] if they cannot be computed in f64 (not seen for a gain that
+    /// [`Lqr::new`] accepted).
+    pub fn closed_loop_eigenvalues(&self) -> Result<Vec<Complex<f64>>, EstimateError> {
+        crate::riccati::eigenvalues(
+            &(&self.phi - &self.gamma * &self.k),
+            "the LQR closed loop Φ − Γ K",
+        )
     }
 }
 

@@ -170,8 +170,7 @@ pub fn solve_dare(
     }
     // The solution must stabilize: an eigenvalue on the unit circle that the input cannot move
     // (an undetectable integrator, say) can leave a finite fixed point that is not stabilizing.
-    let radius = (a - b * &k)
-        .complex_eigenvalues()
+    let radius = eigenvalues(&(a - b * &k), "the closed loop A − BK")?
         .iter()
         .map(|l| l.norm())
         .fold(0.0, f64::max);
@@ -335,8 +334,7 @@ pub fn solve_care(
             reason: format!("the doubling's result leaves a relative residual of {residual:.3e}"),
         });
     }
-    let rightmost = (a - &g * &x)
-        .complex_eigenvalues()
+    let rightmost = eigenvalues(&(a - &g * &x), "the closed loop A − GX")?
         .iter()
         .map(|l| l.re)
         .fold(f64::NEG_INFINITY, f64::max);
@@ -353,4 +351,13 @@ pub fn solve_care(
         residual,
         iterations,
     })
+}
+
+/// The eigenvalues of `m` ([`flexarm_dynamics::linalg::complex_eigenvalues`]: bounded work),
+/// or [`EstimateError::Eigen`] naming `what`.
+pub(crate) fn eigenvalues(
+    m: &DMatrix<f64>,
+    what: &'static str,
+) -> Result<Vec<nalgebra::Complex<f64>>, EstimateError> {
+    flexarm_dynamics::linalg::complex_eigenvalues(m).ok_or(EstimateError::Eigen { what })
 }

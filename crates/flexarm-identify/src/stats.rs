@@ -210,7 +210,14 @@ impl UncertaintyOptions {
         }
         // The SVD of R (P × P, or N × P when N < P) equals that of J_s in Σ and V.
         let r = scaled.qr().r();
-        let svd = nalgebra::SVD::new(r, false, true);
+        // Bounded work (nalgebra's unbounded SVD never returns on what it cannot converge on).
+        let svd = flexarm_dynamics::linalg::svd(r, false, true).ok_or(
+            IdentifyError::InvalidParameter {
+                name: "jacobian",
+                value: f64::NAN,
+                reason: "its singular value decomposition does not converge in f64 (the scaled Jacobian's entries are too extreme)",
+            },
+        )?;
         let v_t = svd.v_t.unwrap_or_else(|| DMatrix::zeros(0, p));
         let sigma = svd.singular_values;
         let largest = sigma.iter().copied().fold(0.0, f64::max);

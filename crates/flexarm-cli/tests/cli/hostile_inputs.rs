@@ -823,7 +823,74 @@ fn catalogue() -> Vec<Case> {
         );
     }
     structural_cases(&mut cases, Cmd::Sweep, &sweep_base("x"));
+    model_based_law_cases(&mut cases);
     cases
+}
+
+/// Extreme arms under every law designed from the model's matrices (eigenvalues of the zero
+/// dynamics or of the closed loop, a Riccati equation, the open-loop generator): nalgebra's
+/// unbounded QR iterations never returned on some of them (EI, ρA or the modal damping near
+/// 1e300 under stable inversion or a ZVD shaper ran forever). Each must end within the limit,
+/// with a run, a refusal naming the file or a divergence.
+fn model_based_law_cases(cases: &mut Vec<Case>) {
+    let laws: [(&str, &str); 7] = [
+        (
+            "stable-inversion",
+            "[controller]\nkind = \"stable-inversion\"\neta = 4.0\n",
+        ),
+        (
+            "zvd-pd-feedforward",
+            "[controller]\nkind = \"pd-feedforward\"\n[trajectory]\nshaper = \"zvd\"\n",
+        ),
+        (
+            "zvd-joint-inversion",
+            "[controller]\nkind = \"joint-inversion\"\n[trajectory]\nshaper = \"zvd\"\n",
+        ),
+        ("lqr", "[controller]\nkind = \"lqr\"\n"),
+        (
+            "kalman",
+            "[[measurement]]\nkind = \"encoder\"\ncounts_per_rev = 4096\n\
+             [[measurement]]\nkind = \"strain\"\nposition = 0.1\nnoise_std = 1e-4\n\
+             [estimator]\nkind = \"kalman\"\n",
+        ),
+        (
+            "open-loop",
+            "[controller]\nkind = \"joint-inversion-open-loop\"\n",
+        ),
+        (
+            "point-inversion",
+            "[controller]\nkind = \"point-inversion\"\neta = 2.0\n",
+        ),
+    ];
+    let extremes = [
+        ("flexural_rigidity", "1e300"),
+        ("flexural_rigidity", "1e-300"),
+        ("mass_per_length", "1e300"),
+        ("mass_per_length", "1e-300"),
+        ("modal_damping", "1e300"),
+        ("payload_mass", "1e300"),
+        ("hub_inertia", "1e300"),
+        ("length", "1e300"),
+        ("length", "1e-300"),
+    ];
+    for (law, text) in laws {
+        for (key, value) in extremes {
+            let mut arm = String::from("[arm]\n");
+            for (_, k, v) in scenario_arm() {
+                if k != key {
+                    arm.push_str(&format!("{k} = {v}\n"));
+                }
+            }
+            arm.push_str(&format!("{key} = {value}\n"));
+            cases.push(Case {
+                name: format!("run {law} with arm.{key} = {value}"),
+                cmd: Cmd::Run,
+                input: Input::Text(format!("{arm}[simulation]\nduration = 0.01\n{text}")),
+                expect: Expect::Either,
+                needle: None,
+            });
+        }
+    }
 }
 
 /// What one case did, or why it failed.

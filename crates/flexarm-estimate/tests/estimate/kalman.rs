@@ -101,7 +101,12 @@ fn estimators_are_stable_and_the_luenberger_poles_lie_inside_their_radius() {
         Measurement::strain(0.1).noise_std(1e-4),
     ]);
     let kf = Kalman::new(m.clone(), 0.1).unwrap();
-    assert!(kf.estimator_eigenvalues().iter().all(|l| l.norm() < 1.0));
+    assert!(
+        kf.estimator_eigenvalues()
+            .unwrap()
+            .iter()
+            .all(|l| l.norm() < 1.0)
+    );
     // The gain is P Cᵀ (C P Cᵀ + R)⁻¹.
     let p = kf.prior_covariance();
     let s = &m.c * p * m.c.transpose() + kf.measurement_covariance();
@@ -111,6 +116,7 @@ fn estimators_are_stable_and_the_luenberger_poles_lie_inside_their_radius() {
         let obs = Luenberger::new(&m, radius).unwrap();
         let worst = obs
             .estimator_eigenvalues()
+            .unwrap()
             .iter()
             .map(|l| l.norm())
             .fold(0.0, f64::max);
@@ -135,7 +141,12 @@ fn the_lqr_gain_stabilizes_and_solves_its_riccati_equation() {
     let m = model(&[Measurement::encoder(None)]);
     let q = [1e4, 1e5, 1e5, 1.0, 1.0, 1.0];
     let lqr = Lqr::new(&m, &q, 1.0).unwrap();
-    assert!(lqr.closed_loop_eigenvalues().iter().all(|l| l.norm() < 1.0));
+    assert!(
+        lqr.closed_loop_eigenvalues()
+            .unwrap()
+            .iter()
+            .all(|l| l.norm() < 1.0)
+    );
     // K = (r + ΓᵀSΓ)⁻¹ ΓᵀSΦ.
     let s = lqr.s();
     let denom = 1.0 + (m.gamma.transpose() * s * &m.gamma)[(0, 0)];

@@ -255,7 +255,7 @@ impl Scenario {
     /// )?;
     /// let kf = s.kalman_design()?;
     /// assert_eq!(kf.gain().shape(), (6, 2)); // (θ, δ₁, δ₂, θ̇, δ̇₁, δ̇₂) from two readings
-    /// assert!(kf.estimator_eigenvalues().iter().all(|l| l.norm() < 1.0));
+    /// assert!(kf.estimator_eigenvalues()?.iter().all(|l| l.norm() < 1.0));
     /// // The run records the readings and the estimate, and summary.json its errors.
     /// let sim = s.run()?;
     /// assert_eq!((sim.record.layout.measurement_dim, sim.record.layout.estimate_dim), (2, 6));

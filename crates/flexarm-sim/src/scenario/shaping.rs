@@ -122,7 +122,9 @@ fn vibration(
                 a[(i, 0)] -= lin.b[i] * b_hat * gains.kp();
                 a[(i, m + 1)] -= lin.b[i] * b_hat * gains.kv();
             }
-            Ok(a.complex_eigenvalues().iter().copied().collect())
+            flexarm_dynamics::linalg::complex_eigenvalues(&a).ok_or_else(|| {
+                "the closed loop's eigenvalues cannot be computed in f64 (an entry is not finite or the QR iteration does not converge: the arm's parameters are too extreme)".into()
+            })
         }
         ControllerKind::None => Err("no law to shape for (controller kind \"none\")".into()),
         ControllerKind::Lqr => Err(
