@@ -38,6 +38,22 @@ pub enum AnalysisError {
         /// The rejected bound.
         value: f64,
     },
+    /// A frequency bound beyond the range in which an exact scan is computed in f64 (see
+    /// [`crate::MAX_SCAN_LAMBDA`] and [`crate::MAX_REAL_AXIS_DECAY`]).
+    #[error(
+        "frequency bound {} rad/s is beyond the exact model's {what} in f64: at most {} rad/s for this arm{}",
+        flexarm_modes::shown(*value),
+        flexarm_modes::shown(*limit),
+        if *what == "real-axis zero scan" { " and output point (there φ(η/L) ~ e^(−k η/(√2 L)) leaves the normal range of f64)" } else { " (λ = √(ω/Ω₀) at most 4·10⁴: a grid of 1.6·10⁶ points per axis)" }
+    )]
+    ScanRange {
+        /// The rejected bound (rad/s).
+        value: f64,
+        /// The largest bound the scan accepts for this arm (rad/s).
+        limit: f64,
+        /// Which scan: `"pole and zero scans"` or `"real-axis zero scan"`.
+        what: &'static str,
+    },
     /// A Laplace variable with a non-finite part.
     #[error("Laplace variable s = {re} + {im} i is not finite")]
     NonFiniteS {

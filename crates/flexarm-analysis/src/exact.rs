@@ -19,6 +19,26 @@ pub const SCAN_STEP: f64 = std::f64::consts::PI / 128.0;
 /// The first scan point (λ, or k): every scanned function is bounded away from zero below it.
 const SCAN_START: f64 = 1e-3;
 
+/// The largest λ = √(ω/Ω₀) (or k = √(σ/Ω₀)) the scans of [`ExactArm::poles`] and
+/// [`ExactArm::zeros`] accept: 4·10⁴, about 1.6·10⁶ grid points of [`SCAN_STEP`] and 1.3·10⁴
+/// roots per axis (a few seconds). A bound above it is refused
+/// ([`AnalysisError::ScanRange`]) instead of a scan that would not end (a bound of 1e308
+/// rad/s, or ρA = 1e300, asked for λ ≈ 1e154). Within it the poles and imaginary-axis zeros of
+/// the benchmark arm agree with an independent 60-digit evaluation of the characteristic
+/// determinants to 7e−16 relative (every root up to λ = 8000, and windows near λ = 1.5·10⁴
+/// and 4.6·10⁴).
+pub const MAX_SCAN_LAMBDA: f64 = 4.0e4;
+
+/// The largest decay exponent k·ξ/√2 (ξ = η/L) up to which [`ExactArm::zeros`] scans the real
+/// axis: 690. There φ(ξ) ~ e^{−kξ/√2}, and beyond about 708 that value is no longer a normal
+/// f64, so the scanned function turns into rounding noise: against an independent 60-digit
+/// evaluation the benchmark's real-axis zeros at η = 0.9 ft were exact up to k ≈ 4460
+/// (kξ/√2 = 710), off by 5e−8 relative at 726 and followed by hundreds of spurious roots per
+/// true one; the same held at k·ξ/√2 ≈ 725 for ξ = 0.45 and ξ = 1 and for a ten times heavier
+/// payload. A bound whose real-axis scan would pass 690 is refused
+/// ([`AnalysisError::ScanRange`]).
+pub const MAX_REAL_AXIS_DECAY: f64 = 690.0;
+
 /// An output of the linearized arm, driven by the hub torque τ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Output {
@@ -489,6 +509,22 @@ impl ExactArm {
         }
     }
 
+    /// The scans' top λ = √(ω/Ω₀) for a bound `max_frequency` (checked finite and > 0),
+    /// refused beyond [`MAX_SCAN_LAMBDA`].
+    fn scan_top(&self, max_frequency: f64) -> Result<f64, AnalysisError> {
+        let w0 = self.beam.frequency_scale();
+        let top = (max_frequency / w0).sqrt();
+        if top.is_finite() && top <= MAX_SCAN_LAMBDA {
+            Ok(top)
+        } else {
+            Err(AnalysisError::ScanRange {
+                value: max_frequency,
+                limit: MAX_SCAN_LAMBDA * MAX_SCAN_LAMBDA * w0,
+                what: "pole and zero scans",
+            })
+        }
+    }
+
     pub(crate) fn check_bound(max_frequency: f64) -> Result<(), AnalysisError> {
         if max_frequency.is_finite() && max_frequency > 0.0 {
             Ok(())
@@ -508,16 +544,14 @@ impl ExactArm {
     ///
     /// # Errors
     /// [`AnalysisError::FrequencyBound`] for a bound that is not finite and > 0,
+    /// [`AnalysisError::ScanRange`] for one with λ beyond [`MAX_SCAN_LAMBDA`],
     /// [`AnalysisError::Damped`] for a Kelvin–Voigt-damped arm (see [`ExactArm::damped_poles`]).
     pub fn poles(&self, max_frequency: f64) -> Result<Vec<f64>, AnalysisError> {
         Self::check_bound(max_frequency)?;
         self.check_undamped("poles")?;
         let w0 = self.beam.frequency_scale();
-        let roots = scan_roots(
-            |l| self.pole_function(l),
-            (max_frequency / w0).sqrt(),
-            SCAN_STEP,
-        );
+        let top = self.scan_top(max_frequency)?;
+        let roots = scan_roots(|l| self.pole_function(l), top, SCAN_STEP);
         Ok(roots.into_iter().map(|l| l * l * w0).collect())
     }
 
@@ -528,13 +562,25 @@ impl ExactArm {
     /// (its numerator is the clamped-mass determinant); G_tip has the zeros of G_y(·; L).
     ///
     /// # Errors
-    /// [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`].
+    /// [`AnalysisError::Point`], [`AnalysisError::FrequencyBound`],
+    /// [`AnalysisError::ScanRange`] for a bound with λ beyond [`MAX_SCAN_LAMBDA`] or, for a
+    /// link point, a real-axis scan beyond [`MAX_REAL_AXIS_DECAY`].
     pub fn zeros(&self, output: Output, max_frequency: f64) -> Result<Zeros, AnalysisError> {
         Self::check_bound(max_frequency)?;
         self.check_undamped("zeros")?;
         let xi = self.point(output)?;
         let w0 = self.beam.frequency_scale();
-        let top = (max_frequency / w0).sqrt();
+        let top = self.scan_top(max_frequency)?;
+        if let Some(xi) = xi {
+            let k_max = MAX_REAL_AXIS_DECAY * std::f64::consts::SQRT_2 / xi;
+            if top > k_max {
+                return Err(AnalysisError::ScanRange {
+                    value: max_frequency,
+                    limit: k_max * k_max * w0,
+                    what: "real-axis zero scan",
+                });
+            }
+        }
         let imaginary_axis = scan_roots(|l| self.zero_function_imaginary(xi, l), top, SCAN_STEP)
             .into_iter()
             .map(|l| l * l * w0)

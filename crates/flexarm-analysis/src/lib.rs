@@ -134,6 +134,9 @@ pub mod response;
 pub mod sampled;
 
 pub use error::AnalysisError;
-pub use exact::{ExactArm, Output, SCAN_STEP, SERIES_FORM_MAX_LAMBDA, Zeros};
+pub use exact::{
+    ExactArm, MAX_REAL_AXIS_DECAY, MAX_SCAN_LAMBDA, Output, SCAN_STEP, SERIES_FORM_MAX_LAMBDA,
+    Zeros,
+};
 pub use map::{StabilityMap, sampled_zeros};
 pub use sampled::{SampledLoop, zero_order_hold};

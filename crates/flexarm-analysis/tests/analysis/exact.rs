@@ -509,3 +509,102 @@ fn collocated_poles_and_zeros_interlace_up_to_high_modes() {
         );
     }
 }
+
+/// The fixture's roots (rad/s) of one kind up to `top`.
+fn fixture_roots(fixture: &serde_json::Value, kind: &str, top: f64) -> Vec<f64> {
+    fixture[kind]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().parse::<f64>().unwrap())
+        .filter(|&w| w <= top)
+        .collect()
+}
+
+/// Every pole and every zero of y(0.9 ft)/τ of the benchmark arm up to the largest bound the
+/// real-axis scan accepts (about 8.8e7 rad/s: k·ξ/√2 = 690) against an independent evaluation
+/// of the characteristic determinants in 60 and more digits (`scripts/exact_zeros/`: φ in
+/// cos, sin, cosh, sinh, Cramer's rule, the precision growing with λ; fixture
+/// `fixtures/exact_zeros.json`): the same number of roots on each axis (none missing, none
+/// spurious) and each within 1e−13 relative. Beyond the bound the real-axis function is
+/// rounding noise (hundreds of spurious roots per true one in the former unbounded scan), and
+/// the bound is refused.
+#[test]
+fn every_root_up_to_the_f64_range_agrees_with_a_60_digit_evaluation() {
+    let fixture: serde_json::Value =
+        serde_json::from_str(include_str!("fixtures/exact_zeros.json")).unwrap();
+    let beam = benchmark_beam();
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let xi = 0.9 / beam.length();
+    let k_max = flexarm_analysis::MAX_REAL_AXIS_DECAY * std::f64::consts::SQRT_2 / xi;
+    let limit = k_max * k_max * beam.frequency_scale();
+    let top = 0.9999 * limit;
+    assert!(top > 8.7e7 && top < 8.8e7, "{top}");
+    let poles = arm.poles(top).unwrap();
+    let zeros = arm.zeros(Output::Point(0.9), top).unwrap();
+    for (name, ours, theirs) in [
+        ("poles", poles, fixture_roots(&fixture, "poles", top)),
+        (
+            "imaginary-axis zeros",
+            zeros.imaginary_axis,
+            fixture_roots(&fixture, "zeros_imaginary", top),
+        ),
+        (
+            "real-axis zeros",
+            zeros.real_axis,
+            fixture_roots(&fixture, "zeros_real", top),
+        ),
+    ] {
+        assert!(theirs.len() > 200, "{name}: {}", theirs.len());
+        assert_eq!(ours.len(), theirs.len(), "{name}: count");
+        let worst = ours
+            .iter()
+            .zip(&theirs)
+            .map(|(a, b)| ((a - b) / b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "{name}: relative error {worst:e}");
+    }
+    // Just beyond the bound: refused, naming the largest accepted.
+    match arm.zeros(Output::Point(0.9), 1.001 * limit) {
+        Err(AnalysisError::ScanRange { limit: l, .. }) => {
+            assert!((l / limit - 1.0).abs() < 1e-12, "{l} vs {limit}")
+        }
+        other => panic!("expected ScanRange, got {other:?}"),
+    }
+    // The hub output has no real-axis zero, so only the λ bound applies to it.
+    assert!(arm.zeros(Output::Hub, 1.001 * limit).is_ok());
+}
+
+/// Bounds whose scan would not end (λ ≈ 1e154 for 1e308 rad/s; any bound for ρA = 1e300,
+/// whose Ω₀ is about 1e−150) are refused at once with the largest bound accepted, λ =
+/// [`flexarm_analysis::MAX_SCAN_LAMBDA`].
+#[test]
+fn scans_beyond_their_lambda_range_are_refused_at_once() {
+    let arm = ExactArm::de_luca_siciliano_1989().unwrap();
+    let w0 = benchmark_beam().frequency_scale();
+    let lam = flexarm_analysis::MAX_SCAN_LAMBDA;
+    for bound in [1e308, 1.001 * lam * lam * w0] {
+        for result in [
+            arm.poles(bound).map(|_| ()),
+            arm.zeros(Output::Hub, bound).map(|_| ()),
+        ] {
+            match result {
+                Err(AnalysisError::ScanRange { limit, value, .. }) => {
+                    assert_eq!(value, bound);
+                    assert!((limit / (lam * lam * w0) - 1.0).abs() < 1e-12, "{limit}");
+                }
+                other => panic!("{bound}: expected ScanRange, got {other:?}"),
+            }
+        }
+    }
+    let heavy = Beam::new(BeamParameters {
+        mass_per_length: 1e300,
+        ..benchmark_beam().parameters()
+    })
+    .unwrap();
+    let arm = ExactArm::new(heavy, 1.0).unwrap();
+    assert!(matches!(
+        arm.poles(1e4),
+        Err(AnalysisError::ScanRange { .. })
+    ));
+}

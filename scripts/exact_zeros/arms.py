@@ -1,0 +1,2 @@
+from beam import Arm, BENCH
+ARMS = {'bench': BENCH}
