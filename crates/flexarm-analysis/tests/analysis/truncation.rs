@@ -79,8 +79,9 @@ fn truncation_hides_the_non_minimum_phase_zero_at_the_papers_eta() {
     assert!(truncated_zeros(8, 0.9).0.is_some());
     // And for every η the exact model has one: the smallest shrinks like 1/η², so the tip is
     // the least non-minimum-phase point and no η > 0 is minimum phase.
+    // (4e6 rad/s: within the real-axis scan's f64 range at the tip, about 4.4e6 rad/s.)
     for eta in [0.05, 0.3, 0.9, 1.885, 3.0, 4.0] {
-        let z = exact.zeros(Output::Point(eta), 5e6).unwrap();
+        let z = exact.zeros(Output::Point(eta), 4e6).unwrap();
         assert!(!z.real_axis.is_empty(), "eta = {eta}: no real zero");
     }
 }
