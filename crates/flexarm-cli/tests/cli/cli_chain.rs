@@ -328,6 +328,10 @@ fn bad_chain_scenarios_name_the_key() {
             &["controller.kp", "-1"],
         ),
         (
+            base.replace("kind = \"joint-inversion\"", "kind = \"none\""),
+            &["`controller.kp` = 2500", "\"none\" has no joint PD"],
+        ),
+        (
             base.replace(
                 "sample_time = 0.001",
                 "sample_time = 0.001\nsolver = \"exponential\"",

@@ -543,6 +543,9 @@ pub fn parse_chain(text: &str, path: &str) -> Result<ChainScenario, ScenarioErro
             ));
         }
     };
+    if controller == ChainControllerKind::None {
+        super::parse::refuse_unused_gains(&ctx, (c.kp, c.kv), "none")?;
+    }
     let gains = super::parse::controller_gains(&ctx, c.kp, c.kv)?;
     let settings = super::parse::simulation_settings(&ctx, file.simulation.unwrap_or_default())?;
     if let Solver::Exponential { .. } = settings.solver {

@@ -132,6 +132,9 @@ impl Scenario {
                 ))
             }
         };
+        if matches!(controller_kind, ControllerKind::None | ControllerKind::Lqr) {
+            refuse_unused_gains(ctx, (c.kp, c.kv), c.kind.as_deref().unwrap_or_default())?;
+        }
         if let Some(eta) = c.eta {
             if !matches!(
                 controller_kind,
@@ -213,6 +216,26 @@ pub(crate) fn controller_gains(
         } => ctx.invalid(&format!("controller.{name}"), value, reason),
         other => ctx.invalid("controller", "(its gains)", other),
     })
+}
+
+/// `controller.kp` or `controller.kv` given to a law without a joint PD (`"none"`, `"lqr"`,
+/// whose gain comes from its weights): refused naming the key, as `q` and `r` are for the laws
+/// that are not `"lqr"`, instead of being ignored.
+pub(crate) fn refuse_unused_gains(
+    ctx: &Ctx<'_>,
+    (kp, kv): (Option<f64>, Option<f64>),
+    kind: &str,
+) -> Result<(), ScenarioError> {
+    for (key, v) in [("controller.kp", kp), ("controller.kv", kv)] {
+        if let Some(v) = v {
+            return Err(ctx.invalid(
+                key,
+                v,
+                format!("kind = {kind:?} has no joint PD: only for the laws that have one"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The key of a settings error.

@@ -252,6 +252,15 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
             "[controller]\nkind = \"pd\"\nr = 1.0\n".to_string(),
             &["`controller.r`", "lqr"],
         ),
+        // And the other way round: the PD gains of a law without a joint PD.
+        (
+            "[controller]\nkind = \"lqr\"\nkp = 100.0\n".to_string(),
+            &["`controller.kp` = 100", "\"lqr\" has no joint PD"],
+        ),
+        (
+            "[controller]\nkind = \"none\"\nkv = 5.0\n".to_string(),
+            &["`controller.kv` = 5", "\"none\" has no joint PD"],
+        ),
         (
             "[plant]\ntorque_noise_seed = 3\n".to_string(),
             &["`plant.torque_noise_seed` = 3", "torque_noise_std"],
