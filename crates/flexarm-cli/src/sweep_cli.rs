@@ -272,6 +272,46 @@ fn fields(line: &str) -> Vec<String> {
     out
 }
 
+/// The cells of one row of a shard's `sweep.csv` are what `flexarm sweep` writes
+/// ([`flexarm::sim::sweep::sweep_csv`]): as many as the header's columns, `diverged` true or
+/// false, `samples` and `rhs_evaluations` counts, `stop_time` and every metric empty (a run
+/// that did not complete) or a finite number. The error starts with the column where there is
+/// one (", column `x`: …").
+fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
+    if cells.len() != columns.len() {
+        return Err(format!(
+            ": {} fields, the header has {}",
+            cells.len(),
+            columns.len()
+        ));
+    }
+    let cut = |s: &str| s.chars().take(80).collect::<String>();
+    for (name, cell) in columns.iter().zip(cells) {
+        let ok = match name.as_str() {
+            "diverged" => cell == "true" || cell == "false",
+            "samples" | "rhs_evaluations" => cell.parse::<u64>().is_ok(),
+            "stop_time" => cell.is_empty() || cell.parse::<f64>().is_ok_and(f64::is_finite),
+            n if flexarm::sim::sweep::METRICS.contains(&n) => {
+                cell.is_empty() || cell.parse::<f64>().is_ok_and(f64::is_finite)
+            }
+            _ => true,
+        };
+        if !ok {
+            let expected = match name.as_str() {
+                "diverged" => "true or false",
+                "samples" | "rhs_evaluations" => "a count (an integer >= 0)",
+                _ => "empty or a finite number",
+            };
+            return Err(format!(
+                ", column `{}`: `{}` is not {expected}",
+                cut(name),
+                cut(cell)
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// `flexarm sweep merge DIR... --out DIR`.
 pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResult<u8> {
     // The merged sweep beside its shards, never in place of one (with --force it replaced the
@@ -317,8 +357,9 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
                     .into());
                 }
             }
-            _ => header = Some(head),
+            _ => header = Some(head.clone()),
         }
+        let columns = fields(&head);
         if seen.contains(&m.shard) {
             return Err(
                 format!("{}: shard {}/{} given twice", dir.display(), m.shard, m.of).into(),
@@ -330,6 +371,17 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
                 .first()
                 .and_then(|f| f.parse().ok())
                 .ok_or_else(|| format!("{shown}: line {}: no row index", k + 2))?;
+            if index >= m.rows {
+                return Err(format!(
+                    "{shown}: line {}: row index {index} is beyond the sweep's {} rows (0 to {})",
+                    k + 2,
+                    m.rows,
+                    m.rows.saturating_sub(1)
+                )
+                .into());
+            }
+            check_cells(&columns, &fields(line))
+                .map_err(|e| format!("{shown}: line {}{e}", k + 2))?;
             if index % m.of != m.shard - 1 {
                 return Err(format!(
                     "{shown}: line {}: row {index} does not belong to shard {}/{}",

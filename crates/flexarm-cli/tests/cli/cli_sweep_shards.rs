@@ -99,6 +99,61 @@ fn merged_shards_are_the_whole_sweep() {
     ]);
     assert_eq!(code, 1);
     assert!(err.contains("twice"), "{err}");
+    // A shard's sweep.csv whose cells are not what `flexarm sweep` writes: refused naming the
+    // file, the line and the column (the merge copied them into the merged sweep.csv).
+    let csv = std::fs::read_to_string(shards[0].join("sweep.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let first_row = csv.lines().nth(1).unwrap();
+    // index, eta, diverged, stop_time, samples, rhs_evaluations, the metrics, then the quoted
+    // error message (which may hold commas).
+    let n = header.len() - 1;
+    let cells: Vec<&str> = first_row.splitn(n + 1, ',').collect();
+    assert_eq!(cells[2], "false", "{first_row}");
+    let metric = header
+        .iter()
+        .position(|c| *c == "max_output_error_deg")
+        .unwrap();
+    let with = |col: usize, value: &str| {
+        let mut c = cells.clone();
+        c[col] = value;
+        c.join(",")
+    };
+    let tampered = [
+        (
+            with(metric, "abc"),
+            "column `max_output_error_deg`: `abc` is not",
+        ),
+        (
+            with(metric, "NaN"),
+            "column `max_output_error_deg`: `NaN` is not",
+        ),
+        (with(4, "-5"), "column `samples`: `-5` is not a count"),
+        (
+            with(2, "maybe"),
+            "column `diverged`: `maybe` is not true or false",
+        ),
+        (with(0, "99"), "row index 99 is beyond the sweep's 7 rows"),
+        (cells[..n].join(","), "fields, the header has"),
+    ];
+    for (k, (row, needle)) in tampered.iter().enumerate() {
+        let d = root.join(format!("tampered{k}"));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
+        std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, row, 1)).unwrap();
+        let (code, _, err) = flexarm(&[
+            "sweep",
+            "merge",
+            d.to_str().unwrap(),
+            shards[1].to_str().unwrap(),
+            shards[2].to_str().unwrap(),
+            "--out",
+            root.join(format!("mt{k}")).to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "{row}: {err}");
+        assert!(err.contains(needle), "{row}: {err}");
+        assert!(err.contains("line 2"), "{err}");
+        assert!(err.contains(&format!("tampered{k}")), "{err}");
+    }
     for bad in ["0/3", "4/3", "x", "1/0"] {
         let (code, _, err) = flexarm(&[
             "sweep",
