@@ -140,10 +140,13 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
         .minimize_multistart(&mut problem, &starts(&start, a.starts as usize))
         .map_err(|e| in_file(&label, format!("identification from {shown}: {e}")))?;
     let fit = &multi.best;
-    let uncertainty = UncertaintyOptions::new().analyze(fit)?;
+    let in_record = |e: flexarm::identify::IdentifyError| {
+        in_file(&label, format!("identification from {shown}: {e}"))
+    };
+    let uncertainty = UncertaintyOptions::new().analyze(fit).map_err(in_record)?;
     let names: Vec<&str> = keys.iter().map(|k| k.key()).collect();
-    let mut summary = Summary::new(&names, fit, &uncertainty)?;
-    for (channel, r) in problem.residual_rms(&fit.parameters)? {
+    let mut summary = Summary::new(&names, fit, &uncertainty).map_err(in_record)?;
+    for (channel, r) in problem.residual_rms(&fit.parameters).map_err(in_record)? {
         summary.residual_rms.insert(channel.into(), r);
     }
     let mut json = serde_json::to_value(&summary)?;

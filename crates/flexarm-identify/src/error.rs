@@ -192,6 +192,18 @@ pub enum IdentifyError {
         /// Its value.
         value: f64,
     },
+    /// The residuals are finite but the sum of their squares overflows f64 (the cost ½Σr² would
+    /// be infinite): the data are too large for the model.
+    #[error(
+        "the sum of squared residuals overflows f64 (the largest, entry {index}, is {}): the data are too large for the model",
+        flexarm_dynamics::modes::shown(*value)
+    )]
+    CostOverflow {
+        /// The residual of largest magnitude.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
     /// The residual function returned no Jacobian although one was asked for.
     #[error("the residual function returned no Jacobian although one was asked for")]
     MissingJacobian,

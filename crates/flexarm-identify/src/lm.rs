@@ -532,7 +532,21 @@ impl<P: LeastSquares + ?Sized> Work<'_, P> {
                     value: x[index],
                 })
         };
+        // Finite entries whose squares overflow: the cost ½Σr² would be inf.
+        let overflow = || {
+            let sum: f64 = residuals.iter().map(|r| r * r).sum();
+            (!sum.is_finite()).then(|| {
+                let (index, value) = residuals
+                    .iter()
+                    .copied()
+                    .enumerate()
+                    .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                    .unwrap_or((0, f64::NAN));
+                IdentifyError::CostOverflow { index, value }
+            })
+        };
         let defect = bad("residual", residuals.as_slice())
+            .or_else(overflow)
             .or_else(|| jac.as_ref().and_then(|jm| bad("jacobian", jm.as_slice())));
         if let Some(e) = defect {
             self.failed += 1;

@@ -153,6 +153,31 @@ fn bad_records_and_keys_are_refused_with_the_file_line_and_column() {
     let (code, _, err) = flexarm(&["identify", "/nonexistent/r.csv", "--fit", "payload_mass"]);
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent/r.csv"), "{err}");
+    // Finite readings so large that the sum of squared residuals overflows: named as such,
+    // with the file (it was "invalid parameter `cost` = inf", naming neither).
+    let rows: String = (0..50)
+        .map(|k| {
+            format!(
+                "{},0,{}\n",
+                k as f64 * 1e-3,
+                if k == 20 { "1e200" } else { "0" }
+            )
+        })
+        .collect();
+    std::fs::write(&bad, format!("t,torque,theta\n{rows}")).unwrap();
+    let (code, _, err) = flexarm(&[
+        "identify",
+        bad.to_str().unwrap(),
+        "--fit",
+        "payload_mass",
+        "--noise-theta",
+        "1e-3",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("bad.csv") && err.contains("sum of squared residuals overflows"),
+        "{err}"
+    );
 }
 
 /// `record` refuses to write over its input (a run's trajectory.csv was replaced by a noisy

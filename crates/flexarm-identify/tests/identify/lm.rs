@@ -261,6 +261,34 @@ fn failing_residuals_are_rejected_steps() {
         fit.parameters
     );
     assert!(fit.failed_evaluations >= 1);
+
+    // Finite residuals whose squares overflow (the cost ½Σr² is inf): a failure too, naming
+    // the largest residual. Here r = (1e200 (p − 1), 1e160): at the start p = 0 the cost is
+    // ½(1e400 + 1e320), beyond f64, so the start fails.
+    let mut huge = FiniteDifferences::new(1, |p: &[f64]| {
+        Ok(DVector::from_vec(vec![1e200 * (p[0] - 1.0), 1e160]))
+    });
+    let e = LevenbergMarquardt::new()
+        .minimize(&mut huge, &[0.0])
+        .unwrap_err();
+    assert!(matches!(e, IdentifyError::StartFailed { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("overflows f64 (the largest, entry 0, is -1e200)"),
+        "{e}"
+    );
+    // Just below the overflow the same problem is fitted (p = 1, where r = (0, 1e150)).
+    let mut large = FiniteDifferences::new(1, |p: &[f64]| {
+        Ok(DVector::from_vec(vec![1e150 * (p[0] - 1.0), 1e150]))
+    });
+    let fit = LevenbergMarquardt::new()
+        .minimize(&mut large, &[0.0])
+        .unwrap();
+    assert!(
+        (fit.parameters[0] - 1.0).abs() < 1e-9,
+        "{:?}",
+        fit.parameters
+    );
 }
 
 /// r = p − 5, evaluable only at p = 1.
