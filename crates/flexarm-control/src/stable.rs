@@ -98,7 +98,9 @@ impl StableInversion {
     /// for a trajectory without a duration, bad options or a model of no modes,
     /// [`ControlError::Dynamics`] where the
     /// zero dynamics are singular (Γ(η) = 0), and [`ControlError::InvalidParameter`] naming
-    /// `max_iterations` if the Picard iteration does not converge.
+    /// `max_iterations` if the Picard iteration does not converge, `modes` if its iterate is
+    /// not finite (on the arm of the tests, from about 40 modes at the tip), or `zero dynamics`
+    /// if their eigenvalues cannot be computed in f64.
     ///
     /// ```
     /// use flexarm_control::{Cycloidal, Gains, StableInversion, StableOptions};
@@ -165,12 +167,25 @@ impl StableInversion {
                     let theta_dot = refs[j].y_dot - c.dot(&delta_dot[j]);
                     let n2 = model.n2(theta_dot, delta[j].as_slice());
                     let fj = -&b12 * refs[j].y_ddot - n2;
-                    let rhs =
-                        DVector::from_fn(n, |i, _| if i < m { 0.0 } else { (&minv * &fj)[i - m] });
+                    // M(η)⁻¹ f once per point (it was formed again for each of the n entries).
+                    let mf = &minv * &fj;
+                    let rhs = DVector::from_fn(n, |i, _| if i < m { 0.0 } else { mf[i - m] });
                     &vinv * rhs.map(|x| C::new(x, 0.0))
                 })
                 .collect();
             let w = integrate(&lambda, &forcing, h, &unstable);
+            // A NaN would pass the convergence test below (f64::max drops it): refuse it.
+            if !w
+                .iter()
+                .flatten()
+                .all(|x| x.re.is_finite() && x.im.is_finite())
+            {
+                return Err(ControlError::InvalidParameter {
+                    name: "modes",
+                    value: m as f64,
+                    reason: "the bounded solution of the zero dynamics is not finite in f64 at this many modes (the Picard iteration diverged or the eigenvector basis is too ill-conditioned); use fewer modes",
+                });
+            }
             let mut change: f64 = 0.0;
             let mut size: f64 = 0.0;
             for j in 0..points {

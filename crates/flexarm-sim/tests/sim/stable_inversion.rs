@@ -284,3 +284,52 @@ fn a_model_without_modes_is_refused() {
     };
     assert!(e.to_string().contains("`modes` = 0"), "{e}");
 }
+
+/// An iterate that is not finite is refused, naming `modes`: it passed the convergence test
+/// (`f64::max` drops a NaN, so the change came out 0) and the run diverged at its first
+/// sample with a NaN torque. On this arm (L = 1, ρA = 0.2, EI = 1, payload 0.1, hub 0.1; the
+/// grid at 1 ms) the tip's law is finite at 10 modes, and at 25 the iteration diverges to NaN.
+#[test]
+fn a_law_that_is_not_finite_is_refused() {
+    use flexarm_dynamics::modes::{Beam, BeamParameters, ModeBasis};
+    let beam = Beam::new(BeamParameters {
+        length: 1.0,
+        mass_per_length: 0.2,
+        flexural_rigidity: 1.0,
+        payload_mass: 0.1,
+        payload_inertia: 0.0,
+    })
+    .unwrap();
+    for modes in [10, 25] {
+        let arm = Arm::new(beam, 0.1, modes, ModeBasis::ClampedMass, 0.0).unwrap();
+        let model = FlexibleArm::new(&arm).unwrap();
+        let law = StableInversion::new(
+            &model,
+            1.0,
+            &Cycloidal::de_luca_siciliano_1989(),
+            Gains::de_luca_siciliano_1989(),
+            StableOptions {
+                step: 1e-3,
+                ..StableOptions::default()
+            },
+        );
+        match (modes, law) {
+            (10, Ok(law)) => {
+                for k in 0..=200 {
+                    let t = law.start_time() + k as f64 * 0.01;
+                    let (theta, theta_dot, u, d, dd) = law.desired(t);
+                    assert!(
+                        [theta, theta_dot, u]
+                            .iter()
+                            .chain(&d)
+                            .chain(&dd)
+                            .all(|v| v.is_finite()),
+                        "t = {t}"
+                    );
+                }
+            }
+            (25, Err(e)) => assert!(e.to_string().contains("`modes` = 25"), "{e}"),
+            (m, other) => panic!("{m} modes: {:?}", other.map(|l| l.convergence())),
+        }
+    }
+}
