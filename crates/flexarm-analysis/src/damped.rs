@@ -70,7 +70,8 @@ impl ExactArm {
     ///
     /// # Errors
     /// [`AnalysisError::FrequencyBound`], [`AnalysisError::AccumulationPoint`] for a
-    /// bound at or beyond 1/c.
+    /// bound at or beyond 1/c, [`AnalysisError::ScanRange`] beyond the range of the undamped
+    /// scans ([`crate::MAX_SCAN_LAMBDA`]).
     pub fn damped_poles(&self, max_frequency: f64) -> Result<Vec<C>, AnalysisError> {
         self.check_damped_bound(max_frequency)?;
         let undamped = self.with_kelvin_voigt(0.0)?;
@@ -92,7 +93,10 @@ impl ExactArm {
     /// [`ExactArm::zeros`], each pair as two numbers.
     ///
     /// # Errors
-    /// As [`ExactArm::damped_poles`], and [`AnalysisError::Point`].
+    /// As [`ExactArm::damped_poles`], and [`AnalysisError::Point`]; for a link point also
+    /// [`AnalysisError::ScanRange`] where the real pairs the bound reaches, up to
+    /// σ = R/√(1 − cR), pass the real-axis scan's range ([`crate::MAX_REAL_AXIS_DECAY`]); the
+    /// error then gives the largest R accepted.
     pub fn damped_zeros(
         &self,
         output: Output,
@@ -101,9 +105,25 @@ impl ExactArm {
         self.check_damped_bound(max_frequency)?;
         let undamped = self.with_kelvin_voigt(0.0)?;
         let c = self.kelvin_voigt();
-        // Real pairs up to σ = R/√(1 − cR) can have a root inside |s| ≤ R.
+        // Real pairs up to σ = R/√(1 − cR) can have a root inside |s| ≤ R; imaginary pairs
+        // only up to ω = R (|s| ≥ ω).
         let reach = max_frequency / (1.0 - c * max_frequency).sqrt();
-        let z = undamped.zeros(output, reach)?;
+        let z = undamped
+            .zeros_to(output, max_frequency, reach)
+            .map_err(|e| match e {
+                // The real-axis limit L as a bound on R: the R whose reach is L, the positive
+                // root of R² + cL²R − L² = 0, 2L/(√(c²L² + 4) + cL) (without cancellation).
+                AnalysisError::ScanRange {
+                    limit,
+                    what: what @ "real-axis zero scan",
+                    ..
+                } => AnalysisError::ScanRange {
+                    value: max_frequency,
+                    limit: 2.0 * limit / ((c * c * limit * limit + 4.0).sqrt() + c * limit),
+                    what,
+                },
+                e => e,
+            })?;
         let imaginary = z
             .imaginary_axis
             .iter()

@@ -23,20 +23,23 @@ const SCAN_START: f64 = 1e-3;
 /// [`ExactArm::zeros`] accept: 4·10⁴, about 1.6·10⁶ grid points of [`SCAN_STEP`] and 1.3·10⁴
 /// roots per axis (a few seconds). A bound above it is refused
 /// ([`AnalysisError::ScanRange`]) instead of a scan that would not end (a bound of 1e308
-/// rad/s, or ρA = 1e300, asked for λ ≈ 1e154). Within it the poles and imaginary-axis zeros of
-/// the benchmark arm agree with an independent 60-digit evaluation of the characteristic
-/// determinants to 7e−16 relative (every root up to λ = 8000, and windows near λ = 1.5·10⁴
-/// and 4.6·10⁴).
+/// rad/s, or ρA = 1e300, asked for λ ≈ 1e154). Against an independent evaluation of the
+/// characteristic determinants in 60 and more digits (`scripts/exact_zeros/`), the tests
+/// check every pole and zero of the benchmark at η = 0.9 ft up to λ ≈ 4300
+/// (`tests/analysis/fixtures/exact_zeros.json`, 1e−13 relative); a one-off run of the same
+/// scripts found the poles and imaginary-axis zeros exact to 7e−16 up to λ = 8000 and in
+/// windows near λ = 1.5·10⁴ and 4.6·10⁴ (the f64 scans do not lose accuracy with λ there).
 pub const MAX_SCAN_LAMBDA: f64 = 4.0e4;
 
 /// The largest decay exponent k·ξ/√2 (ξ = η/L) up to which [`ExactArm::zeros`] scans the real
 /// axis: 690. There φ(ξ) ~ e^{−kξ/√2}, and beyond about 708 that value is no longer a normal
-/// f64, so the scanned function turns into rounding noise: against an independent 60-digit
-/// evaluation the benchmark's real-axis zeros at η = 0.9 ft were exact up to k ≈ 4460
-/// (kξ/√2 = 710), off by 5e−8 relative at 726 and followed by hundreds of spurious roots per
-/// true one; the same held at k·ξ/√2 ≈ 725 for ξ = 0.45 and ξ = 1 and for a ten times heavier
-/// payload. A bound whose real-axis scan would pass 690 is refused
-/// ([`AnalysisError::ScanRange`]).
+/// f64, so the scanned function turns into rounding noise: in a one-off run of the independent
+/// evaluation of `scripts/exact_zeros/` (the arms of its `arms.py`) the benchmark's real-axis
+/// zeros at η = 0.9 ft were exact up to k ≈ 4460 (kξ/√2 = 710), off by 5e−8 relative at 726
+/// and followed by hundreds of spurious roots per true one; the same held at k·ξ/√2 ≈ 725 for
+/// ξ = 0.45 and ξ = 1 and for a ten times heavier payload. A bound whose real-axis scan would
+/// pass 690 is refused ([`AnalysisError::ScanRange`]); the tests check every real-axis zero up
+/// to it at η = 0.9 ft.
 pub const MAX_REAL_AXIS_DECAY: f64 = 690.0;
 
 /// An output of the linearized arm, driven by the hub torque τ.
@@ -566,31 +569,44 @@ impl ExactArm {
     /// [`AnalysisError::ScanRange`] for a bound with λ beyond [`MAX_SCAN_LAMBDA`] or, for a
     /// link point, a real-axis scan beyond [`MAX_REAL_AXIS_DECAY`].
     pub fn zeros(&self, output: Output, max_frequency: f64) -> Result<Zeros, AnalysisError> {
-        Self::check_bound(max_frequency)?;
+        self.zeros_to(output, max_frequency, max_frequency)
+    }
+
+    /// [`ExactArm::zeros`] with the imaginary axis scanned to `imaginary` (ω, rad/s) and the
+    /// real axis to `real` (σ, rad/s); the errors name the bound that is out of range.
+    pub(crate) fn zeros_to(
+        &self,
+        output: Output,
+        imaginary: f64,
+        real: f64,
+    ) -> Result<Zeros, AnalysisError> {
+        Self::check_bound(imaginary)?;
+        Self::check_bound(real)?;
         self.check_undamped("zeros")?;
         let xi = self.point(output)?;
         let w0 = self.beam.frequency_scale();
-        let top = self.scan_top(max_frequency)?;
-        if let Some(xi) = xi {
-            let k_max = MAX_REAL_AXIS_DECAY * std::f64::consts::SQRT_2 / xi;
-            if top > k_max {
-                return Err(AnalysisError::ScanRange {
-                    value: max_frequency,
-                    limit: k_max * k_max * w0,
-                    what: "real-axis zero scan",
-                });
-            }
-        }
+        let top = self.scan_top(imaginary)?;
         let imaginary_axis = scan_roots(|l| self.zero_function_imaginary(xi, l), top, SCAN_STEP)
             .into_iter()
             .map(|l| l * l * w0)
             .collect();
         let real_axis = match xi {
             None => Vec::new(),
-            Some(xi) => scan_roots(|k| self.zero_function_real(xi, k), top, SCAN_STEP)
-                .into_iter()
-                .map(|k| k * k * w0)
-                .collect(),
+            Some(xi) => {
+                let top = self.scan_top(real)?;
+                let k_max = MAX_REAL_AXIS_DECAY * std::f64::consts::SQRT_2 / xi;
+                if top > k_max {
+                    return Err(AnalysisError::ScanRange {
+                        value: real,
+                        limit: k_max * k_max * w0,
+                        what: "real-axis zero scan",
+                    });
+                }
+                scan_roots(|k| self.zero_function_real(xi, k), top, SCAN_STEP)
+                    .into_iter()
+                    .map(|k| k * k * w0)
+                    .collect()
+            }
         };
         Ok(Zeros {
             imaginary_axis,

@@ -63,7 +63,8 @@ pub const GAIN_STEP: f64 = 1e-6;
 ///
 /// # Errors
 /// [`AnalysisError::SampleTime`] for a sample time that is not finite and > 0,
-/// [`AnalysisError::NonFiniteDiscretization`] when the exponential overflows.
+/// [`AnalysisError::NonFiniteDiscretization`] when A T_s or B T_s has an entry that is not
+/// finite, or the exponential overflows.
 pub fn zero_order_hold(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
@@ -74,7 +75,13 @@ pub fn zero_order_hold(
     let mut aug = DMatrix::zeros(n + 1, n + 1);
     aug.view_mut((0, 0), (n, n)).copy_from(a);
     aug.view_mut((0, n), (n, 1)).copy_from(b);
-    let e = (aug * sample_time).exp();
+    let scaled = aug * sample_time;
+    // nalgebra's exponential squares 2^s times for a norm of 2^s: with an infinite entry it
+    // would not return.
+    if scaled.iter().any(|v| !v.is_finite()) {
+        return Err(AnalysisError::NonFiniteDiscretization { sample_time });
+    }
+    let e = scaled.exp();
     let phi = e.view((0, 0), (n, n)).into_owned();
     let gamma = e.column(n).rows(0, n).into_owned();
     if phi.iter().chain(gamma.iter()).any(|v| !v.is_finite()) {

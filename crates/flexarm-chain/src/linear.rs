@@ -217,7 +217,8 @@ fn hz(lambda: f64) -> f64 {
 ///
 /// # Errors
 /// [`ChainError::DimensionMismatch`] unless `theta` has n entries, those of
-/// [`FlexibleChain::new`], [`ChainError::NotPositiveDefinite`] (also for a non-finite B or K).
+/// [`FlexibleChain::new`], [`ChainError::NotPositiveDefinite`] (also for a non-finite B or K),
+/// [`ChainError::Eigen`] if the eigenvalues cannot be computed in f64.
 /// A chain without modes has no frequencies (empty lists).
 ///
 /// ```

@@ -90,7 +90,12 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
             out.insert("k".into(), matrix(n, p, |i, j| g[(i, j)]));
             out.insert(
                 "estimator_eigenvalues".into(),
-                pairs(k.estimator_eigenvalues()?.iter().map(|z| (z.re, z.im))),
+                pairs(
+                    k.estimator_eigenvalues()
+                        .map_err(|e| in_file(&label, e))?
+                        .iter()
+                        .map(|z| (z.re, z.im)),
+                ),
             );
             if !a.json {
                 let radius = largest_modulus(&out["estimator_eigenvalues"]);
@@ -127,7 +132,12 @@ pub(crate) fn run_design(a: &DesignArgs) -> AnyResult<()> {
             out.insert("k".into(), matrix(1, n, |_, j| k[j]));
             out.insert(
                 "closed_loop_eigenvalues".into(),
-                pairs(lqr.closed_loop_eigenvalues()?.iter().map(|z| (z.re, z.im))),
+                pairs(
+                    lqr.closed_loop_eigenvalues()
+                        .map_err(|e| in_file(&label, e))?
+                        .iter()
+                        .map(|z| (z.re, z.im)),
+                ),
             );
             if !a.json {
                 let radius = largest_modulus(&out["closed_loop_eigenvalues"]);

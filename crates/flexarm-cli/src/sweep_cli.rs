@@ -274,9 +274,10 @@ fn fields(line: &str) -> Vec<String> {
 
 /// The cells of one row of a shard's `sweep.csv` are what `flexarm sweep` writes
 /// ([`flexarm::sim::sweep::sweep_csv`]): as many as the header's columns, `diverged` true or
-/// false, `samples` and `rhs_evaluations` counts, `stop_time` and every metric empty (a run
-/// that did not complete) or a finite number. The error starts with the column where there is
-/// one (", column `x`: …").
+/// false, `samples` and `rhs_evaluations` counts, `stop_time` empty (a refused run) or a
+/// finite number, every metric empty (not computed) or a number (`inf` and `NaN` included: a
+/// run that diverged on a torque that is not finite records it as its peak). The error starts
+/// with the column where there is one (", column `x`: …").
 fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
     if cells.len() != columns.len() {
         return Err(format!(
@@ -292,7 +293,7 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
             "samples" | "rhs_evaluations" => cell.parse::<u64>().is_ok(),
             "stop_time" => cell.is_empty() || cell.parse::<f64>().is_ok_and(f64::is_finite),
             n if flexarm::sim::sweep::METRICS.contains(&n) => {
-                cell.is_empty() || cell.parse::<f64>().is_ok_and(f64::is_finite)
+                cell.is_empty() || cell.parse::<f64>().is_ok()
             }
             _ => true,
         };
@@ -300,7 +301,8 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
             let expected = match name.as_str() {
                 "diverged" => "true or false",
                 "samples" | "rhs_evaluations" => "a count (an integer >= 0)",
-                _ => "empty or a finite number",
+                "stop_time" => "empty or a finite number",
+                _ => "empty or a number",
             };
             return Err(format!(
                 ", column `{}`: `{}` is not {expected}",

@@ -98,9 +98,9 @@ impl StableInversion {
     /// for a trajectory without a duration, bad options or a model of no modes,
     /// [`ControlError::Dynamics`] where the
     /// zero dynamics are singular (Γ(η) = 0), and [`ControlError::InvalidParameter`] naming
-    /// `max_iterations` if the Picard iteration does not converge, `modes` if its iterate is
-    /// not finite (on the arm of the tests, from about 40 modes at the tip), or `zero dynamics`
-    /// if their eigenvalues cannot be computed in f64.
+    /// `max_iterations` if the Picard iteration does not converge, `modes` if its iterate or
+    /// the feedforward is not finite (on an arm of the tests at the tip with 25 modes), or
+    /// `zero dynamics` if their eigenvalues cannot be computed in f64.
     ///
     /// ```
     /// use flexarm_control::{Cycloidal, Gains, StableInversion, StableOptions};
@@ -183,7 +183,7 @@ impl StableInversion {
                 return Err(ControlError::InvalidParameter {
                     name: "modes",
                     value: m as f64,
-                    reason: "the bounded solution of the zero dynamics is not finite in f64 at this many modes (the Picard iteration diverged or the eigenvector basis is too ill-conditioned); use fewer modes",
+                    reason: NOT_FINITE,
                 });
             }
             let mut change: f64 = 0.0;
@@ -232,6 +232,13 @@ impl StableInversion {
             out.table.extend([theta, theta_dot, u]);
             out.table.extend(delta[j].iter());
             out.table.extend(delta_dot[j].iter());
+        }
+        if !out.table.iter().all(|v| v.is_finite()) {
+            return Err(ControlError::InvalidParameter {
+                name: "modes",
+                value: m as f64,
+                reason: NOT_FINITE,
+            });
         }
         Ok(out)
     }
@@ -408,6 +415,9 @@ impl Controller<f64> for StableInversion {
         self.eta
     }
 }
+
+/// The reason of the error for a law that is not finite in f64.
+const NOT_FINITE: &str = "the bounded solution of the zero dynamics or its feedforward is not finite in f64 (the Picard iteration diverged, or the eigenvector basis is too ill-conditioned; more modes make both likelier)";
 
 /// Eigenvalues Λ and eigenvectors V of a real matrix (eigenvalues from nalgebra's Hessenberg
 /// QR, each eigenvector the right singular vector of A − λI for its smallest singular value: a

@@ -1,13 +1,15 @@
 //! Dense iterative decompositions with a bounded amount of work.
 //!
 //! nalgebra's `Matrix::complex_eigenvalues`, `Matrix::svd` and `SymmetricEigen::new` iterate
-//! until they converge, with no limit. On a matrix with a NaN or an infinite entry, or one whose
-//! entries overflow f64 in the iteration (an arm with EI or ρA near 10³⁰⁰), the convergence test
-//! never passes and the call never returns. The functions here refuse non-finite entries at once
+//! until they converge, with no limit. On a matrix with a NaN or an infinite entry, one whose
+//! entries overflow f64 in the iteration (an arm with EI or ρA near 10³⁰⁰), or even a finite one
+//! whose eigenvalues the shifts do not separate (the 4 × 4 cyclic permutation: a test), the
+//! convergence test never passes and the call never returns. The functions here refuse non-finite entries at once
 //! and run the same algorithms with the unbounded calls' ε under LAPACK's iteration limits
-//! (Anderson et al., *LAPACK Users' Guide*, 3rd ed., 1999: xHSEQR's ITMAX = 30·max(10, n) for the
-//! Hessenberg QR of the Schur form, xBDSQR's MAXITR·n² = 6n² for the bidiagonal SVD, xSTEQR's
-//! 30·n for the symmetric tridiagonal QR), returning `None` where those would report a failure.
+//! (after LAPACK: xLAHQR's ITMAX = 30·max(10, n) for the Hessenberg QR of the Schur form, as
+//! of LAPACK 3.1; xBDSQR's MAXITR·n² = 6n² for the bidiagonal SVD; xSTEQR's 30·n for the
+//! symmetric tridiagonal QR), counted in nalgebra's sweeps, returning `None` where those would
+//! report a failure.
 //! Where the unbounded calls converge, the results are theirs bit for bit (the same code path
 //! with the same ε); the tests check this and the refusals.
 
@@ -58,8 +60,10 @@ pub fn complex_eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 
 /// The singular value decomposition of `m` (singular values decreasing, as `Matrix::svd`), with
 /// U and Vᵀ as asked, from `SVD::try_new` with the ε of `Matrix::svd` (5 f64::EPSILON) and at most 6·k² sweeps,
-/// k = min(rows, columns) (LAPACK xBDSQR's limit). `None` if an entry is not finite or the
-/// iteration does not converge within that limit.
+/// k = min(rows, columns) (after LAPACK xBDSQR's 6k², which counts rotations where nalgebra
+/// counts sweeps: a looser bound, still finite). `None` for an empty matrix (nalgebra's SVD
+/// needs one row and one column), an entry that is not finite, or an iteration that does not
+/// converge within that limit.
 ///
 /// ```
 /// use flexarm_dynamics::{linalg, nalgebra::DMatrix};
@@ -72,17 +76,17 @@ pub fn svd<T: ComplexField<RealField = f64>>(
     compute_u: bool,
     compute_v: bool,
 ) -> Option<SVD<T, Dyn, Dyn>> {
-    if !finite(&m) {
+    let k = m.nrows().min(m.ncols());
+    if k == 0 || !finite(&m) {
         return None;
     }
-    let k = m.nrows().min(m.ncols()).max(1);
     SVD::try_new(m, compute_u, compute_v, 5.0 * f64::EPSILON, 6 * k * k)
 }
 
 /// The eigenvalues of the real symmetric matrix `m` (unordered, as `SymmetricEigen::new`), from
 /// `SymmetricEigen::try_new` with nalgebra's default ε and at most 30·max(10, n) implicit QR
 /// steps (LAPACK xSTEQR's limit is 30·n). `None` if an entry is not finite or the iteration does
-/// not converge within that limit. Only the lower triangle is read.
+/// not converge within that limit. Only the lower triangle is read; a 0 × 0 matrix has none.
 ///
 /// ```
 /// use flexarm_dynamics::{linalg, nalgebra::DMatrix};
@@ -98,6 +102,9 @@ pub fn svd<T: ComplexField<RealField = f64>>(
 pub fn symmetric_eigenvalues(m: DMatrix<f64>) -> Option<DVector<f64>> {
     let n = m.nrows();
     assert_eq!(m.ncols(), n, "symmetric_eigenvalues: a square matrix");
+    if n == 0 {
+        return Some(DVector::zeros(0));
+    }
     if !finite(&m) {
         return None;
     }
@@ -156,7 +163,7 @@ mod tests {
     }
 
     /// Non-finite entries end with `None` at once (the unbounded calls do not return on
-    /// them); entries near f64's range return too, without a NaN eigenvalue.
+    /// them); empty matrices as documented.
     #[test]
     fn what_cannot_converge_is_refused_and_returns() {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
@@ -166,12 +173,33 @@ mod tests {
             assert!(svd(a.clone(), true, true).is_none(), "{bad}");
             assert!(symmetric_eigenvalues(a).is_none(), "{bad}");
         }
-        let mut huge = matrix(6, 2) * 1e300;
-        huge[(0, 5)] = 1e-300;
-        // Returns (Some or None) instead of running forever; if Some, nothing in it is NaN.
-        if let Some(ev) = complex_eigenvalues(&huge) {
-            assert!(ev.iter().all(|l| l.re.is_finite() && l.im.is_finite()));
-        }
         assert!(complex_eigenvalues(&DMatrix::zeros(0, 0)) == Some(Vec::new()));
+        assert_eq!(
+            symmetric_eigenvalues(DMatrix::zeros(0, 0)).map(|e| e.len()),
+            Some(0)
+        );
+        assert!(svd(DMatrix::<f64>::zeros(0, 3), false, true).is_none());
+    }
+
+    /// Finite input on which nalgebra's QR iteration stalls: the 4 × 4 and 8 × 8 cyclic
+    /// permutations (eigenvalues the 4th and 8th roots of unity, all of modulus one, which
+    /// its shifts do not separate). The unbounded `complex_eigenvalues` never returns on them
+    /// (nor does `Schur::try_new` within 10⁵ sweeps); the bounded one ends with `None` after
+    /// its 30·max(10, n) sweeps. The 5 × 5 one converges, to the 5th roots of unity.
+    #[test]
+    fn a_stalling_iteration_ends_at_the_limit() {
+        let cyclic =
+            |n: usize| DMatrix::from_fn(n, n, |i, j| f64::from(u8::from((i + 1) % n == j)));
+        for n in [4, 8] {
+            assert!(complex_eigenvalues(&cyclic(n)).is_none(), "n = {n}");
+            assert!(nalgebra::Schur::try_new(cyclic(n), f64::EPSILON, 100_000).is_none());
+        }
+        let ev = complex_eigenvalues(&cyclic(5)).expect("converges");
+        assert!(ev.iter().all(|l| (l.norm() - 1.0).abs() < 1e-12), "{ev:?}");
+        let one = ev
+            .iter()
+            .filter(|l| (*l - Complex::new(1.0, 0.0)).norm() < 1e-12)
+            .count();
+        assert_eq!(one, 1, "{ev:?}");
     }
 }

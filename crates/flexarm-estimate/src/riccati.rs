@@ -109,7 +109,8 @@ fn symmetric(m: DMatrix<f64>) -> DMatrix<f64> {
 /// [`EstimateError::NotPositiveDefinite`] for inputs that do not make an equation;
 /// [`EstimateError::NoStabilizingSolution`] when the doubling does not converge (an
 /// unstabilizable or undetectable mode, or one on the unit circle) or its result does not
-/// satisfy the equation to 1e-9 relative.
+/// satisfy the equation to 1e-9 relative; [`EstimateError::Eigen`] when the closed loop's
+/// eigenvalues cannot be computed in f64.
 ///
 /// ```
 /// use flexarm_estimate::solve_dare;

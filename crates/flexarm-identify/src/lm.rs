@@ -534,7 +534,8 @@ impl<P: LeastSquares + ?Sized> Work<'_, P> {
         };
         // Finite entries whose squares overflow: the cost ½Σr² would be inf.
         let overflow = || {
-            let sum: f64 = residuals.iter().map(|r| r * r).sum();
+            // The sum as the cost is formed (`norm_squared`), so that the two agree.
+            let sum = residuals.norm_squared();
             (!sum.is_finite()).then(|| {
                 let (index, value) = residuals
                     .iter()

@@ -156,7 +156,8 @@ impl UncertaintyOptions {
     ///
     /// # Errors
     /// [`IdentifyError::DimensionMismatch`] for a Jacobian that does not match `values`,
-    /// [`IdentifyError::InvalidParameter`] for a non-finite cost or tolerance,
+    /// [`IdentifyError::InvalidParameter`] for a non-finite cost or tolerance, or (naming
+    /// `jacobian`) when the singular value decomposition does not converge in f64,
     /// [`IdentifyError::NonFiniteResidual`] for a non-finite Jacobian,
     /// [`IdentifyError::TooFewResiduals`] for no more residuals than parameters.
     pub fn analyze_jacobian(

@@ -189,6 +189,18 @@ impl Sweep {
                 ));
             }
         };
+        if matches!(parameter, SweepParameter::Kp | SweepParameter::Kv)
+            && matches!(
+                base.controller_kind,
+                ControllerKind::None | ControllerKind::Lqr
+            )
+        {
+            return Err(ctx.invalid(
+                "sweep.parameter",
+                format!("{:?}", parameter.as_str()),
+                "needs a law with a joint PD (controller.kind = \"none\" and \"lqr\" have none)",
+            ));
+        }
         if parameter == SweepParameter::Eta
             && !matches!(base.controller_kind, ControllerKind::PointInversion { .. })
         {

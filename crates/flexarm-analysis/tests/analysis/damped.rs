@@ -162,3 +162,36 @@ fn bad_damping_and_axis_scans_of_a_damped_link_are_errors() {
         Err(AnalysisError::AccumulationPoint { .. })
     ));
 }
+
+/// The damped zeros scan the undamped real axis beyond the bound R, to σ = R/√(1 − cR): where
+/// that passes the real-axis scan's f64 range L, the error names R and the largest R accepted,
+/// the root of R/√(1 − cR) = L, not the internal reach. Just below that R the zeros are
+/// computed; the hub output (no real axis) is not limited by it.
+#[test]
+fn the_damped_real_axis_reach_is_refused_in_terms_of_the_bound() {
+    let c = 1e-4;
+    let arm = ExactArm::de_luca_siciliano_1989()
+        .unwrap()
+        .with_kelvin_voigt(c)
+        .unwrap();
+    let undamped = ExactArm::de_luca_siciliano_1989().unwrap();
+    // L from the undamped scan's own refusal at the tip.
+    let Err(AnalysisError::ScanRange { limit: real, .. }) = undamped.zeros(Output::Tip, 1e9) else {
+        panic!("the undamped tip scan accepts 1e9 rad/s");
+    };
+    let Err(AnalysisError::ScanRange { value, limit, .. }) =
+        arm.damped_zeros(Output::Tip, 0.999_999_9 / c)
+    else {
+        panic!("accepted");
+    };
+    assert_eq!(value, 0.999_999_9 / c);
+    // The accepted bound reaches exactly L (an independent check of the quadratic's root).
+    let reach = limit / (1.0 - c * limit).sqrt();
+    assert!(
+        (reach / real - 1.0).abs() < 1e-9,
+        "{limit}: reach {reach} vs {real}"
+    );
+    assert!(limit < 1.0 / c);
+    assert!(arm.damped_zeros(Output::Tip, 0.999 * limit).is_ok());
+    assert!(arm.damped_zeros(Output::Hub, 0.999_999_9 / c).is_ok());
+}

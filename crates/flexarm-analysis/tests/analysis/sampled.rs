@@ -72,6 +72,16 @@ fn zero_order_hold_matches_its_series() -> R {
     for t in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         assert!(zero_order_hold(a, b, t).is_err(), "{t}");
     }
+    // And a matrix that is not finite, or becomes so times T_s, at once (nalgebra's
+    // exponential squared 2^s times for a norm of 2^s and did not return on an infinite one).
+    for (entry, t) in [(f64::INFINITY, 1e-3), (f64::NAN, 1e-3), (1e308, 10.0)] {
+        let mut bad = a.clone();
+        bad[(0, 0)] = entry;
+        assert!(matches!(
+            zero_order_hold(&bad, b, t),
+            Err(flexarm_analysis::AnalysisError::NonFiniteDiscretization { .. })
+        ));
+    }
     Ok(())
 }
 

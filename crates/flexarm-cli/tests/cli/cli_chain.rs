@@ -324,11 +324,14 @@ fn bad_chain_scenarios_name_the_key() {
             &["controller.kind", "lqr"],
         ),
         (
-            base.replace("kp = 2500.0", "kp = -1.0"),
+            base.replace(
+                "kind = \"joint-inversion\"",
+                "kind = \"joint-inversion\"\nkp = -1.0",
+            ),
             &["controller.kp", "-1"],
         ),
         (
-            base.replace("kind = \"joint-inversion\"", "kind = \"none\""),
+            base.replace("kind = \"joint-inversion\"", "kind = \"none\"\nkp = 2500.0"),
             &["`controller.kp` = 2500", "\"none\" has no joint PD"],
         ),
         (

@@ -124,9 +124,10 @@ fn merged_shards_are_the_whole_sweep() {
             "column `max_output_error_deg`: `abc` is not",
         ),
         (
-            with(metric, "NaN"),
-            "column `max_output_error_deg`: `NaN` is not",
+            with(metric, "1.2.3"),
+            "column `max_output_error_deg`: `1.2.3` is not",
         ),
+        (with(3, "inf"), "column `stop_time`: `inf` is not"),
         (with(4, "-5"), "column `samples`: `-5` is not a count"),
         (
             with(2, "maybe"),
@@ -135,6 +136,25 @@ fn merged_shards_are_the_whole_sweep() {
         (with(0, "99"), "row index 99 is beyond the sweep's 7 rows"),
         (cells[..n].join(","), "fields, the header has"),
     ];
+    // What a sweep writes for a run that diverged on a torque that is not finite (its peak
+    // |u| recorded as inf or NaN) is merged.
+    for (k, value) in ["inf", "NaN"].into_iter().enumerate() {
+        let d = root.join(format!("non-finite{k}"));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
+        let row = with(metric, value);
+        std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, &row, 1)).unwrap();
+        let (code, _, err) = flexarm(&[
+            "sweep",
+            "merge",
+            d.to_str().unwrap(),
+            shards[1].to_str().unwrap(),
+            shards[2].to_str().unwrap(),
+            "--out",
+            root.join(format!("mn{k}")).to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{value}: {err}");
+    }
     for (k, (row, needle)) in tampered.iter().enumerate() {
         let d = root.join(format!("tampered{k}"));
         std::fs::create_dir_all(&d).unwrap();

@@ -108,6 +108,18 @@ fn bad_sweep_files_name_the_key() {
             ),
             "sweep.parameter",
         ),
+        // A gain swept under a law without a joint PD would change nothing.
+        (
+            ETA.replace(
+                "kind = \"point-inversion\"\neta = 0.5\nallow_unstable = true",
+                "kind = \"lqr\"",
+            )
+            .replace(
+                "parameter = \"eta\"\nfrom = 0.2\nto = 2.0",
+                "parameter = \"kp\"\nfrom = 100.0\nto = 2000.0",
+            ),
+            "sweep.parameter` = \"kp\"",
+        ),
     ];
     for (text, key) in bad {
         let e = Sweep::from_toml(&text, "s.toml").unwrap_err().to_string();
