@@ -28,7 +28,9 @@ pub(crate) struct FigureRow {
     pub(crate) failed: bool,
 }
 
-/// `sweep.svg`: the metric against the parameter over the rows that completed.
+/// `sweep.svg`: the metric against the parameter over the rows that completed (with a finite
+/// metric: a run that completed has one; a diverged run's may be inf or NaN, and it is not
+/// drawn).
 pub(crate) fn sweep_svg(
     parameter: &str,
     metric: &str,
@@ -37,7 +39,7 @@ pub(crate) fn sweep_svg(
     let mut points: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| !r.diverged && !r.failed)
-        .filter_map(|r| r.metric.map(|v| (r.value, v)))
+        .filter_map(|r| r.metric.filter(|v| v.is_finite()).map(|v| (r.value, v)))
         .collect();
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let diverged = rows.iter().filter(|r| r.diverged).count();

@@ -142,7 +142,9 @@ fn merged_shards_are_the_whole_sweep() {
         let d = root.join(format!("non-finite{k}"));
         std::fs::create_dir_all(&d).unwrap();
         std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
-        let row = with(metric, value);
+        let mut c = cells.clone();
+        (c[2], c[metric]) = ("true", value);
+        let row = c.join(",");
         std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, &row, 1)).unwrap();
         let (code, _, err) = flexarm(&[
             "sweep",
