@@ -136,41 +136,32 @@ fn merged_shards_are_the_whole_sweep() {
         (with(0, "99"), "row index 99 is beyond the sweep's 7 rows"),
         (cells[..n].join(","), "fields, the header has"),
     ];
-    // What a sweep writes for a run that diverged on a torque that is not finite (its peak
-    // |u| recorded as inf or NaN) is merged.
-    for (k, value) in ["inf", "NaN"].into_iter().enumerate() {
-        let d = root.join(format!("non-finite{k}"));
-        std::fs::create_dir_all(&d).unwrap();
-        std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
-        let mut c = cells.clone();
-        (c[2], c[metric]) = ("true", value);
-        let row = c.join(",");
-        std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, &row, 1)).unwrap();
-        let (code, _, err) = flexarm(&[
-            "sweep",
-            "merge",
-            d.to_str().unwrap(),
-            shards[1].to_str().unwrap(),
-            shards[2].to_str().unwrap(),
-            "--out",
-            root.join(format!("mn{k}")).to_str().unwrap(),
-        ]);
-        assert_eq!(code, 0, "{value}: {err}");
-    }
-    for (k, (row, needle)) in tampered.iter().enumerate() {
-        let d = root.join(format!("tampered{k}"));
+    // Merges the three shards with the first row of the first replaced by `row`.
+    let merge_with = |name: &str, row: &str| {
+        let d = root.join(name);
         std::fs::create_dir_all(&d).unwrap();
         std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
         std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, row, 1)).unwrap();
-        let (code, _, err) = flexarm(&[
+        flexarm(&[
             "sweep",
             "merge",
             d.to_str().unwrap(),
             shards[1].to_str().unwrap(),
             shards[2].to_str().unwrap(),
             "--out",
-            root.join(format!("mt{k}")).to_str().unwrap(),
-        ]);
+            root.join(format!("{name}-merged")).to_str().unwrap(),
+        ])
+    };
+    // What a sweep writes for a run that diverged on a torque that is not finite (its peak
+    // |u| recorded as inf or NaN) is merged.
+    for (k, value) in ["inf", "NaN"].into_iter().enumerate() {
+        let mut c = cells.clone();
+        (c[2], c[metric]) = ("true", value);
+        let (code, _, err) = merge_with(&format!("non-finite{k}"), &c.join(","));
+        assert_eq!(code, 0, "{value}: {err}");
+    }
+    for (k, (row, needle)) in tampered.iter().enumerate() {
+        let (code, _, err) = merge_with(&format!("tampered{k}"), row);
         assert_eq!(code, 1, "{row}: {err}");
         assert!(err.contains(needle), "{row}: {err}");
         assert!(err.contains("line 2"), "{err}");
