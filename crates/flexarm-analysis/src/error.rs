@@ -68,8 +68,13 @@ pub enum AnalysisError {
         /// The rejected value.
         value: f64,
     },
-    /// e^{A T_s} overflowed (T_s far beyond the arm's time scales).
-    #[error("the zero-order-hold discretization over T_s = {sample_time} s is not finite")]
+    /// e^{A T_s} cannot be computed in f64: A T_s not finite or too large (an arm whose
+    /// frequencies times T_s pass 1e30), or the exponential overflowed (T_s far beyond the
+    /// arm's time scales).
+    #[error(
+        "the zero-order-hold discretization over T_s = {} s is not finite in f64 (the arm's rates times T_s are too large, or e^(A T_s) overflows)",
+        flexarm_modes::shown(*sample_time)
+    )]
     NonFiniteDiscretization {
         /// The sample time.
         sample_time: f64,

@@ -54,6 +54,9 @@ use flexarm_control::{Controller, Reference};
 use flexarm_dynamics::FlexibleArm;
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
+/// The largest 1-norm of [A B; 0 0]·T_s that [`zero_order_hold`] exponentiates (see there).
+const MAX_EXPONENT_NORM: f64 = 1e30;
+
 /// The default central-difference step of [`SampledLoop::new`] (absolute, in the state's units).
 pub const GAIN_STEP: f64 = 1e-6;
 
@@ -64,7 +67,7 @@ pub const GAIN_STEP: f64 = 1e-6;
 /// # Errors
 /// [`AnalysisError::SampleTime`] for a sample time that is not finite and > 0,
 /// [`AnalysisError::NonFiniteDiscretization`] when A T_s or B T_s has an entry that is not
-/// finite, or the exponential overflows.
+/// finite or a 1-norm beyond 1e30, or the exponential overflows.
 pub fn zero_order_hold(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
@@ -76,9 +79,17 @@ pub fn zero_order_hold(
     aug.view_mut((0, 0), (n, n)).copy_from(a);
     aug.view_mut((0, n), (n, 1)).copy_from(b);
     let scaled = aug * sample_time;
-    // nalgebra's exponential squares 2^s times for a norm of 2^s: with an infinite entry it
-    // would not return.
-    if scaled.iter().any(|v| !v.is_finite()) {
+    // nalgebra's exponential picks its squarings from ‖A^8‖^(1/8): with an entry that is not
+    // finite, or a 1-norm beyond about 1e38 (where A^8 overflows), it asks for u64::MAX of
+    // them and does not return. 1e30 keeps a margin; an arm that fast times T_s (frequencies
+    // of 1e30 rad/s at 1 ms) has no discretization worth computing in f64 anyway.
+    let norm1 = (0..n + 1)
+        .map(|j| scaled.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(
+            0.0,
+            |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) },
+        );
+    if norm1.is_nan() || norm1 > MAX_EXPONENT_NORM {
         return Err(AnalysisError::NonFiniteDiscretization { sample_time });
     }
     let e = scaled.exp();

@@ -263,7 +263,8 @@ pub(crate) fn run_bode(args: &BodeArgs, out: &Path, policy: Policy) -> AnyResult
     }
     let title = format!("y(eta) / torque, eta = {} ({label})", args.eta);
     let svg = bode::bode_svg(&models, &title)?;
-    let dir = OutputDir::prepare(out, policy)?;
+    let inputs: Vec<&Path> = args.arm.iter().map(PathBuf::as_path).collect();
+    let dir = OutputDir::prepare_keeping(out, policy, &inputs)?;
     let write = |name: &str, text: &str| {
         dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))

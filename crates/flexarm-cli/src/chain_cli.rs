@@ -114,7 +114,7 @@ pub(crate) fn run_chain(
 ) -> AnyResult<u8> {
     let label = path.display().to_string();
     let scenario = flexarm::sim::scenario::parse_chain(text, &label)?;
-    let dir = flexarm_cli::outdir::OutputDir::prepare(out, policy)?;
+    let dir = flexarm_cli::outdir::OutputDir::prepare_keeping(out, policy, &[path])?;
     let sim = scenario.run().map_err(|e| in_file(&label, e))?;
     let cannot_write = |e: std::io::Error| format!("cannot write into `{}`: {e}", out.display());
     let modes: Vec<usize> = scenario.chain.links().iter().map(|l| l.modes()).collect();

@@ -231,7 +231,7 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
     }
     if let Some(out) = &a.out {
         write_outputs(
-            out,
+            (out, &inputs(a)),
             Policy::from_force(a.force),
             &text,
             &problem,
@@ -242,15 +242,22 @@ pub(crate) fn run_identify(a: &IdentifyArgs) -> AnyResult<()> {
     Ok(())
 }
 
+/// The files `identify` reads: the record and the arm file, if any.
+fn inputs(a: &IdentifyArgs) -> Vec<&Path> {
+    std::iter::once(a.record.as_path())
+        .chain(a.arm.as_deref())
+        .collect()
+}
+
 fn write_outputs(
-    out: &Path,
+    (out, inputs): (&Path, &[&Path]),
     policy: Policy,
     json: &str,
     problem: &ArmResiduals<'_>,
     fit: &flexarm::identify::Fit,
     record: &Record,
 ) -> AnyResult<()> {
-    let dir = OutputDir::prepare(out, policy)?;
+    let dir = OutputDir::prepare_keeping(out, policy, inputs)?;
     let (theta, tip) = problem.simulate(&problem.parameters_at(&fit.parameters))?;
     let t = &record.t;
     let pts = |v: &[f64], scale: f64| t.iter().zip(v).map(|(&t, &y)| (t, y * scale)).collect();

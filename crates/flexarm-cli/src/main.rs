@@ -319,6 +319,12 @@ fn same_file(a: &Path, b: &Path) -> bool {
     matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
 }
 
+/// Whether `inner` is `outer` or lies inside it (both existing; symbolic links resolved): an
+/// output directory that `--force` would replace with `inner` in it.
+fn within(inner: &Path, outer: &Path) -> bool {
+    matches!((inner.canonicalize(), outer.canonicalize()), (Ok(i), Ok(o)) if i.starts_with(&o))
+}
+
 /// `label: message`, unless the message already names `label` (most file errors do).
 fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     let message = e.to_string();
@@ -473,7 +479,7 @@ fn run_sweep(
     use flexarm::sim::sweep::{metric_value, sweep_csv};
     use std::io::IsTerminal;
     let sweep = flexarm::sim::Sweep::read(path)?;
-    let dir = OutputDir::prepare(out, policy)?;
+    let dir = OutputDir::prepare_keeping(out, policy, &[path])?;
     // Bounded by the value parser; the conversion cannot fail.
     let threads = threads.map(|n| usize::try_from(n).unwrap_or(1));
     let n = shard.map_or(sweep.values.len(), |(i, n)| {
@@ -599,7 +605,8 @@ fn run_compare(path: &Option<PathBuf>, out: &Path, policy: Policy) -> AnyResult<
         Some(_) => Some(load_arm(path)?.0),
         None => None,
     };
-    let dir = OutputDir::prepare(out, policy)?;
+    let inputs: Vec<&Path> = path.iter().map(PathBuf::as_path).collect();
+    let dir = OutputDir::prepare_keeping(out, policy, &inputs)?;
     let rows = flexarm_cli::compare::compare(arm.as_ref()).map_err(|e| in_file(&label, e))?;
     let write = |name: &str, text: &str| {
         dir.write(name, text)
@@ -632,7 +639,7 @@ fn run_scenario(path: &Path, out: &Path, policy: Policy, animate: bool) -> AnyRe
     }
     let scenario = Scenario::read(path)?;
     // `text`, the scenario as run, is kept beside the CSV (what `flexarm animate` redraws from).
-    let dir = OutputDir::prepare(out, policy)?;
+    let dir = OutputDir::prepare_keeping(out, policy, &[path])?;
     if std::env::var_os(PANIC_FOR_TESTS).is_some() {
         panic!("{PANIC_FOR_TESTS} is set");
     }

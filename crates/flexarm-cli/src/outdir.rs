@@ -76,6 +76,16 @@ pub enum OutputDirError {
         /// Why.
         reason: &'static str,
     },
+    /// The directory holds one of the command's inputs, which replacing it would delete.
+    #[error(
+        "refusing to use `{path}` as output directory: it holds `{input}`, an input of this command, which replacing it would delete; choose another --out"
+    )]
+    HoldsInput {
+        /// The requested output directory.
+        path: PathBuf,
+        /// The input inside it.
+        input: PathBuf,
+    },
     /// A file-system operation failed.
     #[error("cannot {action} `{path}`: {source}")]
     Io {
@@ -231,6 +241,35 @@ impl OutputDir {
     /// `policy` is [`Policy::Refuse`], if it is `/`, the current directory or one of its
     /// ancestors, or if the temporary directory cannot be created.
     pub fn prepare(path: &Path, policy: Policy) -> Result<OutputDir, OutputDirError> {
+        Self::prepare_keeping(path, policy, &[])
+    }
+
+    /// [`OutputDir::prepare`] for a command that reads `inputs` (files or directories):
+    /// refuses a directory that holds one of them ([`OutputDirError::HoldsInput`]), since
+    /// publishing replaces the directory whole (`flexarm run dir/s.toml --out dir --force`
+    /// deleted `s.toml`).
+    ///
+    /// # Errors
+    /// [`OutputDirError::HoldsInput`], and those of [`OutputDir::prepare`].
+    pub fn prepare_keeping(
+        path: &Path,
+        policy: Policy,
+        inputs: &[&Path],
+    ) -> Result<OutputDir, OutputDirError> {
+        if let Ok(target) = std::fs::canonicalize(path) {
+            for input in inputs {
+                if std::fs::canonicalize(input).is_ok_and(|i| i.starts_with(&target)) {
+                    return Err(OutputDirError::HoldsInput {
+                        path: path.to_path_buf(),
+                        input: input.to_path_buf(),
+                    });
+                }
+            }
+        }
+        Self::prepare_checked(path, policy)
+    }
+
+    fn prepare_checked(path: &Path, policy: Policy) -> Result<OutputDir, OutputDirError> {
         let requested = path.to_path_buf();
         if path.as_os_str().is_empty() {
             return Err(OutputDirError::Unusable {

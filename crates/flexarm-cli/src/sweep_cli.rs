@@ -274,12 +274,44 @@ fn fields(line: &str) -> Vec<String> {
     out
 }
 
+/// Whether `line` is quoted as `flexarm sweep` writes its rows: a quote only opens a field (at
+/// its start) and closes it (before a comma or the end), with inner quotes doubled, and every
+/// quoted field is closed (an opening quote never closed swallowed the rows after it in a CSV
+/// reader).
+fn well_quoted(line: &str) -> bool {
+    let mut chars = line.chars().peekable();
+    let mut at_start = true;
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if at_start => loop {
+                match chars.next() {
+                    None => return false,
+                    Some('"') if chars.peek() == Some(&'"') => {
+                        chars.next();
+                    }
+                    Some('"') => {
+                        if !matches!(chars.peek(), None | Some(',')) {
+                            return false;
+                        }
+                        at_start = false;
+                        break;
+                    }
+                    Some(_) => {}
+                }
+            },
+            '"' => return false,
+            ',' => at_start = true,
+            _ => at_start = false,
+        }
+    }
+    true
+}
+
 /// The cells of one row of a shard's `sweep.csv` are what `flexarm sweep` writes
 /// ([`flexarm::sim::sweep::sweep_csv`]): as many as the header's columns, `diverged` true or
 /// false, `samples` and `rhs_evaluations` counts, `stop_time` empty (a refused run) or a
-/// finite number, every metric empty (not computed) or a number (`inf` and `NaN` included: a
-/// run that diverged on a torque that is not finite records it as its peak). The error starts
-/// with the column where there is one (", column `x`: …").
+/// finite number, every metric empty (not computed) or a finite number (a diverged row's may be
+/// `inf` or `NaN`). The error starts with the column where there is one (", column `x`: …").
 fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
     if cells.len() != columns.len() {
         return Err(format!(
@@ -289,13 +321,17 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
         ));
     }
     let cut = |s: &str| s.chars().take(80).collect::<String>();
+    let diverged = columns
+        .iter()
+        .zip(cells)
+        .any(|(name, cell)| name == "diverged" && cell == "true");
     for (name, cell) in columns.iter().zip(cells) {
         let ok = match name.as_str() {
             "diverged" => cell == "true" || cell == "false",
             "samples" | "rhs_evaluations" => cell.parse::<u64>().is_ok(),
             "stop_time" => cell.is_empty() || cell.parse::<f64>().is_ok_and(f64::is_finite),
             n if flexarm::sim::sweep::METRICS.contains(&n) => {
-                cell.is_empty() || cell.parse::<f64>().is_ok()
+                cell.is_empty() || cell.parse::<f64>().is_ok_and(|v| v.is_finite() || diverged)
             }
             _ => true,
         };
@@ -304,7 +340,8 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
                 "diverged" => "true or false",
                 "samples" | "rhs_evaluations" => "a count (an integer >= 0)",
                 "stop_time" => "empty or a finite number",
-                _ => "empty or a number",
+                _ if diverged => "empty or a number",
+                _ => "empty or a finite number (the row did not diverge)",
             };
             return Err(format!(
                 ", column `{}`: `{}` is not {expected}",
@@ -320,9 +357,15 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
 pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResult<u8> {
     // The merged sweep beside its shards, never in place of one (with --force it replaced the
     // shard, whose shard.json was then gone and the merge could not be run again).
-    if let Some(d) = dirs.iter().find(|d| super::same_file(out, d)) {
+    // Nor in place of a directory that holds one (--force replaced it whole, shards and all).
+    if let Some(d) = dirs.iter().find(|d| super::within(d, out)) {
+        let what = if super::same_file(out, d) {
+            "it is the shard"
+        } else {
+            "it holds the shard"
+        };
         return Err(format!(
-            "invalid value for `--out` = {}: it is the shard `{}` being merged; write the merged sweep into a directory of its own",
+            "invalid value for `--out` = {}: {what} `{}` being merged; write the merged sweep into a directory of its own",
             out.display(),
             d.display()
         )
@@ -332,6 +375,9 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
     let mut meta: Option<ShardMeta> = None;
     let mut seen = Vec::new();
     let mut lines: Vec<(usize, String)> = Vec::new();
+    // Where each row index was first read: (file, line).
+    let mut first_seen: std::collections::HashMap<usize, (String, usize)> =
+        std::collections::HashMap::new();
     for dir in dirs {
         let m = ShardMeta::read(dir)?;
         let csv_path = dir.join("sweep.csv");
@@ -384,8 +430,22 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
                 )
                 .into());
             }
+            if !well_quoted(line) {
+                return Err(format!(
+                    "{shown}: line {}: a quote that does not open or close a field, or one never closed (flexarm sweep quotes only the `error` column)",
+                    k + 2
+                )
+                .into());
+            }
             check_cells(&columns, &fields(line))
                 .map_err(|e| format!("{shown}: line {}{e}", k + 2))?;
+            if let Some((other, other_line)) = first_seen.insert(index, (shown.clone(), k + 2)) {
+                return Err(format!(
+                    "{shown}: line {}: row {index} is also at line {other_line} of `{other}`: a row given twice (so another is missing)",
+                    k + 2
+                )
+                .into());
+            }
             if index % m.of != m.shard - 1 {
                 return Err(format!(
                     "{shown}: line {}: row {index} does not belong to shard {}/{}",
@@ -456,7 +516,8 @@ pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResu
         csv.push('\n');
     }
     let svg = sweep_svg(&meta.parameter, &meta.metric, &figure_rows)?;
-    let dir = OutputDir::prepare(out, policy)?;
+    let inputs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    let dir = OutputDir::prepare_keeping(out, policy, &inputs)?;
     let write = |name: &str, text: &str| {
         dir.write(name, text)
             .map_err(|e| format!("cannot write into `{}`: {e}", out.display()))

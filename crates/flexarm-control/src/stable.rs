@@ -98,7 +98,9 @@ impl StableInversion {
     /// for a trajectory without a duration, bad options or a model of no modes,
     /// [`ControlError::Dynamics`] where the
     /// zero dynamics are singular (Γ(η) = 0), and [`ControlError::InvalidParameter`] naming
-    /// `max_iterations` if the Picard iteration does not converge, `modes` if its iterate or
+    /// `max_iterations` if the Picard iteration does not converge, `preactuation` if the grid
+    /// from −t_pre to the end of the post-actuation at the law's step would hold more than 10⁷
+    /// values (points × 2m), `modes` if its iterate or
     /// the feedforward is not finite (on an arm of the tests at the tip with 25 modes), or
     /// `zero dynamics` if their eigenvalues cannot be computed in f64.
     ///
@@ -148,7 +150,27 @@ impl StableInversion {
         };
         let post = options.postactuation.unwrap_or(pre);
         let h = options.step;
-        let points = ((pre + duration + post) / h).ceil() as usize + 1;
+        let span = pre + duration + post;
+        // The grid's arrays hold points × n complex values each (the forcing, the solution,
+        // the table): bounded, so that a slow unstable zero (a soft or heavy arm) or a long
+        // pre-actuation is refused instead of allocating terabytes or iterating for hours.
+        let grid = (span / h).ceil() + 1.0;
+        if grid * n as f64 > MAX_GRID_VALUES || grid.is_nan() {
+            let (name, value) = if options.preactuation.is_none() {
+                (
+                    "preactuation (computed from the slowest unstable zero)",
+                    pre,
+                )
+            } else {
+                ("preactuation", pre)
+            };
+            return Err(ControlError::InvalidParameter {
+                name,
+                value,
+                reason: "the grid from −t_pre to the end of the post-actuation, at the law's step, times the 2m states would pass 10⁷ values (a slow unstable zero or a long pre- or post-actuation: give a shorter one, or a longer step)",
+            });
+        }
+        let points = grid as usize;
         let start = -pre;
         let refs: Vec<Reference<f64>> = (0..points)
             .map(|j| trajectory.sample(start + j as f64 * h))
@@ -415,6 +437,9 @@ impl Controller<f64> for StableInversion {
         self.eta
     }
 }
+
+/// The largest grid the law tabulates: points × 2m values (see [`StableInversion::new`]).
+const MAX_GRID_VALUES: f64 = 1e7;
 
 /// The reason of the error for a law that is not finite in f64.
 const NOT_FINITE: &str = "the bounded solution of the zero dynamics or its feedforward is not finite in f64 (the Picard iteration diverged, or the eigenvector basis is too ill-conditioned; more modes make both likelier)";

@@ -509,8 +509,10 @@ impl<'a, T: Scalar> Engine<'a, T> {
             for o in observers.iter_mut() {
                 stop |= o.observe(&sample) == Flow::Stop;
             }
-            // Every `every`-th sample, the last one, and the one a run ends at.
-            if k % every == 0 || k == periods || stop || !u.is_finite() {
+            // Every `every`-th sample, the last one, and the one a run stops at; not one whose
+            // torque is not finite (the run ends there, and the record keeps the finite ones:
+            // the termination's reason carries the torque).
+            if (k % every == 0 || k == periods || stop) && u.is_finite() {
                 sim.record.push(&sample);
             }
             if !u.is_finite() {
@@ -562,7 +564,8 @@ impl<'a, T: Scalar> Engine<'a, T> {
     }
 
     /// Records the state x reached at t (sample k) with the torque the controller would apply
-    /// there: the last sample of a run that stops before its end. `held` is what the plant
+    /// there: the last sample of a run that stops before its end (not recorded if that torque
+    /// is not finite: the record keeps finite samples). `held` is what the plant
     /// received over the sample before (the command, disturbed if the run has a torque noise),
     /// which a sensor with a torque feedthrough reads.
     fn record_last(
@@ -579,8 +582,10 @@ impl<'a, T: Scalar> Engine<'a, T> {
         sensor.measure_with_torque(t, x, u_prev, y);
         let u = self.b.controller.torque(cast(t), y, &r);
         sim.stats.samples += 1;
-        let s = self.sample(k, t, x, y, r, (u, u));
-        sim.record.push(&s);
+        if u.is_finite() {
+            let s = self.sample(k, t, x, y, r, (u, u));
+            sim.record.push(&s);
+        }
     }
 
     /// The torque acting on the plant just before t in state x under the command `held` over

@@ -74,7 +74,13 @@ fn zero_order_hold_matches_its_series() -> R {
     }
     // And a matrix that is not finite, or becomes so times T_s, at once (nalgebra's
     // exponential squared 2^s times for a norm of 2^s and did not return on an infinite one).
-    for (entry, t) in [(f64::INFINITY, 1e-3), (f64::NAN, 1e-3), (1e308, 10.0)] {
+    // 1e100: finite, but its eighth power overflows and nalgebra asked for u64::MAX squarings.
+    for (entry, t) in [
+        (f64::INFINITY, 1e-3),
+        (f64::NAN, 1e-3),
+        (1e308, 10.0),
+        (1e100, 1e-3),
+    ] {
         let mut bad = a.clone();
         bad[(0, 0)] = entry;
         assert!(matches!(

@@ -918,3 +918,42 @@ fn sweep_merge_refuses_shards_of_different_sweeps() {
     assert_eq!(o.code, Some(1), "{}", o.stderr);
     assert!(o.stderr.contains("parameter values"), "{}", o.stderr);
 }
+
+/// `--force` replaces the output directory whole: one that holds an input of the command is
+/// refused, naming it, and the input stays (`run d/s.toml --out d --force` deleted `s.toml`).
+#[test]
+fn an_output_directory_holding_an_input_is_refused() {
+    let t = Scratch::new("holds-input");
+    let d = t.join("d");
+    std::fs::create_dir_all(d.join("inner")).unwrap();
+    let scenario = d.join("inner").join("s.toml");
+    std::fs::write(&scenario, SHORT).unwrap();
+    let sweep = d.join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        format!("{SHORT}[controller]\nkind = \"pd\"\n[sweep]\nparameter = \"kp\"\nfrom = 100.0\nto = 200.0\ncount = 2\n"),
+    )
+    .unwrap();
+    let dir = d.to_str().unwrap();
+    for args in [
+        vec!["run", scenario.to_str().unwrap(), "--out", dir, "--force"],
+        vec!["sweep", sweep.to_str().unwrap(), "--out", dir, "--force"],
+    ] {
+        let out = flexarm(&args);
+        assert_eq!(out.code, Some(1), "{args:?}: {}", out.stderr);
+        assert!(
+            out.stderr.contains("an input of this command"),
+            "{}",
+            out.stderr
+        );
+    }
+    assert!(scenario.exists() && sweep.exists());
+    // Beside the input, not around it, is fine.
+    let out = flexarm(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        t.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+}

@@ -135,13 +135,28 @@ fn merged_shards_are_the_whole_sweep() {
         ),
         (with(0, "99"), "row index 99 is beyond the sweep's 7 rows"),
         (cells[..n].join(","), "fields, the header has"),
+        // A metric that is not finite in a row that did not diverge.
+        (
+            with(metric, "NaN"),
+            "`NaN` is not empty or a finite number (the row did not diverge)",
+        ),
+        // Quotes as no sweep writes them: an error message never closed (a CSV reader then
+        // read the rows after it as one field), a quote inside an unquoted field.
+        (
+            format!("{},\"unterminated", cells[..n].join(",")),
+            "a quote that does not open or close a field",
+        ),
+        (
+            with(metric, "1\"5"),
+            "a quote that does not open or close a field",
+        ),
     ];
-    // Merges the three shards with the first row of the first replaced by `row`.
-    let merge_with = |name: &str, row: &str| {
+    // Merges the three shards with the first one's sweep.csv replaced by `text`.
+    let merge_text = |name: &str, text: &str| {
         let d = root.join(name);
         std::fs::create_dir_all(&d).unwrap();
         std::fs::copy(shards[0].join("shard.json"), d.join("shard.json")).unwrap();
-        std::fs::write(d.join("sweep.csv"), csv.replacen(first_row, row, 1)).unwrap();
+        std::fs::write(d.join("sweep.csv"), text).unwrap();
         flexarm(&[
             "sweep",
             "merge",
@@ -152,6 +167,8 @@ fn merged_shards_are_the_whole_sweep() {
             root.join(format!("{name}-merged")).to_str().unwrap(),
         ])
     };
+    // The same with the first row of the first shard replaced by `row`.
+    let merge_with = |name: &str, row: &str| merge_text(name, &csv.replacen(first_row, row, 1));
     // What a sweep writes for a run that diverged on a torque that is not finite (its peak
     // |u| recorded as inf or NaN) is merged.
     for (k, value) in ["inf", "NaN"].into_iter().enumerate() {
@@ -167,6 +184,29 @@ fn merged_shards_are_the_whole_sweep() {
         assert!(err.contains("line 2"), "{err}");
         assert!(err.contains(&format!("tampered{k}")), "{err}");
     }
+    // A row given twice (row 0 in place of row 3): named with both places, not "the shards
+    // hold 6 rows, the sweep has 6".
+    let second_row = csv.lines().nth(2).unwrap();
+    let (code, _, err) = merge_text("twice", &csv.replacen(second_row, first_row, 1));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("line 3: row 0 is also at line 2") && err.contains("twice"),
+        "{err}"
+    );
+    // --force on a directory that holds a shard would replace the shards with the merge.
+    let (code, _, err) = flexarm(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        shards[2].to_str().unwrap(),
+        "--out",
+        root.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("it holds the shard"), "{err}");
+    assert!(shards.iter().all(|d| d.join("shard.json").exists()));
     for bad in ["0/3", "4/3", "x", "1/0"] {
         let (code, _, err) = flexarm(&[
             "sweep",

@@ -322,7 +322,8 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
             for o in self.observers.iter_mut() {
                 stop |= o.observe(&sample) == Flow::Stop;
             }
-            if k % every == 0 || k == periods || !finite || stop {
+            // Not a sample whose torques are not all finite (as for one link).
+            if (k % every == 0 || k == periods || stop) && finite {
                 sim.record.push(t, &x, &u, &r.theta, kin, &mut deflections);
             }
             if !finite {
@@ -380,7 +381,10 @@ impl<'a, T: Scalar> ChainSimulationBuilder<'a, T> {
                     self.trajectory.sample_joints(cast(t1), &mut r);
                     self.controller.torques(cast(t1), &x, &r, &mut u);
                     sim.stats.samples += 1;
-                    sim.record.push(t1, &x, &u, &r.theta, kin, &mut deflections);
+                    // Only with finite torques (the record keeps finite samples).
+                    if u.iter().all(|v| v.is_finite()) {
+                        sim.record.push(t1, &x, &u, &r.theta, kin, &mut deflections);
+                    }
                 }
                 sim.termination = end;
                 break;

@@ -220,7 +220,9 @@ fn non_finite_torque_stops_the_run() {
     match &partial.termination {
         Termination::Diverged { time: t, reason } => {
             assert!((t - 0.011).abs() < 1e-12, "{t}");
-            assert_eq!(partial.record.len(), 12);
+            // The samples up to 0.010 s: not the one whose torque is NaN.
+            assert_eq!(partial.record.len(), 11);
+            assert!(partial.record.torque.iter().all(|u| u.is_finite()));
             assert!(reason.starts_with("non-finite torque"), "{reason}");
         }
         other => panic!("{other:?}"),

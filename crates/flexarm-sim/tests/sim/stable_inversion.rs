@@ -333,3 +333,37 @@ fn a_law_that_is_not_finite_is_refused() {
         }
     }
 }
+
+/// The grid is bounded (points × 2m ≤ 10⁷): a long pre-actuation (1000 s, the scenario's
+/// largest) took minutes, and the one computed from a slow unstable zero (a very soft link)
+/// asked for petabytes and aborted. Both are refused at once, naming the pre-actuation.
+#[test]
+fn a_grid_too_large_is_refused() {
+    use flexarm_dynamics::modes::{Beam, BeamParameters, ModeBasis};
+    let benchmark = FlexibleArm::new(&Arm::de_luca_siciliano_1989().unwrap()).unwrap();
+    let soft = Beam::new(BeamParameters {
+        flexural_rigidity: 1e-6,
+        ..Beam::de_luca_siciliano_1989().unwrap().parameters()
+    })
+    .unwrap();
+    let soft =
+        FlexibleArm::new(&Arm::new(soft, 1.0, 2, ModeBasis::ClampedMass, 0.0).unwrap()).unwrap();
+    for (model, preactuation, needle) in [
+        (&benchmark, Some(1000.0), "`preactuation` = 1000"),
+        (&soft, None, "computed from the slowest unstable zero"),
+    ] {
+        let e = StableInversion::new(
+            model,
+            4.0,
+            &Cycloidal::de_luca_siciliano_1989(),
+            Gains::de_luca_siciliano_1989(),
+            StableOptions {
+                preactuation,
+                ..StableOptions::default()
+            },
+        )
+        .map(|_| ())
+        .unwrap_err();
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+}
