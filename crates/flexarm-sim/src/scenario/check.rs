@@ -33,18 +33,20 @@ impl Scenario {
             .map_err(|e| ctx.invalid("measurement", "(its entries)", e))?;
         self.estimator_on(&model).map_err(|e| {
             use super::EstimatorKind::{Ekf, Kalman, Luenberger};
+            // Numbers as error messages print them (1e-300, not 300 zeros cut at 80 characters).
+            let shown = flexarm_dynamics::modes::shown;
             let (key, value) = match self.estimation.as_ref().map(|e| e.estimator) {
                 Some(Luenberger { radius }) => (
                     "estimator.kind, estimator.radius",
-                    format!("\"luenberger\", {radius}"),
+                    format!("\"luenberger\", {}", shown(radius)),
                 ),
                 Some(Ekf { process_noise }) => (
                     "estimator.kind, estimator.process_noise",
-                    format!("\"ekf\", {process_noise}"),
+                    format!("\"ekf\", {}", shown(process_noise)),
                 ),
                 Some(Kalman { process_noise }) => (
                     "estimator.kind, estimator.process_noise",
-                    format!("\"kalman\", {process_noise}"),
+                    format!("\"kalman\", {}", shown(process_noise)),
                 ),
                 _ => ("estimator", "(its keys)".to_string()),
             };
@@ -53,7 +55,7 @@ impl Scenario {
             let mut value = value;
             for (i, m) in self.estimation.iter().flat_map(|e| e.measurements.iter().enumerate()) {
                 key.push_str(&format!(", measurement[{i}].noise_std"));
-                value.push_str(&format!(", {}", m.noise_std));
+                value.push_str(&format!(", {}", shown(m.noise_std)));
             }
             ctx.invalid(
                 &key,

@@ -407,7 +407,10 @@ impl Ctx<'_> {
             } => self.invalid(&format!("{table}.{field}"), value, reason),
             ModesError::DegenerateParameters { ref parameters, .. } => {
                 let keys: Vec<&str> = parameters.iter().map(|(k, _)| *k).collect();
-                let values: Vec<String> = parameters.iter().map(|(_, v)| v.to_string()).collect();
+                let values: Vec<String> = parameters
+                    .iter()
+                    .map(|(_, v)| flexarm_dynamics::modes::shown(*v))
+                    .collect();
                 self.invalid(&self.keys(table, &keys), values.join(", "), &e)
             }
             ModesError::NonFinite { ref keys, .. } => {

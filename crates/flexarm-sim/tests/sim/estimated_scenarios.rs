@@ -229,6 +229,11 @@ fn bad_output_feedback_tables_name_the_key_and_value() {
             format!("{encoder}{gauge}[estimator]\nkind = \"luenberger\"\nradius = 1.5\n"),
             &["`estimator.radius` = 1.5", "(0, 1]"],
         ),
+        // Values in a list of keys as error messages print them (1e-300 was 300 zeros, cut).
+        (
+            format!("{encoder}{gauge}[estimator]\nkind = \"luenberger\"\nradius = 1e-300\n"),
+            &["= \"luenberger\", 1e-300, "],
+        ),
         (
             format!("{gauge}{kalman}"),
             &[
