@@ -319,12 +319,6 @@ fn same_file(a: &Path, b: &Path) -> bool {
     matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
 }
 
-/// Whether `inner` is `outer` or lies inside it (both existing; symbolic links resolved): an
-/// output directory that `--force` would replace with `inner` in it.
-fn within(inner: &Path, outer: &Path) -> bool {
-    matches!((inner.canonicalize(), outer.canonicalize()), (Ok(i), Ok(o)) if i.starts_with(&o))
-}
-
 /// `label: message`, unless the message already names `label` (most file errors do).
 fn in_file(label: &str, e: impl Display) -> Box<dyn std::error::Error> {
     let message = e.to_string();

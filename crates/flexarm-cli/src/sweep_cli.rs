@@ -356,16 +356,11 @@ fn check_cells(columns: &[String], cells: &[String]) -> Result<(), String> {
 /// `flexarm sweep merge DIR... --out DIR`.
 pub(crate) fn run_merge(dirs: &[PathBuf], out: &Path, policy: Policy) -> AnyResult<u8> {
     // The merged sweep beside its shards, never in place of one (with --force it replaced the
-    // shard, whose shard.json was then gone and the merge could not be run again).
-    // Nor in place of a directory that holds one (--force replaced it whole, shards and all).
-    if let Some(d) = dirs.iter().find(|d| super::within(d, out)) {
-        let what = if super::same_file(out, d) {
-            "it is the shard"
-        } else {
-            "it holds the shard"
-        };
+    // shard, whose shard.json was then gone and the merge could not be run again); a directory
+    // that holds one is refused by `OutputDir::prepare_keeping` below, as for every command.
+    if let Some(d) = dirs.iter().find(|d| super::same_file(out, d)) {
         return Err(format!(
-            "invalid value for `--out` = {}: {what} `{}` being merged; write the merged sweep into a directory of its own",
+            "invalid value for `--out` = {}: it is the shard `{}` being merged; write the merged sweep into a directory of its own",
             out.display(),
             d.display()
         )

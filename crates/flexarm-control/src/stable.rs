@@ -156,17 +156,14 @@ impl StableInversion {
         // pre-actuation is refused instead of allocating terabytes or iterating for hours.
         let grid = (span / h).ceil() + 1.0;
         if grid * n as f64 > MAX_GRID_VALUES || grid.is_nan() {
-            let (name, value) = if options.preactuation.is_none() {
-                (
-                    "preactuation (computed from the slowest unstable zero)",
-                    pre,
-                )
+            let name = if options.preactuation.is_none() {
+                "preactuation (computed from the slowest unstable zero)"
             } else {
-                ("preactuation", pre)
+                "preactuation"
             };
             return Err(ControlError::InvalidParameter {
                 name,
-                value,
+                value: pre,
                 reason: "the grid from −t_pre to the end of the post-actuation, at the law's step, times the 2m states would pass 10⁷ values (a slow unstable zero or a long pre- or post-actuation: give a shorter one, or a longer step)",
             });
         }

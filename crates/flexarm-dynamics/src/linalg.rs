@@ -4,18 +4,18 @@
 //! until they converge, with no limit. On a matrix with a NaN or an infinite entry, one whose
 //! entries overflow f64 in the iteration (an arm with EI or ρA near 10³⁰⁰), or even a finite one
 //! whose eigenvalues the shifts do not separate (the 4 × 4 cyclic permutation: a test), the
-//! convergence test never passes and the call never returns. The functions here refuse non-finite entries at once
-//! and run the same algorithms with the unbounded calls' ε under LAPACK's iteration limits
-//! (after LAPACK: xLAHQR's ITMAX = 30·max(10, n) for the Hessenberg QR of the Schur form, as
-//! of LAPACK 3.1; xBDSQR's MAXITR·n² = 6n² for the bidiagonal SVD; xSTEQR's 30·n for the
-//! symmetric tridiagonal QR), counted in nalgebra's sweeps, returning `None` where those would
-//! report a failure.
+//! convergence test never passes and the call never returns. The functions here refuse
+//! non-finite entries at once and run the same algorithms with the unbounded calls' ε under
+//! iteration limits after LAPACK's (xLAHQR's ITMAX = 30·max(10, n) for the Hessenberg QR of the
+//! Schur form, as of LAPACK 3.1; xBDSQR's MAXITR·n² = 6n² for the bidiagonal SVD; xSTEQR's 30·n
+//! for the symmetric tridiagonal QR), counted in nalgebra's sweeps, returning `None` where
+//! those would report a failure.
 //! Where the unbounded calls converge, the results are theirs bit for bit (the same code path
 //! with the same ε); the tests check this and the refusals.
 
 use nalgebra::{Complex, ComplexField, DMatrix, DVector, Dyn, SVD, Schur, SymmetricEigen};
 
-/// The Schur form's limit: 30·max(10, n) QR sweeps in all (LAPACK xHSEQR's ITMAX).
+/// The Schur form's limit: 30·max(10, n) QR sweeps in all (LAPACK xLAHQR's ITMAX).
 fn schur_limit(n: usize) -> usize {
     30 * n.max(10)
 }
@@ -59,11 +59,11 @@ pub fn complex_eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 }
 
 /// The singular value decomposition of `m` (singular values decreasing, as `Matrix::svd`), with
-/// U and Vᵀ as asked, from `SVD::try_new` with the ε of `Matrix::svd` (5 f64::EPSILON) and at most 6·k² sweeps,
-/// k = min(rows, columns) (after LAPACK xBDSQR's 6k², which counts rotations where nalgebra
-/// counts sweeps: a looser bound, still finite). `None` for an empty matrix (nalgebra's SVD
-/// needs one row and one column), an entry that is not finite, or an iteration that does not
-/// converge within that limit.
+/// U and Vᵀ as asked, from `SVD::try_new` with the ε of `Matrix::svd` (5 f64::EPSILON) and at
+/// most 6·k² sweeps, k = min(rows, columns) (after LAPACK xBDSQR's 6k², which counts
+/// rotations where nalgebra counts sweeps: a looser bound, still finite). `None` for an empty
+/// matrix (nalgebra's SVD needs one row and one column), an entry that is not finite, or an
+/// iteration that does not converge within that limit.
 ///
 /// ```
 /// use flexarm_dynamics::{linalg, nalgebra::DMatrix};

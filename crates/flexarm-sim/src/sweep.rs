@@ -190,10 +190,7 @@ impl Sweep {
             }
         };
         if matches!(parameter, SweepParameter::Kp | SweepParameter::Kv)
-            && matches!(
-                base.controller_kind,
-                ControllerKind::None | ControllerKind::Lqr
-            )
+            && !base.controller_kind.has_joint_pd()
         {
             return Err(ctx.invalid(
                 "sweep.parameter",

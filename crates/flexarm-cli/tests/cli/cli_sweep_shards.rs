@@ -205,7 +205,10 @@ fn merged_shards_are_the_whole_sweep() {
         "--force",
     ]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("it holds the shard"), "{err}");
+    assert!(
+        err.contains("an input of this command") && err.contains("shard1"),
+        "{err}"
+    );
     assert!(shards.iter().all(|d| d.join("shard.json").exists()));
     for bad in ["0/3", "4/3", "x", "1/0"] {
         let (code, _, err) = flexarm(&[

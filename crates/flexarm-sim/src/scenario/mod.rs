@@ -147,6 +147,12 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// Whether the law has a joint PD, so that `controller.kp` and `controller.kv` (and a sweep
+    /// over them) act on it: every law but `none` and `lqr` (whose gain comes from its weights).
+    pub(crate) fn has_joint_pd(&self) -> bool {
+        !matches!(self, ControllerKind::None | ControllerKind::Lqr)
+    }
+
     /// The TOML spelling.
     pub fn as_str(&self) -> &'static str {
         match self {

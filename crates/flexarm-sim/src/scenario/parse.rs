@@ -132,8 +132,8 @@ impl Scenario {
                 ))
             }
         };
-        if matches!(controller_kind, ControllerKind::None | ControllerKind::Lqr) {
-            refuse_unused_gains(ctx, (c.kp, c.kv), c.kind.as_deref().unwrap_or_default())?;
+        if !controller_kind.has_joint_pd() {
+            refuse_unused_gains(ctx, (c.kp, c.kv), controller_kind.as_str())?;
         }
         if let Some(eta) = c.eta {
             if !matches!(
